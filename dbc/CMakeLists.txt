@@ -1,0 +1,1 @@
+# The CAN database and the C++ generated from it (see tools/dbcgen).

@@ -1,0 +1,1 @@
+# Hardware abstraction: CAN frames, the CanBus and Clock interfaces and their backends.

@@ -1,0 +1,35 @@
+// Subcommand registration for the busrange command line.
+// A cmd_*.cpp file defines a setup function that adds its subcommand to the root app
+// and registers it with BUSRANGE_COMMAND(setup). Each subcommand's callback reports
+// its result by throwing busrange::cli::Exit{code} (host-only code: exceptions are fine).
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace busrange::cli {
+
+// Exit codes shared by every subcommand.
+enum ExitCode : int {
+  kExitOk = 0,
+  kExitFailed = 1,     // the job ran and its result is a failure (a check did not pass)
+  kExitUsage = 2,      // bad command line
+  kExitBadInput = 3,   // malformed input data (the message names the file and line)
+  kExitIo = 4,         // a file or device could not be opened, read or written
+};
+
+struct Exit {
+  int code;
+};
+
+using SetupFn = void (*)(CLI::App& root);
+
+struct CommandRegistration {
+  explicit CommandRegistration(SetupFn fn);
+};
+
+}  // namespace busrange::cli
+
+#define BUSRANGE_CONCAT_INNER(a, b) a##b
+#define BUSRANGE_CONCAT(a, b) BUSRANGE_CONCAT_INNER(a, b)
+#define BUSRANGE_COMMAND(fn) \
+  static const ::busrange::cli::CommandRegistration BUSRANGE_CONCAT(busrange_command_, __LINE__)(fn)
