@@ -1,1 +1,28 @@
-# Hardware abstraction: CAN frames, the CanBus and Clock interfaces and their backends.
+# Hardware abstraction: CAN frames, the CanBus, Clock and NvStorage interfaces and their
+# backends. busrange_hal builds for the ECU too (no heap, no exceptions); the Linux
+# backends (SocketCAN, candump logs, replay) are in busrange_hal_host.
+
+set(BUSRANGE_HAL_SOURCES loopback/loopback_can_bus.cpp)
+add_library(busrange_hal STATIC ${BUSRANGE_HAL_SOURCES})
+# The core flags (-Werror, -fno-exceptions) apply to this library's own code only, so
+# host programs that use exceptions (the CLI) can link it. On the host RTTI stays on:
+# host code derives from these classes and needs their typeinfo; the ECU build (its
+# toolchain file sets -fno-rtti) proves the code does not use RTTI.
+target_link_libraries(busrange_hal PRIVATE busrange_common)
+if(BUSRANGE_HOST)
+  # A source property, because it must come after busrange_common's -fno-rtti.
+  set_source_files_properties(${BUSRANGE_HAL_SOURCES} PROPERTIES COMPILE_OPTIONS -frtti)
+endif()
+target_include_directories(busrange_hal PUBLIC ${PROJECT_SOURCE_DIR})
+
+if(BUSRANGE_HOST)
+  find_package(ZLIB REQUIRED)
+  file(GLOB BUSRANGE_HAL_HOST_SOURCES CONFIGURE_DEPENDS
+    ${CMAKE_CURRENT_SOURCE_DIR}/linux/*.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/log/*.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/replay/*.cpp)
+  if(BUSRANGE_HAL_HOST_SOURCES)
+    add_library(busrange_hal_host STATIC ${BUSRANGE_HAL_HOST_SOURCES})
+    target_link_libraries(busrange_hal_host PUBLIC busrange_hal PRIVATE ZLIB::ZLIB busrange_host_warnings)
+  endif()
+endif()

@@ -1,0 +1,56 @@
+// NvStorage: one small blob that survives power cycles (the firmware keeps its SoC and
+// counters there). Heap-free: builds for the ECU. Backends: MemoryNvStorage (here, for
+// tests), FileNvStorage (hal/linux, a file written atomically).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+
+#include "firmware/common/span.hpp"
+#include "firmware/common/status.hpp"
+
+namespace busrange::hal {
+
+class NvStorage {
+ public:
+  virtual ~NvStorage() = default;
+
+  // Reads the stored blob into `buffer`; its size goes to `length`.
+  // Returns: kOk; kNotFound (nothing stored yet); kBufferTooSmall (blob larger than
+  // `buffer`, nothing copied); kIoError.
+  Status Read(Span<std::uint8_t> buffer, std::size_t& length) { return DoRead(buffer, length); }
+
+  // Replaces the stored blob; after a power loss either the old or the new one is found.
+  // Returns: kOk; kBufferTooSmall (larger than the storage holds); kIoError.
+  Status Write(Span<const std::uint8_t> blob) { return DoWrite(blob); }
+
+ private:
+  virtual Status DoRead(Span<std::uint8_t> buffer, std::size_t& length) = 0;
+  virtual Status DoWrite(Span<const std::uint8_t> blob) = 0;
+};
+
+template <std::size_t kCapacity>
+class MemoryNvStorage final : public NvStorage {
+ private:
+  Status DoRead(Span<std::uint8_t> buffer, std::size_t& length) override {
+    if (!stored_) return Status::kNotFound;
+    if (buffer.size() < size_) return Status::kBufferTooSmall;
+    if (size_ > 0) std::memcpy(buffer.data(), bytes_, size_);
+    length = size_;
+    return Status::kOk;
+  }
+  Status DoWrite(Span<const std::uint8_t> blob) override {
+    if (blob.size() > kCapacity) return Status::kBufferTooSmall;
+    if (!blob.empty()) std::memcpy(bytes_, blob.data(), blob.size());
+    size_ = blob.size();
+    stored_ = true;
+    return Status::kOk;
+  }
+
+  std::uint8_t bytes_[kCapacity] = {};
+  std::size_t size_ = 0;
+  bool stored_ = false;
+};
+
+}  // namespace busrange::hal
