@@ -13,5 +13,6 @@ target_compile_options(busrange_host_warnings INTERFACE -Wall -Wextra -Wpedantic
 # Flags of the core on every target: no exceptions, no RTTI, nothing hidden.
 add_library(busrange_core_flags INTERFACE)
 target_compile_options(busrange_core_flags INTERFACE
-  $<$<COMPILE_LANGUAGE:CXX>:-fno-exceptions -fno-rtti -fno-threadsafe-statics>)
+  $<$<COMPILE_LANGUAGE:CXX>:-fno-exceptions -fno-rtti -fno-threadsafe-statics>
+  -fno-math-errno)  # sqrt is an instruction, not a call that sets errno
 target_link_libraries(busrange_core_flags INTERFACE busrange_core_warnings)

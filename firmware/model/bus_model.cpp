@@ -1,0 +1,8 @@
+// Explicit instantiations: every line of the model compiles for both scalar types on
+// the host and on the ECU.
+#include "firmware/model/bus_model.hpp"
+
+namespace busrange::model {
+template class BusModel<double>;
+template class BusModel<float>;
+}  // namespace busrange::model
