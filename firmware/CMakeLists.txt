@@ -1,13 +1,15 @@
 # The core: everything here builds for the host and for the ECU (arm-none-eabi).
 # Header paths are rooted at the repository: #include "firmware/model/road_load.hpp".
 
+# Include paths only. The core's flags (-fno-exceptions, -Werror, ...) are linked
+# PRIVATE by each core library (busrange_core_flags), so that host tools which use
+# the core's headers can still use exceptions (CLI11, toml++).
 add_library(busrange_common INTERFACE)
 target_include_directories(busrange_common INTERFACE ${PROJECT_SOURCE_DIR})
-target_link_libraries(busrange_common INTERFACE busrange_core_flags)
 
 # Templates over the scalar type live in headers; this library instantiates them for
 # double and float so that both the host and the ECU build compile every line.
 file(GLOB BUSRANGE_FIRMWARE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/*/*.cpp)
 add_library(busrange_firmware STATIC ${BUSRANGE_FIRMWARE_SOURCES})
-target_link_libraries(busrange_firmware PUBLIC busrange_common)
+target_link_libraries(busrange_firmware PUBLIC busrange_common PRIVATE busrange_core_flags)
