@@ -1,0 +1,6 @@
+# Vehicle parameter files (host only): TOML <-> busrange::VehicleParams.
+find_package(tomlplusplus 3 REQUIRED)  # libtomlplusplus-dev ships a CMake config
+add_library(busrange_sim_config STATIC vehicle_toml.cpp)
+# Include paths only: the core's -fno-exceptions flags must not reach host tools.
+target_include_directories(busrange_sim_config PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(busrange_sim_config PRIVATE tomlplusplus::tomlplusplus busrange_host_warnings)
