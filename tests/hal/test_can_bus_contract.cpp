@@ -221,7 +221,7 @@ TEST_P(CanBusContract, ErrorFramesAreReportedAsBusErrorsPastFilters) {
 }
 
 std::vector<BackendParam> Backends() {
-  return {{"loopback", &MakeLoopback}};
+  return {{"loopback", &MakeLoopback}, {"replay", &MakeReplay}};
 }
 
 INSTANTIATE_TEST_SUITE_P(AllBackends, CanBusContract, ::testing::ValuesIn(Backends()),

@@ -1,0 +1,72 @@
+// ReplayCanBus: the frames of a candump log delivered in virtual time. Its clock() reads
+// the log's own timestamps: Receive with a timeout moves time to the next frame (or by
+// the timeout, if the next frame is later), so a replay is deterministic and runs as fast
+// as the caller consumes it. With speed > 0 it also waits in real time (1.0: as recorded).
+// Frames sent go to an optional transmit log, stamped with the replay time. Host-only.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <string>
+
+#include "hal/can_bus.hpp"
+#include "hal/clock.hpp"
+#include "hal/log/candump_reader.hpp"
+#include "hal/log/candump_writer.hpp"
+
+namespace busrange::hal {
+
+struct ReplayOptions {
+  std::string interface;                  // replay only this interface's frames; empty: all
+  double speed = 0.0;                     // 0: as fast as possible; 1: real time; 2: twice as fast
+  CandumpWriter* transmit_log = nullptr;  // where Send writes; null: sent frames are counted only
+  std::string transmit_interface = "can0";
+};
+
+class ReplayCanBus final : public CanBus {
+ public:
+  // Opens the log; virtual time starts at its first frame. Filters set before stay.
+  // Returns: kOk; kNotFound; kIoError (see reader().error()); kInvalidArgument (speed < 0).
+  Status Open(const std::string& path, const ReplayOptions& options = {});
+
+  // The replay's time: the log's timestamps, microseconds since the Unix epoch.
+  Clock& clock() { return clock_; }
+  // Moves virtual time forward (never back): frames up to `now_us` become receivable
+  // without waiting. For a 10 ms task loop driven by the replay.
+  void AdvanceTo(std::int64_t now_us);
+
+  const CandumpReader& reader() const { return reader_; }
+  CandumpReader& reader() { return reader_; }
+  std::uint64_t sent() const { return sent_; }
+
+ private:
+  class ReplayClock final : public Clock {
+   public:
+    std::int64_t now_us = 0;
+
+   private:
+    std::int64_t DoNowMicros() override { return now_us; }
+  };
+
+  Status DoSend(const CanFrame& frame) override;
+  Status DoReceive(CanFrame& frame, std::uint32_t timeout_us) override;
+  Status DoSetFilters(Span<const CanFilter> filters) override { return filters_.Set(filters); }
+
+  // Reads ahead to the next frame of the chosen interface (filters apply on delivery, as
+  // they may change while a frame waits). Returns kOk, kEndOfStream or kIoError.
+  Status FetchNext();
+  void PaceTo(std::int64_t virtual_us);
+
+  CandumpReader reader_;
+  ReplayOptions options_;
+  ReplayClock clock_;
+  FilterSet filters_;
+  CanFrame next_;
+  Status next_status_ = Status::kUnavailable;  // of next_: kOk, kEndOfStream, kIoError
+  bool open_ = false;
+  std::uint64_t sent_ = 0;
+  std::int64_t pace_origin_virtual_us_ = 0;
+  std::chrono::steady_clock::time_point pace_origin_real_;
+};
+
+}  // namespace busrange::hal
