@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# busrange simulate from the outside: a good run, --json, and bad input with its exit code.
+set -u
+busrange=$1 data=$2 work=$3
+fail() { echo "FAIL: $*"; exit 1; }
+
+"$busrange" simulate --help | grep -q -- "--cycle" || fail "--help does not list --cycle"
+
+out=$("$busrange" simulate --cycle "$data/cycles/advisor/CYC_MANHATTAN.csv" --aux-kw 5 \
+      --trace "$work/manhattan_trace.csv" --json) || fail "simulate failed"
+echo "$out" | /usr/bin/python3 -c '
+import json, sys
+d = json.load(sys.stdin)
+assert 1.4 <= d["net_kWh_per_mi"] <= 2.8, d["net_kWh_per_mi"]
+assert d["steps"] == 108900, d["steps"]
+' || fail "JSON summary: $out"
+rows=$(wc -l < "$work/manhattan_trace.csv")
+[ "$rows" -eq 108901 ] || fail "trace has $rows lines, expected 108900 rows + header"
+head -1 "$work/manhattan_trace.csv" | grep -q "^time_s,cycle_speed_m_s,speed_m_s,accel_m_s2,wheel_force_N,motor_torque_Nm,motor_speed_rad_s,p_em_W,battery_current_A,battery_voltage_V,soc$" \
+  || fail "trace header"
+
+printf 'time_s,speed_mph\n0,0\n1,abc\n' > "$work/bad.csv"
+err=$("$busrange" simulate --cycle "$work/bad.csv" --no-trace 2>&1 >/dev/null); code=$?
+[ $code -eq 3 ] || fail "bad cycle: exit $code, expected 3"
+echo "$err" | grep -q "bad.csv:3:" || fail "bad cycle: message does not name file:line: $err"
+
+"$busrange" simulate --cycle /nonexistent.csv --no-trace 2>/dev/null; code=$?
+[ $code -eq 3 ] || [ $code -eq 4 ] || fail "missing file: exit $code"
+"$busrange" simulate --cycle "$data/cycles/advisor/CYC_MANHATTAN.csv" --initial-soc 2 --no-trace 2>/dev/null; code=$?
+[ $code -eq 2 ] || fail "bad option: exit $code, expected 2"
+echo "simulate_cli: ok"
