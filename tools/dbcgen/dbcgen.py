@@ -1,0 +1,758 @@
+#!/usr/bin/env python3
+"""dbcgen: generate C++17 encode/decode code from a DBC file (see docs/can.md).
+
+Writes <out-dir>/<name>.hpp (message structs, metadata, dispatcher), <name>.cpp (pack,
+unpack, encode, decode) and <name>_reflect.hpp (index-based access for host tests).
+Standard library only: CMake runs it with whatever python3 it finds.
+"""
+
+import argparse
+import os
+import sys
+from fractions import Fraction
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from dbc_parser import DbcError, parse_file, signal_bits  # noqa: E402
+
+CPP_KEYWORDS = set("""alignas alignof and and_eq asm auto bitand bitor bool break case catch char
+char16_t char32_t class compl const constexpr const_cast continue decltype default delete do
+double dynamic_cast else enum explicit export extern false float for friend goto if inline int
+long mutable namespace new noexcept not not_eq nullptr operator or or_eq private protected public
+register reinterpret_cast return short signed sizeof static static_assert static_cast struct
+switch template this thread_local throw true try typedef typeid typename union unsigned using
+virtual void volatile wchar_t while xor xor_eq""".split())
+# Names used inside each generated message struct.
+RESERVED_MEMBERS = {"Raw", "Validity", "Meta", "kId", "kExtended", "kLength", "kIsFd",
+                    "kCycleTime_ms", "kName", "kSignalCount"}
+
+# Mantissa bits of the physical type. A scaled signal round-trips at the raw level when
+# |raw| * |factor| + |offset| stays below 2^(mantissa - 3) times |factor|: the four
+# rounded operations (raw*F, +O, -O, /F) then err by less than half a raw step in total.
+MANTISSA = {"float": 24, "double": 53}
+
+
+def int_type(lo, hi):
+    for bits in (8, 16, 32, 64):
+        if lo >= 0 and hi < 2 ** bits:
+            return f"std::uint{bits}_t", bits, False
+        if -(2 ** (bits - 1)) <= lo and hi < 2 ** (bits - 1):
+            return f"std::int{bits}_t", bits, True
+    return None
+
+
+def type_range(ctype):
+    bits = int(ctype.replace("std::", "").replace("uint", "").replace("int", "").replace("_t", ""))
+    if ctype.startswith("std::uint"):
+        return 0, 2 ** bits - 1
+    return -(2 ** (bits - 1)), 2 ** (bits - 1) - 1
+
+
+def lit(value, ctype):
+    """An integer literal of value that compares cleanly with ctype."""
+    value = int(value)
+    if ctype.startswith("std::uint"):
+        return f"{value}u" if ctype != "std::uint64_t" else f"{value}ull"
+    if ctype == "std::int64_t":
+        return "(-9223372036854775807ll - 1)" if value == -2 ** 63 else f"{value}ll"
+    return "(-2147483647 - 1)" if value == -2 ** 31 else str(value)
+
+
+def flit(value, phys):
+    text = repr(float(value))
+    if "e" not in text and "." not in text and "inf" not in text:
+        text += ".0"
+    return f"{text}f" if phys == "float" else text
+
+
+def ident_words(text):
+    words, cur = [], ""
+    for ch in text:
+        if ch.isalnum():
+            cur += ch
+        elif cur:
+            words.append(cur)
+            cur = ""
+    if cur:
+        words.append(cur)
+    return "".join(w[0].upper() + w[1:] for w in words)
+
+
+def comment_text(text):
+    return " ".join(text.replace("*/", "* /").split())
+
+
+class SignalGen:
+    """What the generator derives from a DBC signal."""
+
+    def __init__(self, db, message, signal, phys, j1939, lenient):
+        self.s = signal
+        self.message = message
+        self.name = signal.name + ("_" if signal.name in CPP_KEYWORDS | RESERVED_MEMBERS else "")
+        self.bits = signal_bits(signal, message.length)
+        self.segments = segments(self.bits)
+        size = signal.bit_size
+        if signal.value_type == 1:
+            self.raw_type = "std::uint32_t"
+        elif signal.value_type == 2:
+            self.raw_type = "std::uint64_t"
+        else:
+            self.raw_type = f"std::{'' if signal.is_signed else 'u'}int{max(8, 1 << (size - 1).bit_length())}_t"
+        if signal.is_signed and signal.value_type == 0:
+            self.bit_min, self.bit_max = -(2 ** (size - 1)), 2 ** (size - 1) - 1
+        else:
+            self.bit_min, self.bit_max = 0, 2 ** size - 1
+        self.acc = "std::uint32_t" if size <= 32 else "std::uint64_t"
+        f, o = signal.factor, signal.offset
+        where = lambda line, msg: DbcError(db.path, line, msg)  # noqa: E731
+
+        # The valid raw range: the DBC [min|max] mapped to raw steps, inside the bit range.
+        self.raw_lo, self.raw_hi = self.bit_min, self.bit_max
+        if signal.value_type == 0 and signal.has_range:
+            a, b = (signal.minimum - o) / f, (signal.maximum - o) / f
+            lo, hi = (a, b) if f > 0 else (b, a)
+            lo_i = -((-lo.numerator) // lo.denominator)  # ceil
+            hi_i = hi.numerator // hi.denominator  # floor
+            if lo_i > hi_i:
+                if not lenient:
+                    raise where(signal.line, f"signal '{signal.name}': [min|max] holds no raw "
+                                "value of its scaling")
+            else:
+                self.raw_lo, self.raw_hi = max(self.bit_min, lo_i), min(self.bit_max, hi_i)
+
+        # J1939 reserved raw values, marked by VAL_ entries (docs/can.md).
+        self.na = self.err = None
+        if j1939:
+            marks = {desc: raw for raw, desc in signal.values if desc in ("NotAvailable", "Error")}
+            if marks and (signal.is_signed or signal.value_type != 0):
+                raise where(signal.line, f"signal '{signal.name}': J1939 NotAvailable/Error "
+                            "values need an unsigned integer signal")
+            if "NotAvailable" in marks:
+                self.na = (marks["NotAvailable"], self.bit_max)
+            if "Error" in marks:
+                self.err = (marks["Error"], (self.na[0] - 1) if self.na else self.bit_max)
+
+        # Physical type: integers stay integers; scaled signals use the --phys-type.
+        self.phys_int = False
+        if signal.value_type == 0 and f == 1 and o.denominator == 1:
+            found = int_type(self.bit_min + o, self.bit_max + o)
+            if found and (o == 0 or found[1] <= 32):
+                self.phys_int = True
+                self.phys_type = found[0]
+        if not self.phys_int:
+            self.phys_type = phys
+            if signal.value_type == 0:
+                m = max(abs(self.raw_lo), abs(self.raw_hi)) * abs(f) + abs(o)
+                if m / abs(f) >= 2 ** (MANTISSA[phys] - 3):
+                    raise where(signal.line, f"signal '{signal.name}': scaling ({float(f)}, "
+                                f"{float(o)}) over {size} bits cannot round-trip at the raw level "
+                                f"in {phys} (needs (|raw| * |factor| + |offset|) / |factor| < "
+                                f"2^{MANTISSA[phys] - 3})")
+            elif phys == "float" and (signal.value_type == 2 or f != 1 or o != 0):
+                raise where(signal.value_type_line, f"signal '{signal.name}': a "
+                            f"{'double' if signal.value_type == 2 else 'scaled float'} signal "
+                            "cannot round-trip in float")
+            elif signal.value_type == 2 and (f != 1 or o != 0):
+                raise where(signal.value_type_line, f"signal '{signal.name}': a scaled double "
+                            "signal cannot round-trip")
+
+    def range_checks(self, var, lo, hi):
+        """C++ conditions that var lies in [lo, hi], leaving out those the type implies."""
+        tmin, tmax = type_range(self.raw_type)
+        out = []
+        if lo > tmin:
+            out.append(f"{var} >= {lit(lo, self.raw_type)}")
+        if hi < tmax:
+            out.append(f"{var} <= {lit(hi, self.raw_type)}")
+        return out
+
+
+def segments(bits):
+    """Group value bits by byte: (byte, lsb in byte, count, lsb in value)."""
+    out = []
+    for k, b in enumerate(bits):
+        if out and out[-1][0] == b // 8 and out[-1][1] + out[-1][2] == b % 8 and \
+                out[-1][3] + out[-1][2] == k:
+            byte, lo, n, vlo = out[-1]
+            out[-1] = (byte, lo, n + 1, vlo)
+        else:
+            out.append((b // 8, b % 8, 1, k))
+    return out
+
+
+class MessageGen:
+    def __init__(self, db, message, phys, j1939, lenient):
+        self.m = message
+        self.name = message.name + ("_" if message.name in CPP_KEYWORDS else "")
+        self.signals = [SignalGen(db, message, s, phys, j1939, lenient) for s in message.signals]
+        self.by_name = {g.s.name: g for g in self.signals}
+        cycle = db.attribute(message, "GenMsgCycleTime")
+        self.cycle_ms = int(cycle) if isinstance(cycle, Fraction) and cycle > 0 else 0
+        fmt = db.attribute(message, "VFrameFormat")
+        self.is_fd = message.length > 8 or (isinstance(fmt, str) and "FD" in fmt)
+
+        def depth(g):
+            return 0 if not g.s.mux_switch else 1 + depth(self.by_name[g.s.mux_switch])
+        self.ordered = sorted(self.signals, key=depth)  # multiplexers before what they select
+        self.overlapping = set()
+        for i, a in enumerate(self.signals):
+            for b in self.signals[i + 1:]:
+                if set(a.bits) & set(b.bits) and self.may_coexist(a, b):
+                    self.overlapping.update((a.s.name, b.s.name))
+
+    def may_coexist(self, a, b):
+        if a.s.mux_switch and a.s.mux_switch == b.s.mux_switch:
+            return any(lo1 <= hi2 and lo2 <= hi1
+                       for lo1, hi1 in a.s.mux_ranges for lo2, hi2 in b.s.mux_ranges)
+        return True
+
+    def presence(self, g, raw="raw"):
+        """C++ condition under which g is in the frame, or None when it always is."""
+        if not g.s.mux_switch:
+            return None
+        switch = self.by_name[g.s.mux_switch]
+        alternatives = []
+        for lo, hi in g.s.mux_ranges:
+            lo, hi = max(lo, switch.bit_min), min(hi, switch.bit_max)
+            if lo > hi:
+                continue
+            var = f"{raw}.{switch.name}"
+            if lo == hi:
+                alternatives.append(f"{var} == {lit(lo, switch.raw_type)}")
+            else:
+                checks = switch.range_checks(var, lo, hi)
+                alternatives.append("(" + " && ".join(checks) + ")" if checks else "true")
+        own = " || ".join(alternatives) if alternatives else "false"
+        parent = self.presence(switch, raw)
+        return f"({parent}) && ({own})" if parent else f"({own})"
+
+
+def emit_header(db, gens, ns, header_name, source_name, phys):
+    w = []
+    out = w.append
+    out(f"// Generated by tools/dbcgen from {os.path.basename(source_name)}. Do not edit.")
+    out("// API: docs/can.md (\"Generated C++\").")
+    out("#pragma once\n")
+    out("#include <cstddef>\n#include <cstdint>\n")
+    out('#include "dbc/runtime.hpp"')
+    out('#include "firmware/common/span.hpp"')
+    out('#include "firmware/common/status.hpp"\n')
+    out(f"namespace {ns} {{\n")
+    out(f"using Phys = {phys};  // physical type of scaled signals (--phys-type)\n")
+    for mg in gens:
+        m = mg.m
+        if m.comment:
+            out(f"// {comment_text(m.comment)}")
+        out(f"struct {mg.name} {{")
+        out(f"  static constexpr std::uint32_t kId = 0x{m.frame_id:X}u;")
+        out(f"  static constexpr bool kExtended = {str(m.extended).lower()};")
+        out(f"  static constexpr std::size_t kLength = {m.length};")
+        out(f"  static constexpr bool kIsFd = {str(mg.is_fd).lower()};")
+        out(f"  static constexpr std::uint32_t kCycleTime_ms = {mg.cycle_ms}u;  // 0: not cyclic")
+        out(f'  static constexpr const char* kName = "{m.name}";')
+        out(f"  static constexpr std::size_t kSignalCount = {len(mg.signals)};\n")
+        out("  // Per-signal metadata: scaling, [min|max] (kHasRange false for [0|0]), layout, the")
+        out("  // valid raw range and the J1939 reserved raw values.")
+        out("  struct Meta {")
+        for g in mg.signals:
+            s = g.s
+            rt = g.raw_type
+            out(f"    struct {g.name} {{")
+            out(f"      using RawType = {rt};")
+            out(f"      using PhysType = {g.phys_type};")
+            out(f'      static constexpr const char* kUnit = "{s.unit}";')
+            out(f"      static constexpr Phys kFactor = {flit(s.factor, phys)};")
+            out(f"      static constexpr Phys kOffset = {flit(s.offset, phys)};")
+            out(f"      static constexpr Phys kMinimum = {flit(s.minimum, phys)};")
+            out(f"      static constexpr Phys kMaximum = {flit(s.maximum, phys)};")
+            out(f"      static constexpr bool kHasRange = {str(s.has_range).lower()};")
+            out(f"      static constexpr std::uint16_t kStartBit = {s.start_bit};")
+            out(f"      static constexpr std::uint8_t kBitSize = {s.bit_size};")
+            out(f"      static constexpr bool kBigEndian = {str(s.big_endian).lower()};")
+            out(f"      static constexpr bool kSigned = {str(s.is_signed).lower()};")
+            vt = ["kInteger", "kFloat32", "kFloat64"][s.value_type]
+            out(f"      static constexpr busrange::dbc::ValueType kValueType = "
+                f"busrange::dbc::ValueType::{vt};")
+            out(f"      static constexpr RawType kRawMin = {lit(g.raw_lo, rt)};")
+            out(f"      static constexpr RawType kRawMax = {lit(g.raw_hi, rt)};")
+            out(f"      static constexpr bool kHasNotAvailable = {str(g.na is not None).lower()};")
+            out(f"      static constexpr RawType kNotAvailable = {lit(g.na[0] if g.na else 0, rt)};")
+            out(f"      static constexpr bool kHasError = {str(g.err is not None).lower()};")
+            out(f"      static constexpr RawType kError = {lit(g.err[0] if g.err else 0, rt)};")
+            out("    };")
+        out("  };\n")
+        for g in mg.signals:
+            emit_values(out, g)
+        out("  struct Raw {")
+        for g in mg.signals:
+            out(f"    {g.raw_type} {g.name}{{}};")
+        out("  };")
+        out("  struct Validity {")
+        for g in mg.signals:
+            out(f"    busrange::dbc::Validity {g.name}{{}};")
+        out("  };\n")
+        for g in mg.signals:
+            s = g.s
+            note = [f"[{s.unit}]" if s.unit else "", f"mux {s.mux_switch}" if s.mux_switch else "",
+                    comment_text(s.comment)]
+            note = " ".join(n for n in note if n)
+            out(f"  {g.phys_type} {g.name}{{}};" + (f"  // {note}" if note else ""))
+        out("};\n")
+        t = mg.name
+        out(f"busrange::Status pack(const {t}::Raw& raw, busrange::Span<std::uint8_t> out);")
+        out(f"busrange::Status unpack(busrange::Span<const std::uint8_t> data, {t}::Raw& raw);")
+        out(f"busrange::Status to_raw(const {t}& msg, {t}::Raw& raw, "
+            f"{t}::Validity* saturated = nullptr);")
+        out(f"void from_raw(const {t}::Raw& raw, {t}& msg, {t}::Validity* validity = nullptr);")
+        out(f"busrange::Status encode(const {t}& msg, busrange::Span<std::uint8_t> out, "
+            f"{t}::Validity* saturated = nullptr);")
+        out(f"busrange::Status decode(busrange::Span<const std::uint8_t> data, {t}& msg, "
+            f"{t}::Validity* validity = nullptr);\n")
+
+    out("template <typename M>\nstruct Tag {\n  using type = M;\n};\n")
+    out("// Calls f(Tag<M>{}) for every message M of the database.")
+    out("template <typename F>\nconstexpr void for_each_message(F&& f) {")
+    for mg in gens:
+        out(f"  f(Tag<{mg.name}>{{}});")
+    if not gens:
+        out("  static_cast<void>(f);")
+    out("}\n")
+    out("namespace detail {")
+    out("constexpr std::uint32_t dispatch_key(std::uint32_t id, bool extended) {")
+    out("  return extended ? (id | 0x80000000u) : id;\n}")
+    out("template <typename M, typename Handler>")
+    out("busrange::Status decode_and_visit(const std::uint8_t* data, std::size_t len, "
+        "Handler& handler) {")
+    out("  M msg{};\n  typename M::Validity validity{};")
+    out("  const busrange::Status status = decode(busrange::Span<const std::uint8_t>(data, len), "
+        "msg, &validity);")
+    out("  if (status == busrange::Status::kOk) {\n    handler(msg, validity);\n  }")
+    out("  return status;\n}\n}  // namespace detail\n")
+    out("// Decodes a received frame with its message's decode and calls")
+    out("// handler(const M& msg, const M::Validity& validity). Returns kOk, kUnknownId (id not in")
+    out("// the database, or in it with the other frame format) or kWrongLength (len differs")
+    out("// from the message's DBC length); the handler is called only on kOk.")
+    out("template <typename Handler>")
+    out("busrange::Status dispatch(std::uint32_t id, bool extended, const std::uint8_t* data,")
+    out("                          std::size_t len, Handler&& handler) {")
+    out("  if (id > (extended ? 0x1FFFFFFFu : 0x7FFu)) {\n    return busrange::Status::kUnknownId;\n  }")
+    if gens:
+        out("  switch (detail::dispatch_key(id, extended)) {")
+        for mg in gens:
+            out(f"    case detail::dispatch_key({mg.name}::kId, {mg.name}::kExtended):")
+            out(f"      return detail::decode_and_visit<{mg.name}>(data, len, handler);")
+        out("    default:\n      return busrange::Status::kUnknownId;\n  }")
+    else:
+        out("  static_cast<void>(data);\n  static_cast<void>(len);\n  static_cast<void>(handler);")
+        out("  return busrange::Status::kUnknownId;")
+    out("}\n")
+    out(f"}}  // namespace {ns}")
+    return "\n".join(w) + "\n"
+
+
+def emit_values(out, g):
+    if not g.s.values:
+        return
+    lo, hi = type_range(g.raw_type)
+    used, entries = set(), []
+    for raw, desc in g.s.values:
+        if not (g.bit_min <= raw <= g.bit_max) or not (lo <= raw <= hi):
+            continue  # a VAL_ entry the signal cannot carry
+        name = "k" + (ident_words(desc) or f"Value{raw}")
+        if name in used:
+            name += f"_{raw if raw >= 0 else 'm' + str(-raw)}"
+        if name in used:
+            continue
+        used.add(name)
+        entries.append((name, raw, desc))
+    out(f"  // VAL_ of {g.s.name} (raw values)")
+    out(f"  enum class {g.name}Values : {g.raw_type} {{")
+    for name, raw, _ in entries:
+        out(f"    {name} = {lit(raw, g.raw_type)},")
+    out("  };")
+    out(f"  static constexpr const char* {g.name}Description({g.raw_type} raw) {{")
+    if entries:
+        out("    switch (raw) {")
+        for name, raw, desc in entries:
+            text = desc.replace("\\", "\\\\").replace('"', '\\"')
+            out(f"      case {lit(raw, g.raw_type)}: return \"{text}\";")
+        out("      default: return nullptr;\n    }")
+    else:
+        out("    static_cast<void>(raw);\n    return nullptr;")
+    out("  }")
+
+
+def emit_source(db, gens, ns, header_name, source_name, phys, fill):
+    w = []
+    out = w.append
+    out(f"// Generated by tools/dbcgen from {os.path.basename(source_name)}. Do not edit.")
+    out(f'#include "{header_name}"\n')
+    out("#include <cstring>\n")
+    out(f"namespace {ns} {{\n")
+    for mg in gens:
+        t = mg.name
+        n = mg.m.length
+        any_sig = bool(mg.signals)
+        # pack
+        out(f"busrange::Status pack(const {t}::Raw& raw, busrange::Span<std::uint8_t> out) {{")
+        out(f"  if (out.size() < {t}::kLength) {{\n    return busrange::Status::kBufferTooSmall;\n  }}")
+        if n:
+            out("  std::uint8_t* const d = out.data();")
+            out(f"  std::memset(d, 0x{fill:02X}, {t}::kLength);  // unused bits")
+        if not any_sig:
+            out("  static_cast<void>(raw);")
+        for g in mg.signals:
+            cond = mg.presence(g)
+            ind = "  "
+            if cond:
+                out(f"  if ({cond}) {{")
+                ind = "    "
+            out(f"{ind}{{")
+            out(f"{ind}  const {g.acc} u = static_cast<{g.acc}>(raw.{g.name});")
+            for byte, lo, cnt, vlo in g.segments:
+                shifted = f"(u >> {vlo}u)" if vlo else "u"
+                if cnt == 8:
+                    out(f"{ind}  d[{byte}] = static_cast<std::uint8_t>({shifted});")
+                else:
+                    keep = 0xFF & ~(((1 << cnt) - 1) << lo)
+                    part = f"({shifted} & 0x{(1 << cnt) - 1:X}u)"
+                    if lo:
+                        part = f"({part} << {lo}u)"
+                    out(f"{ind}  d[{byte}] = static_cast<std::uint8_t>((d[{byte}] & 0x{keep:02X}u) | "
+                        f"{part});")
+            out(f"{ind}}}")
+            if cond:
+                out("  }")
+        out("  return busrange::Status::kOk;\n}\n")
+        # unpack
+        out(f"busrange::Status unpack(busrange::Span<const std::uint8_t> data, {t}::Raw& raw) {{")
+        out(f"  if (data.size() != {t}::kLength) {{\n    return busrange::Status::kWrongLength;\n  }}")
+        if any_sig:
+            out("  const std::uint8_t* const d = data.data();")
+        out(f"  raw = {t}::Raw{{}};")
+        for g in mg.ordered:
+            cond = mg.presence(g)
+            parts = []
+            for byte, lo, cnt, vlo in g.segments:
+                e = f"static_cast<{g.acc}>(d[{byte}])"
+                if lo:
+                    e = f"({e} >> {lo}u)"
+                if cnt < 8:
+                    e = f"({e} & 0x{(1 << cnt) - 1:X}u)"
+                if vlo:
+                    e = f"({e} << {vlo}u)"
+                parts.append(e)
+            expr = " | ".join(parts)
+            ind = "  "
+            if cond:
+                out(f"  if ({cond}) {{")
+                ind = "    "
+            out(f"{ind}{{")
+            out(f"{ind}  const {g.acc} u = {expr};")
+            size = g.s.bit_size
+            accbits = 32 if g.acc == "std::uint32_t" else 64
+            if g.s.is_signed and g.s.value_type == 0:
+                sacc = "std::int32_t" if accbits == 32 else "std::int64_t"
+                if size == accbits:
+                    value = f"static_cast<{sacc}>(u)"
+                else:
+                    mask = lit(1 << (size - 1), g.acc)
+                    value = (f"static_cast<{sacc}>(u ^ {mask}) - static_cast<{sacc}>({mask})")
+                out(f"{ind}  raw.{g.name} = static_cast<{g.raw_type}>({value});  // sign-extend")
+            else:
+                out(f"{ind}  raw.{g.name} = static_cast<{g.raw_type}>(u);")
+            out(f"{ind}}}")
+            if cond:
+                out("  }")
+        out("  return busrange::Status::kOk;\n}\n")
+        emit_to_raw(out, mg, phys)
+        emit_from_raw(out, mg, phys)
+        out(f"busrange::Status encode(const {t}& msg, busrange::Span<std::uint8_t> out, "
+            f"{t}::Validity* saturated) {{")
+        out(f"  if (out.size() < {t}::kLength) {{\n    return busrange::Status::kBufferTooSmall;\n  }}")
+        out(f"  {t}::Raw raw{{}};")
+        out("  const busrange::Status status = to_raw(msg, raw, saturated);")
+        out("  static_cast<void>(pack(raw, out));  // cannot fail: the size was checked")
+        out("  return status;\n}\n")
+        out(f"busrange::Status decode(busrange::Span<const std::uint8_t> data, {t}& msg, "
+            f"{t}::Validity* validity) {{")
+        out(f"  {t}::Raw raw{{}};")
+        out("  const busrange::Status status = unpack(data, raw);")
+        out("  if (status != busrange::Status::kOk) {\n    return status;\n  }")
+        out("  from_raw(raw, msg, validity);")
+        out("  return busrange::Status::kOk;\n}\n")
+    out(f"}}  // namespace {ns}")
+    return "\n".join(w) + "\n"
+
+
+def emit_to_raw(out, mg, phys):
+    t = mg.name
+    out(f"busrange::Status to_raw(const {t}& msg, {t}::Raw& raw, {t}::Validity* saturated) {{")
+    out("  bool any_saturated = false;")
+    for g in mg.signals:
+        s = g.s
+        rt = g.raw_type
+        out("  {")
+        out("    bool sat = false;")
+        if g.phys_int and s.offset == 0:
+            out(f"    {rt} r = static_cast<{rt}>(msg.{g.name});")
+            tmin, tmax = type_range(rt)
+            if g.raw_lo > tmin:
+                out(f"    if (r < {lit(g.raw_lo, rt)}) {{\n      r = {lit(g.raw_lo, rt)};\n"
+                    "      sat = true;\n    }")
+            if g.raw_hi < tmax:
+                out(f"    if (r > {lit(g.raw_hi, rt)}) {{\n      r = {lit(g.raw_hi, rt)};\n"
+                    "      sat = true;\n    }")
+            out(f"    raw.{g.name} = r;")
+        elif g.phys_int:
+            i64 = "std::int64_t"
+            out(f"    {i64} r = static_cast<{i64}>(msg.{g.name}) - {lit(s.offset, i64)};")
+            out(f"    if (r < {lit(g.raw_lo, i64)}) {{\n      r = {lit(g.raw_lo, i64)};\n"
+                "      sat = true;\n    }")
+            out(f"    if (r > {lit(g.raw_hi, i64)}) {{\n      r = {lit(g.raw_hi, i64)};\n"
+                "      sat = true;\n    }")
+            out(f"    raw.{g.name} = static_cast<{rt}>(r);")
+        elif s.value_type == 0:
+            x = f"msg.{g.name}"
+            if s.offset != 0:
+                x = f"({x} - {flit(s.offset, phys)})"
+            if s.factor != 1:
+                x = f"{x} / {flit(s.factor, phys)}"
+            lo, hi = flit(g.raw_lo, phys), flit(g.raw_hi, phys)
+            out(f"    Phys x = {x};")
+            # Saturated means more than rounding was needed; NaN fails both tests.
+            out(f"    if (!(x >= {flit(g.raw_lo - Fraction(1, 2), phys)}) || "
+                f"!(x <= {flit(g.raw_hi + Fraction(1, 2), phys)})) {{\n      sat = true;\n    }}")
+            out(f"    if (!(x >= {lo})) {{\n      x = {lo};\n    }}")
+            out(f"    if (!(x <= {hi})) {{\n      x = {hi};\n    }}")
+            out(f"    raw.{g.name} = busrange::dbc::round_to_nearest<{rt}, Phys>(x);")
+        else:
+            ftype = "float" if s.value_type == 1 else "double"
+            x = f"msg.{g.name}"
+            if s.offset != 0:
+                x = f"({x} - {flit(s.offset, phys)})"
+            if s.factor != 1:
+                x = f"{x} / {flit(s.factor, phys)}"
+            out(f"    Phys x = {x};")
+            if s.has_range:
+                mn, mx = flit((s.minimum - s.offset) / s.factor, phys), \
+                    flit((s.maximum - s.offset) / s.factor, phys)
+                if s.factor < 0:
+                    mn, mx = mx, mn
+                out(f"    if (!(x >= {mn})) {{\n      x = {mn};\n      sat = true;\n    }}")
+                out(f"    if (!(x <= {mx})) {{\n      x = {mx};\n      sat = true;\n    }}")
+            if ftype == "float" and phys == "double":
+                # Beyond float's range the conversion would be undefined.
+                out("    if (x > 3.4028234663852886e38) {\n      x = 3.4028234663852886e38;\n"
+                    "      sat = true;\n    }")
+                out("    if (x < -3.4028234663852886e38) {\n      x = -3.4028234663852886e38;\n"
+                    "      sat = true;\n    }")
+            out(f"    const {ftype} f = static_cast<{ftype}>(x);")
+            out(f"    std::memcpy(&raw.{g.name}, &f, sizeof f);")
+        out(f"    if (saturated != nullptr) {{\n      saturated->{g.name} = sat ? "
+            "busrange::dbc::Validity::kOutOfRange : busrange::dbc::Validity::kValid;\n    }")
+        out("    any_saturated = any_saturated || sat;")
+        out("  }")
+    if not mg.signals:
+        out("  static_cast<void>(msg);\n  static_cast<void>(raw);\n  static_cast<void>(saturated);")
+    out("  return any_saturated ? busrange::Status::kOutOfRange : busrange::Status::kOk;\n}\n")
+
+
+def emit_from_raw(out, mg, phys):
+    t = mg.name
+    out(f"void from_raw(const {t}::Raw& raw, {t}& msg, {t}::Validity* validity) {{")
+    out(f"  msg = {t}{{}};")
+    for g in mg.signals:
+        s = g.s
+        cond = mg.presence(g)
+        out("  {")
+        out(f"    const bool present = {cond if cond else 'true'};")
+        out("    if (present) {")
+        if g.phys_int and s.offset == 0:
+            out(f"      msg.{g.name} = static_cast<{g.phys_type}>(raw.{g.name});")
+        elif g.phys_int:
+            out(f"      msg.{g.name} = static_cast<{g.phys_type}>(static_cast<std::int64_t>"
+                f"(raw.{g.name}) + {lit(s.offset, 'std::int64_t')});")
+        else:
+            if s.value_type == 0:
+                v = f"static_cast<Phys>(raw.{g.name})"
+            else:
+                ftype = "float" if s.value_type == 1 else "double"
+                out(f"      {ftype} f;")
+                out(f"      std::memcpy(&f, &raw.{g.name}, sizeof f);")
+                v = "f" if ftype == phys else "static_cast<Phys>(f)"
+            if s.factor != 1:
+                v = f"{v} * {flit(s.factor, phys)}"
+            if s.offset != 0:
+                v = f"{v} + {flit(s.offset, phys)}"
+            out(f"      msg.{g.name} = {v};")
+        out("    }")
+        out("    if (validity != nullptr) {")
+        out("      busrange::dbc::Validity v = busrange::dbc::Validity::kValid;")
+        var = f"raw.{g.name}"
+        out("      if (!present) {\n        v = busrange::dbc::Validity::kNotPresent;")
+        if g.na:
+            out(f"      }} else if ({var} >= {lit(g.na[0], g.raw_type)}) {{")
+            out("        v = busrange::dbc::Validity::kNotAvailable;")
+        if g.err:
+            checks = " && ".join(g.range_checks(var, g.err[0], g.err[1])) or "true"
+            out(f"      }} else if ({checks}) {{")
+            out("        v = busrange::dbc::Validity::kError;")
+        if s.value_type == 0:
+            inside = g.range_checks(var, g.raw_lo, g.raw_hi)
+            # Checks the bit range already implies would be always-true comparisons.
+            lo_needed = g.raw_lo > g.bit_min
+            hi_needed = g.raw_hi < g.bit_max
+            inside = [c for c in inside if (">=" in c and lo_needed) or ("<=" in c and hi_needed)]
+            if inside:
+                out(f"      }} else if (!({' && '.join(inside)})) {{")
+                out("        v = busrange::dbc::Validity::kOutOfRange;")
+        elif s.has_range:
+            out(f"      }} else if (!(msg.{g.name} >= {flit(s.minimum, phys)} && "
+                f"msg.{g.name} <= {flit(s.maximum, phys)})) {{")
+            out("        v = busrange::dbc::Validity::kOutOfRange;")
+        out("      }")
+        out(f"      validity->{g.name} = v;")
+        out("    }")
+        out("  }")
+    if not mg.signals:
+        out("  static_cast<void>(raw);\n  static_cast<void>(validity);")
+    out("}\n")
+
+
+def emit_reflect(db, gens, ns, header_name, source_name):
+    w = []
+    out = w.append
+    out(f"// Generated by tools/dbcgen from {os.path.basename(source_name)}. Do not edit.")
+    out("// Index-based access to every signal, for host tests (oracle, round trips). Not for the")
+    out("// ECU: it converts to double.")
+    out("#pragma once\n")
+    out("#include <array>\n#include <cstddef>\n#include <cstdint>\n")
+    out(f'#include "{header_name}"\n')
+    out(f"namespace {ns}::reflect {{\n")
+    out("struct SignalInfo {")
+    out("  const char* name;\n  std::uint16_t start_bit;\n  std::uint8_t bit_size;")
+    out("  bool big_endian;\n  bool is_signed;\n  busrange::dbc::ValueType value_type;")
+    out("  double factor;\n  double offset;")
+    out("  std::int64_t raw_min_s;  // valid raw range of signed signals")
+    out("  std::int64_t raw_max_s;")
+    out("  std::uint64_t raw_min_u;  // valid raw range of unsigned signals")
+    out("  std::uint64_t raw_max_u;")
+    out("  bool overlaps;  // shares bits with a signal that can be in the same frame")
+    out("};\n")
+    out("inline std::int64_t sign_extend(std::uint64_t u, unsigned bits) {")
+    out("  if (bits == 64) {\n    return static_cast<std::int64_t>(u);\n  }")
+    out("  const std::uint64_t m = 1ull << (bits - 1);")
+    out("  u &= (m << 1) - 1;")
+    out("  return static_cast<std::int64_t>(u ^ m) - static_cast<std::int64_t>(m);\n}\n")
+    out("template <typename M>\nstruct Message;\n")
+    for mg in gens:
+        t = mg.name
+        n = len(mg.signals)
+        out(f"template <>\nstruct Message<{t}> {{")
+        out(f"  static constexpr std::array<SignalInfo, {n}> kSignals{{{{")
+        for g in mg.signals:
+            s = g.s
+            vt = ["kInteger", "kFloat32", "kFloat64"][s.value_type]
+            if g.s.is_signed and s.value_type == 0:
+                rs = f"{lit(g.raw_lo, 'std::int64_t')}, {lit(g.raw_hi, 'std::int64_t')}, 0, 0"
+            else:
+                rs = f"0, 0, {lit(g.raw_lo, 'std::uint64_t')}, {lit(g.raw_hi, 'std::uint64_t')}"
+            out(f'      {{"{s.name}", {s.start_bit}, {s.bit_size}, {str(s.big_endian).lower()}, '
+                f"{str(s.is_signed).lower()}, busrange::dbc::ValueType::{vt}, "
+                f"{flit(s.factor, 'double')}, {flit(s.offset, 'double')}, {rs}, "
+                f"{str(s.name in mg.overlapping).lower()}}},")
+        out("  }};")
+        mask = lambda g: lit((1 << g.s.bit_size) - 1, "std::uint64_t")  # noqa: E731
+        # get_raw: the raw value as its bit pattern (low bit_size bits).
+        out(f"  static std::uint64_t get_raw(const {t}::Raw& raw, std::size_t i) {{")
+        out("    switch (i) {")
+        for i, g in enumerate(mg.signals):
+            v = f"static_cast<std::uint64_t>(static_cast<std::int64_t>(raw.{g.name}))" \
+                if g.raw_type.startswith("std::int") else f"static_cast<std::uint64_t>(raw.{g.name})"
+            out(f"      case {i}: return {v} & {mask(g)};")
+        out("      default: return 0;\n    }\n  }")
+        out(f"  static void set_raw({t}::Raw& raw, std::size_t i, std::uint64_t bits) {{")
+        out("    switch (i) {")
+        for i, g in enumerate(mg.signals):
+            if g.raw_type.startswith("std::int"):
+                v = f"static_cast<{g.raw_type}>(sign_extend(bits, {g.s.bit_size}))"
+            else:
+                v = f"static_cast<{g.raw_type}>(bits & {mask(g)})"
+            out(f"      case {i}: raw.{g.name} = {v}; break;")
+        out("      default: break;\n    }\n  }")
+        out(f"  static double get_phys(const {t}& msg, std::size_t i) {{")
+        out("    switch (i) {")
+        for i, g in enumerate(mg.signals):
+            out(f"      case {i}: return static_cast<double>(msg.{g.name});")
+        out("      default: return 0;\n    }\n  }")
+        out(f"  static void set_phys({t}& msg, std::size_t i, double value) {{")
+        out("    switch (i) {")
+        for i, g in enumerate(mg.signals):
+            out(f"      case {i}: msg.{g.name} = static_cast<{g.phys_type}>(value); break;")
+        out("      default: break;\n    }\n  }")
+        out(f"  static busrange::dbc::Validity get_validity(const {t}::Validity& v, std::size_t i) {{")
+        out("    switch (i) {")
+        for i, g in enumerate(mg.signals):
+            out(f"      case {i}: return v.{g.name};")
+        out("      default: return busrange::dbc::Validity::kNotPresent;\n    }\n  }")
+        out(f"  static bool is_present(const {t}::Raw& raw, std::size_t i) {{")
+        out("    switch (i) {")
+        for i, g in enumerate(mg.signals):
+            cond = mg.presence(g)
+            out(f"      case {i}: return {cond if cond else 'true'};")
+        out("      default: return false;\n    }\n  }")
+        if not any(mg.presence(g) for g in mg.signals):
+            pass
+        out("};\n")
+    out(f"}}  // namespace {ns}::reflect")
+    return "\n".join(w) + "\n"
+
+
+def write(path, text):
+    with open(path, "w", encoding="utf-8") as f:
+        f.write(text)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(
+        prog="dbcgen", description="Generate C++17 encode/decode code from a DBC file. "
+        "Errors are reported as file:line: message, with exit status 1.")
+    ap.add_argument("dbc", help="input .dbc file")
+    ap.add_argument("--out-dir", required=True, help="folder for the generated files")
+    ap.add_argument("--name", required=True, help="base name of the generated files")
+    ap.add_argument("--namespace", required=True, help="C++ namespace, e.g. busrange::dbc::bus")
+    ap.add_argument("--include-prefix", default="",
+                    help="prefix of the header in the generated #include, e.g. dbc/")
+    ap.add_argument("--phys-type", choices=("float", "double"), default="float",
+                    help="type of scaled physical values; signals that cannot round-trip at "
+                    "the raw level in it are refused")
+    ap.add_argument("--fill-byte", type=lambda v: int(v, 0), default=0,
+                    help="value of payload bits no signal covers (J1939: 0xFF)")
+    ap.add_argument("--lenient", action="store_true",
+                    help="accept known defects of real files with a warning: signals beyond "
+                    "the DLC (left out), references to missing signals, a last ';' missing")
+    args = ap.parse_args(argv)
+    try:
+        db = parse_file(args.dbc, args.lenient)
+        for warning in db.warnings:
+            print(warning, file=sys.stderr)
+        j1939 = db.attributes.get("ProtocolType") == "J1939" or \
+            db.attribute(db, "ProtocolType") == "J1939"
+        gens = [MessageGen(db, m, args.phys_type, j1939, args.lenient) for m in db.messages]
+    except DbcError as e:
+        print(e, file=sys.stderr)
+        return 1
+    header = args.include_prefix + args.name + ".hpp"
+    os.makedirs(args.out_dir, exist_ok=True)
+    write(os.path.join(args.out_dir, args.name + ".hpp"),
+                     emit_header(db, gens, args.namespace, header, args.dbc, args.phys_type))
+    write(os.path.join(args.out_dir, args.name + ".cpp"),
+                     emit_source(db, gens, args.namespace, header, args.dbc, args.phys_type,
+                                 args.fill_byte))
+    write(os.path.join(args.out_dir, args.name + "_reflect.hpp"),
+                     emit_reflect(db, gens, args.namespace, header, args.dbc))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
