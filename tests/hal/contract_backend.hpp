@@ -38,5 +38,6 @@ struct BackendParam {
 std::unique_ptr<Backend> MakeLoopback();
 std::unique_ptr<Backend> MakeReplay();
 std::unique_ptr<Backend> MakeSocketCan();
+std::string CanInterface();  // the vcan interface the SocketCAN tests use
 
 }  // namespace busrange::hal::contract

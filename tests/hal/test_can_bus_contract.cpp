@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <cstring>
 #include <vector>
 
@@ -40,7 +41,10 @@ class CanBusContract : public ::testing::TestWithParam<BackendParam> {
   void SetUp() override {
     backend_ = GetParam().make();
     const std::string why = backend_->Unavailable();
-    if (!why.empty()) GTEST_SKIP() << why;
+    if (!why.empty()) {
+      if (std::getenv("BUSRANGE_REQUIRE_CAN") != nullptr) FAIL() << why;
+      GTEST_SKIP() << why;
+    }
   }
 
   void SendAll(const std::vector<CanFrame>& frames) {
@@ -221,7 +225,7 @@ TEST_P(CanBusContract, ErrorFramesAreReportedAsBusErrorsPastFilters) {
 }
 
 std::vector<BackendParam> Backends() {
-  return {{"loopback", &MakeLoopback}, {"replay", &MakeReplay}};
+  return {{"loopback", &MakeLoopback}, {"replay", &MakeReplay}, {"socketcan", &MakeSocketCan}};
 }
 
 INSTANTIATE_TEST_SUITE_P(AllBackends, CanBusContract, ::testing::ValuesIn(Backends()),
