@@ -33,4 +33,6 @@ endif()
 if(BUSRANGE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+elseif(CMAKE_CROSSCOMPILING)
+  add_subdirectory(tests/ecu)  # test images that run under QEMU
 endif()

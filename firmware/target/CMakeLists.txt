@@ -1,0 +1,17 @@
+# ECU start-up for the emulated Cortex-M4F (QEMU mps2-an386): vector table, reset
+# handler, linker script with ECU-like sizes, and semihosting for test images only.
+add_library(busrange_target_startup STATIC startup_m4.cpp semihosting.cpp)
+target_link_libraries(busrange_target_startup PUBLIC busrange_common PRIVATE busrange_core_flags)
+
+set(BUSRANGE_LINKER_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld CACHE INTERNAL "")
+# Any use of the heap or of exceptions fails the link: the wrapped symbols are never
+# defined (notes: keeping the heap out).
+set(BUSRANGE_NO_HEAP_WRAPS malloc free calloc realloc _malloc_r _free_r _calloc_r _realloc_r
+    _sbrk _sbrk_r _Znwj _Znaj _ZnwjRKSt9nothrow_t _ZnajRKSt9nothrow_t _ZdlPv _ZdaPv _ZdlPvj _ZdaPvj
+    __cxa_allocate_exception __cxa_throw)
+set(BUSRANGE_TARGET_LINK_OPTIONS -T${BUSRANGE_LINKER_SCRIPT} -nostartfiles -Wl,--gc-sections
+    -Wl,--print-memory-usage CACHE INTERNAL "")
+foreach(sym ${BUSRANGE_NO_HEAP_WRAPS})
+  list(APPEND BUSRANGE_TARGET_LINK_OPTIONS -Wl,--wrap=${sym})
+endforeach()
+set(BUSRANGE_TARGET_LINK_OPTIONS ${BUSRANGE_TARGET_LINK_OPTIONS} CACHE INTERNAL "")
