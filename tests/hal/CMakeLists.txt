@@ -8,3 +8,14 @@ add_executable(test_hal_contract test_can_bus_contract.cpp contract_loopback.cpp
   contract_socketcan.cpp test_socketcan_interop.cpp)
 target_link_libraries(test_hal_contract PRIVATE busrange_hal_host GTest::gtest_main busrange_host_warnings)
 gtest_discover_tests(test_hal_contract)
+
+# The contract and interop suites for real, on vcan0 inside User-Mode Linux (one VM boot).
+# Exit 77 (skipped) when UML cannot run programs on this host at all.
+find_program(BUSRANGE_LINUX_UML linux.uml)
+if(BUSRANGE_LINUX_UML)
+  add_test(NAME hal_contract_socketcan_vcan
+    COMMAND ${PROJECT_SOURCE_DIR}/tests/hil/uml/run-in-uml.sh
+      --workdir ${CMAKE_CURRENT_BINARY_DIR}/uml-hal-contract --timeout 60 --
+      $<TARGET_FILE:test_hal_contract> --gtest_filter=*socketcan*:SocketCanInterop.*)
+  set_tests_properties(hal_contract_socketcan_vcan PROPERTIES LABELS hil SKIP_RETURN_CODE 77 TIMEOUT 90)
+endif()
