@@ -4,6 +4,7 @@
 #pragma once
 
 #include <memory>
+#include <ostream>
 #include <string>
 
 #include "hal/can_bus.hpp"
@@ -34,6 +35,8 @@ struct BackendParam {
   const char* name;
   BackendFactory make;
 };
+// GoogleTest prints parameters with this (else as raw bytes in ctest's test names).
+inline void PrintTo(const BackendParam& param, std::ostream* os) { *os << param.name; }
 
 std::unique_ptr<Backend> MakeLoopback();
 std::unique_ptr<Backend> MakeReplay();

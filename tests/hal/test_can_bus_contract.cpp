@@ -224,8 +224,6 @@ TEST_P(CanBusContract, ErrorFramesAreReportedAsBusErrorsPastFilters) {
   ExpectNothingMore();
 }
 
-void PrintTo(const BackendParam& param, std::ostream* os) { *os << param.name; }
-
 std::vector<BackendParam> Backends() {
   return {{"loopback", &MakeLoopback}, {"replay", &MakeReplay}, {"socketcan", &MakeSocketCan}};
 }
