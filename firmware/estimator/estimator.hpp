@@ -1,0 +1,254 @@
+// Estimator: the pure core of the range estimator. Inputs and dt in, outputs out; no
+// heap, no I/O, no clock. Templated on the scalar (double: host reference, float: ECU)
+// and on the regen block of its bus model (model/regen.hpp).
+//
+// Per tick (step):
+//  1. Signal checks (signals.hpp): stale, out of range, implausible jump; dt < 0 or NaN
+//     is "time going backwards" and integrates nothing; dt is capped at kMaxDt_s.
+//  2. Acceleration from the speed signal at its own rate: on each accepted speed sample,
+//     a = (v - v_prev) / (its interval), low-passed to first order with accel_tau_s; held
+//     between samples, so the 10 ms model never sees a differentiated step.
+//  3. Bus model (measured speed, that acceleration, grade 0, aux power = measured aux
+//     current x voltage) -> modelled current, voltage and (own counter) modelled SoC.
+//  4. Current source, in this order: measured battery current; else motor + aux inverter
+//     currents (eq. 17); else the modelled current. Voltage: measured, else modelled.
+//  5. Measured SoC: the current in an integer Coulomb counter. At rest (|I| < rest_current_A
+//     for rest_time_s) it is pulled towards the OCV-table SoC of V + R0 I with a first-order
+//     blend (time constant ocv_blend_tau_s): no jump. The table has no temperature axis
+//     (it is the 25 degC curve), so the correction is inhibited when the measured pack
+//     temperature lies outside [rest_min_temp_C, rest_max_temp_C].
+//  6. Capacity: at the start of each rest, delta charge / delta SoC_ocv since the previous
+//     rest, if |delta SoC| >= capacity_min_delta_soc, updates the capacity with gain
+//     capacity_gain, bounded to [capacity_min, capacity_max] x nominal.
+//  7. Energy (V x I), distance (integral of speed), kWh/km for the trip and over the last
+//     window_m of distance (a ring of fixed segments).
+//  8. Range = usable energy down to the reserve SoC / expected consumption (see range()).
+//  9. Route completion, time-sliced (route.hpp).
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+#include "firmware/common/status.hpp"
+#include "firmware/estimator/integral.hpp"
+#include "firmware/estimator/nv_record.hpp"
+#include "firmware/estimator/route.hpp"
+#include "firmware/estimator/signals.hpp"
+#include "firmware/model/bus_model.hpp"
+#include "firmware/numerics/coulomb_counter.hpp"
+#include "firmware/numerics/lookup_table.hpp"
+#include "firmware/vehicle/vehicle_params.hpp"
+
+namespace busrange::estimator {
+
+inline constexpr std::size_t kWindowSegments = 50;
+
+struct EstimatorConfig {
+  // Signals: DBC cycle time and range, plus a jump limit (per sample).
+  std::array<SignalLimits, kSignalCount> signals{{
+      {0.1, 0.0, 40.0, 2.0},          // vehicle speed: 2 m/s in 100 ms = 20 m/s^2
+      {0.01, -1000.0, 1000.0, 400.0}, // battery current
+      {0.01, 300.0, 800.0, 60.0},     // battery voltage
+      {1.0, -40.0, 85.0, 5.0},        // battery temperature
+      {0.01, -1000.0, 1000.0, 400.0}, // motor inverter current
+      {0.01, -100.0, 200.0, 100.0},   // aux inverter current
+      {1.0, 0.0, 200000.0, 0.0},      // route distance to go (jumps at a new route)
+  }};
+  // Rest correction
+  double rest_current_A = 5.0;
+  double rest_time_s = 600.0;
+  double ocv_blend_tau_s = 30.0;
+  double rest_min_temp_C = 5.0;
+  double rest_max_temp_C = 45.0;
+  double power_up_current_A = 30.0;  // at key-on after a rest, aux may already draw
+  double initial_soc = 0.5;          // used only until the first voltage if nothing is stored
+  // Capacity
+  double capacity_min = 0.70;  // x nominal
+  double capacity_max = 1.05;
+  double capacity_gain = 0.3;
+  double capacity_min_delta_soc = 0.2;
+  // Acceleration filter
+  double accel_tau_s = 0.5;
+  // Energy window and range
+  double window_m = 5000.0;             // rolling window: the last 5 km
+  double measured_weight_max = 0.7;     // share of the measured rate once the window is full
+  double default_consumption_J_m = 4320.0;  // 1.2 kWh/km until anything is known
+  double min_consumption_J_m = 1080.0;  // 0.3 kWh/km: floor, so range stays finite
+  double max_consumption_J_m = 18000.0; // 5 kWh/km
+  // Route look-ahead
+  double route_step_m = 20.0;
+  std::uint32_t route_quota = 16;  // profile steps per tick
+};
+
+enum class CurrentSource : std::uint8_t { kBattery = 0, kInverters, kModel };
+
+constexpr const char* to_string(CurrentSource s) {
+  switch (s) {
+    case CurrentSource::kBattery: return "battery";
+    case CurrentSource::kInverters: return "inverters";
+    case CurrentSource::kModel: return "model";
+  }
+  return "unknown";
+}
+
+// Faults beyond the per-signal bits (fault_bit(signal, fault), bits 0..20).
+enum EstimatorFault : std::uint32_t {
+  kFaultTimeBackwards = 1u << 24,
+  kFaultOverrun = 1u << 25,          // set by the task (note_overrun)
+  kFaultCurrentFallback = 1u << 26,  // battery current lost: inverters or model in use
+  kFaultNvInvalid = 1u << 27,        // the stored record was unusable (set by restore)
+};
+
+struct FaultCounters {
+  std::array<std::array<std::uint32_t, kSignalFaultCount>, kSignalCount> signal{};
+  std::uint32_t time_backwards = 0;
+  std::uint32_t overrun = 0;
+  std::uint32_t current_fallback = 0;  // times the source left the battery current
+};
+
+template <typename T>
+struct EstimatorInputs {
+  std::array<SignalSample<T>, kSignalCount> signals{};
+  SignalSample<T>& operator[](Signal s) { return signals[index(s)]; }
+  const SignalSample<T>& operator[](Signal s) const { return signals[index(s)]; }
+};
+
+template <typename T>
+struct EstimatorOutputs {
+  // State of charge and health
+  T soc = T(0);              // measured (Coulomb + OCV), 0..1
+  T soc_model = T(0);        // the model's own Coulomb count from the same start
+  T capacity_Ah = T(0);      // estimated usable capacity
+  T soh = T(0);              // capacity / nominal
+  bool resting = false;      // the pack has rested long enough for OCV
+  bool ocv_correcting = false;
+  // Current
+  T battery_current_A = T(0);  // the one counted (see source)
+  CurrentSource current_source = CurrentSource::kBattery;
+  T model_current_A = T(0);
+  T battery_voltage_V = T(0);
+  T accel_m_s2 = T(0);
+  // Energy
+  T consumed_kWh = T(0);
+  T regenerated_kWh = T(0);
+  T distance_km = T(0);
+  T trip_kWh_per_km = T(0);
+  T window_kWh_per_km = T(0);
+  T model_kWh_per_km = T(0);   // the model's rate for the route ahead (or the window)
+  T expected_kWh_per_km = T(0);
+  // Range
+  T usable_kWh = T(0);        // down to the reserve SoC
+  T range_km = T(0);
+  T range_low_km = T(0);      // at the highest plausible consumption
+  T range_high_km = T(0);     // at the lowest
+  // Route
+  bool route_valid = false;
+  bool route_can_complete = false;
+  T route_end_soc = T(0);
+  // Faults
+  std::uint32_t faults = 0;
+};
+
+template <typename T, typename Regen = model::RegenEfficiencyTable<T>>
+class Estimator {
+ public:
+  static constexpr double kMaxDt_s = 1.0;  // a longer gap is not integrated beyond this
+
+  Estimator(const VehicleParams& p, const EstimatorConfig& c) : Estimator(p, c, Regen(p)) {}
+  Estimator(const VehicleParams& p, const EstimatorConfig& c, const Regen& regen);
+
+  // At power-up, before the first step: the stored record and how long the bus was off
+  // (0 if unknown). Rested long enough: the first step with |I| < power_up_current_A sets
+  // the SoC from OCV at once (nothing has been shown yet, so nothing jumps).
+  // Returns: kOk; kParseError (record unusable: the SoC will come from the first voltage).
+  Status restore(Span<const std::uint8_t> record, double off_time_s);
+  // What to store; `now_us` is stamped into the record.
+  PersistentState persistent_state(std::int64_t now_us) const;
+
+  // Replaces the route profile. Returns: kOk; kInvalidArgument (fewer than two points).
+  Status set_route(const RouteProfile& profile) { return route_.set_profile(profile); }
+
+  const EstimatorOutputs<T>& step(const EstimatorInputs<T>& in, T dt_s);
+
+  // The 10 ms task reports a tick that overran its period.
+  void note_overrun() {
+    ++counters_.overrun;
+    overrun_pending_ = true;
+  }
+
+  const EstimatorOutputs<T>& outputs() const { return out_; }
+  const FaultCounters& counters() const { return counters_; }
+  const SignalMonitor<T>& monitor(Signal s) const { return monitors_[index(s)]; }
+  const model::BusModel<T, Regen>& bus() const { return bus_; }
+  double capacity_As() const { return capacity_As_; }
+
+  // Battery energy from `soc_low` to `soc_high` at OCV (J): capacity x the integral of
+  // the pack OCV over SoC (exact for the piecewise-linear table).
+  T energy_between_J(T soc_low, T soc_high) const;
+
+ private:
+  struct Segment {
+    std::int64_t distance_um = 0;
+    std::int64_t energy_mJ = 0;
+    std::int64_t model_energy_mJ = 0;
+  };
+
+  T usable_energy_J(T soc) const { return energy_between_J(reserve_soc_, soc); }
+  void update_rest(T current_A, T voltage_V, bool current_measured, bool voltage_measured, T dt);
+  void update_capacity(T soc_ocv);
+  void update_window(std::int32_t distance_um, std::int32_t energy_mJ, std::int32_t model_energy_mJ);
+  void update_range();
+  void sanitize();
+
+  EstimatorConfig config_;
+  model::BusModel<T, Regen> bus_;
+  std::array<SignalMonitor<T>, kSignalCount> monitors_{};
+  numerics::Table1D<T, kOcvTableCapacity> pack_ocv_;
+  T reserve_soc_;
+  T nominal_capacity_As_;
+  T r0_ohm_;
+  T default_aux_power_W_;
+  double nominal_capacity_As_d_;
+  double capacity_As_;
+  numerics::CoulombCounter<T> soc_counter_;
+  numerics::CoulombCounter<T> model_counter_;
+  bool soc_known_ = false;  // false: the first voltage sets it
+  bool model_soc_started_ = false;
+  // Rest and capacity
+  T rest_s_ = T(0);
+  bool resting_ = false;
+  bool power_up_snap_ = false;
+  Integral<T> charge_since_anchor_{numerics::CoulombCounter<T>::kUnit_As};
+  T anchor_soc_ = T(-1);
+  // Acceleration
+  T accel_ = T(0);
+  T speed_prev_ = T(0);
+  T since_speed_s_ = T(0);
+  bool have_speed_prev_ = false;
+  // Energy
+  Integral<T> consumed_{1e-3};     // mJ
+  Integral<T> regenerated_{1e-3};
+  Integral<T> model_energy_{1e-3};
+  Integral<T> distance_{1e-6};     // um
+  std::array<Segment, kWindowSegments> window_{};
+  std::size_t window_head_ = 0;    // the segment being filled
+  std::size_t window_full_ = 0;    // closed segments in the ring
+  Segment window_sum_{};          // over the whole ring
+  std::int64_t segment_um_;
+  // Route
+  RoutePredictor<T, Regen> route_;
+  // Faults
+  FaultCounters counters_{};
+  bool overrun_pending_ = false;
+  std::uint32_t sticky_faults_ = 0;
+  bool on_fallback_ = false;
+  EstimatorOutputs<T> out_{};
+};
+
+extern template class Estimator<double>;
+extern template class Estimator<float>;
+
+}  // namespace busrange::estimator
+
+#include "firmware/estimator/estimator_impl.hpp"

@@ -1,0 +1,371 @@
+// Estimator member definitions (included by estimator.hpp; templates over T and Regen).
+#pragma once
+
+namespace busrange::estimator {
+
+template <typename T, typename Regen>
+Estimator<T, Regen>::Estimator(const VehicleParams& p, const EstimatorConfig& c, const Regen& regen)
+    : config_(c),
+      bus_(p, regen),
+      pack_ocv_(p.cell_ocv_vs_soc.as<T>()),
+      reserve_soc_(numerics::from_double<T>(p.reserve_soc)),
+      nominal_capacity_As_(numerics::from_double<T>(p.capacity_As())),
+      r0_ohm_(numerics::from_double<T>(p.r_discharge_ohm)),
+      default_aux_power_W_(numerics::from_double<T>(p.aux_power_W)),
+      nominal_capacity_As_d_(p.capacity_As()),
+      capacity_As_(p.capacity_As()),
+      soc_counter_(p.capacity_As(), c.initial_soc),
+      model_counter_(p.capacity_As(), c.initial_soc),
+      segment_um_(static_cast<std::int64_t>(c.window_m / static_cast<double>(kWindowSegments - 1) * 1e6)),
+      route_(c.route_step_m, c.route_quota) {
+  const T n = numerics::from_double<T>(static_cast<double>(p.cells_series));
+  for (std::size_t i = 0; i < pack_ocv_.size; ++i) pack_ocv_.y[i] = pack_ocv_.y[i] * n;
+  for (std::size_t i = 0; i < kSignalCount; ++i) monitors_[i] = SignalMonitor<T>(c.signals[i]);
+}
+
+template <typename T, typename Regen>
+Status Estimator<T, Regen>::restore(Span<const std::uint8_t> record, double off_time_s) {
+  const Result<PersistentState> r = decode_nv_record(record);
+  if (!r.ok()) {
+    sticky_faults_ |= kFaultNvInvalid;
+    return Status::kParseError;
+  }
+  const PersistentState& s = r.value();
+  const double lo = config_.capacity_min * nominal_capacity_As_d_;
+  const double hi = config_.capacity_max * nominal_capacity_As_d_;
+  capacity_As_ = numerics::clamp(s.capacity_As, lo, hi);
+  soc_counter_ = numerics::CoulombCounter<T>(capacity_As_, s.soc);
+  model_counter_ = soc_counter_;
+  soc_known_ = true;
+  anchor_soc_ = static_cast<T>(s.anchor_soc);
+  charge_since_anchor_.reset();
+  charge_since_anchor_.add_counts(s.charge_since_anchor_uAs);
+  power_up_snap_ = off_time_s >= config_.rest_time_s;
+  return Status::kOk;
+}
+
+template <typename T, typename Regen>
+PersistentState Estimator<T, Regen>::persistent_state(std::int64_t now_us) const {
+  PersistentState s;
+  s.soc = static_cast<double>(soc_counter_.soc());
+  s.capacity_As = capacity_As_;
+  s.charge_since_anchor_uAs = charge_since_anchor_.counts();
+  s.anchor_soc = static_cast<double>(anchor_soc_);
+  s.saved_at_us = now_us;
+  return s;
+}
+
+template <typename T, typename Regen>
+T Estimator<T, Regen>::energy_between_J(T soc_low, T soc_high) const {
+  const T a = numerics::clamp(soc_low, T(0), T(1));
+  const T b = numerics::clamp(soc_high, T(0), T(1));
+  if (!(b > a)) return T(0);
+  // Trapezoids between a, the breakpoints inside (a, b), and b: exact for a linear table.
+  T area = T(0);
+  T x_prev = a;
+  T y_prev = pack_ocv_(a);
+  for (std::size_t i = 0; i <= pack_ocv_.size; ++i) {
+    const T x = i < pack_ocv_.size ? pack_ocv_.x[i] : b;
+    if (!(x > x_prev)) continue;
+    const T xe = numerics::min(x, b);
+    const T ye = pack_ocv_(xe);
+    area += (xe - x_prev) * (y_prev + ye) * T(0.5);
+    x_prev = xe;
+    y_prev = ye;
+    if (!(xe < b)) break;
+  }
+  return area * static_cast<T>(capacity_As_);
+}
+
+template <typename T, typename Regen>
+const EstimatorOutputs<T>& Estimator<T, Regen>::step(const EstimatorInputs<T>& in, T dt_s) {
+  std::uint32_t faults = sticky_faults_;
+  T dt = dt_s;
+  if (!(dt >= T(0))) {  // also NaN
+    ++counters_.time_backwards;
+    faults |= kFaultTimeBackwards;
+    dt = T(0);
+  }
+  dt = numerics::min(dt, T(kMaxDt_s));
+  if (overrun_pending_) {
+    faults |= kFaultOverrun;
+    overrun_pending_ = false;
+  }
+
+  for (std::size_t i = 0; i < kSignalCount; ++i) {
+    SignalMonitor<T>& m = monitors_[i];
+    m.update(in.signals[i], dt);
+    const auto s = static_cast<Signal>(i);
+    if (m.stale()) faults |= fault_bit(s, SignalFault::kStale);
+    if (m.range_fault()) faults |= fault_bit(s, SignalFault::kRange);
+    if (m.jump_fault()) faults |= fault_bit(s, SignalFault::kJump);
+    for (std::size_t f = 0; f < kSignalFaultCount; ++f) {
+      counters_.signal[i][f] = m.count(static_cast<SignalFault>(f));
+    }
+  }
+  const SignalMonitor<T>& speed = monitor(Signal::kVehicleSpeed);
+  const SignalMonitor<T>& battery_current = monitor(Signal::kBatteryCurrent);
+  const SignalMonitor<T>& voltage = monitor(Signal::kBatteryVoltage);
+  const SignalMonitor<T>& motor_current = monitor(Signal::kMotorInverterCurrent);
+  const SignalMonitor<T>& aux_current = monitor(Signal::kAuxInverterCurrent);
+  const SignalMonitor<T>& to_go = monitor(Signal::kRouteDistanceToGo);
+
+  // Acceleration at the speed signal's rate, held between its samples.
+  since_speed_s_ = numerics::min(since_speed_s_ + dt, T(kMaxDt_s));
+  if (speed.accepted()) {
+    if (have_speed_prev_ && since_speed_s_ > T(0)) {
+      const T raw = (speed.value() - speed_prev_) / since_speed_s_;
+      const T alpha = since_speed_s_ / (static_cast<T>(config_.accel_tau_s) + since_speed_s_);
+      accel_ += alpha * (raw - accel_);
+    }
+    speed_prev_ = speed.value();
+    since_speed_s_ = T(0);
+    have_speed_prev_ = true;
+  }
+  if (!speed.usable()) {
+    accel_ = T(0);
+    have_speed_prev_ = false;
+  }
+  const T v = speed.usable() ? speed.value() : T(0);
+
+  // The model, driven by the measured speed and aux load.
+  const T soc = soc_counter_.soc();
+  const T v_link = voltage.usable() ? voltage.value() : bus_.battery().ocv_V(soc);
+  model::ModelInputs<T> mi;
+  mi.speed_m_s = v;
+  mi.accel_m_s2 = accel_;
+  mi.aux_power_W = aux_current.usable() ? numerics::max(aux_current.value() * v_link, T(0)) : default_aux_power_W_;
+  const model::ModelOutputs<T> mo = bus_.step(mi, soc);
+
+  // Current source: battery sensor, else the inverters (eq. 17), else the model.
+  T current = mo.battery_current_A;
+  CurrentSource source = CurrentSource::kModel;
+  if (battery_current.usable()) {
+    current = battery_current.value();
+    source = CurrentSource::kBattery;
+  } else if (motor_current.usable() && aux_current.usable()) {
+    current = motor_current.value() + aux_current.value();
+    source = CurrentSource::kInverters;
+  }
+  if (source != CurrentSource::kBattery) {
+    faults |= kFaultCurrentFallback;
+    if (!on_fallback_) ++counters_.current_fallback;
+  }
+  on_fallback_ = source != CurrentSource::kBattery;
+  const bool current_measured = source != CurrentSource::kModel;
+  const T volts = voltage.usable() ? voltage.value() : mo.battery_voltage_V;
+
+  // No stored SoC: the first measured voltage gives it (OCV of V + R0 I).
+  if (!soc_known_ && voltage.usable() && current_measured) {
+    const double s0 = static_cast<double>(pack_ocv_.inverse(volts + r0_ohm_ * current));
+    soc_counter_.set_soc(s0);
+    model_counter_.set_soc(s0);
+    soc_known_ = true;
+  }
+  if (soc_known_) {
+    soc_counter_.add(current, dt);
+    charge_since_anchor_.add(current, dt);
+  }
+  model_counter_.add(mo.battery_current_A, dt);
+  update_rest(current, volts, current_measured, voltage.usable(), dt);
+
+  // Energy, distance, and the rolling window.
+  const std::int32_t e_mJ = Integral<T>::to_counts(volts * current * dt * T(1000));
+  (e_mJ >= 0 ? consumed_ : regenerated_).add_counts(e_mJ >= 0 ? e_mJ : -e_mJ);
+  const std::int32_t em_mJ = model_energy_.add(mo.battery_power_W, dt);
+  const std::int32_t d_um = distance_.add(v, dt);
+  update_window(d_um, e_mJ, em_mJ);
+
+  if (route_.has_profile() && to_go.usable()) {
+    route_.step(bus_, static_cast<double>(to_go.value()), static_cast<double>(soc_counter_.soc()), capacity_As_,
+                mi.aux_power_W);
+  }
+
+  out_.soc = soc_counter_.soc();
+  out_.soc_model = model_counter_.soc();
+  out_.capacity_Ah = static_cast<T>(capacity_As_ / 3600.0);
+  out_.soh = static_cast<T>(capacity_As_ / nominal_capacity_As_d_);
+  out_.battery_current_A = current;
+  out_.current_source = source;
+  out_.model_current_A = mo.battery_current_A;
+  out_.battery_voltage_V = volts;
+  out_.accel_m_s2 = accel_;
+  out_.faults = faults;
+  update_range();
+  sanitize();
+  return out_;
+}
+
+template <typename T, typename Regen>
+void Estimator<T, Regen>::update_rest(T current_A, T voltage_V, bool current_measured, bool voltage_measured,
+                                      T dt) {
+  out_.ocv_correcting = false;
+  if (!current_measured || !voltage_measured) {
+    rest_s_ = T(0);
+    resting_ = false;
+    out_.resting = false;
+    return;
+  }
+  const SignalMonitor<T>& temp = monitor(Signal::kBatteryTemperature);
+  const bool temp_ok = !temp.usable() || (temp.value() >= static_cast<T>(config_.rest_min_temp_C) &&
+                                          temp.value() <= static_cast<T>(config_.rest_max_temp_C));
+  const T abs_i = numerics::abs(current_A);
+  const T soc_ocv = pack_ocv_.inverse(voltage_V + r0_ohm_ * current_A);
+  if (power_up_snap_) {
+    // The first measurement after a rested key-off: set, do not blend.
+    power_up_snap_ = false;
+    if (abs_i < static_cast<T>(config_.power_up_current_A) && temp_ok) {
+      soc_counter_.set_soc(static_cast<double>(soc_ocv));
+      model_counter_.set_soc(static_cast<double>(soc_ocv));
+      update_capacity(soc_ocv);
+      out_.ocv_correcting = true;
+    }
+  }
+  if (!(abs_i < static_cast<T>(config_.rest_current_A))) {
+    rest_s_ = T(0);
+    resting_ = false;
+    out_.resting = false;
+    return;
+  }
+  rest_s_ = numerics::min(rest_s_ + dt, T(1.0e6f));
+  out_.resting = rest_s_ >= static_cast<T>(config_.rest_time_s);
+  if (!out_.resting || !temp_ok) return;
+  if (!resting_) {
+    resting_ = true;
+    update_capacity(soc_ocv);
+  }
+  const T soc = soc_counter_.soc();
+  const T alpha = dt / (static_cast<T>(config_.ocv_blend_tau_s) + dt);
+  soc_counter_.set_soc(static_cast<double>(soc + alpha * (soc_ocv - soc)));
+  out_.ocv_correcting = true;
+}
+
+template <typename T, typename Regen>
+void Estimator<T, Regen>::update_capacity(T soc_ocv) {
+  if (anchor_soc_ >= T(0)) {
+    const double dsoc = static_cast<double>(anchor_soc_ - soc_ocv);  // > 0 after a discharge
+    const double dq_As = static_cast<double>(charge_since_anchor_.counts()) * numerics::CoulombCounter<T>::kUnit_As;
+    if (numerics::abs(dsoc) >= config_.capacity_min_delta_soc) {
+      const double lo = config_.capacity_min * nominal_capacity_As_d_;
+      const double hi = config_.capacity_max * nominal_capacity_As_d_;
+      const double measured = numerics::clamp(dq_As / dsoc, lo, hi);
+      capacity_As_ = numerics::clamp(capacity_As_ + config_.capacity_gain * (measured - capacity_As_), lo, hi);
+      soc_counter_ = numerics::CoulombCounter<T>(capacity_As_, static_cast<double>(soc_counter_.soc()));
+      model_counter_ = numerics::CoulombCounter<T>(capacity_As_, static_cast<double>(model_counter_.soc()));
+    }
+  }
+  anchor_soc_ = soc_ocv;
+  charge_since_anchor_.reset();
+}
+
+template <typename T, typename Regen>
+void Estimator<T, Regen>::update_window(std::int32_t distance_um, std::int32_t energy_mJ,
+                                        std::int32_t model_energy_mJ) {
+  Segment& s = window_[window_head_];
+  s.distance_um += distance_um;
+  s.energy_mJ += energy_mJ;
+  s.model_energy_mJ += model_energy_mJ;
+  window_sum_.distance_um += distance_um;
+  window_sum_.energy_mJ += energy_mJ;
+  window_sum_.model_energy_mJ += model_energy_mJ;
+  if (s.distance_um < segment_um_) return;
+  // Close the segment; the oldest one leaves the window.
+  window_head_ = (window_head_ + 1) % kWindowSegments;
+  Segment& oldest = window_[window_head_];
+  window_sum_.distance_um -= oldest.distance_um;
+  window_sum_.energy_mJ -= oldest.energy_mJ;
+  window_sum_.model_energy_mJ -= oldest.model_energy_mJ;
+  oldest = Segment{};
+}
+
+template <typename T, typename Regen>
+void Estimator<T, Regen>::update_range() {
+  constexpr T kMinDistance_m = T(100);  // below this a measured rate is noise
+  const T lo = static_cast<T>(config_.min_consumption_J_m);
+  const T hi = static_cast<T>(config_.max_consumption_J_m);
+  const T trip_m = distance_.value();
+  const T trip_J = consumed_.value() - regenerated_.value();
+  const T window_m = static_cast<T>(window_sum_.distance_um) * T(1e-6f);
+  const T window_J = static_cast<T>(window_sum_.energy_mJ) * T(1e-3f);
+  const T window_model_J = static_cast<T>(window_sum_.model_energy_mJ) * T(1e-3f);
+  const bool have_trip = trip_m >= kMinDistance_m;
+  const bool have_window = window_m >= kMinDistance_m;
+  const T trip_rate = have_trip ? numerics::clamp(trip_J / trip_m, lo, hi) : T(0);
+  const T window_rate = have_window ? numerics::clamp(window_J / window_m, lo, hi) : T(0);
+
+  // The model's rate for the road ahead: the route look-ahead, else the model over the
+  // window's road, else the configured default.
+  const RoutePrediction<T>& route = route_.prediction();
+  T model_rate = static_cast<T>(config_.default_consumption_J_m);
+  if (route.valid && route.distance_m > kMinDistance_m) {
+    model_rate = route.consumption_J_m;
+  } else if (have_window) {
+    model_rate = window_model_J / window_m;
+  }
+  model_rate = numerics::clamp(model_rate, lo, hi);
+
+  // Blend: the measured window counts more as it fills (up to measured_weight_max).
+  const T window_full = numerics::clamp(window_m / static_cast<T>(config_.window_m), T(0), T(1));
+  const T w = have_window ? static_cast<T>(config_.measured_weight_max) * window_full : T(0);
+  const T expected = w * window_rate + (T(1) - w) * model_rate;
+
+  // Band: the highest and lowest of the rates seen (window, trip) and predicted (model).
+  T rate_max = numerics::max(expected, model_rate);
+  T rate_min = numerics::min(expected, model_rate);
+  if (have_window) {
+    rate_max = numerics::max(rate_max, window_rate);
+    rate_min = numerics::min(rate_min, window_rate);
+  }
+  if (have_trip) {
+    rate_max = numerics::max(rate_max, trip_rate);
+    rate_min = numerics::min(rate_min, trip_rate);
+  }
+
+  const T usable_J = usable_energy_J(soc_counter_.soc());
+  constexpr T kJ_per_kWh = T(3.6e6f);
+  constexpr T kJm_per_kWh_km = T(3600);
+  out_.consumed_kWh = consumed_.value() / kJ_per_kWh;
+  out_.regenerated_kWh = regenerated_.value() / kJ_per_kWh;
+  out_.distance_km = trip_m * T(1e-3f);
+  out_.trip_kWh_per_km = have_trip ? trip_rate / kJm_per_kWh_km : T(0);
+  out_.window_kWh_per_km = have_window ? window_rate / kJm_per_kWh_km : T(0);
+  out_.model_kWh_per_km = model_rate / kJm_per_kWh_km;
+  out_.expected_kWh_per_km = expected / kJm_per_kWh_km;
+  out_.usable_kWh = usable_J / kJ_per_kWh;
+  out_.range_km = usable_J / expected * T(1e-3f);
+  out_.range_low_km = usable_J / rate_max * T(1e-3f);
+  out_.range_high_km = usable_J / rate_min * T(1e-3f);
+  out_.route_valid = route.valid;
+  out_.route_end_soc = route.end_soc;
+  out_.route_can_complete = route.valid && route.end_soc >= reserve_soc_;
+}
+
+template <typename T, typename Regen>
+void Estimator<T, Regen>::sanitize() {
+  // Whatever happened upstream, nothing non-finite or absurd leaves the estimator
+  // (clamp also maps NaN to the low end).
+  using numerics::clamp;
+  EstimatorOutputs<T>& o = out_;
+  o.soc = clamp(o.soc, T(0), T(1));
+  o.soc_model = clamp(o.soc_model, T(0), T(1));
+  o.capacity_Ah = clamp(o.capacity_Ah, T(0), T(10000));
+  o.soh = clamp(o.soh, T(0), T(2));
+  o.battery_current_A = clamp(o.battery_current_A, T(-3000), T(3000));
+  o.model_current_A = clamp(o.model_current_A, T(-3000), T(3000));
+  o.battery_voltage_V = clamp(o.battery_voltage_V, T(0), T(2000));
+  o.accel_m_s2 = clamp(o.accel_m_s2, T(-20), T(20));
+  o.consumed_kWh = clamp(o.consumed_kWh, T(0), T(1e7f));
+  o.regenerated_kWh = clamp(o.regenerated_kWh, T(0), T(1e7f));
+  o.distance_km = clamp(o.distance_km, T(0), T(1e7f));
+  o.trip_kWh_per_km = clamp(o.trip_kWh_per_km, T(0), T(10));
+  o.window_kWh_per_km = clamp(o.window_kWh_per_km, T(0), T(10));
+  o.model_kWh_per_km = clamp(o.model_kWh_per_km, T(0), T(10));
+  o.expected_kWh_per_km = clamp(o.expected_kWh_per_km, T(0), T(10));
+  o.usable_kWh = clamp(o.usable_kWh, T(0), T(10000));
+  o.range_km = clamp(o.range_km, T(0), T(5000));
+  o.range_low_km = clamp(o.range_low_km, T(0), o.range_km);
+  o.range_high_km = clamp(o.range_high_km, o.range_km, T(5000));
+  o.route_end_soc = clamp(o.route_end_soc, T(0), T(1));
+}
+
+}  // namespace busrange::estimator

@@ -1,0 +1,272 @@
+// Estimator unit tests on synthetic inputs, each checked against a hand computation.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "firmware/estimator/estimator.hpp"
+#include "tests/estimator/synthetic.hpp"
+
+namespace busrange::estimator {
+namespace {
+
+using test::BusState;
+using test::Driver;
+using test::kDt;
+using test::pack_ocv;
+using test::record_for;
+
+constexpr double kCapacityAs = 841.13 * 3600.0;
+
+template <typename T>
+Estimator<T> restored(double soc, const EstimatorConfig& c = {}, double capacity_As = kCapacityAs) {
+  Estimator<T> est(kXcelsiorCharge40, c);
+  const auto rec = record_for(soc, capacity_As);
+  EXPECT_EQ(est.restore(Span<const std::uint8_t>(rec.data(), rec.size()), 0.0), Status::kOk);
+  return est;
+}
+
+TEST(EstimatorSoc, CoulombCountingByHand) {
+  auto est = restored<double>(0.8);
+  BusState bus;
+  bus[Signal::kBatteryCurrent] = 200.0;  // discharge, no rest
+  bus[Signal::kBatteryVoltage] = 600.0;
+  Driver<double> drv;
+  const auto out = drv.run(est, bus, 360.0);
+  // 200 A x 360 s = 72000 As out of 841.13 Ah.
+  EXPECT_NEAR(out.soc, 0.8 - 72000.0 / kCapacityAs, 1e-9);
+  EXPECT_EQ(out.current_source, CurrentSource::kBattery);
+}
+
+TEST(EstimatorSoc, ChargingIsCountedLikeAnyCurrent) {
+  auto est = restored<float>(0.3);
+  BusState bus;
+  bus[Signal::kBatteryCurrent] = -300.0;  // depot charger
+  bus[Signal::kBatteryVoltage] = 580.0;
+  Driver<float> drv;
+  const auto out = drv.run(est, bus, 600.0);
+  EXPECT_NEAR(out.soc, 0.3 + 180000.0 / kCapacityAs, 2e-6);
+  EXPECT_NEAR(out.regenerated_kWh, 580.0 * 300.0 * 600.0 / 3.6e6, 1e-3);
+}
+
+TEST(EstimatorSoc, RestCorrectionConvergesWithoutAJump) {
+  EstimatorConfig c;
+  auto est = restored<double>(0.8, c);
+  BusState bus;
+  bus[Signal::kBatteryCurrent] = 2.0;  // below the 5 A rest threshold
+  bus[Signal::kBatteryVoltage] = pack_ocv(0.6) - 2.0 * 1.5e-3;  // true SoC 0.6 at 2 A
+  Driver<double> drv;
+  // Not yet rested: only Coulomb counting.
+  auto out = drv.run(est, bus, c.rest_time_s - 1.0);
+  EXPECT_FALSE(out.resting);
+  EXPECT_NEAR(out.soc, 0.8 - 2.0 * (c.rest_time_s - 1.0) / kCapacityAs, 1e-9);
+  double prev = out.soc;
+  double max_step = 0;
+  for (int k = 0; k < 30000; ++k) {  // 300 s = 10 time constants
+    out = est.step(drv.inputs(bus), kDt);
+    max_step = std::max(max_step, std::abs(out.soc - prev));
+    prev = out.soc;
+  }
+  EXPECT_TRUE(out.resting);
+  EXPECT_NEAR(out.soc, 0.6, 1e-4);
+  // First-order blend: a tick moves at most dt / (tau + dt) of the 0.2 error.
+  EXPECT_LE(max_step, 0.2 * kDt / (c.ocv_blend_tau_s + kDt) + 1e-9);
+  EXPECT_GT(max_step, 0.0);
+}
+
+TEST(EstimatorSoc, RestCorrectionInhibitedOutsideTheTableTemperature) {
+  auto est = restored<double>(0.8);
+  BusState bus;
+  bus[Signal::kBatteryVoltage] = pack_ocv(0.6);
+  bus[Signal::kBatteryTemperature] = -10.0;
+  Driver<double> drv;
+  const auto out = drv.run(est, bus, 900.0);
+  EXPECT_TRUE(out.resting);
+  EXPECT_FALSE(out.ocv_correcting);
+  EXPECT_NEAR(out.soc, 0.8, 1e-9);
+}
+
+TEST(EstimatorSoc, WithoutAStoredRecordTheFirstVoltageGivesTheSoc) {
+  Estimator<double> est(kXcelsiorCharge40, EstimatorConfig{});
+  BusState bus;
+  bus[Signal::kBatteryVoltage] = pack_ocv(0.42);
+  Driver<double> drv;
+  EXPECT_NEAR(drv.run(est, bus, 0.1).soc, 0.42, 1e-6);
+}
+
+// A pack whose true capacity is 90 % of nominal: rest at 0.9, drive down to 0.5, rest,
+// charge back to 0.9, rest, ... The voltage follows the true SoC.
+TEST(EstimatorCapacity, RecoversAKnownCapacity) {
+  EstimatorConfig c;
+  c.rest_time_s = 60.0;  // short rests keep the test fast; the logic is the same
+  const double true_As = 0.9 * kCapacityAs;
+  auto est = restored<double>(0.9, c);
+  const double dt = 0.1;  // coarser ticks keep the test fast; counting is exact anyway
+  Driver<double> drv(c, dt);
+  BusState bus;
+  double true_soc = 0.9;
+  const auto run = [&](double current, double seconds) {
+    const auto n = static_cast<int>(seconds / dt + 0.5);
+    for (int k = 0; k < n; ++k) {
+      true_soc -= current * dt / true_As;
+      bus[Signal::kBatteryCurrent] = current;
+      bus[Signal::kBatteryVoltage] = pack_ocv(true_soc) - current * 1.5e-3;
+      est.step(drv.inputs(bus), dt);
+    }
+  };
+  const double cycle_s = 0.4 * true_As / 800.0;  // 0.4 of SoC at 800 A
+  for (int i = 0; i < 6; ++i) {
+    run(0.0, 90.0);
+    run(800.0, cycle_s);
+    run(0.0, 90.0);
+    run(-800.0, cycle_s);
+  }
+  run(0.0, 90.0);
+  EXPECT_NEAR(est.outputs().soh, 0.9, 0.005);
+  EXPECT_NEAR(est.outputs().soc, true_soc, 0.003);
+}
+
+TEST(EstimatorCapacity, SmallSocSwingsDoNotUpdateIt) {
+  EstimatorConfig c;
+  c.rest_time_s = 60.0;
+  auto est = restored<double>(0.8, c);
+  Driver<double> drv(c);
+  BusState bus;
+  bus[Signal::kBatteryVoltage] = pack_ocv(0.8);
+  drv.run(est, bus, 90.0);
+  bus[Signal::kBatteryCurrent] = 600.0;
+  drv.run(est, bus, 0.05 * kCapacityAs / 600.0);  // only 5 % of SoC
+  bus[Signal::kBatteryCurrent] = 0.0;
+  bus[Signal::kBatteryVoltage] = pack_ocv(0.70);  // would say a much smaller pack
+  const auto out = drv.run(est, bus, 90.0);
+  EXPECT_DOUBLE_EQ(out.soh, 1.0);
+}
+
+// Independent: a fine midpoint sum of the pack OCV from the reserve to the SoC.
+double usable_by_hand_J(double soc) {
+  double e = 0;
+  const int n = 100000;
+  const double ds = (soc - 0.10) / n;
+  for (int i = 0; i < n; ++i) e += pack_ocv(0.10 + (i + 0.5) * ds) * ds;
+  return e * kCapacityAs;
+}
+
+TEST(EstimatorRange, UsableEnergyOverDefaultConsumptionBeforeAnyDistance) {
+  EstimatorConfig c;
+  auto est = restored<double>(0.8, c);
+  BusState bus;
+  bus[Signal::kBatteryCurrent] = 20.0;
+  Driver<double> drv(c);
+  const auto out = drv.run(est, bus, 0.01);
+  const double usable = usable_by_hand_J(out.soc);
+  EXPECT_NEAR(out.usable_kWh, usable / 3.6e6, 1e-3);
+  EXPECT_NEAR(out.range_km, usable / c.default_consumption_J_m / 1000.0, 1e-3);
+  EXPECT_NEAR(est.energy_between_J(0.1, 0.1), 0.0, 1e-9);
+}
+
+TEST(EstimatorRange, BlendOfMeasuredAndModelRate) {
+  EstimatorConfig c;
+  auto est = restored<double>(0.9, c);
+  BusState bus;
+  bus[Signal::kVehicleSpeed] = 10.0;
+  bus[Signal::kBatteryCurrent] = 100.0;
+  bus[Signal::kBatteryVoltage] = 600.0;  // 60 kW at 10 m/s: 6000 J/m = 1.667 kWh/km
+  Driver<double> drv(c);
+  const auto out = drv.run(est, bus, 200.0);  // 2 km
+  EXPECT_NEAR(out.distance_km, 2.0, 1e-3);
+  EXPECT_NEAR(out.trip_kWh_per_km, 6000.0 / 3600.0, 1e-3);
+  EXPECT_NEAR(out.window_kWh_per_km, 6000.0 / 3600.0, 1e-3);
+  const double w = c.measured_weight_max * 2000.0 / c.window_m;
+  const double expected_J_m = w * 6000.0 + (1 - w) * out.model_kWh_per_km * 3600.0;
+  EXPECT_NEAR(out.expected_kWh_per_km * 3600.0, expected_J_m, 1.0);
+  EXPECT_NEAR(out.range_km, usable_by_hand_J(out.soc) / expected_J_m / 1000.0, 0.05);
+  EXPECT_LE(out.range_low_km, out.range_km);
+  EXPECT_GE(out.range_high_km, out.range_km);
+  EXPECT_LT(out.range_low_km, out.range_high_km);
+}
+
+TEST(EstimatorRange, BandContainsThePointEstimateThroughAVaryingDrive) {
+  auto est = restored<float>(0.9);
+  Driver<float> drv;
+  BusState bus;
+  for (int k = 0; k < 200000; ++k) {  // 2000 s of a stop-and-go pattern
+    const double phase = std::fmod(k * kDt, 60.0);
+    bus[Signal::kVehicleSpeed] = phase < 40 ? 12.0 * std::sin(phase / 40.0 * 3.14159) : 0.0;
+    bus[Signal::kBatteryCurrent] = phase < 20 ? 250.0 : (phase < 40 ? -120.0 : 12.0);
+    bus[Signal::kBatteryVoltage] = 590.0 - 0.3 * bus[Signal::kBatteryCurrent];
+    const auto out = est.step(drv.inputs(bus), static_cast<float>(kDt));
+    ASSERT_LE(out.range_low_km, out.range_km) << k;
+    ASSERT_GE(out.range_high_km, out.range_km) << k;
+    ASSERT_TRUE(std::isfinite(out.range_km));
+  }
+}
+
+TEST(EstimatorRoute, FlatConstantSpeedByHand) {
+  EstimatorConfig c;
+  auto est = restored<double>(0.5, c);
+  RouteProfile route;
+  ASSERT_EQ(route.add({0.0, 8.0, 0.0}), Status::kOk);
+  ASSERT_EQ(route.add({10000.0, 8.0, 0.0}), Status::kOk);
+  ASSERT_EQ(est.set_route(route), Status::kOk);
+  BusState bus;
+  bus[Signal::kVehicleSpeed] = 0.0;
+  bus[Signal::kBatteryVoltage] = 550.0;
+  bus[Signal::kAuxInverterCurrent] = 10.0;  // aux: 10 A x 550 V = 5.5 kW
+  bus[Signal::kRouteDistanceToGo] = 6000.0;
+  Driver<double> drv(c);
+  // 6000 m / 20 m = 300 steps at 16 per tick: 19 ticks. Give it 1 s.
+  const auto out = drv.run(est, bus, 1.0);
+  ASSERT_TRUE(out.route_valid);
+  // By hand: at constant speed the model draws one current I for 6000 m / 8 m/s = 750 s.
+  model::ModelInputs<double> mi;
+  mi.speed_m_s = 8.0;
+  mi.aux_power_W = 5500.0;
+  const double i = est.bus().step(mi, 0.5).battery_current_A;
+  EXPECT_GT(i, 20.0);
+  const double soc_now = out.soc;  // the pass started at (about) this SoC
+  EXPECT_NEAR(out.route_end_soc, soc_now - i * 750.0 / kCapacityAs, 2e-4);  // SoC changes OCV a bit
+  EXPECT_TRUE(out.route_can_complete);
+
+  // A route far beyond the battery cannot be completed.
+  RouteProfile long_route;
+  ASSERT_EQ(long_route.add({0.0, 8.0, 0.04}), Status::kOk);  // 4 % uphill all the way
+  ASSERT_EQ(long_route.add({190000.0, 8.0, 0.04}), Status::kOk);
+  ASSERT_EQ(est.set_route(long_route), Status::kOk);
+  bus[Signal::kRouteDistanceToGo] = 190000.0;
+  const auto out2 = drv.run(est, bus, 7.0);  // 9500 steps / 16 per tick = 594 ticks
+  ASSERT_TRUE(out2.route_valid);
+  EXPECT_FALSE(out2.route_can_complete);
+  EXPECT_LT(out2.route_end_soc, 0.1);
+}
+
+TEST(EstimatorRoute, ProfileRejectsBadPoints) {
+  RouteProfile r;
+  EXPECT_EQ(r.add({0.0, 5.0, 0.0}), Status::kOk);
+  EXPECT_EQ(r.add({0.0, 5.0, 0.0}), Status::kInvalidArgument);
+  EXPECT_EQ(r.add({10.0, -1.0, 0.0}), Status::kInvalidArgument);
+  EXPECT_EQ(r.add({10.0, NAN, 0.0}), Status::kInvalidArgument);
+  for (std::size_t i = 1; i < kRouteCapacity; ++i) EXPECT_EQ(r.add({10.0 * i, 5.0, 0.0}), Status::kOk);
+  EXPECT_EQ(r.add({1e6, 5.0, 0.0}), Status::kFull);
+}
+
+TEST(EstimatorAccel, FilteredAtTheSpeedRateAndHeldBetweenSamples) {
+  EstimatorConfig c;
+  auto est = restored<double>(0.8, c);
+  Driver<double> drv(c);
+  BusState bus;
+  bus[Signal::kBatteryCurrent] = 50.0;
+  double prev_accel = 0;
+  double speed = 0;
+  for (int k = 0; k < 1000; ++k) {  // 1 m/s^2 ramp, sampled every 100 ms
+    if (k % 10 == 0) speed = k * kDt;
+    bus[Signal::kVehicleSpeed] = speed;
+    const auto out = est.step(drv.inputs(bus), kDt);
+    if (k % 10 != 0) {
+      ASSERT_EQ(out.accel_m_s2, prev_accel) << k;  // held
+    }
+    prev_accel = out.accel_m_s2;
+  }
+  EXPECT_NEAR(prev_accel, 1.0, 1e-3);  // the low-pass has settled after 10 s (20 tau)
+}
+
+}  // namespace
+}  // namespace busrange::estimator
