@@ -51,8 +51,8 @@ constexpr std::uint8_t crc8_sae_j1850_update(std::uint8_t crc, const std::uint8_
   for (std::size_t i = 0; i < len; ++i) {
     crc = static_cast<std::uint8_t>(crc ^ data[i]);
     for (int bit = 0; bit < 8; ++bit) {
-      crc = (crc & 0x80u) != 0 ? static_cast<std::uint8_t>((crc << 1) ^ 0x1Du)
-                               : static_cast<std::uint8_t>(crc << 1);
+      const unsigned shifted = static_cast<unsigned>(crc) << 1u;  // unsigned: no sign conversion
+      crc = static_cast<std::uint8_t>((crc & 0x80u) != 0 ? shifted ^ 0x1Du : shifted);
     }
   }
   return crc;
