@@ -8,9 +8,9 @@ add_library(busrange_hal STATIC ${BUSRANGE_HAL_SOURCES})
 # host programs that use exceptions (the CLI) can link it. On the host RTTI stays on:
 # host code derives from these classes and needs their typeinfo; the ECU build (its
 # toolchain file sets -fno-rtti) proves the code does not use RTTI.
-target_link_libraries(busrange_hal PRIVATE busrange_common)
+target_link_libraries(busrange_hal PRIVATE busrange_common busrange_core_flags)
 if(BUSRANGE_HOST)
-  # A source property, because it must come after busrange_common's -fno-rtti.
+  # A source property, because it must come after busrange_core_flags' -fno-rtti.
   set_source_files_properties(${BUSRANGE_HAL_SOURCES} PROPERTIES COMPILE_OPTIONS -frtti)
 endif()
 target_include_directories(busrange_hal PUBLIC ${PROJECT_SOURCE_DIR})
