@@ -19,3 +19,4 @@ target_link_libraries(busrange_firmware PUBLIC busrange_common PRIVATE busrange_
 if(CMAKE_CROSSCOMPILING)
   add_subdirectory(target)
 endif()
+add_subdirectory(app)

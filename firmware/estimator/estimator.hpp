@@ -146,6 +146,7 @@ struct EstimatorOutputs {
   bool route_valid = false;
   bool route_can_complete = false;
   T route_end_soc = T(0);
+  T route_energy_kWh = T(0);  // battery energy over the rest of the route
   // Faults
   std::uint32_t faults = 0;
 };

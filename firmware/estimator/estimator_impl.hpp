@@ -337,6 +337,7 @@ void Estimator<T, Regen>::update_range() {
   out_.range_high_km = usable_J / rate_min * T(1e-3f);
   out_.route_valid = route.valid;
   out_.route_end_soc = route.end_soc;
+  out_.route_energy_kWh = route.energy_J / kJ_per_kWh;
   out_.route_can_complete = route.valid && route.end_soc >= reserve_soc_;
 }
 
@@ -366,6 +367,7 @@ void Estimator<T, Regen>::sanitize() {
   o.range_low_km = clamp(o.range_low_km, T(0), o.range_km);
   o.range_high_km = clamp(o.range_high_km, o.range_km, T(5000));
   o.route_end_soc = clamp(o.route_end_soc, T(0), T(1));
+  o.route_energy_kWh = clamp(o.route_energy_kWh, T(-10000), T(10000));
 }
 
 }  // namespace busrange::estimator

@@ -1,0 +1,92 @@
+// EcuApp: the 10 ms task, thin. Per tick:
+//  1. drain the CanBus's received frames (at most kMaxFramesPerTick);
+//  2. decode them with the generated DBC code (dbc/busrange.dbc) into the signal store:
+//     value in SI units, fresh since the last tick, the decoder's validity;
+//  3. step the estimator (float, the ECU's scalar);
+//  4. encode the Est_* messages at their DBC cycle times, with AliveCounter (+1 mod 16
+//     per message) and Checksum (CRC-8 SAE J1850 over id and bytes 0..6, docs/can.md).
+// Key-off (Body_Status.KeyState falls from Run/Start to Off/Accessory) writes the SoC
+// record to NvStorage; so does save() (periodic or at shutdown, by the caller).
+// Core code: no heap, no exceptions; the caller owns the bus, the storage and the clock.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+#include "firmware/common/status.hpp"
+#include "firmware/estimator/estimator.hpp"
+#include "hal/can_bus.hpp"
+#include "hal/nv_storage.hpp"
+
+namespace busrange::app {
+
+using Scalar = float;  // the ECU's FPU is single precision
+using AppEstimator = estimator::Estimator<Scalar>;
+
+inline constexpr std::size_t kMaxFramesPerTick = 256;
+inline constexpr std::int64_t kTickPeriod_us = 10000;
+
+// The estimator's configuration with the cycle times of the DBC.
+estimator::EstimatorConfig dbc_estimator_config();
+
+struct AppCounters {
+  std::uint64_t ticks = 0;
+  std::uint64_t frames_received = 0;
+  std::uint64_t frames_unknown = 0;   // ids not in the database (other nodes' traffic)
+  std::uint32_t decode_errors = 0;    // wrong length, error frames
+  std::uint64_t frames_sent = 0;
+  std::uint32_t send_errors = 0;
+  std::uint32_t nv_writes = 0;
+  std::uint32_t nv_errors = 0;
+};
+
+class EcuApp {
+ public:
+  EcuApp(const VehicleParams& params, hal::CanBus& bus, hal::NvStorage& nv);
+
+  // Power-up: restores the stored record (off time from its stamp to `now_us`, the
+  // clock must then be the one that stamped it). Returns: kOk; kNotFound (nothing
+  // stored); kParseError (record unusable); kIoError. Every result leaves a working app.
+  Status power_up(std::int64_t now_us);
+
+  // One tick at `now_us`. Returns: kOk; kEndOfStream (a replayed log has ended).
+  Status tick(std::int64_t now_us);
+
+  // Writes the record. Returns: kOk; kBufferTooSmall; kIoError (the storage's).
+  Status save(std::int64_t now_us);
+
+  // The tick that just ran took longer than its period (measured by the caller).
+  void note_overrun() { estimator_.note_overrun(); }
+
+  AppEstimator& estimator() { return estimator_; }
+  const AppEstimator& estimator() const { return estimator_; }
+  const AppCounters& counters() const { return counters_; }
+  std::uint32_t param_hash() const { return param_hash_; }
+
+ private:
+  struct Handler;
+  struct Schedule {
+    std::int64_t next_us = 0;
+    std::uint8_t alive = 0;
+  };
+  enum Output : std::size_t { kSoc, kEnergy, kConsumption, kRange, kRoute, kStatus, kFaults, kVersion, kOutputs };
+
+  void drain(bool& end_of_stream);
+  void send_outputs(std::int64_t now_us);
+  template <typename M>
+  void send(M& msg, Schedule& s, std::int64_t now_us);
+
+  hal::CanBus& bus_;
+  hal::NvStorage& nv_;
+  AppEstimator estimator_;
+  estimator::EstimatorInputs<Scalar> inputs_{};
+  std::array<Schedule, kOutputs> schedule_{};
+  AppCounters counters_{};
+  std::uint32_t param_hash_;
+  std::int64_t last_tick_us_ = 0;
+  bool have_tick_ = false;
+  std::uint8_t key_state_ = 0xFF;  // not yet received
+};
+
+}  // namespace busrange::app

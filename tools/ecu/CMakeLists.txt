@@ -1,0 +1,5 @@
+# busrange-ecu: the firmware's 10 ms task on Linux (SocketCAN in real time, or a candump
+# log replayed in virtual time). Host-only main around the core library busrange_app.
+find_package(CLI11 REQUIRED)
+add_executable(busrange-ecu main.cpp)
+target_link_libraries(busrange-ecu PRIVATE busrange_app busrange_hal_host CLI11::CLI11 busrange_host_warnings)

@@ -1,0 +1,253 @@
+// busrange-ecu: runs the firmware application (firmware/app) on Linux.
+//   --can IFACE   SocketCAN; ticks paced by the real clock; outputs to the bus
+//   --replay LOG  a candump log in virtual time: each tick follows the log's clock, as
+//                 fast as possible
+//   --out LOG     write the output frames to a candump log instead of the bus
+//   --nv FILE     the non-volatile store (SoC record); read at start, written at key-off,
+//                 every minute and at exit
+//   --route CSV   a route profile: lines "distance_m,speed_m_s,grade" (# comments)
+//   --json        a summary on stdout at the end
+// Exit codes as the busrange command line (tools/busrange/command.hpp).
+#include <CLI/CLI.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include "firmware/app/ecu_app.hpp"
+#include "hal/linux/file_nv_storage.hpp"
+#include "hal/linux/socketcan_bus.hpp"
+#include "hal/log/candump_writer.hpp"
+#include "hal/nv_storage.hpp"
+#include "hal/replay/replay_can_bus.hpp"
+
+namespace {
+
+enum ExitCode : int { kExitOk = 0, kExitFailed = 1, kExitUsage = 2, kExitBadInput = 3, kExitIo = 4 };
+
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+
+using busrange::Status;
+namespace hal = busrange::hal;
+
+// Receives from one bus, sends to a candump log: --can with --out.
+class LogOutputBus final : public hal::CanBus {
+ public:
+  LogOutputBus(hal::CanBus& in, hal::CandumpWriter& out) : in_(in), out_(out) {}
+
+ private:
+  Status DoSend(const hal::CanFrame& f) override { return out_.Write(f, "can0"); }
+  Status DoReceive(hal::CanFrame& f, std::uint32_t timeout_us) override { return in_.Receive(f, timeout_us); }
+  Status DoSetFilters(busrange::Span<const hal::CanFilter> filters) override { return in_.SetFilters(filters); }
+  hal::CanBus& in_;
+  hal::CandumpWriter& out_;
+};
+
+// An NvStorage that holds nothing: without --nv every start is a first start.
+class NoNvStorage final : public hal::NvStorage {
+  Status DoRead(busrange::Span<std::uint8_t>, std::size_t&) override { return Status::kNotFound; }
+  Status DoWrite(busrange::Span<const std::uint8_t>) override { return Status::kOk; }
+};
+
+int load_route(const std::string& path, busrange::estimator::RouteProfile& route) {
+  std::ifstream in(path);
+  if (!in) {
+    std::cerr << path << ": cannot open\n";
+    return kExitIo;
+  }
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ss(line);
+    busrange::estimator::RoutePoint p{};
+    char c1 = 0, c2 = 0;
+    if (!(ss >> p.distance_m >> c1 >> p.speed_m_s >> c2 >> p.grade) || c1 != ',' || c2 != ',') {
+      if (n == 1) continue;  // a header line
+      std::cerr << path << ":" << n << ": expected distance_m,speed_m_s,grade\n";
+      return kExitBadInput;
+    }
+    const Status s = route.add(p);
+    if (s != Status::kOk) {
+      std::cerr << path << ":" << n << ": " << busrange::to_string(s) << " (distance must increase, speed >= 0; at most "
+                << busrange::estimator::kRouteCapacity << " points)\n";
+      return kExitBadInput;
+    }
+  }
+  return kExitOk;
+}
+
+struct Summary {
+  std::string mode;
+  double wall_s = 0;
+  double virtual_s = 0;
+  double max_tick_us = 0;
+};
+
+void print_json(const busrange::app::EcuApp& app, const Summary& s) {
+  const auto& o = app.estimator().outputs();
+  const auto& c = app.counters();
+  const auto& f = app.estimator().counters();
+  std::uint64_t stale = 0, range = 0, jump = 0;
+  for (const auto& per : f.signal) {
+    stale += per[0];
+    range += per[1];
+    jump += per[2];
+  }
+  std::printf(
+      "{\"mode\": \"%s\", \"ticks\": %llu, \"virtual_s\": %.3f, \"wall_s\": %.3f, \"max_tick_us\": %.1f,\n"
+      " \"frames_received\": %llu, \"frames_unknown\": %llu, \"decode_errors\": %u, \"frames_sent\": %llu,"
+      " \"send_errors\": %u, \"nv_writes\": %u, \"nv_errors\": %u,\n"
+      " \"soc\": %.6f, \"soc_model\": %.6f, \"soh\": %.4f, \"current_source\": \"%s\",\n"
+      " \"consumed_kWh\": %.3f, \"regenerated_kWh\": %.3f, \"distance_km\": %.3f, \"trip_kWh_per_km\": %.4f,"
+      " \"window_kWh_per_km\": %.4f,\n"
+      " \"range_km\": %.2f, \"range_low_km\": %.2f, \"range_high_km\": %.2f,"
+      " \"route_valid\": %s, \"route_end_soc\": %.4f, \"route_can_complete\": %s,\n"
+      " \"faults\": %u, \"stale_count\": %llu, \"range_count\": %llu, \"jump_count\": %llu,"
+      " \"time_backwards_count\": %u, \"overrun_count\": %u, \"fallback_count\": %u}\n",
+      s.mode.c_str(), static_cast<unsigned long long>(c.ticks), s.virtual_s, s.wall_s, s.max_tick_us,
+      static_cast<unsigned long long>(c.frames_received), static_cast<unsigned long long>(c.frames_unknown),
+      c.decode_errors, static_cast<unsigned long long>(c.frames_sent), c.send_errors, c.nv_writes, c.nv_errors,
+      static_cast<double>(o.soc), static_cast<double>(o.soc_model), static_cast<double>(o.soh),
+      busrange::estimator::to_string(o.current_source), static_cast<double>(o.consumed_kWh),
+      static_cast<double>(o.regenerated_kWh), static_cast<double>(o.distance_km),
+      static_cast<double>(o.trip_kWh_per_km), static_cast<double>(o.window_kWh_per_km),
+      static_cast<double>(o.range_km), static_cast<double>(o.range_low_km), static_cast<double>(o.range_high_km),
+      o.route_valid ? "true" : "false", static_cast<double>(o.route_end_soc),
+      o.route_can_complete ? "true" : "false", o.faults, static_cast<unsigned long long>(stale),
+      static_cast<unsigned long long>(range), static_cast<unsigned long long>(jump), f.time_backwards, f.overrun,
+      f.current_fallback);
+}
+
+std::int64_t wall_us() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App cli{"busrange-ecu: the range estimator's 10 ms task on Linux (SocketCAN or a replayed candump log)"};
+  std::string can_iface, replay_log, out_log, nv_path, route_path;
+  bool json = false;
+  auto* can_opt = cli.add_option("--can", can_iface, "SocketCAN interface (e.g. vcan0); real-time ticks");
+  auto* replay_opt = cli.add_option("--replay", replay_log, "candump -L log (.gz ok) replayed in virtual time");
+  can_opt->excludes(replay_opt);
+  cli.add_option("--out", out_log, "write output frames to this candump log instead of the bus");
+  cli.add_option("--nv", nv_path, "non-volatile store file (the SoC record)");
+  cli.add_option("--route", route_path, "route profile CSV: distance_m,speed_m_s,grade");
+  cli.add_flag("--json", json, "print a JSON summary on stdout");
+  try {
+    cli.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return cli.exit(e) == 0 ? kExitOk : kExitUsage;
+  }
+  if (can_iface.empty() == replay_log.empty()) {
+    std::cerr << "busrange-ecu: give exactly one of --can IFACE or --replay LOG (see --help)\n";
+    return kExitUsage;
+  }
+
+  busrange::estimator::RouteProfile route;
+  if (!route_path.empty()) {
+    if (const int rc = load_route(route_path, route); rc != kExitOk) return rc;
+  }
+  std::optional<hal::FileNvStorage> file_nv;
+  NoNvStorage no_nv;
+  if (!nv_path.empty()) file_nv.emplace(nv_path, 256);
+  hal::NvStorage& nv = file_nv ? static_cast<hal::NvStorage&>(*file_nv) : no_nv;
+
+  hal::CandumpWriter writer;
+  if (!out_log.empty()) {
+    if (writer.Open(out_log) != Status::kOk) {
+      std::cerr << out_log << ": " << writer.error() << "\n";
+      return kExitIo;
+    }
+  }
+
+  Summary summary;
+  const auto wall_start = std::chrono::steady_clock::now();
+  const auto finish = [&](busrange::app::EcuApp& app, std::int64_t now_us) {
+    if (app.save(now_us) != Status::kOk) std::cerr << nv_path << ": " << (file_nv ? file_nv->error() : "") << "\n";
+    if (writer.is_open() && writer.Close() != Status::kOk) {
+      std::cerr << out_log << ": " << writer.error() << "\n";
+      return kExitIo;
+    }
+    summary.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    if (json) print_json(app, summary);
+    return kExitOk;
+  };
+  const auto start_app = [&](busrange::app::EcuApp& app, std::int64_t now_us) {
+    const Status s = app.power_up(now_us);
+    if (s == Status::kParseError) std::cerr << nv_path << ": stored record unusable; SoC from the first voltage\n";
+    if (s == Status::kIoError) std::cerr << nv_path << ": " << file_nv->error() << "\n";
+    if (route.size >= 2) app.estimator().set_route(route);
+  };
+
+  if (!replay_log.empty()) {
+    summary.mode = "replay";
+    hal::ReplayCanBus replay;
+    hal::ReplayOptions options;
+    if (writer.is_open()) options.transmit_log = &writer;
+    const Status s = replay.Open(replay_log, options);
+    if (s != Status::kOk) {
+      std::cerr << replay_log << ": " << replay.reader().error() << "\n";
+      return s == Status::kNotFound ? kExitIo : kExitBadInput;
+    }
+    busrange::app::EcuApp app(busrange::kXcelsiorCharge40, replay, nv);
+    const std::int64_t t0 = replay.clock().NowMicros();
+    std::int64_t t = t0;
+    start_app(app, t);
+    while (!g_stop) {
+      replay.AdvanceTo(t);
+      if (app.tick(t) == Status::kEndOfStream) break;
+      t += busrange::app::kTickPeriod_us;
+    }
+    if (!replay.reader().error().empty()) {
+      std::cerr << replay_log << ": " << replay.reader().error() << "\n";
+      finish(app, t);
+      return kExitBadInput;
+    }
+    summary.virtual_s = static_cast<double>(t - t0) * 1e-6;
+    return finish(app, t);
+  }
+
+  summary.mode = "can";
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  hal::SocketCanBus can;
+  if (can.Open(can_iface) != Status::kOk) {
+    std::cerr << can_iface << ": " << can.error() << "\n";
+    return kExitIo;
+  }
+  LogOutputBus to_log(can, writer);
+  hal::CanBus& bus = writer.is_open() ? static_cast<hal::CanBus&>(to_log) : can;
+  busrange::app::EcuApp app(busrange::kXcelsiorCharge40, bus, nv);
+  start_app(app, wall_us());
+  const auto period = std::chrono::microseconds(busrange::app::kTickPeriod_us);
+  auto next = std::chrono::steady_clock::now();
+  std::int64_t last_save_us = wall_us();
+  const std::int64_t t0 = last_save_us;
+  while (!g_stop) {
+    const auto begin = std::chrono::steady_clock::now();
+    const std::int64_t now = wall_us();  // wall time: the NV stamp must survive a power cycle
+    app.tick(now);
+    const double took_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - begin).count();
+    if (took_us > static_cast<double>(busrange::app::kTickPeriod_us)) app.note_overrun();
+    if (took_us > summary.max_tick_us) summary.max_tick_us = took_us;
+    if (now - last_save_us > 60'000'000) {
+      app.save(now);
+      last_save_us = now;
+    }
+    next += period;
+    std::this_thread::sleep_until(next);
+  }
+  summary.virtual_s = static_cast<double>(wall_us() - t0) * 1e-6;
+  return finish(app, wall_us());
+}
