@@ -49,6 +49,8 @@ class Battery {
       : pack_ocv_vs_soc_(scaled_ocv(p)),
         r_discharge_ohm_(numerics::from_double<T>(p.r_discharge_ohm)),
         r_charge_ohm_(numerics::from_double<T>(p.r_charge_ohm)),
+        inv_r_discharge_(numerics::from_double<T>(p.r_discharge_ohm > 0.0 ? 1.0 / p.r_discharge_ohm : 0.0)),
+        inv_r_charge_(numerics::from_double<T>(p.r_charge_ohm > 0.0 ? 1.0 / p.r_charge_ohm : 0.0)),
         max_discharge_current_A_(numerics::from_double<T>(p.max_discharge_current_A)),
         max_charge_current_A_(numerics::from_double<T>(p.max_charge_current_A)),
         min_voltage_V_(numerics::from_double<T>(p.pack_min_voltage_V())),
@@ -66,12 +68,12 @@ class Battery {
     T i_max = max_discharge_current_A_;
     lim.discharge_flags = kDischargeLimited;
     if (r_discharge_ohm_ > T(0)) {
-      const T i_voltage = (v_oc - min_voltage_V_) / r_discharge_ohm_;
+      const T i_voltage = (v_oc - min_voltage_V_) * inv_r_discharge_;
       if (i_voltage < i_max) {
         i_max = numerics::max(i_voltage, T(0));
         lim.discharge_flags = kDischargeLimited | kVoltageLimited;
       }
-      const T i_vertex = v_oc / (T(2) * r_discharge_ohm_);  // P(I) peaks here
+      const T i_vertex = v_oc * inv_r_discharge_ * T(0.5);  // P(I) peaks here
       if (i_vertex < i_max) {
         i_max = i_vertex;
         lim.discharge_flags = kDischargeLimited | kDiscriminantLimited;
@@ -85,7 +87,7 @@ class Battery {
     T i_chg = max_charge_current_A_;
     lim.charge_flags = kChargeLimited;
     if (r_charge_ohm_ > T(0)) {
-      const T i_voltage = (max_voltage_V_ - v_oc) / r_charge_ohm_;
+      const T i_voltage = (max_voltage_V_ - v_oc) * inv_r_charge_;
       if (i_voltage < i_chg) {
         i_chg = numerics::max(i_voltage, T(0));
         lim.charge_flags = kChargeLimited | kVoltageLimited;
@@ -146,6 +148,8 @@ class Battery {
   numerics::Table1D<T, kOcvTableCapacity> pack_ocv_vs_soc_;
   T r_discharge_ohm_;
   T r_charge_ohm_;
+  T inv_r_discharge_;  // reciprocals: the limits are computed every step
+  T inv_r_charge_;
   T max_discharge_current_A_;
   T max_charge_current_A_;
   T min_voltage_V_;

@@ -188,7 +188,7 @@ class BusModel {
     T force = force_req;
     if (limited && force_req >= T(0)) {
       force = motor_force;
-      a = (force - f.resistance()) / road_.effective_mass_kg();
+      a = road_.acceleration_m_s2(force - f.resistance());
     } else if (limited) {
       friction = force_req - motor_force;  // <= 0
       flags |= kFrictionBraking;

@@ -31,6 +31,7 @@ class RoadLoad {
  public:
   explicit constexpr RoadLoad(const VehicleParams& p)
       : effective_mass_kg_(numerics::from_double<T>(p.total_mass_kg() + p.equivalent_rotating_mass_kg())),
+        inv_effective_mass_(numerics::from_double<T>(1.0 / (p.total_mass_kg() + p.equivalent_rotating_mass_kg()))),
         aero_coefficient_(numerics::from_double<T>(0.5 * p.air_density_kg_m3 * p.drag_coefficient * p.frontal_area_m2)),
         weight_N_(numerics::from_double<T>(p.total_mass_kg() * p.gravity_m_s2)),
         rolling_resistance_(numerics::from_double<T>(p.rolling_resistance)) {}
@@ -38,7 +39,8 @@ class RoadLoad {
   // Forces at speed v >= 0 with acceleration a, grade (rise/run) and wind.
   RoadLoadForces<T> forces(T speed_m_s, T accel_m_s2, T grade, T wind_m_s) const {
     const T v_eff = speed_m_s - wind_m_s;
-    const T inv_hyp = T(1) / numerics::sqrt(T(1) + grade * grade);  // cos(atan g)
+    // cos(atan g); most roads in a cycle file are flat: skip the sqrt and divide there.
+    const T inv_hyp = grade == T(0) ? T(1) : T(1) / numerics::sqrt(T(1) + grade * grade);
     RoadLoadForces<T> f;
     f.inertia_N = effective_mass_kg_ * accel_m_s2;
     f.aero_N = aero_coefficient_ * v_eff * numerics::abs(v_eff);
@@ -48,9 +50,12 @@ class RoadLoad {
   }
 
   constexpr T effective_mass_kg() const { return effective_mass_kg_; }
+  // The acceleration a net force gives (eq. 1 solved for dV/dt).
+  T acceleration_m_s2(T net_force_N) const { return net_force_N * inv_effective_mass_; }
 
  private:
   T effective_mass_kg_;
+  T inv_effective_mass_;
   T aero_coefficient_;
   T weight_N_;
   T rolling_resistance_;

@@ -104,12 +104,14 @@ inline constexpr VehicleParams kXcelsiorCharge40{};
 // or nullptr if all are plausible.
 constexpr const char* first_invalid_field(const VehicleParams& p) {
   if (!(p.curb_mass_kg > 0.0)) return "curb_mass_kg";
-  if (!(p.payload_kg >= 0.0)) return "payload_kg";
+  if (!(p.max_payload_kg >= 0.0)) return "max_payload_kg";
+  if (!(p.payload_kg >= 0.0 && p.payload_kg <= p.max_payload_kg)) return "payload_kg";
   if (!(p.rotating_mass_fraction >= 0.0 && p.rotating_mass_fraction < 1.0)) return "rotating_mass_fraction";
   if (!(p.air_density_kg_m3 > 0.0)) return "air_density_kg_m3";
   if (!(p.drag_coefficient >= 0.0)) return "drag_coefficient";
   if (!(p.frontal_area_m2 >= 0.0)) return "frontal_area_m2";
   if (!(p.rolling_resistance >= 0.0 && p.rolling_resistance < 0.1)) return "rolling_resistance";
+  if (!(p.gravity_m_s2 > 0.0)) return "gravity_m_s2";
   if (!(p.tire_radius_m > 0.0)) return "tire_radius_m";
   if (!(p.loaded_radius_factor > 0.5 && p.loaded_radius_factor <= 1.0)) return "loaded_radius_factor";
   if (!(p.effective_radius_factor > 0.5 && p.effective_radius_factor <= 1.0)) return "effective_radius_factor";

@@ -28,4 +28,11 @@ echo "$err" | grep -q "bad.csv:3:" || fail "bad cycle: message does not name fil
 [ $code -eq 3 ] || [ $code -eq 4 ] || fail "missing file: exit $code"
 "$busrange" simulate --cycle "$data/cycles/advisor/CYC_MANHATTAN.csv" --initial-soc 2 --no-trace 2>/dev/null; code=$?
 [ $code -eq 2 ] || fail "bad option: exit $code, expected 2"
+# busrange vehicle: the dump of the built-in bus is the bundled default file; bad files fail.
+"$busrange" vehicle dump | cmp -s - "$data/vehicles/xcelsior_charge_ng40.toml" || fail "vehicle dump differs from the bundled file"
+"$busrange" vehicle check "$data/vehicles/xcelsior_full_load.toml" | grep -q "parameter hash 0x" || fail "vehicle check"
+printf '[body]\ncurb_mass_kg = -1.0\n' > "$work/bad.toml"
+err=$("$busrange" vehicle check "$work/bad.toml" 2>&1 >/dev/null); code=$?
+[ $code -eq 3 ] || fail "bad vehicle: exit $code, expected 3"
+echo "$err" | grep -q "bad.toml:2:" || fail "bad vehicle: message does not name file:line: $err"
 echo "simulate_cli: ok"
