@@ -7,6 +7,7 @@
 
 #include "firmware/vehicle/vehicle_params.hpp"
 #include "sim/plant/curve.hpp"
+#include "sim/sensors/sensor_params.hpp"
 
 namespace busrange::sim {
 
@@ -75,7 +76,6 @@ struct MotorThermalParams {
 // the ambient, the air compressor on a pressure hysteresis, doors.
 struct AuxParams {
   double base_W = 3000.0;              // 24 V DC-DC, steering pump, lights, controllers
-  double dcdc_voltage_V = 28.0;        // the 24 V network the DC-DC regulates
   double cabin_setpoint_C = 21.0;
   double cabin_ua_W_K = 450.0;         // body conduction + ventilation, doors closed
   double door_ua_W_K = 900.0;          // extra while doors are open
@@ -111,6 +111,7 @@ struct PlantParams {
   // Passengers: mean mass, boarding and alighting per stop (scenarios draw them).
   double passenger_kg = 68.0;
   double mean_boarding_per_stop = 3.0;
+  SensorParams sensors;                // what the CAN side measures (sim/sensors)
 };
 
 // Returns the name of the first implausible field, or nullptr.

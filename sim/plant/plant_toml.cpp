@@ -66,7 +66,6 @@ Fields fields_of(PlantParams& p) {
       {"motor_thermal", "heat_capacity_J_K", &p.motor_thermal.heat_capacity_J_K},
       {"motor_thermal", "ua_W_K", &p.motor_thermal.ua_W_K},
       {"aux", "base_W", &p.aux.base_W},
-      {"aux", "dcdc_voltage_V", &p.aux.dcdc_voltage_V},
       {"aux", "cabin_setpoint_C", &p.aux.cabin_setpoint_C},
       {"aux", "cabin_ua_W_K", &p.aux.cabin_ua_W_K},
       {"aux", "door_ua_W_K", &p.aux.door_ua_W_K},
@@ -84,6 +83,21 @@ Fields fields_of(PlantParams& p) {
       {"aux", "compressor_l_s", &p.aux.compressor_l_s},
       {"aux", "door_W", &p.aux.door_W},
   };
+  for (auto& [name, sensor] : p.sensors.channels()) {
+    f.doubles.push_back({name, "offset", &sensor->offset});
+    f.doubles.push_back({name, "gain_error", &sensor->gain_error});
+    f.doubles.push_back({name, "noise_std", &sensor->noise_std});
+  }
+  const std::pair<std::string_view, double*> impairments[] = {
+      {"jitter_std_ms", &p.sensors.drive.jitter_std_ms},
+      {"drop_probability", &p.sensors.drive.drop_probability},
+      {"gaps_per_hour", &p.sensors.drive.gaps_per_hour},
+      {"gap_min_s", &p.sensors.drive.gap_min_s},
+      {"gap_max_s", &p.sensors.drive.gap_max_s},
+      {"rate_spread", &p.sensors.drive.rate_spread},
+      {"max_latency_ms", &p.sensors.drive.max_latency_ms},
+  };
+  for (const auto& [key, value] : impairments) f.doubles.push_back({"drive_mode", key, value});
   f.ints = {
       {"motor", "speed_points", &p.motor.speed_points},
       {"motor", "torque_points", &p.motor.torque_points},
@@ -205,9 +219,10 @@ bool parse_plant_toml(const std::string& text, const std::string& source_name, c
       if (!node.is_table()) continue;
       const std::string_view section = key_node.str();
       bool known = false;
-      for (const char* s : {"motor", "inverter", "brakes", "bms", "pack", "motor_thermal", "aux", "route"}) {
+      for (const char* s : {"motor", "inverter", "brakes", "bms", "pack", "motor_thermal", "aux", "route", "drive_mode"}) {
         known = known || section == s;
       }
+      for (const auto& [name, sensor] : p.sensors.channels()) known = known || section == name;
       if (!known) {
         error = where(source_name, node) + "unknown section [plant." + std::string(section) + "]";
         return false;

@@ -6,6 +6,8 @@
 //   [plant.inverter] [plant.brakes] [plant.pack] [plant.motor_thermal] [plant.aux]
 //   [plant.bms]        charge_current_vs_soc = { x = [...], y = [...] }, ...
 //   [plant.route]      grade_vs_distance = { x = [m...], y = [rise/run...] }
+//   [plant.<sensor>]   offset, gain_error, noise_std (battery_current, motor_current, ...)
+//   [plant.drive_mode] jitter_std_ms, drop_probability, gaps_per_hour, ... (DriveImpairments)
 // Keys are the field names of plant_params.hpp; every key is optional (defaults are the
 // mild calibrated bus); unknown sections and keys are errors. The VehicleParams part
 // comes from the vehicle file through the project's vehicle loader.

@@ -84,7 +84,6 @@ double VirtualBus::aux_power(const PlantInputs& in, double dt) {
     s_.hvac_power_W = 0;
     s_.compressor_power_W = 0;
     s_.compressor_on = false;
-    s_.dcdc_voltage_V = 0;
     return s_.heater_power_W;
   }
   // HVAC holds the cabin at the setpoint: heat flow through the body (more with the
@@ -101,7 +100,6 @@ double VirtualBus::aux_power(const PlantInputs& in, double dt) {
   s_.air_l = std::max(0.0, s_.air_l - a.air_leak_l_s * dt);
   if (s_.air_l <= 0.0) s_.compressor_on = true;
   if (s_.air_l >= a.air_capacity_l - a.air_leak_l_s * dt) s_.compressor_on = false;
-  s_.dcdc_voltage_V = a.dcdc_voltage_V;
   return a.base_W + hvac + s_.compressor_power_W + (in.doors_open ? a.door_W : 0.0) + s_.heater_power_W;
 }
 
@@ -276,6 +274,7 @@ const PlantState& VirtualBus::step(const PlantInputs& in, double dt) {
   s_.charger_current_A = p_charger * inv_v;
   s_.soc = charge_.soc();
   s_.aux_power_W = contactors ? p_aux : 0.0;
+  s_.dcdc_voltage_V = contactors ? v_term : 0.0;  // the HV link at the DC-DC
   s_.max_charge_current_A = i_chg_max;
   s_.max_discharge_current_A = i_dis_max;
   s_.key_on = in.key_on;

@@ -82,7 +82,7 @@ struct PlantState {
   double hvac_power_W = 0;
   double compressor_power_W = 0;
   double heater_power_W = 0;       // battery heater or chiller
-  double dcdc_voltage_V = 0;
+  double dcdc_voltage_V = 0;       // HV DC link at the DC-DC (0 with the contactors open)
   double air_l = 0;                // reservoir fill above cut-in
   double max_charge_current_A = 0; // BMS limits now
   double max_discharge_current_A = 0;
