@@ -15,3 +15,10 @@ gtest_discover_tests(test_log_tool)
 
 add_test(NAME log_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/log_cli_test.sh $<TARGET_FILE:busrange>
          ${CMAKE_CURRENT_BINARY_DIR})
+
+# to-csv against canmatrix (the Debian python3 has it) on a random log of every message.
+if(BUSRANGE_ORACLE_PYTHON)
+  add_test(NAME log_to_csv_oracle_canmatrix
+           COMMAND ${BUSRANGE_ORACLE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/oracle_canmatrix.py
+                   $<TARGET_FILE:busrange> ${PROJECT_SOURCE_DIR}/dbc/busrange.dbc ${CMAKE_CURRENT_BINARY_DIR})
+endif()
