@@ -44,7 +44,7 @@ struct BmsParams {
   Curve charge_current_vs_soc{{0.0, 0.60, 0.75, 0.85, 0.95, 1.0}, {420.0, 420.0, 260.0, 140.0, 40.0, 0.0}};
   Curve charge_derate_vs_temp{{-20.0, -10.0, 0.0, 10.0, 25.0, 45.0, 55.0}, {0.0, 0.10, 0.30, 0.70, 1.0, 1.0, 0.3}};
   Curve discharge_current_vs_soc{{0.0, 0.05, 0.15, 1.0}, {100.0, 300.0, 700.0, 700.0}};
-  Curve discharge_derate_vs_temp{{-30.0, -10.0, 0.0, 45.0, 60.0}, {0.3, 0.6, 0.9, 1.0, 0.4}};
+  Curve discharge_derate_vs_temp{{-30.0, -10.0, 0.0, 20.0, 45.0, 60.0}, {0.3, 0.6, 0.9, 1.0, 1.0, 0.4}};
 };
 
 // Pack electrics beyond the firmware's zero-order model: R0 and OCV with temperature
