@@ -226,12 +226,12 @@ Status csv_to_log(const std::string& csv_path, hal::CandumpWriter& writer, std::
     if (m == nullptr) return fail(line_number, "message '" + std::string(fields[2]) + "' is not in the DBC");
     const auto& cols = column[static_cast<std::size_t>(m - messages.data())];
     std::uint64_t raw[kMaxSignals] = {};
+    std::string why;
     for (std::size_t s = 0; s < m->signals.size(); ++s) {
-      const std::string where = m->name + "." + m->signals[s].name;
-      if (cols[s] == std::string_view::npos) return fail(line_number, "no column " + where);
-      if (cols[s] >= fields.size()) return fail(line_number, where + ": empty value");
-      std::string why;
-      if (!parse_value(*m, s, fields[cols[s]], raw[s], why)) return fail(line_number, where + ": " + why);
+      auto where = [&] { return m->name + "." + m->signals[s].name; };
+      if (cols[s] == std::string_view::npos) return fail(line_number, "no column " + where());
+      if (cols[s] >= fields.size()) return fail(line_number, where() + ": empty value");
+      if (!parse_value(*m, s, fields[cols[s]], raw[s], why)) return fail(line_number, where() + ": " + why);
     }
     frame.id = m->id;
     frame.extended = m->extended;

@@ -55,7 +55,7 @@ dbc::Validity validity_of(std::size_t signal, std::uint64_t raw_value) {
 void find_reserved_ranges(const MessageDesc& m, std::size_t i, SignalDesc& s) {
   const unsigned bits = s.bit_size;
   if (s.is_signed || bits < 2 || bits > 32) return;
-  const std::uint64_t all = (bits == 64 ? ~0ull : (1ull << bits) - 1);
+  const std::uint64_t all = (1ull << bits) - 1;
   const std::uint64_t na = bits >= 8 ? (0xFFull << (bits - 8)) : all;
   const std::uint64_t err = bits >= 8 ? (0xFEull << (bits - 8)) : all - 1;
   using V = dbc::Validity;
