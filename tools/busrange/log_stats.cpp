@@ -51,6 +51,7 @@ std::string id_text(std::uint32_t id, bool extended) {
 }
 
 double seconds(std::int64_t us) { return static_cast<double>(us) * 1e-6; }
+double millis(std::int64_t us) { return static_cast<double>(us) * 1e-3; }
 
 // Log times are Unix seconds: a double would round the microseconds.
 std::string json_seconds(std::int64_t us) { return time_text(us); }
@@ -120,9 +121,9 @@ void print_stats_text(const LogStats& s, std::FILE* out) {
     std::snprintf(cycle, sizeof cycle, m.message->cycle_time_ms ? "%ums" : "-", m.message->cycle_time_ms);
     std::fprintf(out, "%-26s %-10s %9" PRIu64 " %7s %9.3f %9.3f %9.3f %9.3f %9.3f ", m.message->name.c_str(),
                  id_text(m.message->id, m.message->extended).c_str(), m.count, cycle, m.rate_hz(),
-                 m.expected_hz(), m.min_interval_us * 1e-3, m.mean_interval_s() * 1e3, m.max_interval_us * 1e-3);
+                 m.expected_hz(), millis(m.min_interval_us), m.mean_interval_s() * 1e3, millis(m.max_interval_us));
     for (std::size_t i = 0; i < m.gap_count; ++i) {
-      std::fprintf(out, " %s: %.3f", time_text(m.gaps[i].at_us).c_str(), m.gaps[i].length_us * 1e-3);
+      std::fprintf(out, " %s: %.3f", time_text(m.gaps[i].at_us).c_str(), millis(m.gaps[i].length_us));
     }
     if (m.wrong_length) std::fprintf(out, "  [%" PRIu64 " wrong length]", m.wrong_length);
     if (m.backwards) std::fprintf(out, "  [%" PRIu64 " backwards in time]", m.backwards);
@@ -163,14 +164,14 @@ std::string stats_json(const LogStats& s) {
     field("dbc_rate_hz", m.expected_hz());
     field("rate_hz", m.rate_hz());
     j += ",\"first_s\":" + json_seconds(m.first_us) + ",\"last_s\":" + json_seconds(m.last_us);
-    field("interval_min_ms", m.min_interval_us * 1e-3);
+    field("interval_min_ms", millis(m.min_interval_us));
     field("interval_mean_ms", m.mean_interval_s() * 1e3);
-    field("interval_max_ms", m.max_interval_us * 1e-3);
+    field("interval_max_ms", millis(m.max_interval_us));
     field("backwards", static_cast<double>(m.backwards));
     j += ",\"gaps\":[";
     for (std::size_t i = 0; i < m.gap_count; ++i) {
       j += (i ? ",{\"at_s\":" : "{\"at_s\":") + json_seconds(m.gaps[i].at_us) +
-           ",\"length_ms\":" + json_number(m.gaps[i].length_us * 1e-3) + "}";
+           ",\"length_ms\":" + json_number(millis(m.gaps[i].length_us)) + "}";
     }
     j += "]}";
   }

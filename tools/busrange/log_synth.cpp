@@ -63,7 +63,8 @@ Status write_synth_log(const std::string& path, const SynthOptions& options, std
   std::uint64_t written = 0;
   for (std::uint64_t t_ms = 0; written < options.frames; ++t_ms) {
     for (int i = 0; i < kMessages && written < options.frames; ++i) {
-      if (t_ms < static_cast<std::uint64_t>(i) || (t_ms - i) % cycle_ms[i] != 0) continue;
+      const std::uint64_t phase_ms = static_cast<std::uint64_t>(i);
+      if (t_ms < phase_ms || (t_ms - phase_ms) % cycle_ms[i] != 0) continue;
       make_frame(i, t_ms, frame);
       frame.timestamp_us = options.start_us + static_cast<std::int64_t>(t_ms) * 1000;
       s = writer.Write(frame, options.interface);
