@@ -135,13 +135,14 @@ bool apply_table(const toml::table& t, std::string_view section, Fields& f, cons
                  std::string& error) {
   for (const auto& [key_node, node] : t) {
     const std::string_view key = key_node.str();
+    const std::string name = (section == "plant" ? "plant." : "plant." + std::string(section) + ".") + std::string(key);
     if (section == "plant" && node.is_table()) continue;  // a subsection, applied by the caller
     bool known = false;
     for (auto& d : f.doubles) {
       if (d.section != section || d.key != key) continue;
       const auto v = node.value<double>();
       if (!v || node.is_boolean()) {
-        error = where(source, node) + "plant." + std::string(key) + " must be a number";
+        error = where(source, node) + name + " must be a number";
         return false;
       }
       *d.value = *v;
@@ -151,7 +152,7 @@ bool apply_table(const toml::table& t, std::string_view section, Fields& f, cons
       if (i.section != section || i.key != key) continue;
       const auto v = node.as_integer();
       if (!v) {
-        error = where(source, node) + std::string(key) + " must be an integer";
+        error = where(source, node) + name + " must be an integer";
         return false;
       }
       *i.value = static_cast<int>(v->get());
@@ -162,20 +163,18 @@ bool apply_table(const toml::table& t, std::string_view section, Fields& f, cons
       const toml::table* ct = node.as_table();
       Curve curve;
       if (!ct || !read_array(ct->get("x"), curve.x) || !read_array(ct->get("y"), curve.y) || ct->size() != 2) {
-        error = where(source, node) + std::string(key) + " must be a table { x = [numbers], y = [numbers] }";
+        error = where(source, node) + name + " must be a table { x = [numbers], y = [numbers] }";
         return false;
       }
       if (!curve.valid()) {
-        error = where(source, node) + std::string(key) +
-                ": x and y need the same length (>= 2) and x must be strictly increasing";
+        error = where(source, node) + name + ": x and y need the same length (>= 2) and x must be strictly increasing";
         return false;
       }
       *c.value = std::move(curve);
       known = true;
     }
     if (!known) {
-      error = where(source, node) + "unknown key '" + std::string(key) + "' in [" +
-              (section == "plant" ? std::string("plant") : "plant." + std::string(section)) + "]";
+      error = where(source, node) + "unknown key " + name;
       return false;
     }
   }

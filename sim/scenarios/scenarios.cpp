@@ -23,7 +23,7 @@ class Recorder {
       : c_(c), name_(name), sensors_(c.plant.sensors, c.mode, c.seed, c.step_s, c.epoch_us),
         truth_(nullptr, &std::fclose) {
     if (!c.log_path.empty() && log_.Open(c.log_path) != Status::kOk) {
-      throw ScenarioError("cannot write " + c.log_path + ": " + log_.error());
+      throw ScenarioError("cannot write the CAN log: " + log_.error());
     }
     if (!c.truth_path.empty()) {
       truth_.reset(std::fopen(c.truth_path.c_str(), "w"));
