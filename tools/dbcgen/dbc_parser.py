@@ -156,7 +156,7 @@ def tokenize(path, text):
             tokens.append(Token(kind, value, line))
         line += value.count("\n")
         pos = m.end()
-    return tokens, line
+    return tokens
 
 
 class Parser:
@@ -165,7 +165,7 @@ class Parser:
         self.lenient = lenient
         self.warnings = []
         self.dropped = set()  # (message name, signal name) left out in lenient mode
-        self.tokens, self.last_line = tokenize(path, text)
+        self.tokens = tokenize(path, text)
         self.pos = 0
         self.db = Database(path)
         self.mux_values = []  # (line, message id, signal, switch, ranges)
@@ -178,7 +178,9 @@ class Parser:
 
     def line(self):
         t = self.peek()
-        return t.line if t else self.last_line
+        if t:
+            return t.line
+        return self.tokens[-1].line if self.tokens else 1  # at end of file: the last token's line
 
     def error(self, message, line=None):
         return DbcError(self.path, line if line is not None else self.line(), message)
@@ -512,7 +514,7 @@ class Parser:
         values = []
         while not self.accept_punct(";"):
             if self.peek() is None and self.lenient:  # opendbc's GM file ends without ';'
-                self.warnings.append(f"{self.path}:{self.last_line}: warning: expected ';' "
+                self.warnings.append(f"{self.path}:{self.line()}: warning: expected ';' "
                                      "at the end of the file")
                 break
             raw = self.expect_int("a raw value or ';'")
@@ -599,11 +601,10 @@ class Parser:
                 if (message.name, s.name) in extended or not s.mux_indicator.startswith("m"):
                     continue
                 # Simple multiplexing: one M signal selects every m<N> signal.
-                plain = [w for w in switches if w.mux_indicator == "M"]
-                if len(switches) != 1 and len(plain) != 1:
+                if len(switches) != 1:
                     raise self.error(f"'{s.name}' has {len(switches)} possible multiplexer "
                                      "switches; extended multiplexing needs SG_MUL_VAL_", s.line)
-                switch = switches[0] if len(switches) == 1 else plain[0]
+                switch = switches[0]
                 value = int(s.mux_indicator[1:].rstrip("M"))
                 s.mux_switch, s.mux_ranges = switch.name, [(value, value)]
             for s in message.signals:  # a multiplexer chain must not loop back on itself

@@ -664,14 +664,14 @@ def emit_reflect(db, gens, ns, header_name, source_name):
         out("  }};")
         mask = lambda g: lit((1 << g.s.bit_size) - 1, "std::uint64_t")  # noqa: E731
         # get_raw: the raw value as its bit pattern (low bit_size bits).
-        out(f"  static std::uint64_t get_raw(const {t}::Raw& raw, std::size_t i) {{")
+        out(f"  static std::uint64_t get_raw([[maybe_unused]] const {t}::Raw& raw, std::size_t i) {{")
         out("    switch (i) {")
         for i, g in enumerate(mg.signals):
             v = f"static_cast<std::uint64_t>(static_cast<std::int64_t>(raw.{g.name}))" \
                 if g.raw_type.startswith("std::int") else f"static_cast<std::uint64_t>(raw.{g.name})"
             out(f"      case {i}: return {v} & {mask(g)};")
         out("      default: return 0;\n    }\n  }")
-        out(f"  static void set_raw({t}::Raw& raw, std::size_t i, std::uint64_t bits) {{")
+        out(f"  static void set_raw([[maybe_unused]] {t}::Raw& raw, std::size_t i, [[maybe_unused]] std::uint64_t bits) {{")
         out("    switch (i) {")
         for i, g in enumerate(mg.signals):
             if g.raw_type.startswith("std::int"):
@@ -680,29 +680,27 @@ def emit_reflect(db, gens, ns, header_name, source_name):
                 v = f"static_cast<{g.raw_type}>(bits & {mask(g)})"
             out(f"      case {i}: raw.{g.name} = {v}; break;")
         out("      default: break;\n    }\n  }")
-        out(f"  static double get_phys(const {t}& msg, std::size_t i) {{")
+        out(f"  static double get_phys([[maybe_unused]] const {t}& msg, std::size_t i) {{")
         out("    switch (i) {")
         for i, g in enumerate(mg.signals):
             out(f"      case {i}: return static_cast<double>(msg.{g.name});")
         out("      default: return 0;\n    }\n  }")
-        out(f"  static void set_phys({t}& msg, std::size_t i, double value) {{")
+        out(f"  static void set_phys([[maybe_unused]] {t}& msg, std::size_t i, [[maybe_unused]] double value) {{")
         out("    switch (i) {")
         for i, g in enumerate(mg.signals):
             out(f"      case {i}: msg.{g.name} = static_cast<{g.phys_type}>(value); break;")
         out("      default: break;\n    }\n  }")
-        out(f"  static busrange::dbc::Validity get_validity(const {t}::Validity& v, std::size_t i) {{")
+        out(f"  static busrange::dbc::Validity get_validity([[maybe_unused]] const {t}::Validity& v, std::size_t i) {{")
         out("    switch (i) {")
         for i, g in enumerate(mg.signals):
             out(f"      case {i}: return v.{g.name};")
         out("      default: return busrange::dbc::Validity::kNotPresent;\n    }\n  }")
-        out(f"  static bool is_present(const {t}::Raw& raw, std::size_t i) {{")
+        out(f"  static bool is_present([[maybe_unused]] const {t}::Raw& raw, std::size_t i) {{")
         out("    switch (i) {")
         for i, g in enumerate(mg.signals):
             cond = mg.presence(g)
             out(f"      case {i}: return {cond if cond else 'true'};")
         out("      default: return false;\n    }\n  }")
-        if not any(mg.presence(g) for g in mg.signals):
-            pass
         out("};\n")
     out(f"}}  // namespace {ns}::reflect")
     return "\n".join(w) + "\n"
