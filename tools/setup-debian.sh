@@ -7,6 +7,7 @@ packages=(
   python3 python3-can python3-canmatrix
   gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm
   user-mode-linux busybox-static can-utils
+  qemu-system-x86 linux-image-amd64 tiny-initramfs
 )
 missing=()
 for p in "${packages[@]}"; do
