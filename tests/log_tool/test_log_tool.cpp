@@ -249,6 +249,9 @@ TEST(LogFromCsv, ErrorsNameFileLineAndColumn) {
   write_text(csv, header + "1700000000,can0,NoSuchMessage,,1\n");
   EXPECT_EQ(from_csv(csv, log, error), Status::kParseError);
   EXPECT_NE(error.find(":2: message 'NoSuchMessage'"), std::string::npos) << error;
+  write_text(csv, header + "1700000000,can 0,VehicleSpeed,,1\n");
+  EXPECT_EQ(from_csv(csv, log, error), Status::kParseError);
+  EXPECT_NE(error.find(":2: interface name 'can 0' has a blank"), std::string::npos) << error;
   write_text(csv, "time_s,interface,message,BMS_BattCurrent.Nope\n");
   EXPECT_EQ(from_csv(csv, log, error), Status::kParseError);
   EXPECT_NE(error.find(":1: header"), std::string::npos) << error;

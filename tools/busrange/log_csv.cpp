@@ -222,6 +222,10 @@ Status csv_to_log(const std::string& csv_path, hal::CandumpWriter& writer, std::
       return fail(line_number, "time_s '" + std::string(fields[0]) + "' is not seconds with up to 6 decimals");
     }
     if (fields.size() < kFixed || fields[1].empty()) return fail(line_number, "missing interface");
+    // A blank would split the log line's interface field (candump names have none).
+    if (fields[1].find_first_of(" \t") != std::string_view::npos) {
+      return fail(line_number, "interface name '" + std::string(fields[1]) + "' has a blank");
+    }
     const MessageDesc* m = find_message(fields[2]);
     if (m == nullptr) return fail(line_number, "message '" + std::string(fields[2]) + "' is not in the DBC");
     const auto& cols = column[static_cast<std::size_t>(m - messages.data())];
