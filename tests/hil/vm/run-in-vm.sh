@@ -113,9 +113,6 @@ for m in$insmods; do insmod /modules/\$m || fail "insmod \$m failed"; done
 # The host's / read-only, the work folder read-write at its own path.
 mount -t 9p -o trans=virtio,version=9p2000.L,ro,cache=loose,msize=512000 hostroot /newroot ||
   fail "mounting the host's / over 9p failed"
-mount -t 9p -o trans=virtio,version=9p2000.L,msize=512000 work /newroot$qwork ||
-  fail "mounting $qwork over 9p failed"
-out=/newroot$(printf '%q' "$out")
 mount -t proc proc /newroot/proc
 mount -t sysfs sysfs /newroot/sys
 mount -t devtmpfs devtmpfs /newroot/dev
@@ -123,6 +120,11 @@ mkdir -p /newroot/dev/shm /newroot/dev/pts
 mount -t devpts devpts /newroot/dev/pts
 for d in /tmp /run /dev/shm; do mount -t tmpfs tmpfs /newroot\$d; done
 ln -sf /proc/self/fd /newroot/dev/fd 2>/dev/null
+# Last, so that a work folder under /tmp or /run is not hidden by the tmpfs.
+mkdir -p /newroot$qwork
+mount -t 9p -o trans=virtio,version=9p2000.L,msize=512000 work /newroot$qwork ||
+  fail "mounting $qwork over 9p failed"
+out=/newroot$(printf '%q' "$out")
 t_boot=\$(cut -d' ' -f1 /proc/uptime)
 setup() {
   ip link set lo up
