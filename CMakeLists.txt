@@ -16,6 +16,7 @@ else()
 endif()
 option(BUSRANGE_BUILD_TESTS "Build the unit tests" ${BUSRANGE_HOST})
 option(BUSRANGE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ${BUSRANGE_HOST})
+option(BUSRANGE_FUZZ "Build the libFuzzer targets (clang; the fuzz preset)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(BusrangeWarnings)

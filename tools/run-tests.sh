@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The whole test suite: the ECU cross build of the core, the host build with its tests
-# (including hardware-in-the-loop on vcan inside User-Mode Linux), and the tests again
-# under AddressSanitizer + UBSan. This is what .ci/run calls.
+# (including hardware-in-the-loop on vcan), the tests again under AddressSanitizer +
+# UBSan, and the libFuzzer targets for a fixed time each. This is what .ci/run calls.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=${BUSRANGE_JOBS:-2}
@@ -19,3 +19,8 @@ echo "== host tests under AddressSanitizer + UBSan"
 cmake --preset host-asan >/dev/null
 cmake --build --preset host-asan -j "$jobs"
 ctest --preset host-asan -j "$jobs" -LE hil
+
+echo "== fuzzing (clang libFuzzer, ASan + UBSan): the log line parser and the bus decoder"
+cmake --preset fuzz >/dev/null
+cmake --build --preset fuzz -j "$jobs"
+ctest --preset fuzz

@@ -45,10 +45,12 @@ Status ParseLine(std::string_view line, CanFrame& frame, std::string_view& inter
   std::int64_t seconds = 0;
   const char* digits = p;
   while (p < end && *p >= '0' && *p <= '9') {
+    // At most 12 digits: checked before accumulating, so a long run cannot overflow.
+    if (p - digits == 12) return Fail(reason, "bad timestamp seconds");
     seconds = seconds * 10 + (*p - '0');
     ++p;
   }
-  if (p == digits || p - digits > 12) return Fail(reason, "bad timestamp seconds");
+  if (p == digits) return Fail(reason, "bad timestamp seconds");
   if (p == end || *p != '.') return Fail(reason, "expected '.' in the timestamp");
   ++p;
   if (end - p < 7) return Fail(reason, "timestamp needs 6 fraction digits");
