@@ -74,8 +74,9 @@ class EcuApp {
 
   void drain(bool& end_of_stream);
   void send_outputs(std::int64_t now_us);
+  // fix_raw: raw values the physical range cannot express (J1939 NotAvailable).
   template <typename M>
-  void send(M& msg, Schedule& s, std::int64_t now_us);
+  void send(M& msg, Schedule& s, std::int64_t now_us, void (*fix_raw)(typename M::Raw&) = nullptr);
 
   hal::CanBus& bus_;
   hal::NvStorage& nv_;
@@ -87,6 +88,7 @@ class EcuApp {
   std::int64_t last_tick_us_ = 0;
   bool have_tick_ = false;
   std::uint8_t key_state_ = 0xFF;  // not yet received
+  std::uint32_t status_faults_ = 0;  // faults of every tick since the last Est_Status
 };
 
 }  // namespace busrange::app

@@ -148,7 +148,7 @@ Status EcuApp::tick(std::int64_t now_us) {
   const std::int64_t dt_us = have_tick_ ? now_us - last_tick_us_ : 0;
   if (!have_tick_ || dt_us >= 0) last_tick_us_ = now_us;
   have_tick_ = true;
-  estimator_.step(inputs_, static_cast<Scalar>(static_cast<double>(dt_us) * 1e-6));
+  status_faults_ |= estimator_.step(inputs_, static_cast<Scalar>(static_cast<double>(dt_us) * 1e-6)).faults;
   ++counters_.ticks;
   send_outputs(now_us);
   if (key_on(key_before) && key_state_ != 0xFF && !key_on(key_state_)) save(now_us);
@@ -156,7 +156,7 @@ Status EcuApp::tick(std::int64_t now_us) {
 }
 
 template <typename M>
-void EcuApp::send(M& msg, Schedule& s, std::int64_t now_us) {
+void EcuApp::send(M& msg, Schedule& s, std::int64_t now_us, void (*fix_raw)(typename M::Raw&)) {
   msg.AliveCounter = s.alive;
   s.alive = static_cast<std::uint8_t>((s.alive + 1u) & 0x0Fu);
   hal::CanFrame f;
@@ -165,7 +165,10 @@ void EcuApp::send(M& msg, Schedule& s, std::int64_t now_us) {
   f.extended = M::kExtended;
   f.length = static_cast<std::uint8_t>(M::kLength);
   // Saturation (kOutOfRange) is fine: the frame holds the nearest representable value.
-  (void)bus::encode(msg, Span<std::uint8_t>(f.data.data(), M::kLength));
+  typename M::Raw raw{};
+  (void)bus::to_raw(msg, raw);
+  if (fix_raw != nullptr) fix_raw(raw);
+  (void)bus::pack(raw, Span<std::uint8_t>(f.data.data(), M::kLength));
   f.data[M::kLength - 1] = dbc::frame_checksum(M::kId, f.data.data(), M::kLength);
   if (bus_.Send(f) == Status::kOk) {
     ++counters_.frames_sent;
@@ -178,10 +181,11 @@ void EcuApp::send_outputs(std::int64_t now_us) {
   const estimator::EstimatorOutputs<Scalar>& o = estimator_.outputs();
   const estimator::FaultCounters& fc = estimator_.counters();
   // Due: send, and schedule one cycle on; after a gap (or at start) resynchronise to now.
+  // Due more than a cycle ahead: the clock went back; resynchronise too (else silence).
   const auto due = [now_us](Schedule& s, std::uint32_t cycle_ms) {
-    if (now_us < s.next_us) return false;
     const std::int64_t cycle_us = static_cast<std::int64_t>(cycle_ms) * 1000;
-    s.next_us = now_us - s.next_us < cycle_us ? s.next_us + cycle_us : now_us + cycle_us;
+    if (now_us < s.next_us && s.next_us - now_us <= cycle_us) return false;
+    s.next_us = now_us >= s.next_us && now_us - s.next_us < cycle_us ? s.next_us + cycle_us : now_us + cycle_us;
     return true;
   };
   if (due(schedule_[kSoc], bus::Est_Soc::kCycleTime_ms)) {
@@ -214,23 +218,31 @@ void EcuApp::send_outputs(std::int64_t now_us) {
   if (due(schedule_[kRoute], bus::Est_Route::kCycleTime_ms)) {
     bus::Est_Route m{};
     m.RouteSocAtEnd_pct = o.route_end_soc * 100.0f;
-    m.RouteCanComplete = o.route_valid ? (o.route_can_complete ? 1u : 0u) : 3u;  // 3: NotAvailable
+    m.RouteCanComplete = o.route_can_complete ? 1u : 0u;
     m.RouteEnergyToGo_kWh = o.route_energy_kWh;
-    send(m, schedule_[kRoute], now_us);
+    // No route: NotAvailable (raw 3; the DBC range [0|1] would saturate a physical 3 to Yes).
+    const auto not_available = +[](bus::Est_Route::Raw& r) {
+      r.RouteCanComplete = bus::Est_Route::Meta::RouteCanComplete::kNotAvailable;
+    };
+    send(m, schedule_[kRoute], now_us, o.route_valid ? nullptr : not_available);
   }
   if (due(schedule_[kStatus], bus::Est_Status::kCycleTime_ms)) {
     bus::Est_Status m{};
+    // The faults of every tick since the last Est_Status: a jump or a bad sample lasts a
+    // tick or two, the status frame comes every 100 ms.
+    const std::uint32_t faults = status_faults_ | o.faults;
+    status_faults_ = 0;
     std::uint8_t stale = 0, range = 0, jump = 0;
     for (std::size_t i = 0; i < estimator::kSignalCount; ++i) {
       const auto s = static_cast<Signal>(i);
-      if ((o.faults & estimator::fault_bit(s, SignalFault::kStale)) != 0) stale |= mask_bit(s);
-      if ((o.faults & estimator::fault_bit(s, SignalFault::kRange)) != 0) range |= mask_bit(s);
-      if ((o.faults & estimator::fault_bit(s, SignalFault::kJump)) != 0) jump |= mask_bit(s);
+      if ((faults & estimator::fault_bit(s, SignalFault::kStale)) != 0) stale |= mask_bit(s);
+      if ((faults & estimator::fault_bit(s, SignalFault::kRange)) != 0) range |= mask_bit(s);
+      if ((faults & estimator::fault_bit(s, SignalFault::kJump)) != 0) jump |= mask_bit(s);
     }
     m.FaultStale = stale != 0 ? 1u : 0u;
     m.FaultOutOfRange = range != 0 ? 1u : 0u;
     m.FaultImplausibleJump = jump != 0 ? 1u : 0u;
-    m.FaultTimeBackwards = (o.faults & estimator::kFaultTimeBackwards) != 0 ? 1u : 0u;
+    m.FaultTimeBackwards = (faults & estimator::kFaultTimeBackwards) != 0 ? 1u : 0u;
     m.CurrentSource = static_cast<std::uint8_t>(o.current_source);  // 0 measured, 1 eq. 17, 2 model
     m.StaleSignalMask = stale;
     m.OutOfRangeSignalMask = range;
