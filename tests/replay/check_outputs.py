@@ -1,0 +1,183 @@
+#!/usr/bin/python3
+"""Independent checks of busrange-ecu's output log (the Est_* frames of a replay).
+
+Nothing here uses the project's generated code: the signal layout comes from the DBC via
+canmatrix, bits are unpacked and the CRC-8 is computed here, and the physical checks
+compare with the plant's truth CSV (docs/vbus.md), not with a previous run.
+
+  frames     every frame is an Est_* message of 8 bytes; Checksum = CRC-8 SAE J1850 over
+             the 29-bit id (4 bytes big-endian) and bytes 0..6; AliveCounter +1 mod 16
+  timing     every message at its GenMsgCycleTime, +-1 tick (10 ms), none missing
+  ranges     every signal inside its DBC [min|max]; no J1939 NotAvailable/Error/out-of-range
+             raw, except RouteCanComplete = NotAvailable (the replay has no route profile)
+  soc        SocMeasured_pct within --soc-pp of the truth's soc (after the first voltage)
+  energy     EnergyConsumed - EnergyRegenerated within --energy-tol of the truth's integral
+             of battery_voltage_V x battery_current_A; TripDistance_km against distance_m
+  faults     (--clean) no stale/range/jump fault of the core inputs (mask bits 0-6) after
+             the start and CurrentSource Measured throughout
+
+Usage: check_outputs.py --dbc DBC --out OUT.log[.gz] --truth TRUTH.csv [options]
+Prints the measured worst errors; exit 1 with the failures listed.
+"""
+import argparse
+import bisect
+import csv
+import gzip
+import math
+import sys
+
+import canmatrix.formats
+
+EPOCH_S = 1700000000.0  # truth time_s is relative to the log's epoch (docs/vbus.md)
+TICK_S = 0.01
+
+
+def crc8_j1850(data):
+    crc = 0xFF
+    for b in data:
+        crc ^= b
+        for _ in range(8):
+            crc = ((crc << 1) ^ 0x1D) & 0xFF if crc & 0x80 else (crc << 1) & 0xFF
+    return crc ^ 0xFF
+
+
+def read_log(path):
+    opener = gzip.open if path.endswith(".gz") else open
+    frames = []
+    with opener(path, "rt") as f:
+        for line in f:
+            ts, _iface, frame = line.split()
+            can_id, data = frame.split("#")
+            frames.append((float(ts.strip("()")), int(can_id, 16), bytes.fromhex(data)))
+    return frames
+
+
+def read_truth(path):
+    t, soc, dist, net = [], [], [], []
+    e = 0.0
+    with open(path, newline="") as f:
+        prev = None
+        for row in csv.DictReader(f):
+            ts = float(row["time_s"])
+            p = float(row["battery_voltage_V"]) * float(row["battery_current_A"])
+            if prev is not None:
+                e += 0.5 * (p + prev[1]) * (ts - prev[0])
+            prev = (ts, p)
+            t.append(ts)
+            soc.append(float(row["soc"]))
+            dist.append(float(row["distance_m"]))
+            net.append(e)
+    return t, soc, dist, net
+
+
+def interp(ts, ys, x):
+    i = bisect.bisect_left(ts, x)
+    if i <= 0:
+        return ys[0]
+    if i >= len(ts):
+        return ys[-1]
+    w = (x - ts[i - 1]) / (ts[i] - ts[i - 1])
+    return ys[i - 1] + w * (ys[i] - ys[i - 1])
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--dbc", required=True)
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--truth", required=True)
+    ap.add_argument("--soc-pp", type=float, default=1.0)
+    ap.add_argument("--energy-tol", type=float, default=0.02, help="relative, plus 0.1 kWh of quantisation")
+    ap.add_argument("--distance-tol", type=float, default=0.02, help="relative, plus 0.05 km")
+    ap.add_argument("--clean", action="store_true", help="dyno-mode log: no faults of the core inputs")
+    a = ap.parse_args()
+
+    db = canmatrix.formats.loadp_flat(a.dbc)
+    est = {f.arbitration_id.id: f for f in db.frames if f.name.startswith("Est_")}
+    frames = read_log(a.out)
+    truth_t, truth_soc, truth_dist, truth_net = read_truth(a.truth)
+    fail = []
+    worst = {"soc_pp": 0.0, "energy_kWh": 0.0, "distance_km": 0.0, "interval_ms": 0.0}
+
+    def bad(msg):
+        if len(fail) < 30:
+            fail.append(msg)
+
+    last = {}  # id -> (time, alive)
+    counts = {i: 0 for i in est}
+    t_first = frames[0][0] if frames else 0.0
+    t_last = frames[-1][0] if frames else 0.0
+    for ts, can_id, data in frames:
+        f = est.get(can_id)
+        if f is None:
+            bad(f"{ts:.6f}: id {can_id:08X} is not an Est_* message")
+            continue
+        counts[can_id] += 1
+        if len(data) != 8:
+            bad(f"{ts:.6f} {f.name}: length {len(data)}")
+            continue
+        if data[7] != crc8_j1850(can_id.to_bytes(4, "big") + data[:7]):
+            bad(f"{ts:.6f} {f.name}: checksum {data[7]:02X}")
+        word = int.from_bytes(data, "little")
+        v = {}
+        for s in f.signals:
+            raw = (word >> s.start_bit) & ((1 << s.size) - 1)
+            phys = raw * float(s.factor) + float(s.offset)
+            v[s.name] = phys
+            if not math.isfinite(phys) or phys < float(s.min) - 1e-9 or phys > float(s.max) + 1e-9:
+                if not (s.name == "RouteCanComplete" and raw == 3):
+                    bad(f"{ts:.6f} {f.name}.{s.name} = {phys} outside [{s.min}|{s.max}] (raw {raw:#x})")
+            if s.size == 16 and s.name != "TickOverrunCount" and raw >= 0xFB00:  # J1939Word signals
+                bad(f"{ts:.6f} {f.name}.{s.name}: raw {raw:#x} is NotAvailable/Error/out of range")
+            if s.name == "CurrentSource" and raw > 2:
+                bad(f"{ts:.6f} CurrentSource NotAvailable")
+        alive = v["AliveCounter"]
+        cycle_s = f.cycle_time / 1000.0
+        if can_id in last:
+            t0, a0 = last[can_id]
+            if alive != (a0 + 1) % 16:
+                bad(f"{ts:.6f} {f.name}: AliveCounter {alive:.0f} after {a0:.0f}")
+            dt = ts - t0
+            worst["interval_ms"] = max(worst["interval_ms"], abs(dt - cycle_s) * 1e3)
+            if abs(dt - cycle_s) > TICK_S + 1e-6:
+                bad(f"{ts:.6f} {f.name}: interval {dt * 1e3:.1f} ms, cycle {f.cycle_time} ms")
+        last[can_id] = (ts, alive)
+        rel = ts - EPOCH_S
+        if f.name == "Est_Soc" and ts - t_first > 1.0:
+            err = abs(v["SocMeasured_pct"] - 100.0 * interp(truth_t, truth_soc, rel))
+            worst["soc_pp"] = max(worst["soc_pp"], err)
+            if err > a.soc_pp:
+                bad(f"{ts:.6f} SocMeasured_pct {v['SocMeasured_pct']:.3f}, truth {100 * interp(truth_t, truth_soc, rel):.3f}")
+        if f.name == "Est_Energy":
+            net = v["EnergyConsumed_kWh"] - v["EnergyRegenerated_kWh"]
+            ref = interp(truth_t, truth_net, rel) / 3.6e6
+            err = abs(net - ref)
+            worst["energy_kWh"] = max(worst["energy_kWh"], err)
+            if err > 0.1 + a.energy_tol * abs(ref):
+                bad(f"{ts:.6f} net energy {net:.3f} kWh, truth {ref:.3f} kWh")
+            dist = interp(truth_t, truth_dist, rel) / 1000.0
+            err = abs(v["TripDistance_km"] - dist)
+            worst["distance_km"] = max(worst["distance_km"], err)
+            if err > 0.05 + a.distance_tol * dist:
+                bad(f"{ts:.6f} TripDistance_km {v['TripDistance_km']:.3f}, truth {dist:.3f}")
+        if f.name == "Est_Status" and a.clean and ts - t_first > 5.0:
+            core = 0x7F
+            if (int(v["StaleSignalMask"]) | int(v["OutOfRangeSignalMask"]) | int(v["JumpSignalMask"])) & core:
+                bad(f"{ts:.6f} Est_Status core fault masks {int(v['StaleSignalMask']):#x} "
+                    f"{int(v['OutOfRangeSignalMask']):#x} {int(v['JumpSignalMask']):#x}")
+            if v["CurrentSource"] != 0:
+                bad(f"{ts:.6f} CurrentSource {v['CurrentSource']:.0f}")
+    span = t_last - t_first
+    for can_id, f in est.items():
+        expected = span / (f.cycle_time / 1000.0)
+        if abs(counts[can_id] - expected) > 2:
+            bad(f"{f.name}: {counts[can_id]} frames in {span:.2f} s, {expected:.0f} expected")
+    print(f"{a.out}: {len(frames)} frames, {span:.1f} s; worst: SoC {worst['soc_pp']:.3f} pp, net energy "
+          f"{worst['energy_kWh']:.3f} kWh, distance {worst['distance_km']:.3f} km, interval "
+          f"{worst['interval_ms']:.2f} ms off the cycle")
+    for m in fail:
+        print("FAIL", m)
+    return 1 if fail else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
