@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The whole test suite: the ECU cross build of the core, the host build with its tests
-# (including hardware-in-the-loop on vcan), the tests again under AddressSanitizer +
+# (including hardware-in-the-loop on vcan in a QEMU VM), the tests again under AddressSanitizer +
 # UBSan, and the libFuzzer targets for a fixed time each. This is what .ci/run calls.
 set -euo pipefail
 cd "$(dirname "$0")/.."

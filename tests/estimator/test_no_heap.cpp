@@ -35,9 +35,11 @@ namespace {
 
 TEST(NoHeap, CountingWorks) {
   const long before = g_allocations;
-  auto* p = new int(3);
+  // Volatile pointers: an optimising build may otherwise elide a new/delete or
+  // malloc/free pair whose memory is never used.
+  int* volatile p = new int(3);
   delete p;
-  void* q = std::malloc(16);
+  void* volatile q = std::malloc(16);
   std::free(q);
   EXPECT_EQ(g_allocations - before, 2);
 }

@@ -19,7 +19,8 @@ find_program(BUSRANGE_LINUX_UML linux.uml)
 if(BUSRANGE_QEMU_X86_64)
   add_test(NAME hal_contract_socketcan_vcan
     COMMAND ${PROJECT_SOURCE_DIR}/tests/hil/vm/run-in-vm.sh
-      --workdir ${CMAKE_CURRENT_BINARY_DIR}/vm-hal-contract --timeout 240 --
+      --workdir ${CMAKE_CURRENT_BINARY_DIR}/vm-hal-contract --timeout 240
+      --share ${PROJECT_SOURCE_DIR} --share ${PROJECT_BINARY_DIR} --
       $<TARGET_FILE:test_hal_contract> --gtest_filter=*socketcan*:SocketCanInterop.*)
   set_tests_properties(hal_contract_socketcan_vcan PROPERTIES LABELS hil SKIP_RETURN_CODE 77 TIMEOUT 300)
 elseif(BUSRANGE_LINUX_UML)

@@ -3,11 +3,14 @@
 # Debian's own kernel, which has SocketCAN (the host's has none), with vcan0 and vcan1 up
 # (CAN FD MTU). Exits with the command's exit status.
 #
-#   run-in-vm.sh [--workdir DIR] [--timeout SECONDS] [--kernel VMLINUZ] [--] command [args...]
+#   run-in-vm.sh [--workdir DIR] [--timeout SECONDS] [--kernel VMLINUZ] [--share DIR]...
+#                [--] command [args...]
 #
 # The guest's root is the host's / shared read-only over virtio-9p, so host binaries
 # (tests, can-utils, bash) run as they are. DIR (default ./vm-work) is shared read-write
-# and mounted at the same path inside: it holds the initramfs built here (static busybox,
+# and mounted at the same path inside. Each --share DIR is shared read-only at its own
+# path, mounted after the guest's tmpfs on /tmp, /run and /dev/shm, so that a checkout or
+# build folder under /tmp stays visible (CI may clone there). The work folder holds the initramfs built here (static busybox,
 # the kernel modules, an init script), the console log and out/: the command's stdout,
 # stderr, exit code and timings. See docs/hal.md ("Running in a VM").
 #
@@ -20,11 +23,13 @@ set -euo pipefail
 workdir="$PWD/vm-work"
 timeout_s=300
 kernel=""
+shares=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --workdir) workdir="$2"; shift 2 ;;
     --timeout) timeout_s="$2"; shift 2 ;;
     --kernel) kernel="$2"; shift 2 ;;
+    --share) shares+=("$(cd "$2" && pwd)"); shift 2 ;;
     --) shift; break ;;
     -*) echo "run-in-vm: unknown option $1" >&2; exit 2 ;;
     *) break ;;
@@ -99,6 +104,13 @@ cwd=$(pwd)
 } > "$workdir/command.sh"
 
 qwork=$(printf '%q' "$workdir")
+share_mounts=""
+share_args=()
+for i in "${!shares[@]}"; do
+  q=$(printf '%q' "${shares[$i]}")
+  share_mounts+="mkdir -p /newroot$q; mount -t 9p -o trans=virtio,version=9p2000.L,ro,cache=loose,msize=512000 share$i /newroot$q || fail \"mounting $q over 9p failed\""$'\n'
+  share_args+=(-virtfs "local,path=${shares[$i]},mount_tag=share$i,security_model=none,readonly=on,multidevs=remap")
+done
 cat > "$workdir/initramfs/init" <<INIT
 #!/bin/busybox sh
 # PID 1 of the guest (written by run-in-vm.sh). It must never exit: it powers off.
@@ -120,7 +132,8 @@ mkdir -p /newroot/dev/shm /newroot/dev/pts
 mount -t devpts devpts /newroot/dev/pts
 for d in /tmp /run /dev/shm; do mount -t tmpfs tmpfs /newroot\$d; done
 ln -sf /proc/self/fd /newroot/dev/fd 2>/dev/null
-# Last, so that a work folder under /tmp or /run is not hidden by the tmpfs.
+# The --share folders (read-only), after the tmpfs so that /tmp/... paths stay visible.
+$share_mounts# Last, so that a work folder under /tmp or /run is not hidden by the tmpfs.
 mkdir -p /newroot$qwork
 mount -t 9p -o trans=virtio,version=9p2000.L,msize=512000 work /newroot$qwork ||
   fail "mounting $qwork over 9p failed"
@@ -163,6 +176,7 @@ timeout -k 10 "$timeout_s" "$qemu" -nodefaults -machine "pc,accel=$accel" -cpu m
   -append "console=ttyS0 loglevel=${BUSRANGE_VM_LOGLEVEL:-4} panic=-1 rdinit=/init mitigations=off tsc=reliable" \
   -virtfs local,path=/,mount_tag=hostroot,security_model=none,readonly=on,multidevs=remap \
   -virtfs "local,path=$workdir,mount_tag=work,security_model=none,multidevs=remap" \
+  "${share_args[@]}" \
   -nographic -monitor none -serial "file:$workdir/console.log" -no-reboot \
   < /dev/null > "$workdir/qemu.log" 2>&1
 qemu_rc=$?
