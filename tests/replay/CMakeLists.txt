@@ -12,8 +12,16 @@ if(TARGET busrange AND TARGET busrange-ecu AND BUSRANGE_ORACLE_PYTHON)
 endif()
 
 # Fault injection, current fallback (and power cycle) on replayed logs through app::EcuApp.
-add_executable(test_replay test_replay_faults.cpp)
+# The power-cycle test replays a charging session that the fixture writes here.
+add_executable(test_replay test_replay_faults.cpp test_power_cycle.cpp)
 target_link_libraries(test_replay PRIVATE busrange_app busrange_hal_host busrange_host_warnings GTest::gtest_main)
 target_include_directories(test_replay PRIVATE ${PROJECT_SOURCE_DIR})
-target_compile_definitions(test_replay PRIVATE BUSRANGE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
-gtest_discover_tests(test_replay)
+target_compile_definitions(test_replay PRIVATE BUSRANGE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+                                               BUSRANGE_REPLAY_WORK="${CMAKE_CURRENT_BINARY_DIR}")
+if(TARGET busrange)
+  add_test(NAME replay_charge_log
+           COMMAND $<TARGET_FILE:busrange> vbus charge --charge-s 600 --truth-every 10 --quiet
+                   --log ${CMAKE_CURRENT_BINARY_DIR}/charge.log.gz --truth ${CMAKE_CURRENT_BINARY_DIR}/charge_truth.csv)
+  set_tests_properties(replay_charge_log PROPERTIES FIXTURES_SETUP replay_charge)
+endif()
+gtest_discover_tests(test_replay PROPERTIES FIXTURES_REQUIRED replay_charge)

@@ -94,6 +94,17 @@ inline void time_back(Log& log, double from_s, double back_s) {
   for (auto& f : log.frames) {
     if (log.rel_s(f.timestamp_us) >= from_s) f.timestamp_us -= back_us;
   }
+  if (from_s <= 0) log.t0_us -= back_us;
+}
+
+// The frames stamped in [from_us, to_us) (absolute), as a log of their own.
+inline Log slice(const Log& log, std::int64_t from_us, std::int64_t to_us) {
+  Log out;
+  for (const auto& f : log.frames) {
+    if (f.timestamp_us >= from_us && f.timestamp_us < to_us) out.frames.push_back(f);
+  }
+  out.t0_us = out.frames.empty() ? from_us : out.frames.front().timestamp_us;
+  return out;
 }
 
 // Last frame of `id` stamped before `t_s` (relative); -1 if none.
@@ -152,6 +163,7 @@ struct RunOptions {
   hal::NvStorage* nv = nullptr;  // null: nothing stored
   bool follow_log_clock = false;
   std::int64_t start_us = 0;     // 0: the first frame's time
+  bool save_at_end = true;       // as busrange-ecu does when the log ends
 };
 
 inline Replay run(const Log& log, const RunOptions& opt = {}) {
@@ -161,7 +173,8 @@ inline Replay run(const Log& log, const RunOptions& opt = {}) {
   hal::NvStorage& nv = opt.nv != nullptr ? *opt.nv : no_nv;
   app::EcuApp app(kXcelsiorCharge40, can, nv);
   std::int64_t t = opt.start_us != 0 ? opt.start_us : log.t0_us;
-  r.ticks.reserve(log.frames.empty() ? 0 : static_cast<std::size_t>(log.rel_s(log.frames.back().timestamp_us) * 100 + 10));
+  const double span_s = log.frames.empty() ? 0.0 : log.rel_s(log.frames.back().timestamp_us);
+  r.ticks.reserve(static_cast<std::size_t>(std::fmax(span_s, 0.0) * 100 + 10));
   can.set_now(t);
   app.power_up(t);
   for (;;) {
@@ -177,7 +190,7 @@ inline Replay run(const Log& log, const RunOptions& opt = {}) {
       t = log.frames[can.position()].timestamp_us;
     }
   }
-  app.save(t);
+  if (opt.save_at_end) app.save(t);
   r.end_us = t;
   r.out = std::move(can.sent);
   return r;
@@ -197,7 +210,7 @@ std::vector<std::pair<std::int64_t, M>> decoded(const Replay& r) {
 
 // The truth CSV of busrange vbus (docs/vbus.md): time_s (relative to the log's epoch) and soc.
 struct Truth {
-  std::vector<double> t, soc;
+  std::vector<double> t, soc, key_on;
   static constexpr std::int64_t kEpoch_us = 1'700'000'000'000'000;  // ScenarioConfig::epoch_us
   // SoC (0..1) at the absolute time t_us, linear between rows.
   double soc_at(std::int64_t t_us) const {
@@ -217,21 +230,24 @@ inline Truth load_truth(const std::string& path) {
   std::ifstream in(path);
   std::string line;
   std::getline(in, line);
-  int soc_col = -1, col = 0;
+  int soc_col = -1, key_col = -1, col = 0;
   std::stringstream hs(line);
   for (std::string name; std::getline(hs, name, ','); ++col) {
     if (name == "soc") soc_col = col;
+    if (name == "key_on") key_col = col;
   }
   while (std::getline(in, line)) {
     std::stringstream ls(line);
     std::string cell;
-    double t = 0, soc = 0;
+    double t = 0, soc = 0, key = 0;
     for (int c = 0; std::getline(ls, cell, ','); ++c) {
       if (c == 0) t = std::stod(cell);
       if (c == soc_col) soc = std::stod(cell);
+      if (c == key_col) key = std::stod(cell);
     }
     tr.t.push_back(t);
     tr.soc.push_back(soc);
+    tr.key_on.push_back(key);
   }
   return tr;
 }
