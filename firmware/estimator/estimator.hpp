@@ -54,6 +54,7 @@ struct EstimatorConfig {
       {0.01, -1000.0, 1000.0, 400.0}, // motor inverter current
       {0.01, -100.0, 200.0, 100.0},   // aux inverter current
       {1.0, 0.0, 200000.0, 0.0},      // route distance to go (jumps at a new route)
+      {1.0, 300.0, 800.0, 60.0, true},  // pack voltage (pack meter): optional
   }};
   // Rest correction
   double rest_current_A = 5.0;
@@ -63,6 +64,16 @@ struct EstimatorConfig {
   double rest_max_temp_C = 45.0;
   double power_up_current_A = 30.0;  // at key-on after a rest, aux may already draw
   double initial_soc = 0.5;          // used only until the first voltage if nothing is stored
+  // A SoC set at power-up from the (coarse) link voltage is set again from the first
+  // pack-meter voltage within this time, while |I| stays below init_refine_current_A
+  // (V + R0 I is then close to the OCV: the pack has not polarised yet).
+  double init_refine_s = 5.0;
+  double init_refine_current_A = 100.0;
+  // SoC uncertainty (stated with the range band): at an OCV point, plus the current
+  // sensor's datasheet drift (offset and gain error) since then.
+  double soc_uncertainty_ocv = 0.005;
+  double current_sensor_offset_A = 0.3;
+  double current_sensor_gain = 0.005;
   // Capacity
   double capacity_min = 0.70;  // x nominal
   double capacity_max = 1.05;
@@ -71,8 +82,11 @@ struct EstimatorConfig {
   // Acceleration filter
   double accel_tau_s = 0.5;
   // Energy window and range
-  double window_m = 5000.0;             // rolling window: the last 5 km
-  double measured_weight_max = 0.7;     // share of the measured rate once the window is full
+  double window_m = 20000.0;            // rolling window: the last 20 km (stops and layovers in it)
+  double measured_ramp_m = 5000.0;      // the measured rates take over from the model over this trip distance
+  double measured_weight_max = 1.0;     // share of the measured rate after measured_ramp_m
+  double trip_weight = 0.0;             // measured rate = trip_weight x trip + (1 - trip_weight) x window
+  double band_min_rate = 0.03;          // the band's consumption spread is at least +-3 %
   double default_consumption_J_m = 4320.0;  // 1.2 kWh/km until anything is known
   double min_consumption_J_m = 1080.0;  // 0.3 kWh/km: floor, so range stays finite
   double max_consumption_J_m = 18000.0; // 5 kWh/km
@@ -121,6 +135,7 @@ struct EstimatorOutputs {
   T soc_model = T(0);        // the model's own Coulomb count from the same start
   T capacity_Ah = T(0);      // estimated usable capacity
   T soh = T(0);              // capacity / nominal
+  T soc_uncertainty = T(0);  // stated: OCV accuracy + current-sensor drift since (fraction)
   bool resting = false;      // the pack has rested long enough for OCV
   bool ocv_correcting = false;
   // Current
@@ -140,8 +155,8 @@ struct EstimatorOutputs {
   // Range
   T usable_kWh = T(0);        // down to the reserve SoC
   T range_km = T(0);
-  T range_low_km = T(0);      // at the highest plausible consumption
-  T range_high_km = T(0);     // at the lowest
+  T range_low_km = T(0);      // band: consumption + spread, SoC - uncertainty (see update_range)
+  T range_high_km = T(0);     // consumption - spread, SoC + uncertainty
   // Route
   bool route_valid = false;
   bool route_can_complete = false;
@@ -197,6 +212,7 @@ class Estimator {
 
   T usable_energy_J(T soc) const { return energy_between_J(reserve_soc_, soc); }
   void update_rest(T current_A, T voltage_V, bool current_measured, bool voltage_measured, T dt);
+  void set_soc_from_ocv(T soc_ocv, bool precise);
   void update_capacity(T soc_ocv);
   void update_window(std::int32_t distance_um, std::int32_t energy_mJ, std::int32_t model_energy_mJ);
   void update_range();
@@ -220,6 +236,9 @@ class Estimator {
   T rest_s_ = T(0);
   bool resting_ = false;
   bool power_up_snap_ = false;
+  bool refine_pending_ = false;  // SoC set from the link voltage; the pack meter may refine it
+  T since_init_s_ = T(0);
+  Integral<T> drift_As_{numerics::CoulombCounter<T>::kUnit_As};  // current-sensor drift since the OCV
   Integral<T> charge_since_anchor_{numerics::CoulombCounter<T>::kUnit_As};
   T anchor_soc_ = T(-1);
   // Acceleration

@@ -109,6 +109,7 @@ const EstimatorOutputs<T>& Estimator<T, Regen>::step(const EstimatorInputs<T>& i
   const SignalMonitor<T>& motor_current = monitor(Signal::kMotorInverterCurrent);
   const SignalMonitor<T>& aux_current = monitor(Signal::kAuxInverterCurrent);
   const SignalMonitor<T>& to_go = monitor(Signal::kRouteDistanceToGo);
+  const SignalMonitor<T>& pack_voltage = monitor(Signal::kPackVoltage);
 
   // Acceleration at the speed signal's rate, held between its samples.
   since_speed_s_ = numerics::min(since_speed_s_ + dt, T(kMaxDt_s));
@@ -154,20 +155,33 @@ const EstimatorOutputs<T>& Estimator<T, Regen>::step(const EstimatorInputs<T>& i
   on_fallback_ = source != CurrentSource::kBattery;
   const bool current_measured = source != CurrentSource::kModel;
   const T volts = voltage.usable() ? voltage.value() : mo.battery_voltage_V;
+  // For the OCV: the pack meter where there is one (0.05 % class), else the link voltage.
+  const bool ocv_voltage_measured = pack_voltage.usable() || voltage.usable();
+  const T ocv_volts = pack_voltage.usable() ? pack_voltage.value() : volts;
 
-  // No stored SoC: the first measured voltage gives it (OCV of V + R0 I).
-  if (!soc_known_ && voltage.usable() && current_measured) {
-    const double s0 = static_cast<double>(pack_ocv_.inverse(volts + r0_ohm_ * current));
-    soc_counter_.set_soc(s0);
-    model_counter_.set_soc(s0);
+  // No stored SoC: the first measured voltage gives it (OCV of V + R0 I). From the link
+  // voltage, the first pack-meter sample soon after (pack still near rest) sets it again.
+  if (!soc_known_ && ocv_voltage_measured && current_measured) {
+    set_soc_from_ocv(pack_ocv_.inverse(ocv_volts + r0_ohm_ * current), pack_voltage.usable());
     soc_known_ = true;
+  } else if (refine_pending_) {
+    since_init_s_ += dt;
+    if (!(since_init_s_ <= static_cast<T>(config_.init_refine_s)) ||
+        !(numerics::abs(current) < static_cast<T>(config_.init_refine_current_A))) {
+      refine_pending_ = false;
+    } else if (pack_voltage.accepted() && current_measured) {
+      set_soc_from_ocv(pack_ocv_.inverse(pack_voltage.value() + r0_ohm_ * current), true);
+    }
   }
   if (soc_known_) {
     soc_counter_.add(current, dt);
     charge_since_anchor_.add(current, dt);
+    const T drift_rate = static_cast<T>(config_.current_sensor_offset_A) +
+                         static_cast<T>(config_.current_sensor_gain) * numerics::abs(current);
+    drift_As_.add(drift_rate, dt);
   }
   model_counter_.add(mo.battery_current_A, dt);
-  update_rest(current, volts, current_measured, voltage.usable(), dt);
+  update_rest(current, ocv_volts, current_measured, ocv_voltage_measured, dt);
 
   // Energy, distance, and the rolling window.
   const std::int32_t e_mJ = Integral<T>::to_counts(volts * current * dt * T(1000));
@@ -185,6 +199,7 @@ const EstimatorOutputs<T>& Estimator<T, Regen>::step(const EstimatorInputs<T>& i
   out_.soc_model = model_counter_.soc();
   out_.capacity_Ah = static_cast<T>(capacity_As_ / 3600.0);
   out_.soh = static_cast<T>(capacity_As_ / nominal_capacity_As_d_);
+  out_.soc_uncertainty = static_cast<T>(config_.soc_uncertainty_ocv) + drift_As_.value() / static_cast<T>(capacity_As_);
   out_.battery_current_A = current;
   out_.current_source = source;
   out_.model_current_A = mo.battery_current_A;
@@ -215,8 +230,7 @@ void Estimator<T, Regen>::update_rest(T current_A, T voltage_V, bool current_mea
     // The first measurement after a rested key-off: set, do not blend.
     power_up_snap_ = false;
     if (abs_i < static_cast<T>(config_.power_up_current_A) && temp_ok) {
-      soc_counter_.set_soc(static_cast<double>(soc_ocv));
-      model_counter_.set_soc(static_cast<double>(soc_ocv));
+      set_soc_from_ocv(soc_ocv, monitor(Signal::kPackVoltage).usable());
       update_capacity(soc_ocv);
       out_.ocv_correcting = true;
     }
@@ -237,7 +251,18 @@ void Estimator<T, Regen>::update_rest(T current_A, T voltage_V, bool current_mea
   const T soc = soc_counter_.soc();
   const T alpha = dt / (static_cast<T>(config_.ocv_blend_tau_s) + dt);
   soc_counter_.set_soc(static_cast<double>(soc + alpha * (soc_ocv - soc)));
+  // The blend forgets the drift at its own rate.
+  drift_As_.add_counts(-static_cast<std::int64_t>(static_cast<double>(alpha) * static_cast<double>(drift_As_.counts())));
   out_.ocv_correcting = true;
+}
+
+template <typename T, typename Regen>
+void Estimator<T, Regen>::set_soc_from_ocv(T soc_ocv, bool precise) {
+  soc_counter_.set_soc(static_cast<double>(soc_ocv));
+  model_counter_.set_soc(static_cast<double>(soc_ocv));
+  drift_As_.reset();
+  refine_pending_ = !precise;
+  since_init_s_ = T(0);
 }
 
 template <typename T, typename Regen>
@@ -304,24 +329,34 @@ void Estimator<T, Regen>::update_range() {
   }
   model_rate = numerics::clamp(model_rate, lo, hi);
 
-  // Blend: the measured window counts more as it fills (up to measured_weight_max).
-  const T window_full = numerics::clamp(window_m / static_cast<T>(config_.window_m), T(0), T(1));
-  const T w = have_window ? static_cast<T>(config_.measured_weight_max) * window_full : T(0);
-  const T expected = w * window_rate + (T(1) - w) * model_rate;
-
-  // Band: the highest and lowest of the rates seen (window, trip) and predicted (model).
-  T rate_max = numerics::max(expected, model_rate);
-  T rate_min = numerics::min(expected, model_rate);
-  if (have_window) {
-    rate_max = numerics::max(rate_max, window_rate);
-    rate_min = numerics::min(rate_min, window_rate);
+  // Measured rate: the trip average (long term, standstill and layovers included) with
+  // the window (recent: follows a change of route, load or weather). It takes over from
+  // the model as the trip grows (up to measured_weight_max after measured_ramp_m).
+  const T tw = static_cast<T>(config_.trip_weight);
+  T measured = T(0);
+  if (have_trip && have_window) {
+    measured = tw * trip_rate + (T(1) - tw) * window_rate;
+  } else if (have_trip) {
+    measured = trip_rate;
   }
-  if (have_trip) {
-    rate_max = numerics::max(rate_max, trip_rate);
-    rate_min = numerics::min(rate_min, trip_rate);
-  }
+  const T ramp = numerics::clamp(trip_m / static_cast<T>(config_.measured_ramp_m), T(0), T(1));
+  const T w = have_trip ? static_cast<T>(config_.measured_weight_max) * ramp : T(0);
+  const T expected = numerics::clamp(w * measured + (T(1) - w) * model_rate, lo, hi);
 
-  const T usable_J = usable_energy_J(soc_counter_.soc());
+  // Band. Consumption ahead: expected x (1 +- u), u = the larger of band_min_rate, the
+  // disagreement of the recent and the long-term rate, and the model's share of its
+  // disagreement with the measurement. SoC: +- soc_uncertainty (in OCV energy).
+  T u = static_cast<T>(config_.band_min_rate);
+  if (have_trip && have_window) u = numerics::max(u, numerics::abs(window_rate - trip_rate) / expected);
+  if (have_trip) u = numerics::max(u, (T(1) - w) * numerics::abs(model_rate - measured) / expected);
+  if (!have_trip) u = numerics::max(u, T(0.3f));
+  const T rate_max = numerics::min(expected * (T(1) + u), hi);
+  const T rate_min = numerics::max(expected * (T(1) - u), lo);
+  const T soc_now = soc_counter_.soc();
+  const T du = out_.soc_uncertainty;
+  const T usable_J = usable_energy_J(soc_now);
+  const T usable_low_J = usable_energy_J(soc_now - du);
+  const T usable_high_J = usable_energy_J(soc_now + du);
   constexpr T kJ_per_kWh = T(3.6e6f);
   constexpr T kJm_per_kWh_km = T(3600);
   out_.consumed_kWh = consumed_.value() / kJ_per_kWh;
@@ -333,8 +368,8 @@ void Estimator<T, Regen>::update_range() {
   out_.expected_kWh_per_km = expected / kJm_per_kWh_km;
   out_.usable_kWh = usable_J / kJ_per_kWh;
   out_.range_km = usable_J / expected * T(1e-3f);
-  out_.range_low_km = usable_J / rate_max * T(1e-3f);
-  out_.range_high_km = usable_J / rate_min * T(1e-3f);
+  out_.range_low_km = usable_low_J / rate_max * T(1e-3f);
+  out_.range_high_km = usable_high_J / rate_min * T(1e-3f);
   out_.route_valid = route.valid;
   out_.route_end_soc = route.end_soc;
   out_.route_energy_kWh = route.energy_J / kJ_per_kWh;
@@ -351,6 +386,7 @@ void Estimator<T, Regen>::sanitize() {
   o.soc_model = clamp(o.soc_model, T(0), T(1));
   o.capacity_Ah = clamp(o.capacity_Ah, T(0), T(10000));
   o.soh = clamp(o.soh, T(0), T(2));
+  o.soc_uncertainty = clamp(o.soc_uncertainty, T(0), T(1));
   o.battery_current_A = clamp(o.battery_current_A, T(-3000), T(3000));
   o.model_current_A = clamp(o.model_current_A, T(-3000), T(3000));
   o.battery_voltage_V = clamp(o.battery_voltage_V, T(0), T(2000));

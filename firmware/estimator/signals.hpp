@@ -4,8 +4,8 @@
 // valid: the decoder found it inside its DBC range and not "not available"/"error").
 // SignalMonitor keeps the last accepted value and raises three faults, each with its own
 // counter:
-//   stale     no accepted sample for more than 3 cycle times (also: never received);
-//             counted once per episode
+//   stale     no accepted sample for more than 3 cycle times (also: never received,
+//             unless the signal is optional); counted once per episode
 //   range     a sample the decoder marked invalid or outside [min, max]; counted per sample
 //   jump      a sample more than max_jump from the last accepted one; counted per sample.
 //             Rejected, unless kJumpAcceptAfter samples in a row jump: then the signal has
@@ -29,6 +29,7 @@ enum class Signal : std::uint8_t {
   kMotorInverterCurrent,    // A, DC side, > 0 traction
   kAuxInverterCurrent,      // A, DC side
   kRouteDistanceToGo,       // m, from the route command message
+  kPackVoltage,             // V, pack terminal from the precise pack meter (optional)
   kCount
 };
 inline constexpr std::size_t kSignalCount = static_cast<std::size_t>(Signal::kCount);
@@ -43,6 +44,7 @@ constexpr const char* to_string(Signal s) {
     case Signal::kMotorInverterCurrent: return "motor_inverter_current";
     case Signal::kAuxInverterCurrent: return "aux_inverter_current";
     case Signal::kRouteDistanceToGo: return "route_distance_to_go";
+    case Signal::kPackVoltage: return "pack_voltage";
     case Signal::kCount: break;
   }
   return "unknown";
@@ -62,6 +64,7 @@ struct SignalLimits {
   double min;       // DBC range
   double max;
   double max_jump;  // largest plausible change between two samples; 0: no check
+  bool optional = false;  // a bus may not have it: never received is not stale
 };
 
 template <typename T>
@@ -82,7 +85,8 @@ class SignalMonitor {
       : min_(numerics::from_double<T>(l.min)),
         max_(numerics::from_double<T>(l.max)),
         max_jump_(numerics::from_double<T>(l.max_jump)),
-        stale_after_s_(numerics::from_double<T>(l.cycle_s * kStaleCycles)) {}
+        stale_after_s_(numerics::from_double<T>(l.cycle_s * kStaleCycles)),
+        optional_(l.optional) {}
 
   // One tick: dt_s >= 0 since the last call.
   void update(const SignalSample<T>& s, T dt_s) {
@@ -106,7 +110,7 @@ class SignalMonitor {
         jumps_in_row_ = 0;
       }
     }
-    const bool stale_now = age_s_ > stale_after_s_;
+    const bool stale_now = age_s_ > stale_after_s_ && (has_value_ || !optional_);
     if (stale_now && !stale_) ++counters_[static_cast<std::size_t>(SignalFault::kStale)];
     stale_ = stale_now;
   }
@@ -129,6 +133,7 @@ class SignalMonitor {
   T max_ = T(0);
   T max_jump_ = T(0);
   T stale_after_s_ = T(0);
+  bool optional_ = false;
   T value_ = T(0);
   T age_s_ = T(0);  // a signal never received goes stale 3 cycles after power-up
   bool has_value_ = false;

@@ -41,6 +41,7 @@ class Recorder {
   void step(const PlantState& s, const MissionContext& m, const RouteInfo& route, double remaining_range_m) {
     sensors_.sample(s, route);
     sensors_.drain(false, [this](const hal::CanFrame& f) { write(f); });
+    if (c_.on_step) c_.on_step(s, m, remaining_range_m);
     result_.min_voltage_V = steps_ == 0 ? s.battery_voltage_V : std::min(result_.min_voltage_V, s.battery_voltage_V);
     result_.max_current_A = std::max(result_.max_current_A, s.battery_current_A);
     result_.min_current_A = std::min(result_.min_current_A, s.battery_current_A);
@@ -89,6 +90,7 @@ class Recorder {
 
  private:
   void write(const hal::CanFrame& f) {
+    if (c_.on_frame) c_.on_frame(f);
     if (log_.is_open() && log_.Write(f, "can0") != Status::kOk) throw ScenarioError(log_.error());
   }
 

@@ -10,12 +10,14 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <stdexcept>
 #include <string>
 
 #include "sim/cycles/drive_cycle.hpp"
 #include "sim/plant/plant_params.hpp"
 #include "sim/plant/virtual_bus.hpp"
+#include "sim/scenarios/mission.hpp"
 #include "sim/sensors/sensor_bus.hpp"
 
 namespace busrange::sim {
@@ -35,6 +37,12 @@ struct ScenarioConfig {
   double initial_soc = 0.9;
   bool progress = false;    // a line on stderr per simulated hour
   std::int64_t epoch_us = 1700000000000000;  // log time of t = 0 (2023-11-14 22:13:20 UTC)
+  // Optional hooks (tests/accuracy streams a run into the firmware with them): each CAN
+  // frame as it leaves the sensors (log or not), then each recorded plant step with its
+  // truth and the true remaining range (m; < 0 outside range). range calls them in its
+  // second pass only.
+  std::function<void(const hal::CanFrame&)> on_frame;
+  std::function<void(const PlantState&, const MissionContext&, double remaining_range_m)> on_step;
 };
 
 struct ScenarioResult {

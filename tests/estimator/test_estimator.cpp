@@ -175,7 +175,9 @@ TEST(EstimatorRange, BlendOfMeasuredAndModelRate) {
   EXPECT_NEAR(out.distance_km, 2.0, 1e-3);
   EXPECT_NEAR(out.trip_kWh_per_km, 6000.0 / 3600.0, 1e-3);
   EXPECT_NEAR(out.window_kWh_per_km, 6000.0 / 3600.0, 1e-3);
-  const double w = c.measured_weight_max * 2000.0 / c.window_m;
+  // The measured rate (trip and window agree here) takes over from the model over
+  // measured_ramp_m of trip distance.
+  const double w = c.measured_weight_max * 2000.0 / c.measured_ramp_m;
   const double expected_J_m = w * 6000.0 + (1 - w) * out.model_kWh_per_km * 3600.0;
   EXPECT_NEAR(out.expected_kWh_per_km * 3600.0, expected_J_m, 1.0);
   EXPECT_NEAR(out.range_km, usable_by_hand_J(out.soc) / expected_J_m / 1000.0, 0.05);

@@ -24,6 +24,7 @@ constexpr std::uint8_t mask_bit(Signal s) {
     case Signal::kMotorInverterCurrent: return 1u << 1;
     case Signal::kAuxInverterCurrent: return 1u << 2;
     case Signal::kBatteryVoltage: return 1u << 3;
+    case Signal::kPackVoltage: return 1u << 4;
     case Signal::kVehicleSpeed: return 1u << 6;
     default: return 1u << 7;
   }
@@ -46,6 +47,7 @@ estimator::EstimatorConfig dbc_estimator_config() {
   set(Signal::kMotorInverterCurrent, cycle_s(bus::TractionInverter_Current::kCycleTime_ms));
   set(Signal::kAuxInverterCurrent, cycle_s(bus::AuxInverter_Current::kCycleTime_ms));
   set(Signal::kRouteDistanceToGo, cycle_s(bus::Route_Command::kCycleTime_ms));
+  set(Signal::kPackVoltage, cycle_s(bus::PackMeter_Measure::kCycleTime_ms));
   return c;
 }
 
@@ -71,6 +73,9 @@ struct EcuApp::Handler {
   void operator()(const bus::DcDc_Voltage& m, const bus::DcDc_Voltage::Validity& v) {
     store(Signal::kBatteryVoltage, m.DcDcVoltage_V, ok(v.DcDcVoltage_V));
   }
+  void operator()(const bus::PackMeter_Measure& m, const bus::PackMeter_Measure::Validity& v) {
+    store(Signal::kPackVoltage, m.PackVoltage_V, ok(v.PackVoltage_V));
+  }
   void operator()(const bus::VehicleSpeed& m, const bus::VehicleSpeed::Validity& v) {
     store(Signal::kVehicleSpeed, m.VehicleSpeed_kph / 3.6f, ok(v.VehicleSpeed_kph));
   }
@@ -86,7 +91,7 @@ struct EcuApp::Handler {
     if (ok(v.KeyState)) app.key_state_ = m.KeyState;
   }
   template <typename M, typename V>
-  void operator()(const M&, const V&) {}  // PackMeter, BMS_Limits, our own outputs: not used
+  void operator()(const M&, const V&) {}  // BMS_Limits, our own outputs: not used
 };
 
 EcuApp::EcuApp(const VehicleParams& params, hal::CanBus& can, hal::NvStorage& nv)
