@@ -19,6 +19,17 @@ namespace {
 std::atomic<long> g_allocations{0};
 }
 
+#if defined(__SANITIZE_ADDRESS__)
+// Under ASan its allocator serves malloc and new; count through its hook instead.
+// (declared here: <sanitizer/allocator_interface.h> is not installed with GCC's libasan)
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*)(const volatile void*, std::size_t),
+                                                         void (*)(const volatile void*));
+namespace {
+void on_malloc(const volatile void*, std::size_t) { ++g_allocations; }
+void on_free(const volatile void*) {}
+const int g_hooks = __sanitizer_install_malloc_and_free_hooks(on_malloc, on_free);
+}  // namespace
+#else
 extern "C" void* __libc_malloc(std::size_t);
 extern "C" void* malloc(std::size_t n) {
   ++g_allocations;
@@ -35,6 +46,7 @@ void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#endif
 
 namespace busrange::app {
 namespace {

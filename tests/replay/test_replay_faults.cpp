@@ -329,11 +329,12 @@ double worst_soc_error_pp(const Replay& r, const Log& log, const Truth& truth, d
 }
 
 TEST(ReplayFallback, CurrentSourceFallsBackAndSocKeepsTracking) {
-  static const Log full = load_log(kDyno);
+  static const Log full = load_log(kDyno, 600.0);
   const Truth truth = load_truth(kDynoTruth);
   ASSERT_FALSE(truth.t.empty());
   constexpr double kLoseAt_s = 100.0;
-  const double baseline = worst_soc_error_pp(run(full), full, truth, kLoseAt_s);
+  const Replay measured = run(full);
+  const double baseline = worst_soc_error_pp(measured, full, truth, kLoseAt_s);
 
   Log no_bms = full;
   drop(no_bms, bus::BMS_BattCurrent::kId, kLoseAt_s);
@@ -358,11 +359,12 @@ TEST(ReplayFallback, CurrentSourceFallsBackAndSocKeepsTracking) {
   const double model_err = worst_soc_error_pp(model, no_currents, truth, kLoseAt_s);
   const auto fallbacks = decoded<bus::Est_FaultCounters>(model).back().second.FallbackCount;
   const auto end_err = [&](const Replay& r) {
-    const auto& [t, m] = decoded<bus::Est_Soc>(r).back();
+    const auto last = decoded<bus::Est_Soc>(r).back();
+    const auto& [t, m] = last;
     return static_cast<double>(m.SocMeasured_pct) - 100.0 * truth.soc_at(t);
   };
   std::printf("[fallback] SoC error at the end: measured %+.2f pp, eq. 17 %+.2f pp, model %+.2f pp\n",
-              end_err(run(full)), end_err(eq17), end_err(model));
+              end_err(measured), end_err(eq17), end_err(model));
 
   std::printf("[fallback] Eq17Sum after %.0f ms, Model after %.0f ms; worst SoC error after the loss (%.0f s of "
               "dyno): measured %.2f pp, eq. 17 %.2f pp, model %.2f pp; FallbackCount %u\n",
