@@ -18,7 +18,7 @@ ctest --preset host-release -j "$jobs"
 echo "== host tests under AddressSanitizer + UBSan"
 cmake --preset host-asan >/dev/null
 cmake --build --preset host-asan -j "$jobs"
-ctest --preset host-asan -j "$jobs" -LE hil
+ctest --preset host-asan -j "$jobs" -LE "hil|accuracy"
 
 echo "== fuzzing (clang libFuzzer, ASan + UBSan): the log line parser and the bus decoder"
 cmake --preset fuzz >/dev/null
