@@ -3,9 +3,13 @@ target_link_libraries(test_estimator PRIVATE busrange_firmware busrange_hal busr
 gtest_discover_tests(test_estimator)
 
 # No heap after initialisation: operator new and malloc are interposed and counted.
-add_executable(test_estimator_no_heap test_no_heap.cpp)
-target_link_libraries(test_estimator_no_heap PRIVATE busrange_firmware GTest::gtest)
-gtest_discover_tests(test_estimator_no_heap)
+# Not under AddressSanitizer, whose allocator the replacement malloc would bypass (the
+# release run covers it; tests/app counts through the sanitizer's hooks instead).
+if(NOT CMAKE_CXX_FLAGS MATCHES "sanitize=address")
+  add_executable(test_estimator_no_heap test_no_heap.cpp)
+  target_link_libraries(test_estimator_no_heap PRIVATE busrange_firmware GTest::gtest)
+  gtest_discover_tests(test_estimator_no_heap)
+endif()
 
 if(BUSRANGE_BUILD_BENCHMARKS)
   add_executable(bench_estimator bench_estimator.cpp)
