@@ -21,7 +21,7 @@ class NvStorage {
   // `buffer`, nothing copied); kIoError.
   Status Read(Span<std::uint8_t> buffer, std::size_t& length) { return DoRead(buffer, length); }
 
-  // Replaces the stored blob; after a power loss either the old or the new one is found.
+  // Replaces the stored blob; after a power loss either the old or the replacement is found.
   // Returns: kOk; kBufferTooSmall (larger than the storage holds); kIoError.
   Status Write(Span<const std::uint8_t> blob) { return DoWrite(blob); }
 
