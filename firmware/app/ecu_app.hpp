@@ -72,7 +72,7 @@ class EcuApp {
   };
   enum Output : std::size_t { kSoc, kEnergy, kConsumption, kRange, kRoute, kStatus, kFaults, kVersion, kOutputs };
 
-  void drain(bool& end_of_stream);
+  void drain(std::int64_t now_us, bool& end_of_stream);
   void send_outputs(std::int64_t now_us);
   // fix_raw: raw values the physical range cannot express (J1939 NotAvailable).
   template <typename M>

@@ -90,6 +90,20 @@ struct EstimatorConfig {
   double default_consumption_J_m = 4320.0;  // 1.2 kWh/km until anything is known
   double min_consumption_J_m = 1080.0;  // 0.3 kWh/km: floor, so range stays finite
   double max_consumption_J_m = 18000.0; // 5 kWh/km
+  // Regen clipped by the BMS charge limit (BMS_Limits). At high SoC (and in a cold pack)
+  // the limit cuts regen; the window's consumption then over-predicts the consumption
+  // ahead, where the limit no longer binds. Per tick with a fresh limit, the model's regen
+  // charge current at full regen efficiency (the table's maximum, no SoC cut) is clipped
+  // once at the measured limit and once at the vehicle's max_charge_current_A; the window
+  // sums both and the measured regen. Clipped regen per km = k x (free - at limit) / km,
+  // k = measured / model-at-limit regen (the plant's regen is not the model's), clamped.
+  // It is expected back below clip_free_soc (linearly between the SoC now and there).
+  double charge_limit_timeout_s = 0.5;  // a limit older than this is not used (100 ms message)
+  double clip_free_soc = 0.60;          // the BMS charge limit no longer binds below this SoC
+  double clip_ratio_min = 0.3;          // k bounds
+  double clip_ratio_max = 1.2;
+  double clip_min_regen_J_m = 36.0;     // 0.01 kWh/km of model regen at the limit: below, k = 1
+  double clip_band_share = 0.5;         // the band's u covers this share of the correction
   // Route look-ahead
   double route_step_m = 20.0;
   std::uint32_t route_quota = 16;  // profile steps per tick
@@ -124,6 +138,9 @@ struct FaultCounters {
 template <typename T>
 struct EstimatorInputs {
   std::array<SignalSample<T>, kSignalCount> signals{};
+  // BMS charge current limit (BMS_Limits.BattChargeLimit_A, A, >= 0). Not a monitored
+  // signal (no fault bits): used while fresher than charge_limit_timeout_s, else ignored.
+  SignalSample<T> charge_limit_A{};
   SignalSample<T>& operator[](Signal s) { return signals[index(s)]; }
   const SignalSample<T>& operator[](Signal s) const { return signals[index(s)]; }
 };
@@ -152,6 +169,8 @@ struct EstimatorOutputs {
   T window_kWh_per_km = T(0);
   T model_kWh_per_km = T(0);   // the model's rate for the route ahead (or the window)
   T expected_kWh_per_km = T(0);
+  T regen_clipped_kWh_per_km = T(0);  // regen the charge limit cuts now (window), expected back
+  T regen_clip_ratio = T(1);          // k: measured / model regen at the measured limit
   // Range
   T usable_kWh = T(0);        // down to the reserve SoC
   T range_km = T(0);
@@ -208,13 +227,16 @@ class Estimator {
     std::int64_t distance_um = 0;
     std::int64_t energy_mJ = 0;
     std::int64_t model_energy_mJ = 0;
+    std::int64_t regen_mJ = 0;              // measured regen (battery side)
+    std::int64_t model_regen_limit_mJ = 0;  // model regen at full efficiency, clipped at the BMS limit
+    std::int64_t model_regen_free_mJ = 0;   // same, clipped at the vehicle's max charge current
   };
 
   T usable_energy_J(T soc) const { return energy_between_J(reserve_soc_, soc); }
   void update_rest(T current_A, T voltage_V, bool current_measured, bool voltage_measured, T dt);
   void set_soc_from_ocv(T soc_ocv, bool precise);
   void update_capacity(T soc_ocv);
-  void update_window(std::int32_t distance_um, std::int32_t energy_mJ, std::int32_t model_energy_mJ);
+  void update_window(const Segment& d);
   void update_range();
   void sanitize();
 
@@ -226,6 +248,11 @@ class Estimator {
   T nominal_capacity_As_;
   T r0_ohm_;
   T default_aux_power_W_;
+  T regen_eff_ref_;       // the regen table's maximum (where the pack takes charge freely)
+  T free_charge_limit_A_; // the vehicle's max charge current
+  T charge_limit_A_ = T(0);
+  T charge_limit_age_s_ = T(1.0e6f);
+  bool have_charge_limit_ = false;
   double nominal_capacity_As_d_;
   double capacity_As_;
   numerics::CoulombCounter<T> soc_counter_;

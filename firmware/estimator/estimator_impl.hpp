@@ -12,6 +12,8 @@ Estimator<T, Regen>::Estimator(const VehicleParams& p, const EstimatorConfig& c,
       nominal_capacity_As_(numerics::from_double<T>(p.capacity_As())),
       r0_ohm_(numerics::from_double<T>(p.r_discharge_ohm)),
       default_aux_power_W_(numerics::from_double<T>(p.aux_power_W)),
+      regen_eff_ref_(T(0)),
+      free_charge_limit_A_(numerics::from_double<T>(p.max_charge_current_A)),
       nominal_capacity_As_d_(p.capacity_As()),
       capacity_As_(p.capacity_As()),
       soc_counter_(p.capacity_As(), c.initial_soc),
@@ -21,6 +23,9 @@ Estimator<T, Regen>::Estimator(const VehicleParams& p, const EstimatorConfig& c,
   const T n = numerics::from_double<T>(static_cast<double>(p.cells_series));
   for (std::size_t i = 0; i < pack_ocv_.size; ++i) pack_ocv_.y[i] = pack_ocv_.y[i] * n;
   for (std::size_t i = 0; i < kSignalCount; ++i) monitors_[i] = SignalMonitor<T>(c.signals[i]);
+  for (std::size_t i = 0; i < p.regen_efficiency_vs_soc.size; ++i) {
+    regen_eff_ref_ = numerics::max(regen_eff_ref_, numerics::from_double<T>(p.regen_efficiency_vs_soc.y[i]));
+  }
 }
 
 template <typename T, typename Regen>
@@ -183,12 +188,35 @@ const EstimatorOutputs<T>& Estimator<T, Regen>::step(const EstimatorInputs<T>& i
   model_counter_.add(mo.battery_current_A, dt);
   update_rest(current, ocv_volts, current_measured, ocv_voltage_measured, dt);
 
+  // The BMS charge limit, while fresh (age from the frame's timestamp).
+  charge_limit_age_s_ = numerics::min(charge_limit_age_s_ + dt, T(1.0e6f));
+  const SignalSample<T>& cl = in.charge_limit_A;
+  if (cl.fresh && cl.valid && cl.value >= T(0) && cl.value <= T(5000)) {
+    charge_limit_A_ = cl.value;
+    charge_limit_age_s_ = cl.age_s > T(0) ? numerics::min(cl.age_s, T(1.0e6f)) : T(0);
+    have_charge_limit_ = true;
+  }
+  const bool limit_known = have_charge_limit_ && charge_limit_age_s_ <= static_cast<T>(config_.charge_limit_timeout_s);
+
   // Energy, distance, and the rolling window.
+  Segment d;
   const std::int32_t e_mJ = Integral<T>::to_counts(volts * current * dt * T(1000));
   (e_mJ >= 0 ? consumed_ : regenerated_).add_counts(e_mJ >= 0 ? e_mJ : -e_mJ);
-  const std::int32_t em_mJ = model_energy_.add(mo.battery_power_W, dt);
-  const std::int32_t d_um = distance_.add(v, dt);
-  update_window(d_um, e_mJ, em_mJ);
+  d.energy_mJ = e_mJ;
+  d.model_energy_mJ = model_energy_.add(mo.battery_power_W, dt);
+  d.distance_um = distance_.add(v, dt);
+  if (limit_known && current_measured) {
+    d.regen_mJ = e_mJ < 0 ? -e_mJ : 0;
+    if (mo.regen_efficiency > T(0.01f) && volts > T(1)) {
+      // The model's net charge current at full regen efficiency, clipped both ways.
+      const T p_full = mo.inverter_power_W * (regen_eff_ref_ / mo.regen_efficiency) + mo.aux_power_W;
+      const T charge_A = numerics::max(-p_full / volts, T(0));
+      const T k_J = volts * dt * T(1000);
+      d.model_regen_limit_mJ = Integral<T>::to_counts(numerics::min(charge_A, charge_limit_A_) * k_J);
+      d.model_regen_free_mJ = Integral<T>::to_counts(numerics::min(charge_A, free_charge_limit_A_) * k_J);
+    }
+  }
+  update_window(d);
 
   if (route_.has_profile() && to_go.usable()) {
     route_.step(bus_, static_cast<double>(to_go.value()), static_cast<double>(soc_counter_.soc()), capacity_As_,
@@ -284,15 +312,18 @@ void Estimator<T, Regen>::update_capacity(T soc_ocv) {
 }
 
 template <typename T, typename Regen>
-void Estimator<T, Regen>::update_window(std::int32_t distance_um, std::int32_t energy_mJ,
-                                        std::int32_t model_energy_mJ) {
+void Estimator<T, Regen>::update_window(const Segment& d) {
   Segment& s = window_[window_head_];
-  s.distance_um += distance_um;
-  s.energy_mJ += energy_mJ;
-  s.model_energy_mJ += model_energy_mJ;
-  window_sum_.distance_um += distance_um;
-  window_sum_.energy_mJ += energy_mJ;
-  window_sum_.model_energy_mJ += model_energy_mJ;
+  const auto add = [&d](Segment& x, std::int64_t sign) {
+    x.distance_um += sign * d.distance_um;
+    x.energy_mJ += sign * d.energy_mJ;
+    x.model_energy_mJ += sign * d.model_energy_mJ;
+    x.regen_mJ += sign * d.regen_mJ;
+    x.model_regen_limit_mJ += sign * d.model_regen_limit_mJ;
+    x.model_regen_free_mJ += sign * d.model_regen_free_mJ;
+  };
+  add(s, 1);
+  add(window_sum_, 1);
   if (s.distance_um < segment_um_) return;
   // Close the segment; the oldest one leaves the window.
   window_head_ = (window_head_ + 1) % kWindowSegments;
@@ -300,6 +331,9 @@ void Estimator<T, Regen>::update_window(std::int32_t distance_um, std::int32_t e
   window_sum_.distance_um -= oldest.distance_um;
   window_sum_.energy_mJ -= oldest.energy_mJ;
   window_sum_.model_energy_mJ -= oldest.model_energy_mJ;
+  window_sum_.regen_mJ -= oldest.regen_mJ;
+  window_sum_.model_regen_limit_mJ -= oldest.model_regen_limit_mJ;
+  window_sum_.model_regen_free_mJ -= oldest.model_regen_free_mJ;
   oldest = Segment{};
 }
 
@@ -341,7 +375,31 @@ void Estimator<T, Regen>::update_range() {
   }
   const T ramp = numerics::clamp(trip_m / static_cast<T>(config_.measured_ramp_m), T(0), T(1));
   const T w = have_trip ? static_cast<T>(config_.measured_weight_max) * ramp : T(0);
-  const T expected = numerics::clamp(w * measured + (T(1) - w) * model_rate, lo, hi);
+  const T blended = numerics::clamp(w * measured + (T(1) - w) * model_rate, lo, hi);
+
+  // Regen the BMS charge limit clips now (J/m), expected back as the SoC falls: the loss
+  // falls linearly from its value now to 0 at clip_free_soc, so the energy between the
+  // SoC now and there goes at blended - clip/2 and the energy below at blended - clip.
+  T clip = T(0);
+  T k = T(1);
+  if (have_window) {
+    const T regen_J = static_cast<T>(window_sum_.regen_mJ) * T(1e-3f);
+    const T m_limit_J = static_cast<T>(window_sum_.model_regen_limit_mJ) * T(1e-3f);
+    const T m_free_J = static_cast<T>(window_sum_.model_regen_free_mJ) * T(1e-3f);
+    if (m_limit_J > static_cast<T>(config_.clip_min_regen_J_m) * window_m) {
+      k = numerics::clamp(regen_J / m_limit_J, static_cast<T>(config_.clip_ratio_min),
+                          static_cast<T>(config_.clip_ratio_max));
+    }
+    clip = w * numerics::clamp(k * (m_free_J - m_limit_J) / window_m, T(0), T(0.5f) * blended);
+  }
+  const T soc_now = soc_counter_.soc();
+  const T usable_J = usable_energy_J(soc_now);
+  const T soc_free = numerics::min(numerics::max(static_cast<T>(config_.clip_free_soc), reserve_soc_), soc_now);
+  const T above_J = energy_between_J(soc_free, soc_now);
+  const T below_J = usable_J - above_J;
+  const T range_m = above_J / numerics::max(blended - T(0.5f) * clip, lo) + below_J / numerics::max(blended - clip, lo);
+  // The expected rate over the remaining range (= usable / range).
+  const T expected = range_m > T(1) ? numerics::clamp(usable_J / range_m, lo, hi) : numerics::max(blended - clip, lo);
 
   // Band. Consumption ahead: expected x (1 +- u), u = the larger of band_min_rate, the
   // disagreement of the recent and the long-term rate, and the model's share of its
@@ -350,11 +408,10 @@ void Estimator<T, Regen>::update_range() {
   if (have_trip && have_window) u = numerics::max(u, numerics::abs(window_rate - trip_rate) / expected);
   if (have_trip) u = numerics::max(u, (T(1) - w) * numerics::abs(model_rate - measured) / expected);
   if (!have_trip) u = numerics::max(u, T(0.3f));
+  u = numerics::max(u, static_cast<T>(config_.clip_band_share) * clip / expected);
   const T rate_max = numerics::min(expected * (T(1) + u), hi);
   const T rate_min = numerics::max(expected * (T(1) - u), lo);
-  const T soc_now = soc_counter_.soc();
   const T du = out_.soc_uncertainty;
-  const T usable_J = usable_energy_J(soc_now);
   const T usable_low_J = usable_energy_J(soc_now - du);
   const T usable_high_J = usable_energy_J(soc_now + du);
   constexpr T kJ_per_kWh = T(3.6e6f);
@@ -366,6 +423,8 @@ void Estimator<T, Regen>::update_range() {
   out_.window_kWh_per_km = have_window ? window_rate / kJm_per_kWh_km : T(0);
   out_.model_kWh_per_km = model_rate / kJm_per_kWh_km;
   out_.expected_kWh_per_km = expected / kJm_per_kWh_km;
+  out_.regen_clipped_kWh_per_km = clip / kJm_per_kWh_km;
+  out_.regen_clip_ratio = k;
   out_.usable_kWh = usable_J / kJ_per_kWh;
   out_.range_km = usable_J / expected * T(1e-3f);
   out_.range_low_km = usable_low_J / rate_max * T(1e-3f);
@@ -398,6 +457,8 @@ void Estimator<T, Regen>::sanitize() {
   o.window_kWh_per_km = clamp(o.window_kWh_per_km, T(0), T(10));
   o.model_kWh_per_km = clamp(o.model_kWh_per_km, T(0), T(10));
   o.expected_kWh_per_km = clamp(o.expected_kWh_per_km, T(0), T(10));
+  o.regen_clipped_kWh_per_km = clamp(o.regen_clipped_kWh_per_km, T(0), T(10));
+  o.regen_clip_ratio = clamp(o.regen_clip_ratio, T(0), T(10));
   o.usable_kWh = clamp(o.usable_kWh, T(0), T(10000));
   o.range_km = clamp(o.range_km, T(0), T(5000));
   o.range_low_km = clamp(o.range_low_km, T(0), o.range_km);

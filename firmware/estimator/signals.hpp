@@ -4,7 +4,9 @@
 // valid: the decoder found it inside its DBC range and not "not available"/"error").
 // SignalMonitor keeps the last accepted value and raises three faults, each with its own
 // counter:
-//   stale     no accepted sample for more than 3 cycle times (also: never received,
+//   stale     no accepted sample for more than 3 cycle times, counted from the accepted
+//             frame's own timestamp (sample age_s), so flagged within 4 cycle times of the
+//             last good frame at any rate down to the tick period (also: never received,
 //             unless the signal is optional); counted once per episode
 //   range     a sample the decoder marked invalid or outside [min, max]; counted per sample
 //   jump      a sample more than max_jump from the last accepted one; counted per sample.
@@ -72,6 +74,8 @@ struct SignalSample {
   T value = T(0);
   bool fresh = false;  // a frame carried this signal since the last tick
   bool valid = true;   // the decoder accepted it (in DBC range, not NA/error)
+  T age_s = T(0);      // how old the frame was when the tick took it (now - frame timestamp, >= 0):
+                       // the signal's age starts from the frame's own time, not the tick's
 };
 
 template <typename T>
@@ -104,7 +108,8 @@ class SignalMonitor {
         value_ = s.value;
         has_value_ = true;
         accepted_ = true;
-        age_s_ = T(0);
+        // Age from the frame's timestamp (it waited up to a tick for the task).
+        age_s_ = s.age_s > T(0) ? numerics::min(s.age_s, kMaxAge) : T(0);
         range_ = false;
         jump_ = false;
         jumps_in_row_ = 0;

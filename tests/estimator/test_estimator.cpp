@@ -270,5 +270,61 @@ TEST(EstimatorAccel, FilteredAtTheSpeedRateAndHeldBetweenSamples) {
   EXPECT_NEAR(prev_accel, 1.0, 1e-3);  // the low-pass has settled after 10 s (20 tau)
 }
 
+// Regen clipped by the BMS charge limit. Three estimators see the same stop-and-go drive
+// (measured current: +200 A accelerating, -100 A braking): without a limit on the bus
+// (plain), with a limit of 0 A (all the model's regen clipped) and with the vehicle's
+// max_charge_current_A (nothing clipped). With 0 A: k = 1 (no model regen at the limit),
+// clip = model regen at full efficiency per km (> 0), and the range is the split of the
+// usable energy at clip_free_soc: above / (b - clip/2) + below / (b - clip), b = the
+// plain estimator's rate. With the free limit the range is the plain one.
+TEST(EstimatorRange, ClippedRegenComesBackBelowTheFreeSoc) {
+  const EstimatorConfig c;
+  Estimator<double> plain(kXcelsiorCharge40, c), zero(kXcelsiorCharge40, c), free_limit(kXcelsiorCharge40, c);
+  for (auto* e : {&plain, &zero, &free_limit}) {
+    const auto rec = record_for(0.9);
+    e->restore(Span<const std::uint8_t>(rec.data(), rec.size()), 0.0);
+  }
+  Driver<double> drv;
+  BusState bus;
+  bus[Signal::kBatteryVoltage] = pack_ocv(0.9);
+  EstimatorOutputs<double> o_plain{}, o_zero{}, o_free{};
+  int tick = 0;
+  for (int cycle = 0; cycle < 20; ++cycle) {
+    for (int k = 0; k < 4000; ++k, ++tick) {
+      const double t = k * kDt;  // 0-20 s: 0 -> 15 m/s; 20-30 s: 15; 30-40 s: 15 -> 0
+      const double v = t < 20 ? 0.75 * t : (t < 30 ? 15.0 : 15.0 - 1.5 * (t - 30));
+      bus[Signal::kVehicleSpeed] = v;
+      bus[Signal::kBatteryCurrent] = t < 20 ? 200.0 : (t < 30 ? 80.0 : -100.0);
+      bus[Signal::kMotorInverterCurrent] = bus[Signal::kBatteryCurrent] - 10.0;
+      bus[Signal::kAuxInverterCurrent] = 10.0;
+      EstimatorInputs<double> in = drv.inputs(bus);
+      o_plain = plain.step(in, kDt);
+      in.charge_limit_A = SignalSample<double>{0.0, tick % 10 == 0, true, 0.0};
+      o_zero = zero.step(in, kDt);
+      in.charge_limit_A.value = kXcelsiorCharge40.max_charge_current_A;
+      o_free = free_limit.step(in, kDt);
+    }
+  }
+  ASSERT_GT(o_plain.distance_km, 6.0);
+  EXPECT_EQ(o_plain.regen_clipped_kWh_per_km, 0.0);
+  EXPECT_EQ(o_free.regen_clipped_kWh_per_km, 0.0);
+  EXPECT_NEAR(o_free.range_km, o_plain.range_km, 1e-9);
+  EXPECT_DOUBLE_EQ(o_zero.regen_clip_ratio, 1.0);
+  ASSERT_GT(o_zero.regen_clipped_kWh_per_km, 0.01);
+  const double b = o_plain.expected_kWh_per_km * 3600.0;  // J/m
+  const double clip = o_zero.regen_clipped_kWh_per_km * 3600.0;
+  ASSERT_LT(clip, 0.5 * b + 1e-9);
+  const double soc = o_zero.soc;
+  ASSERT_GT(soc, c.clip_free_soc);
+  const double above = zero.energy_between_J(c.clip_free_soc, soc);
+  const double below = zero.energy_between_J(kXcelsiorCharge40.reserve_soc, c.clip_free_soc);
+  const double expect_m = above / (b - 0.5 * clip) + below / (b - clip);
+  EXPECT_NEAR(o_zero.range_km * 1000.0, expect_m, 1e-6 * expect_m);
+  EXPECT_GT(o_zero.range_km, o_plain.range_km);
+  EXPECT_NEAR(o_zero.expected_kWh_per_km * 3600.0, (above + below) / expect_m, 1e-6 * b);
+  // The band also covers half of the correction.
+  EXPECT_GE(o_zero.range_km - o_zero.range_low_km, 0.0);
+}
+
 }  // namespace
 }  // namespace busrange::estimator

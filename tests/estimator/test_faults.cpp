@@ -71,6 +71,31 @@ INSTANTIATE_TEST_SUITE_P(EverySignal, StaleSignal,
                                            Signal::kBatteryTemperature, Signal::kMotorInverterCurrent,
                                            Signal::kAuxInverterCurrent, Signal::kRouteDistanceToGo));
 
+// The age starts at the frame's own timestamp: a 100 ms signal whose frame was 0.255 s
+// old when the tick took it is stale (age > 3 x 0.1 s) on the 5th 10 ms tick after
+// (0.255 + 0.05 = 0.305), not on the 4th (0.295); counted from the tick it would be the
+// 30th-31st. A negative or NaN age counts as 0.
+TEST(SignalMonitorAge, StaleCountedFromTheFrameTimestamp) {
+  SignalMonitor<double> m(SignalLimits{0.1, 0.0, 40.0, 0.0});
+  SignalSample<double> s{5.0, true, true, 0.255};
+  m.update(s, 0.01);
+  ASSERT_TRUE(m.accepted());
+  EXPECT_DOUBLE_EQ(m.age_s(), 0.255);
+  s.fresh = false;
+  for (int k = 1; k <= 4; ++k) {
+    m.update(s, 0.01);
+    EXPECT_FALSE(m.stale()) << k;
+  }
+  m.update(s, 0.01);
+  EXPECT_TRUE(m.stale());
+  EXPECT_EQ(m.count(SignalFault::kStale), 1u);
+  for (double bad : {-0.5, std::nan("")}) {
+    SignalMonitor<double> n(SignalLimits{0.1, 0.0, 40.0, 0.0});
+    n.update(SignalSample<double>{5.0, true, true, bad}, 0.01);
+    EXPECT_EQ(n.age_s(), 0.0);
+  }
+}
+
 TEST(EstimatorFaults, MissingFromPowerUpGoesStale) {
   auto est = restored(0.8);
   Driver<double> drv;

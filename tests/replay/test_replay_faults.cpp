@@ -131,14 +131,15 @@ void print(const char* fault, const Input& in, const Latency& l) {
               fault, in.name, l.estimator_cycles, l.status_cycles, l.counter_s);
 }
 
-// The flag in the estimator within 4 cycle times of the tick that received the last good
-// frame (a frame waits up to one 10 ms tick for the task); in Est_Status by the next
+// The flag in the estimator within 4 cycle times of the last good frame's own timestamp
+// (the app carries the frame's age into the sample, so the up to 10 ms the frame waits
+// for its tick is not added); in Est_Status by the next
 // status frame (100 ms); in Est_FaultCounters by the next counters frame (1 s).
 // Mask bit 7 ("any other input") is set all along in the dyno log by the route input
 // (RouteId 0), so for the temperature only the estimator and the counters can tell.
 void expect_latency(const Latency& l, const Input& in) {
   EXPECT_GE(l.estimator_cycles, 0.0);
-  EXPECT_LE(l.estimator_cycles, 4.0 + 0.01 / in.cycle_s + 1e-6);
+  EXPECT_LE(l.estimator_cycles, 4.0 + 1e-6);
   if (in.mask != 0x80u) {
     EXPECT_LE(l.status_cycles - l.estimator_cycles, 0.1 / in.cycle_s + 1e-6);
   }

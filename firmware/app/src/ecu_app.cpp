@@ -54,12 +54,14 @@ estimator::EstimatorConfig dbc_estimator_config() {
 // One message, one handler (the DBC comment names it): raw CAN units end here.
 struct EcuApp::Handler {
   EcuApp& app;
+  float age_s = 0.0f;  // of the frame being decoded: tick time - its timestamp (>= 0)
 
   void store(Signal s, float value, bool valid) {
     estimator::SignalSample<Scalar>& x = app.inputs_[s];
     x.value = value;
     x.fresh = true;
     x.valid = valid;
+    x.age_s = age_s;
   }
   void operator()(const bus::BMS_BattCurrent& m, const bus::BMS_BattCurrent::Validity& v) {
     store(Signal::kBatteryCurrent, m.BattCurrent_A, ok(v.BattCurrent_A));
@@ -90,8 +92,15 @@ struct EcuApp::Handler {
   void operator()(const bus::Body_Status& m, const bus::Body_Status::Validity& v) {
     if (ok(v.KeyState)) app.key_state_ = m.KeyState;
   }
+  void operator()(const bus::BMS_Limits& m, const bus::BMS_Limits::Validity& v) {
+    estimator::SignalSample<Scalar>& x = app.inputs_.charge_limit_A;
+    x.value = m.BattChargeLimit_A;
+    x.fresh = true;
+    x.valid = ok(v.BattChargeLimit_A);
+    x.age_s = age_s;
+  }
   template <typename M, typename V>
-  void operator()(const M&, const V&) {}  // BMS_Limits, our own outputs: not used
+  void operator()(const M&, const V&) {}  // our own outputs: not used
 };
 
 EcuApp::EcuApp(const VehicleParams& params, hal::CanBus& can, hal::NvStorage& nv)
@@ -122,7 +131,7 @@ Status EcuApp::save(std::int64_t now_us) {
   return s;
 }
 
-void EcuApp::drain(bool& end_of_stream) {
+void EcuApp::drain(std::int64_t now_us, bool& end_of_stream) {
   Handler handler{*this};
   for (std::size_t i = 0; i < kMaxFramesPerTick; ++i) {
     hal::CanFrame f;
@@ -134,6 +143,12 @@ void EcuApp::drain(bool& end_of_stream) {
     }
     if (s != Status::kOk) return;
     ++counters_.frames_received;
+    // The signal's age starts at the frame's timestamp (stale: 3 cycles from there): the
+    // frame waited for this tick, at most one period. Unstamped frames (timestamp <= 0),
+    // frames from the future and a receive clock off the tick clock's: 0, resp. one period.
+    std::int64_t age_us = f.timestamp_us > 0 ? now_us - f.timestamp_us : 0;
+    age_us = age_us < 0 ? 0 : (age_us > kTickPeriod_us ? kTickPeriod_us : age_us);
+    handler.age_s = static_cast<float>(static_cast<double>(age_us) * 1e-6);
     const Status d = bus::dispatch(f.id, f.extended, f.data.data(), f.length, handler);
     if (d == Status::kUnknownId) {
       ++counters_.frames_unknown;
@@ -145,9 +160,10 @@ void EcuApp::drain(bool& end_of_stream) {
 
 Status EcuApp::tick(std::int64_t now_us) {
   for (auto& s : inputs_.signals) s.fresh = false;
+  inputs_.charge_limit_A.fresh = false;
   const std::uint8_t key_before = key_state_;
   bool end_of_stream = false;
-  drain(end_of_stream);
+  drain(now_us, end_of_stream);
 
   // dt < 0 (the clock went back) is the estimator's to flag.
   const std::int64_t dt_us = have_tick_ ? now_us - last_tick_us_ : 0;
