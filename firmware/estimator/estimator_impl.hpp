@@ -218,7 +218,8 @@ const EstimatorOutputs<T>& Estimator<T, Regen>::step(const EstimatorInputs<T>& i
   }
   update_window(d);
 
-  if (route_.has_profile() && to_go.usable()) {
+  const bool on_route = to_go.usable() && to_go.value() > T(0);  // 0 m: no route
+  if (route_.has_profile() && on_route) {
     route_.step(bus_, static_cast<double>(to_go.value()), static_cast<double>(soc_counter_.soc()), capacity_As_,
                 mi.aux_power_W);
   }
@@ -429,10 +430,11 @@ void Estimator<T, Regen>::update_range() {
   out_.range_km = usable_J / expected * T(1e-3f);
   out_.range_low_km = usable_low_J / rate_max * T(1e-3f);
   out_.range_high_km = usable_high_J / rate_min * T(1e-3f);
-  out_.route_valid = route.valid;
+  const SignalMonitor<T>& to_go = monitor(Signal::kRouteDistanceToGo);
+  out_.route_valid = route.valid && to_go.usable() && to_go.value() > T(0);  // 0 m: no route
   out_.route_end_soc = route.end_soc;
   out_.route_energy_kWh = route.energy_J / kJ_per_kWh;
-  out_.route_can_complete = route.valid && route.end_soc >= reserve_soc_;
+  out_.route_can_complete = out_.route_valid && route.end_soc >= reserve_soc_;
 }
 
 template <typename T, typename Regen>

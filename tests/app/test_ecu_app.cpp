@@ -133,6 +133,35 @@ TEST(EcuApp, StaleSpeedAndLostCurrentShowInTheStatus) {
   for (const auto& f : rig.out) EXPECT_EQ(f.data[7], dbc::frame_checksum(f.id, f.data.data(), 8));
 }
 
+// RouteId 0 means "no route" (docs/can.md): not a fault, and Est_Route says NotAvailable.
+TEST(EcuApp, NoRouteIsNotAFault) {
+  Rig rig;
+  store_soc(rig.nv, 0.8);
+  EcuApp app(kXcelsiorCharge40, rig.ecu_side, rig.nv);
+  app.power_up(rig.now_us);
+  for (int k = 0; k < 300; ++k) {
+    if (k % 100 == 0) {
+      bus::Route_Command r{};
+      r.RouteId = 0;
+      r.RouteDistanceToGo_km = 0.0f;
+      rig.test_side.Send(frame_of(r));
+    }
+    rig.tick(app);
+  }
+  const auto st = rig.received<bus::Est_Status>().back();
+  EXPECT_EQ(st.FaultOutOfRange, 0u);
+  EXPECT_EQ(st.OutOfRangeSignalMask & 0x80u, 0u);  // bit 7: route and the other inputs
+  EXPECT_EQ(st.StaleSignalMask & 0x80u, 0u);
+  const hal::CanFrame* route = nullptr;
+  for (const auto& f : rig.out) {
+    if (f.id == bus::Est_Route::kId) route = &f;
+  }
+  ASSERT_NE(route, nullptr);
+  bus::Est_Route::Raw raw{};
+  ASSERT_EQ(bus::unpack(Span<const std::uint8_t>(route->data.data(), route->length), raw), Status::kOk);
+  EXPECT_EQ(raw.RouteCanComplete, bus::Est_Route::Meta::RouteCanComplete::kNotAvailable);
+}
+
 TEST(EcuApp, KeyOffWritesTheRecordAndKeyOnRestoresIt) {
   Rig rig;
   store_soc(rig.nv, 0.6);

@@ -85,9 +85,10 @@ struct EcuApp::Handler {
     store(Signal::kBatteryTemperature, m.BattTemp_degC, ok(v.BattTemp_degC));
   }
   void operator()(const bus::Route_Command& m, const bus::Route_Command::Validity& v) {
-    // RouteId 0: no route, so no distance to go.
-    store(Signal::kRouteDistanceToGo, m.RouteDistanceToGo_km * 1000.0f,
-          ok(v.RouteDistanceToGo_km) && ok(v.RouteId) && m.RouteId != 0);
+    // RouteId 0 is "no route": a valid message meaning nothing to go (not a fault).
+    const bool no_route = m.RouteId == 0 && ok(v.RouteId);
+    store(Signal::kRouteDistanceToGo, no_route ? 0.0f : m.RouteDistanceToGo_km * 1000.0f,
+          no_route || (ok(v.RouteDistanceToGo_km) && ok(v.RouteId)));
   }
   void operator()(const bus::Body_Status& m, const bus::Body_Status::Validity& v) {
     if (ok(v.KeyState)) app.key_state_ = m.KeyState;
