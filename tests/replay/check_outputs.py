@@ -7,14 +7,18 @@ compare with the plant's truth CSV (docs/vbus.md), not with a previous run.
 
   frames     every frame is an Est_* message of 8 bytes; Checksum = CRC-8 SAE J1850 over
              the 29-bit id (4 bytes big-endian) and bytes 0..6; AliveCounter +1 mod 16
-  timing     every message at its GenMsgCycleTime, +-1 tick (10 ms), none missing
+  timing     every message at its GenMsgCycleTime, +-1 tick (10 ms), none missing; with
+             --timing-tol F (real-time runs, e.g. in a VM): each message's count within F of
+             span / cycle, and at most 5 % of its intervals more than F x cycle off
   ranges     every signal inside its DBC [min|max]; no J1939 NotAvailable/Error/out-of-range
              raw, except RouteCanComplete = NotAvailable (the replay has no route profile)
   soc        SocMeasured_pct within --soc-pp of the truth's soc (after the first voltage)
   energy     EnergyConsumed - EnergyRegenerated within --energy-tol of the truth's integral
              of battery_voltage_V x battery_current_A; TripDistance_km against distance_m
   faults     (--clean) no stale/range/jump fault of the core inputs (mask bits 0-6) after
-             the start and CurrentSource Measured throughout
+             the start and CurrentSource Measured throughout; --stale-tol F allows stale bits
+             (and a fallback) in at most F of the Est_Status frames (real-time runs: an input
+             that really pauses > 3 cycles, e.g. the player in a VM, is stale); range/jump stay 0
 
 Usage: check_outputs.py --dbc DBC --out OUT.log[.gz] --truth TRUTH.csv [options]
 Prints the measured worst errors; exit 1 with the failures listed.
@@ -89,6 +93,11 @@ def main():
     ap.add_argument("--energy-tol", type=float, default=0.02, help="relative, plus 0.1 kWh of quantisation")
     ap.add_argument("--distance-tol", type=float, default=0.02, help="relative, plus 0.05 km")
     ap.add_argument("--clean", action="store_true", help="dyno-mode log: no faults of the core inputs")
+    ap.add_argument("--stale-tol", type=float, default=None,
+                    help="with --clean: share of Est_Status frames allowed to show a stale core input")
+    ap.add_argument("--epoch", type=float, default=EPOCH_S, help="the output log's time of the truth's t = 0")
+    ap.add_argument("--timing-tol", type=float, default=None,
+                    help="relative timing tolerance for real-time runs (counts, not each interval)")
     a = ap.parse_args()
 
     db = canmatrix.formats.loadp_flat(a.dbc)
@@ -103,6 +112,8 @@ def main():
             fail.append(msg)
 
     last = {}  # id -> (time, alive)
+    status_n = stale_n = 0  # --clean: Est_Status frames checked, with a stale core input
+    intervals, off = {}, {}  # --timing-tol: per id, intervals and those beyond the tolerance
     counts = {i: 0 for i in est}
     t_first = frames[0][0] if frames else 0.0
     t_last = frames[-1][0] if frames else 0.0
@@ -138,10 +149,14 @@ def main():
                 bad(f"{ts:.6f} {f.name}: AliveCounter {alive:.0f} after {a0:.0f}")
             dt = ts - t0
             worst["interval_ms"] = max(worst["interval_ms"], abs(dt - cycle_s) * 1e3)
-            if abs(dt - cycle_s) > TICK_S + 1e-6:
+            if a.timing_tol is not None:
+                intervals[can_id] = intervals.get(can_id, 0) + 1
+                if abs(dt - cycle_s) > a.timing_tol * cycle_s:
+                    off[can_id] = off.get(can_id, 0) + 1
+            elif abs(dt - cycle_s) > TICK_S + 1e-6:
                 bad(f"{ts:.6f} {f.name}: interval {dt * 1e3:.1f} ms, cycle {f.cycle_time} ms")
         last[can_id] = (ts, alive)
-        rel = ts - EPOCH_S
+        rel = ts - a.epoch
         if f.name == "Est_Soc" and ts - t_first > 1.0:
             err = abs(v["SocMeasured_pct"] - 100.0 * interp(truth_t, truth_soc, rel))
             worst["soc_pp"] = max(worst["soc_pp"], err)
@@ -161,19 +176,36 @@ def main():
                 bad(f"{ts:.6f} TripDistance_km {v['TripDistance_km']:.3f}, truth {dist:.3f}")
         if f.name == "Est_Status" and a.clean and ts - t_first > 5.0:
             core = 0x7F
-            if (int(v["StaleSignalMask"]) | int(v["OutOfRangeSignalMask"]) | int(v["JumpSignalMask"])) & core:
+            status_n += 1
+            if a.stale_tol is not None and int(v["StaleSignalMask"]) & core and not (
+                    (int(v["OutOfRangeSignalMask"]) | int(v["JumpSignalMask"])) & core):
+                stale_n += 1
+            elif (int(v["StaleSignalMask"]) | int(v["OutOfRangeSignalMask"]) | int(v["JumpSignalMask"])) & core:
                 bad(f"{ts:.6f} Est_Status core fault masks {int(v['StaleSignalMask']):#x} "
                     f"{int(v['OutOfRangeSignalMask']):#x} {int(v['JumpSignalMask']):#x}")
-            if v["CurrentSource"] != 0:
+            elif v["CurrentSource"] != 0:
                 bad(f"{ts:.6f} CurrentSource {v['CurrentSource']:.0f}")
     span = t_last - t_first
+    if a.clean and a.stale_tol is not None:
+        print(f"Est_Status with a stale core input: {stale_n} of {status_n}")
+        if stale_n > a.stale_tol * status_n:
+            bad(f"{stale_n} of {status_n} Est_Status frames show a stale core input (at most {a.stale_tol:.0%})")
     for can_id, f in est.items():
         expected = span / (f.cycle_time / 1000.0)
-        if abs(counts[can_id] - expected) > 2:
+        if a.timing_tol is not None:
+            n, k = intervals.get(can_id, 0), off.get(can_id, 0)
+            if k > 0.05 * n:
+                bad(f"{f.name}: {k} of {n} intervals more than {a.timing_tol:.0%} off {f.cycle_time} ms")
+            if abs(counts[can_id] - expected) > a.timing_tol * expected + 2:
+                bad(f"{f.name}: {counts[can_id]} frames in {span:.2f} s, {expected:.0f} expected")
+        elif abs(counts[can_id] - expected) > 2:
             bad(f"{f.name}: {counts[can_id]} frames in {span:.2f} s, {expected:.0f} expected")
     print(f"{a.out}: {len(frames)} frames, {span:.1f} s; worst: SoC {worst['soc_pp']:.3f} pp, net energy "
           f"{worst['energy_kWh']:.3f} kWh, distance {worst['distance_km']:.3f} km, interval "
           f"{worst['interval_ms']:.2f} ms off the cycle")
+    if a.timing_tol is not None:
+        print("intervals beyond " + f"{a.timing_tol:.0%}: " + ", ".join(
+            f"{f.name} {off.get(i, 0)}/{intervals.get(i, 0)} ({counts[i]} frames)" for i, f in est.items()))
     for m in fail:
         print("FAIL", m)
     return 1 if fail else 0
