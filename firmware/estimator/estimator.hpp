@@ -43,6 +43,7 @@
 namespace busrange::estimator {
 
 inline constexpr std::size_t kWindowSegments = 50;
+inline constexpr std::size_t kTempRing = 16;  // temperature samples for the heater's slope
 
 struct EstimatorConfig {
   // Signals: DBC cycle time and range, plus a jump limit (per sample).
@@ -104,6 +105,20 @@ struct EstimatorConfig {
   double clip_ratio_max = 1.2;
   double clip_min_regen_J_m = 36.0;     // 0.01 kWh/km of model regen at the limit: below, k = 1
   double clip_band_share = 0.5;         // the band's u covers this share of the correction
+  // Battery heater (BMS datasheet values; heater_W = 0: no heater). The heater draws from
+  // the aux inverter, so the window's aux energy carries it into the prediction for the
+  // whole range although it stops when the pack is warm. The estimator mirrors the BMS
+  // rule: on below heater_on_C, off above heater_off_C, and takes the heater as on only
+  // while the measured pack temperature rises (slope over temp_ring_s) by at least
+  // heater_min_rise_C_h. While on, heater_W x dt is booked as heater energy: the rates
+  // without it are the base rates, and the heater's remaining energy is
+  // heater_W x (heater_off_C - T) / slope, spent before the base consumption takes over.
+  double heater_W = 6000.0;
+  double heater_on_C = 5.0;
+  double heater_off_C = 10.0;
+  double heater_min_rise_C_h = 0.5;
+  double temp_sample_s = 120.0;         // the temperature ring: one sample every 2 min (30 min span)
+  double heater_band_share = 0.3;       // the band's u covers this share of the heater's remaining energy
   // Route look-ahead
   double route_step_m = 20.0;
   std::uint32_t route_quota = 16;  // profile steps per tick
@@ -171,6 +186,8 @@ struct EstimatorOutputs {
   T expected_kWh_per_km = T(0);
   T regen_clipped_kWh_per_km = T(0);  // regen the charge limit cuts now (window), expected back
   T regen_clip_ratio = T(1);          // k: measured / model regen at the measured limit
+  bool heater_on = false;             // the battery heater taken as on (see EstimatorConfig)
+  T heater_remaining_kWh = T(0);      // its energy until the pack reaches heater_off_C (0: off)
   // Range
   T usable_kWh = T(0);        // down to the reserve SoC
   T range_km = T(0);
@@ -230,6 +247,9 @@ class Estimator {
     std::int64_t regen_mJ = 0;              // measured regen (battery side)
     std::int64_t model_regen_limit_mJ = 0;  // model regen at full efficiency, clipped at the BMS limit
     std::int64_t model_regen_free_mJ = 0;   // same, clipped at the vehicle's max charge current
+    std::int64_t heater_mJ = 0;             // battery heater (taken as on) x dt
+    std::int64_t aux_mJ = 0;                // aux inverter current x voltage x dt (time energy)
+    std::int64_t time_ms = 0;
   };
 
   T usable_energy_J(T soc) const { return energy_between_J(reserve_soc_, soc); }
@@ -237,6 +257,7 @@ class Estimator {
   void set_soc_from_ocv(T soc_ocv, bool precise);
   void update_capacity(T soc_ocv);
   void update_window(const Segment& d);
+  void update_heater(T dt);
   void update_range();
   void sanitize();
 
@@ -283,6 +304,17 @@ class Estimator {
   std::size_t window_full_ = 0;    // closed segments in the ring
   Segment window_sum_{};          // over the whole ring
   std::int64_t segment_um_;
+  Integral<T> heater_energy_{1e-3};  // mJ, trip
+  Integral<T> trip_time_{1e-3};      // ms, trip (mean speed with stops and layovers)
+  // Battery heater: temperature ring and state
+  std::array<T, kTempRing> temp_ring_{};
+  std::size_t temp_head_ = 0;   // next slot
+  std::size_t temp_count_ = 0;
+  T temp_since_s_ = T(0);
+  bool heater_latched_ = false; // the BMS rule (below heater_on_C, until above heater_off_C)
+  bool heater_on_ = false;
+  T heater_slope_C_s_ = T(0);   // over the ring, 0 until it is full
+  T heater_temp_C_ = T(0);      // the last usable pack temperature
   // Route
   RoutePredictor<T, Regen> route_;
   // Faults

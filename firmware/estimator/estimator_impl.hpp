@@ -198,8 +198,18 @@ const EstimatorOutputs<T>& Estimator<T, Regen>::step(const EstimatorInputs<T>& i
   }
   const bool limit_known = have_charge_limit_ && charge_limit_age_s_ <= static_cast<T>(config_.charge_limit_timeout_s);
 
+  update_heater(dt);
+
   // Energy, distance, and the rolling window.
   Segment d;
+  d.time_ms = trip_time_.add(T(1), dt);
+  if (aux_current.usable() && current_measured) {
+    d.aux_mJ = Integral<T>::to_counts(volts * aux_current.value() * dt * T(1000));
+  }
+  if (heater_on_ && aux_current.usable()) {
+    d.heater_mJ = Integral<T>::to_counts(static_cast<T>(config_.heater_W) * dt * T(1000));
+    heater_energy_.add_counts(d.heater_mJ);
+  }
   const std::int32_t e_mJ = Integral<T>::to_counts(volts * current * dt * T(1000));
   (e_mJ >= 0 ? consumed_ : regenerated_).add_counts(e_mJ >= 0 ? e_mJ : -e_mJ);
   d.energy_mJ = e_mJ;
@@ -313,6 +323,37 @@ void Estimator<T, Regen>::update_capacity(T soc_ocv) {
 }
 
 template <typename T, typename Regen>
+void Estimator<T, Regen>::update_heater(T dt) {
+  const SignalMonitor<T>& temp = monitor(Signal::kBatteryTemperature);
+  if (!(config_.heater_W > 0.0)) {
+    heater_on_ = false;
+    return;
+  }
+  if (!temp.usable()) return;  // a gap holds the state (drive-mode gaps are seconds)
+  const T t = temp.value();
+  heater_temp_C_ = t;
+  const T sample_s = static_cast<T>(config_.temp_sample_s);
+  temp_since_s_ = numerics::min(temp_since_s_ + dt, T(1.0e6f));
+  if (temp_count_ == 0 || temp_since_s_ >= sample_s) {
+    temp_ring_[temp_head_] = t;
+    temp_head_ = (temp_head_ + 1) % kTempRing;
+    if (temp_count_ < kTempRing) ++temp_count_;
+    temp_since_s_ = temp_count_ == 1 || temp_since_s_ >= T(2) * sample_s ? T(0) : temp_since_s_ - sample_s;
+  }
+  heater_slope_C_s_ = T(0);
+  if (temp_count_ == kTempRing) {
+    const T newest = temp_ring_[(temp_head_ + kTempRing - 1) % kTempRing];
+    const T oldest = temp_ring_[temp_head_];
+    heater_slope_C_s_ = (newest - oldest) / (static_cast<T>(kTempRing - 1) * sample_s);
+  }
+  if (t < static_cast<T>(config_.heater_on_C)) heater_latched_ = true;
+  if (t > static_cast<T>(config_.heater_off_C)) heater_latched_ = false;
+  const bool rising =
+      temp_count_ < kTempRing || heater_slope_C_s_ * T(3600) >= static_cast<T>(config_.heater_min_rise_C_h);
+  heater_on_ = heater_latched_ && rising;
+}
+
+template <typename T, typename Regen>
 void Estimator<T, Regen>::update_window(const Segment& d) {
   Segment& s = window_[window_head_];
   const auto add = [&d](Segment& x, std::int64_t sign) {
@@ -322,6 +363,9 @@ void Estimator<T, Regen>::update_window(const Segment& d) {
     x.regen_mJ += sign * d.regen_mJ;
     x.model_regen_limit_mJ += sign * d.model_regen_limit_mJ;
     x.model_regen_free_mJ += sign * d.model_regen_free_mJ;
+    x.heater_mJ += sign * d.heater_mJ;
+    x.aux_mJ += sign * d.aux_mJ;
+    x.time_ms += sign * d.time_ms;
   };
   add(s, 1);
   add(window_sum_, 1);
@@ -335,6 +379,9 @@ void Estimator<T, Regen>::update_window(const Segment& d) {
   window_sum_.regen_mJ -= oldest.regen_mJ;
   window_sum_.model_regen_limit_mJ -= oldest.model_regen_limit_mJ;
   window_sum_.model_regen_free_mJ -= oldest.model_regen_free_mJ;
+  window_sum_.heater_mJ -= oldest.heater_mJ;
+  window_sum_.aux_mJ -= oldest.aux_mJ;
+  window_sum_.time_ms -= oldest.time_ms;
   oldest = Segment{};
 }
 
@@ -350,8 +397,26 @@ void Estimator<T, Regen>::update_range() {
   const T window_model_J = static_cast<T>(window_sum_.model_energy_mJ) * T(1e-3f);
   const bool have_trip = trip_m >= kMinDistance_m;
   const bool have_window = window_m >= kMinDistance_m;
-  const T trip_rate = have_trip ? numerics::clamp(trip_J / trip_m, lo, hi) : T(0);
-  const T window_rate = have_window ? numerics::clamp(window_J / window_m, lo, hi) : T(0);
+  const T trip_rate_total = have_trip ? numerics::clamp(trip_J / trip_m, lo, hi) : T(0);
+  const T window_rate_total = have_window ? numerics::clamp(window_J / window_m, lo, hi) : T(0);
+  // Base rates: without the battery heater's energy (it is predicted on its own below).
+  const T window_heater_J = static_cast<T>(window_sum_.heater_mJ) * T(1e-3f);
+  const T window_s = static_cast<T>(window_sum_.time_ms) * T(1e-3f);
+  const T trip_rate = have_trip ? numerics::clamp((trip_J - heater_energy_.value()) / trip_m, lo, hi) : T(0);
+  // The window split: distance energy (all but aux) per metre, and time energy (aux
+  // without the heater) per second, over the metres ahead at the trip's mean speed
+  // (stops and layovers in it). A layover entering or leaving the window then moves
+  // the aux power by its share of the window's time, not of its distance.
+  const T window_aux_J = static_cast<T>(window_sum_.aux_mJ) * T(1e-3f);
+  const T trip_s = trip_time_.value();
+  const T v_mean = trip_s > T(1) ? numerics::max(trip_m / trip_s, T(0.5f)) : T(0.5f);
+  T window_rate = T(0);
+  if (have_window && window_s > T(1) && have_trip) {
+    const T aux_W = numerics::max(window_aux_J - window_heater_J, T(0)) / window_s;
+    window_rate = numerics::clamp((window_J - window_aux_J) / window_m + aux_W / v_mean, lo, hi);
+  } else if (have_window) {
+    window_rate = numerics::clamp((window_J - window_heater_J) / window_m, lo, hi);
+  }
 
   // The model's rate for the road ahead: the route look-ahead, else the model over the
   // window's road, else the configured default.
@@ -398,7 +463,34 @@ void Estimator<T, Regen>::update_range() {
   const T soc_free = numerics::min(numerics::max(static_cast<T>(config_.clip_free_soc), reserve_soc_), soc_now);
   const T above_J = energy_between_J(soc_free, soc_now);
   const T below_J = usable_J - above_J;
-  const T range_m = above_J / numerics::max(blended - T(0.5f) * clip, lo) + below_J / numerics::max(blended - clip, lo);
+  const auto range_of = [&](T above, T below, T extra) {
+    return above / numerics::max(blended + extra - T(0.5f) * clip, lo) +
+           below / numerics::max(blended + extra - clip, lo);
+  };
+  // Battery heater, while on: heater_W per second at the trip's mean speed (layovers in
+  // it), until the pack reaches heater_off_C at the measured slope. Its remaining energy is
+  // spent first (from the energy above clip_free_soc, then below); if the range at the base
+  // rate lasts less than the heater's time, the heater runs over all of it.
+  T heater_J = T(0);
+  T range_m = range_of(above_J, below_J, T(0));
+  if (heater_on_ && have_window && window_s > T(1)) {
+    const T heater_rate = static_cast<T>(config_.heater_W) / v_mean;
+    const T min_slope = static_cast<T>(config_.heater_min_rise_C_h) / T(3600);
+    bool finite = false;
+    if (heater_slope_C_s_ >= min_slope && heater_slope_C_s_ > T(0)) {
+      const T t_h = numerics::max(static_cast<T>(config_.heater_off_C) - heater_temp_C_, T(0)) / heater_slope_C_s_;
+      heater_J = static_cast<T>(config_.heater_W) * t_h;
+      const T above2 = numerics::max(above_J - heater_J, T(0));
+      const T below2 = numerics::max(below_J - numerics::max(heater_J - above_J, T(0)), T(0));
+      const T r = range_of(above2, below2, T(0));
+      finite = r >= t_h * v_mean;
+      if (finite) range_m = r;
+    }
+    if (!finite) {
+      heater_J = T(0);
+      range_m = range_of(above_J, below_J, heater_rate);
+    }
+  }
   // The expected rate over the remaining range (= usable / range).
   const T expected = range_m > T(1) ? numerics::clamp(usable_J / range_m, lo, hi) : numerics::max(blended - clip, lo);
 
@@ -410,6 +502,7 @@ void Estimator<T, Regen>::update_range() {
   if (have_trip) u = numerics::max(u, (T(1) - w) * numerics::abs(model_rate - measured) / expected);
   if (!have_trip) u = numerics::max(u, T(0.3f));
   u = numerics::max(u, static_cast<T>(config_.clip_band_share) * clip / expected);
+  if (usable_J > T(1)) u += static_cast<T>(config_.heater_band_share) * heater_J / usable_J;
   const T rate_max = numerics::min(expected * (T(1) + u), hi);
   const T rate_min = numerics::max(expected * (T(1) - u), lo);
   const T du = out_.soc_uncertainty;
@@ -420,12 +513,14 @@ void Estimator<T, Regen>::update_range() {
   out_.consumed_kWh = consumed_.value() / kJ_per_kWh;
   out_.regenerated_kWh = regenerated_.value() / kJ_per_kWh;
   out_.distance_km = trip_m * T(1e-3f);
-  out_.trip_kWh_per_km = have_trip ? trip_rate / kJm_per_kWh_km : T(0);
-  out_.window_kWh_per_km = have_window ? window_rate / kJm_per_kWh_km : T(0);
+  out_.trip_kWh_per_km = have_trip ? trip_rate_total / kJm_per_kWh_km : T(0);
+  out_.window_kWh_per_km = have_window ? window_rate_total / kJm_per_kWh_km : T(0);
   out_.model_kWh_per_km = model_rate / kJm_per_kWh_km;
   out_.expected_kWh_per_km = expected / kJm_per_kWh_km;
   out_.regen_clipped_kWh_per_km = clip / kJm_per_kWh_km;
   out_.regen_clip_ratio = k;
+  out_.heater_on = heater_on_;
+  out_.heater_remaining_kWh = heater_J / kJ_per_kWh;
   out_.usable_kWh = usable_J / kJ_per_kWh;
   out_.range_km = usable_J / expected * T(1e-3f);
   out_.range_low_km = usable_low_J / rate_max * T(1e-3f);
@@ -461,6 +556,7 @@ void Estimator<T, Regen>::sanitize() {
   o.expected_kWh_per_km = clamp(o.expected_kWh_per_km, T(0), T(10));
   o.regen_clipped_kWh_per_km = clamp(o.regen_clipped_kWh_per_km, T(0), T(10));
   o.regen_clip_ratio = clamp(o.regen_clip_ratio, T(0), T(10));
+  o.heater_remaining_kWh = clamp(o.heater_remaining_kWh, T(0), T(10000));
   o.usable_kWh = clamp(o.usable_kWh, T(0), T(10000));
   o.range_km = clamp(o.range_km, T(0), T(5000));
   o.range_low_km = clamp(o.range_low_km, T(0), o.range_km);

@@ -107,6 +107,8 @@ class Scorer {
     s.trip_kWh_km = o.trip_kWh_per_km;
     s.model_kWh_km = o.model_kWh_per_km;
     s.expected_kWh_km = o.expected_kWh_per_km;
+    s.heater_on = o.heater_on ? 1 : 0;
+    s.heater_remaining_kWh = o.heater_remaining_kWh;
     s.source = static_cast<int>(o.current_source);
     samples_.push_back(s);
   }
@@ -274,13 +276,14 @@ void write_samples_csv(const RunScore& s, const std::string& path, int every) {
   std::FILE* f = std::fopen(path.c_str(), "w");
   if (!f) throw std::runtime_error("cannot write " + path);
   std::fputs("t_s,distance_km,true_soc,soc,soc_allowance,true_remaining_km,range_km,range_low_km,range_high_km,"
-             "window_kWh_km,trip_kWh_km,model_kWh_km,expected_kWh_km,source\n",
+             "window_kWh_km,trip_kWh_km,model_kWh_km,expected_kWh_km,source,heater_on,heater_remaining_kWh\n",
              f);
   for (std::size_t i = 0; i < s.samples.size(); i += static_cast<std::size_t>(every)) {
     const Sample& x = s.samples[i];
-    std::fprintf(f, "%.0f,%.3f,%.6f,%.6f,%.6f,%.3f,%.3f,%.3f,%.3f,%.4f,%.4f,%.4f,%.4f,%d\n", x.t_s, x.distance_km,
+    std::fprintf(f, "%.0f,%.3f,%.6f,%.6f,%.6f,%.3f,%.3f,%.3f,%.3f,%.4f,%.4f,%.4f,%.4f,%d,%d,%.3f\n", x.t_s, x.distance_km,
                  x.true_soc, x.soc, x.allowance, x.true_remaining_km, x.range_km, x.range_low_km, x.range_high_km,
-                 x.window_kWh_km, x.trip_kWh_km, x.model_kWh_km, x.expected_kWh_km, x.source);
+                 x.window_kWh_km, x.trip_kWh_km, x.model_kWh_km, x.expected_kWh_km, x.source, x.heater_on,
+                 x.heater_remaining_kWh);
   }
   std::fclose(f);
 }

@@ -62,6 +62,8 @@ struct Sample {
   double range_km = 0, range_low_km = 0, range_high_km = 0;
   double window_kWh_km = 0, trip_kWh_km = 0, model_kWh_km = 0, expected_kWh_km = 0;
   int source = 0;
+  int heater_on = 0;                // the estimator's battery-heater state
+  double heater_remaining_kWh = 0;
 };
 
 struct RunScore {

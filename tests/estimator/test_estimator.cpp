@@ -202,6 +202,62 @@ TEST(EstimatorRange, BandContainsThePointEstimateThroughAVaryingDrive) {
   }
 }
 
+// Battery heater (config: 6 kW, on below 5 degC, off above 10 degC). 60 kW at 10 m/s with
+// 10 A x 600 V = 6 kW of aux, all of it the heater; the pack warms from 0 degC at 1 K per
+// 300 s. At 2000 s: T = 6.667 degC, slope over the ring 1/300 K/s, so the heater has
+// (10 - 6.667) x 300 = 1000 s left = 6 MJ. Base rate (no heater): 54 kW / 10 m/s =
+// 5400 J/m. Range = (usable - 6 MJ) / 5400 J/m (it lasts longer than the heater's 10 km).
+TEST(EstimatorRange, HeaterEnergyIsSpentFirstThenTheBaseRate) {
+  EstimatorConfig c;
+  auto est = restored<double>(0.9, c);
+  Driver<double> drv(c);
+  BusState bus;
+  bus[Signal::kVehicleSpeed] = 10.0;
+  bus[Signal::kBatteryCurrent] = 100.0;
+  bus[Signal::kBatteryVoltage] = 600.0;
+  bus[Signal::kAuxInverterCurrent] = 10.0;
+  EstimatorOutputs<double> out;
+  const int n = static_cast<int>(2000.0 / kDt + 0.5);
+  for (int k = 0; k < n; ++k) {
+    bus[Signal::kBatteryTemperature] = (k * kDt) / 300.0;
+    out = est.step(drv.inputs(bus), kDt);
+  }
+  ASSERT_TRUE(out.heater_on);
+  EXPECT_NEAR(out.heater_remaining_kWh, 6.0e6 / 3.6e6, 0.01);
+  EXPECT_NEAR(out.window_kWh_per_km, 6000.0 / 3600.0, 1e-3);  // the measured total, heater in it
+  const double usable = usable_by_hand_J(out.soc);
+  EXPECT_NEAR(out.range_km, (usable - 6.0e6) / 5400.0 / 1000.0, 0.05);
+  EXPECT_LE(out.range_low_km, out.range_km);
+  EXPECT_GE(out.range_high_km, out.range_km);
+  // Warm: above heater_off_C the heater is off and nothing is booked to it any more.
+  for (int k = n; k < n + static_cast<int>(1500.0 / kDt); ++k) {
+    bus[Signal::kBatteryTemperature] = (k * kDt) / 300.0;
+    out = est.step(drv.inputs(bus), kDt);
+  }
+  EXPECT_FALSE(out.heater_on);
+  EXPECT_EQ(out.heater_remaining_kWh, 0.0);
+}
+
+// No heater below heater_on_C without a rise: a cold pack that does not warm is not heated.
+TEST(EstimatorRange, ColdPackThatDoesNotWarmHasNoHeater) {
+  EstimatorConfig c;
+  auto est = restored<float>(0.9, c);
+  Driver<float> drv(c);
+  BusState bus;
+  bus[Signal::kVehicleSpeed] = 10.0;
+  bus[Signal::kBatteryCurrent] = 100.0;
+  bus[Signal::kBatteryVoltage] = 600.0;
+  bus[Signal::kAuxInverterCurrent] = 10.0;
+  bus[Signal::kBatteryTemperature] = -5.0;
+  // Until the ring (30 min) is full the heater is taken as on; after 4000 s the 20 km
+  // window (the last 2000 s) is all after that.
+  const auto out = drv.run(est, bus, 4000.0);
+  EXPECT_FALSE(out.heater_on);
+  EXPECT_EQ(out.heater_remaining_kWh, 0.0f);
+  // Base rate = total: 6000 J/m (the 6 kW aux is base aux now).
+  EXPECT_NEAR(out.expected_kWh_per_km * 3600.0, 6000.0, 6.0);
+}
+
 TEST(EstimatorRoute, FlatConstantSpeedByHand) {
   EstimatorConfig c;
   auto est = restored<double>(0.5, c);
