@@ -119,6 +119,21 @@ struct EstimatorConfig {
   double heater_min_rise_C_h = 0.5;
   double temp_sample_s = 120.0;         // the temperature ring: one sample every 2 min (30 min span)
   double heater_band_share = 0.3;       // the band's u covers this share of the heater's remaining energy
+  // The BMS's rule acts on its own sensor: latched below heater_on_C + heater_temp_tol_C
+  // (the temperature sensor's datasheet accuracy), so an offset of our reading cannot hide
+  // a heater that switched on (the rise still has to be seen).
+  double heater_temp_tol_C = 1.0;
+  // After a heater cycle the pack cools and the BMS heats it again: the heater cycles
+  // between heater_on_C and heater_off_C. Once the heating slope s_on (while on) and the
+  // cooling slope s_off (off, below heater_off_C) have been measured, its mean power ahead
+  // is heater_W x s_off / (s_on + s_off) (duty = t_on / (t_on + t_off) over one cycle),
+  // predicted as time energy over the range after the present phase.
+  double heater_min_fall_C_h = 0.2;     // a slower fall is no cooling (s_off not taken)
+  // Before the first cooling has been seen (the first heater phase), the mean power of the
+  // cycles to come is the pack's heat loss while heating: heater_W - C x s_on, with C the
+  // pack's heat capacity (pack datasheet: cell mass x specific heat; 0: unknown, none
+  // predicted until the cooling slope is measured).
+  double pack_heat_capacity_J_K = 2.6e6;
   // Route look-ahead
   double route_step_m = 20.0;
   std::uint32_t route_quota = 16;  // profile steps per tick
@@ -188,6 +203,7 @@ struct EstimatorOutputs {
   T regen_clip_ratio = T(1);          // k: measured / model regen at the measured limit
   bool heater_on = false;             // the battery heater taken as on (see EstimatorConfig)
   T heater_remaining_kWh = T(0);      // its energy until the pack reaches heater_off_C (0: off)
+  T heater_cycle_kW = T(0);           // its mean power once it cycles (learnt slopes; 0: not known)
   // Range
   T usable_kWh = T(0);        // down to the reserve SoC
   T range_km = T(0);
@@ -315,6 +331,10 @@ class Estimator {
   bool heater_on_ = false;
   T heater_slope_C_s_ = T(0);   // over the ring, 0 until it is full
   T heater_temp_C_ = T(0);      // the last usable pack temperature
+  T heater_rise_C_s_ = T(0);    // the steepest heating slope of the present (or last) heater phase
+  T heater_rise_prev_C_s_ = T(0);  // that of the heater phase before (0: none)
+  bool heater_was_on_ = false;
+  T heater_fall_C_s_ = T(0);    // last cooling slope after a heater phase (0: none seen)
   // Route
   RoutePredictor<T, Regen> route_;
   // Faults

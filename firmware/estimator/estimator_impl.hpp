@@ -346,11 +346,26 @@ void Estimator<T, Regen>::update_heater(T dt) {
     const T oldest = temp_ring_[temp_head_];
     heater_slope_C_s_ = (newest - oldest) / (static_cast<T>(kTempRing - 1) * sample_s);
   }
-  if (t < static_cast<T>(config_.heater_on_C)) heater_latched_ = true;
+  if (t < static_cast<T>(config_.heater_on_C + config_.heater_temp_tol_C)) heater_latched_ = true;
   if (t > static_cast<T>(config_.heater_off_C)) heater_latched_ = false;
   const bool rising =
       temp_count_ < kTempRing || heater_slope_C_s_ * T(3600) >= static_cast<T>(config_.heater_min_rise_C_h);
   heater_on_ = heater_latched_ && rising;
+  // The cycle's slopes: heating while on, cooling once a heater phase has been seen and
+  // the pack falls below heater_off_C again (the ring holds no heater-on sample then).
+  // A phase's heating slope is its steepest ring slope: the ring starts it half cooling.
+  if (heater_on_ && !heater_was_on_) {
+    if (heater_rise_C_s_ > T(0)) heater_rise_prev_C_s_ = heater_rise_C_s_;
+    heater_rise_C_s_ = T(0);
+  }
+  heater_was_on_ = heater_on_;
+  if (temp_count_ == kTempRing) {
+    if (heater_on_) heater_rise_C_s_ = numerics::max(heater_rise_C_s_, heater_slope_C_s_);
+    if (!heater_on_ && heater_rise_C_s_ > T(0) && t < static_cast<T>(config_.heater_off_C) &&
+        -heater_slope_C_s_ * T(3600) >= static_cast<T>(config_.heater_min_fall_C_h)) {
+      heater_fall_C_s_ = -heater_slope_C_s_;
+    }
+  }
 }
 
 template <typename T, typename Regen>
@@ -472,17 +487,31 @@ void Estimator<T, Regen>::update_range() {
   // spent first (from the energy above clip_free_soc, then below); if the range at the base
   // rate lasts less than the heater's time, the heater runs over all of it.
   T heater_J = T(0);
-  T range_m = range_of(above_J, below_J, T(0));
+  // The cycling heater's mean power (0 until both slopes are known), as time energy.
+  T cycle_W = T(0);
+  const T rise = heater_on_ && heater_rise_prev_C_s_ > T(0) ? heater_rise_prev_C_s_ : heater_rise_C_s_;
+  if (rise > T(0) && heater_fall_C_s_ > T(0)) {
+    cycle_W = static_cast<T>(config_.heater_W) * heater_fall_C_s_ / (rise + heater_fall_C_s_);
+  }
+  else if (heater_on_ && rise > T(0) && config_.pack_heat_capacity_J_K > 0.0) {
+    cycle_W = numerics::clamp(static_cast<T>(config_.heater_W) - static_cast<T>(config_.pack_heat_capacity_J_K) * rise,
+                              T(0), static_cast<T>(config_.heater_W));
+  }
+  const T cycle_rate = have_window && window_s > T(1) ? cycle_W / v_mean : T(0);
+  T range_m = range_of(above_J, below_J, cycle_rate);
   if (heater_on_ && have_window && window_s > T(1)) {
     const T heater_rate = static_cast<T>(config_.heater_W) / v_mean;
     const T min_slope = static_cast<T>(config_.heater_min_rise_C_h) / T(3600);
     bool finite = false;
-    if (heater_slope_C_s_ >= min_slope && heater_slope_C_s_ > T(0)) {
-      const T t_h = numerics::max(static_cast<T>(config_.heater_off_C) - heater_temp_C_, T(0)) / heater_slope_C_s_;
+    // The slope: the ring's, at least the previous heater phase's (the ring starts a new
+    // phase with cooling samples in it).
+    const T slope = numerics::max(heater_slope_C_s_, heater_rise_prev_C_s_);
+    if (slope >= min_slope && slope > T(0)) {
+      const T t_h = numerics::max(static_cast<T>(config_.heater_off_C) - heater_temp_C_, T(0)) / slope;
       heater_J = static_cast<T>(config_.heater_W) * t_h;
       const T above2 = numerics::max(above_J - heater_J, T(0));
       const T below2 = numerics::max(below_J - numerics::max(heater_J - above_J, T(0)), T(0));
-      const T r = range_of(above2, below2, T(0));
+      const T r = range_of(above2, below2, cycle_rate);
       finite = r >= t_h * v_mean;
       if (finite) range_m = r;
     }
@@ -502,7 +531,8 @@ void Estimator<T, Regen>::update_range() {
   if (have_trip) u = numerics::max(u, (T(1) - w) * numerics::abs(model_rate - measured) / expected);
   if (!have_trip) u = numerics::max(u, T(0.3f));
   u = numerics::max(u, static_cast<T>(config_.clip_band_share) * clip / expected);
-  if (usable_J > T(1)) u += static_cast<T>(config_.heater_band_share) * heater_J / usable_J;
+  const T cycle_J = cycle_rate * range_m;
+  if (usable_J > T(1)) u += static_cast<T>(config_.heater_band_share) * (heater_J + cycle_J) / usable_J;
   const T rate_max = numerics::min(expected * (T(1) + u), hi);
   const T rate_min = numerics::max(expected * (T(1) - u), lo);
   const T du = out_.soc_uncertainty;
@@ -521,6 +551,7 @@ void Estimator<T, Regen>::update_range() {
   out_.regen_clip_ratio = k;
   out_.heater_on = heater_on_;
   out_.heater_remaining_kWh = heater_J / kJ_per_kWh;
+  out_.heater_cycle_kW = cycle_W * T(1e-3f);
   out_.usable_kWh = usable_J / kJ_per_kWh;
   out_.range_km = usable_J / expected * T(1e-3f);
   out_.range_low_km = usable_low_J / rate_max * T(1e-3f);
@@ -557,6 +588,7 @@ void Estimator<T, Regen>::sanitize() {
   o.regen_clipped_kWh_per_km = clamp(o.regen_clipped_kWh_per_km, T(0), T(10));
   o.regen_clip_ratio = clamp(o.regen_clip_ratio, T(0), T(10));
   o.heater_remaining_kWh = clamp(o.heater_remaining_kWh, T(0), T(10000));
+  o.heater_cycle_kW = clamp(o.heater_cycle_kW, T(0), T(1000));
   o.usable_kWh = clamp(o.usable_kWh, T(0), T(10000));
   o.range_km = clamp(o.range_km, T(0), T(5000));
   o.range_low_km = clamp(o.range_low_km, T(0), o.range_km);

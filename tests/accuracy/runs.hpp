@@ -24,7 +24,7 @@ inline std::vector<RangeRun> range_runs() {
       {{"range_default_seed2", "", "CYC_OCC", 300, 2, 0.95}, true, true},
       {{"range_summer_seed2", "mild_summer.toml", "CYC_OCC", 300, 2, 0.95}, true, true},
       {{"range_full_load_seed2", "full_load.toml", "CYC_OCC", 300, 2, 0.95}, true, true},
-      {{"range_winter_seed1", "winter.toml", "CYC_OCC", 300, 1, 0.95}, false, true},
+      {{"range_winter_seed1", "winter.toml", "CYC_OCC", 300, 1, 0.95}, true, true},
   };
 }
 

@@ -258,6 +258,72 @@ TEST(EstimatorRange, ColdPackThatDoesNotWarmHasNoHeater) {
   EXPECT_NEAR(out.expected_kWh_per_km * 3600.0, 6000.0, 6.0);
 }
 
+// The heater cycles (on below heater_on_C, off above heater_off_C): its mean power ahead.
+// 60 kW at 10 m/s, 6 kW of it the heater (10 A x 600 V of aux); the pack warms from 0 degC
+// at 1 K per 600 s (6 K/h) up to 11 degC at 6600 s, then the heater is off (54 kW, no aux)
+// and it cools at 1 K per 1200 s.
+//  - At 3000 s (first phase, no cooling seen yet): T = 5 degC, the heater has
+//    (10 - 5) x 600 = 3000 s = 18 MJ left; the cycles to come at the pack's heat loss
+//    6000 - 2.6 MJ/K / 600 s = 1666.7 W, at 10 m/s = 166.67 J/m on the base 5400 J/m:
+//    range = (usable - 18 MJ) / 5566.67 J/m.
+//  - At 9600 s (off, ring and window all cooling): duty = (1/1200) / (1/600 + 1/1200) = 1/3,
+//    2000 W = 200 J/m: range = usable / 5600 J/m.
+TEST(EstimatorRange, CyclingHeaterMeanPowerFromItsSlopes) {
+  EstimatorConfig c;
+  auto est = restored<double>(0.9, c);
+  Driver<double> drv(c);
+  BusState bus;
+  bus[Signal::kVehicleSpeed] = 10.0;
+  bus[Signal::kBatteryCurrent] = 100.0;
+  bus[Signal::kBatteryVoltage] = 600.0;
+  bus[Signal::kAuxInverterCurrent] = 10.0;
+  EstimatorOutputs<double> out;
+  const auto temp_at = [](double t) { return t <= 6600.0 ? t / 600.0 : 11.0 - (t - 6600.0) / 1200.0; };
+  int k = 0;
+  const auto run_to = [&](double t_end) {
+    for (; k * kDt < t_end - 0.5 * kDt; ++k) {
+      const double t = k * kDt;
+      const bool on = t <= 6600.0;
+      bus[Signal::kBatteryCurrent] = on ? 100.0 : 90.0;
+      bus[Signal::kAuxInverterCurrent] = on ? 10.0 : 0.0;
+      bus[Signal::kBatteryTemperature] = temp_at(t);
+      out = est.step(drv.inputs(bus), kDt);
+    }
+  };
+  run_to(3000.0);
+  ASSERT_TRUE(out.heater_on);
+  EXPECT_NEAR(out.heater_remaining_kWh, 18.0e6 / 3.6e6, 0.01);
+  EXPECT_NEAR(out.heater_cycle_kW, 6.0 - 2.6e3 / 600.0, 1e-3);
+  EXPECT_NEAR(out.range_km, (usable_by_hand_J(out.soc) - 18.0e6) / (5400.0 + 1666.667 / 10.0) / 1000.0, 0.05);
+  run_to(9600.0);
+  ASSERT_FALSE(out.heater_on);
+  EXPECT_NEAR(out.heater_cycle_kW, 2.0, 1e-3);
+  EXPECT_EQ(out.heater_remaining_kWh, 0.0);
+  EXPECT_NEAR(out.range_km, usable_by_hand_J(out.soc) / 5600.0 / 1000.0, 0.05);
+  EXPECT_LE(out.range_low_km, out.range_km);
+  EXPECT_GE(out.range_high_km, out.range_km);
+}
+
+// The BMS acts on its own sensor: a reading up to heater_temp_tol_C above heater_on_C
+// latches the rule, so a pack at 5.5 degC on our sensor that warms is heated.
+TEST(EstimatorRange, HeaterSeenThroughAnOffsetSensor) {
+  EstimatorConfig c;
+  auto est = restored<float>(0.9, c);
+  Driver<float> drv(c);
+  BusState bus;
+  bus[Signal::kVehicleSpeed] = 10.0;
+  bus[Signal::kBatteryCurrent] = 100.0;
+  bus[Signal::kBatteryVoltage] = 600.0;
+  bus[Signal::kAuxInverterCurrent] = 10.0;
+  bus[Signal::kBatteryTemperature] = 5.5;
+  const auto out = drv.run(est, bus, 10.0);
+  EXPECT_TRUE(out.heater_on);  // ring not full: taken as rising
+  c.heater_temp_tol_C = 0.0;
+  auto est0 = restored<float>(0.9, c);
+  Driver<float> drv0(c);
+  EXPECT_FALSE(drv0.run(est0, bus, 10.0).heater_on);
+}
+
 TEST(EstimatorRoute, FlatConstantSpeedByHand) {
   EstimatorConfig c;
   auto est = restored<double>(0.5, c);
