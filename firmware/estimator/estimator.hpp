@@ -54,7 +54,7 @@ struct EstimatorConfig {
       {1.0, -40.0, 85.0, 5.0},        // battery temperature
       {0.01, -1000.0, 1000.0, 400.0}, // motor inverter current
       {0.01, -100.0, 200.0, 100.0},   // aux inverter current
-      {1.0, 0.0, 200000.0, 0.0},      // route distance to go (jumps at a new route)
+      {1.0, 0.0, 200000.0, 0.0},      // route distance to go (jumps when the route changes)
       {1.0, 300.0, 800.0, 60.0, true},  // pack voltage (pack meter): optional
   }};
   // Rest correction

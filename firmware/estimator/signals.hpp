@@ -11,7 +11,7 @@
 //   range     a sample the decoder marked invalid or outside [min, max]; counted per sample
 //   jump      a sample more than max_jump from the last accepted one; counted per sample.
 //             Rejected, unless kJumpAcceptAfter samples in a row jump: then the signal has
-//             really moved (e.g. a sensor restart) and the new level is taken.
+//             really moved (e.g. a sensor restart) and the changed level is taken.
 // A rejected sample does not refresh the age, so a signal that keeps failing goes stale.
 #pragma once
 
