@@ -3,11 +3,9 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <charconv>
 #include <climits>
 #include <cstring>
-#include <fstream>
 #include <map>
 #include <ostream>
 #include <sstream>
@@ -16,6 +14,7 @@
 #include <vector>
 
 #include "firmware/vehicle/param_hash.hpp"
+#include "sim/common/read_text_file.hpp"
 
 namespace busrange::sim {
 namespace {
@@ -254,14 +253,9 @@ bool parse_vehicle_toml(const std::string& text, const std::string& source_name,
 }
 
 bool load_vehicle_file(const std::string& path, VehicleParams& out, std::string& error) {
-  std::ifstream file(path, std::ios::binary);
-  if (!file) {
-    error = path + ": cannot open: " + std::strerror(errno);
-    return false;
-  }
-  std::ostringstream text;
-  text << file.rdbuf();
-  return parse_vehicle_toml(text.str(), path, out, error);
+  std::string text;
+  if (!read_text_file(path, text, error)) return false;
+  return parse_vehicle_toml(text, path, out, error);
 }
 
 // --- Writing ------------------------------------------------------------------------

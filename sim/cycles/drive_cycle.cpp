@@ -2,15 +2,15 @@
 
 #include <algorithm>
 #include <cassert>
-#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 #include <string_view>
 #include <utility>
+
+#include "sim/common/read_text_file.hpp"
 
 namespace busrange::sim {
 
@@ -181,15 +181,10 @@ bool parse_drive_cycle(const std::string& text, const std::string& source_name, 
 }
 
 bool load_drive_cycle(const std::string& path, DriveCycle& out, std::string& error) {
-  std::ifstream file(path, std::ios::binary);
-  if (!file) {
-    error = path + ": cannot open: " + std::strerror(errno);
-    return false;
-  }
-  std::ostringstream text;
-  text << file.rdbuf();
+  std::string text;
+  if (!read_text_file(path, text, error)) return false;
   std::vector<CycleSample> samples;
-  if (!parse_samples(text.str(), path, samples, error)) return false;
+  if (!parse_samples(text, path, samples, error)) return false;
   out = DriveCycle(std::filesystem::path(path).stem().string(), std::move(samples));
   return true;
 }

@@ -2,11 +2,11 @@
 
 #include <toml++/toml.h>
 
-#include <fstream>
 #include <sstream>
 #include <string_view>
 #include <vector>
 
+#include "sim/common/read_text_file.hpp"
 #include "sim/config/vehicle_toml.hpp"
 
 namespace busrange::sim {
@@ -238,16 +238,11 @@ bool parse_plant_toml(const std::string& text, const std::string& source_name, c
 }
 
 bool load_plant_file(const std::string& path, PlantParams& out, std::string& error) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    error = path + ": cannot open";
-    return false;
-  }
-  std::ostringstream text;
-  text << in.rdbuf();
+  std::string text;
+  if (!read_text_file(path, text, error)) return false;
   const auto slash = path.find_last_of('/');
   const std::string dir = slash == std::string::npos ? "." : path.substr(0, slash);
-  return parse_plant_toml(text.str(), path, dir, out, error);
+  return parse_plant_toml(text, path, dir, out, error);
 }
 
 }  // namespace busrange::sim
