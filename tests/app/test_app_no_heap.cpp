@@ -1,52 +1,17 @@
-// No heap at run time, app level: this binary replaces operator new and malloc with
-// counting versions and checks that EcuApp ticking with frames flowing allocates nothing
+// No heap at run time, app level: with allocations counted (tests/common), checks that EcuApp ticking with frames flowing allocates nothing
 // after initialisation: (1) on a loopback wire, a simulated node sending the inputs at
 // their DBC rates (key-off and key-on included, so the NV record is written), the test
 // side draining the Est_* frames; (2) on a replayed demo log held in memory.
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cstdlib>
-#include <new>
 
 #include "dbc/busrange_dbc_bus.hpp"
 #include "firmware/app/ecu_app.hpp"
 #include "hal/loopback/loopback_can_bus.hpp"
 #include "hal/nv_storage.hpp"
+#include "tests/common/allocation_counter.hpp"
 #include "tests/replay/replay_harness.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-#if defined(__SANITIZE_ADDRESS__)
-// Under ASan its allocator serves malloc and new; count through its hook instead.
-// (declared here: <sanitizer/allocator_interface.h> is not installed with GCC's libasan)
-extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*)(const volatile void*, std::size_t),
-                                                         void (*)(const volatile void*));
-namespace {
-void on_malloc(const volatile void*, std::size_t) { ++g_allocations; }
-void on_free(const volatile void*) {}
-const int g_hooks = __sanitizer_install_malloc_and_free_hooks(on_malloc, on_free);
-}  // namespace
-#else
-extern "C" void* __libc_malloc(std::size_t);
-extern "C" void* malloc(std::size_t n) {
-  ++g_allocations;
-  return __libc_malloc(n);
-}
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  void* p = __libc_malloc(n == 0 ? 1 : n);
-  if (p == nullptr) throw std::bad_alloc();
-  return p;
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-#endif
 
 namespace busrange::app {
 namespace {
@@ -64,12 +29,12 @@ void send(hal::CanBus& b, const M& m) {
 }
 
 TEST(AppNoHeap, CountingWorks) {
-  const long before = g_allocations;
+  const long before = busrange::testing::allocations();
   int* volatile p = new int(3);  // volatile: the pair may not be elided
   delete p;
   void* volatile q = std::malloc(16);
   std::free(q);
-  EXPECT_EQ(g_allocations - before, 2);
+  EXPECT_EQ(busrange::testing::allocations() - before, 2);
 }
 
 TEST(AppNoHeap, TicksOnALoopbackWireAllocateNothing) {
@@ -81,7 +46,7 @@ TEST(AppNoHeap, TicksOnALoopbackWireAllocateNothing) {
   std::int64_t now = 1'700'000'000'000'000;
   app->power_up(now);
   std::uint64_t received = 0;
-  const long before = g_allocations;
+  const long before = busrange::testing::allocations();
   for (int k = 0; k < 100000; ++k) {
     const bool moving = (k / 3000) % 2 == 1;
     bus::BMS_BattCurrent c{};
@@ -119,7 +84,7 @@ TEST(AppNoHeap, TicksOnALoopbackWireAllocateNothing) {
     while (node_side->TryReceive(f) == Status::kOk) ++received;
     now += kTickPeriod_us;
   }
-  EXPECT_EQ(g_allocations - before, 0);
+  EXPECT_EQ(busrange::testing::allocations() - before, 0);
   EXPECT_GT(received, 20000u);
   EXPECT_GE(app->counters().nv_writes, 1u);
   EXPECT_EQ(app->counters().send_errors, 0u);
@@ -140,14 +105,14 @@ TEST(AppNoHeap, TicksOnAReplayedLogAllocateNothing) {
   std::int64_t t = log.t0_us;
   can->set_now(t);
   app->power_up(t);
-  const long before = g_allocations;
+  const long before = busrange::testing::allocations();
   for (;;) {
     can->set_now(t);
     if (app->tick(t) == Status::kEndOfStream) break;
     t += kTickPeriod_us;
   }
   app->save(t);
-  EXPECT_EQ(g_allocations - before, 0);
+  EXPECT_EQ(busrange::testing::allocations() - before, 0);
   EXPECT_EQ(app->counters().frames_received, log.frames.size());
   EXPECT_GT(can->sent_count, 10000u);
   delete app;

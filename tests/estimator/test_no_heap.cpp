@@ -1,47 +1,24 @@
-// No heap at run time: this binary replaces operator new and malloc with counting
-// versions and checks that many estimator ticks allocate nothing after initialisation.
+// No heap at run time: with allocations counted (tests/common), checks that many estimator ticks allocate nothing after initialisation.
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cstdlib>
-#include <new>
 
 #include "firmware/estimator/estimator.hpp"
+#include "tests/common/allocation_counter.hpp"
 #include "tests/estimator/synthetic.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-extern "C" void* __libc_malloc(std::size_t);  // glibc's own, for the interposed malloc
-extern "C" void* malloc(std::size_t n) {
-  ++g_allocations;
-  return __libc_malloc(n);
-}
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  void* p = __libc_malloc(n == 0 ? 1 : n);
-  if (p == nullptr) throw std::bad_alloc();
-  return p;
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace busrange::estimator {
 namespace {
 
 TEST(NoHeap, CountingWorks) {
-  const long before = g_allocations;
+  const long before = busrange::testing::allocations();
   // Volatile pointers: an optimising build may otherwise elide a new/delete or
   // malloc/free pair whose memory is never used.
   int* volatile p = new int(3);
   delete p;
   void* volatile q = std::malloc(16);
   std::free(q);
-  EXPECT_EQ(g_allocations - before, 2);
+  EXPECT_EQ(busrange::testing::allocations() - before, 2);
 }
 
 template <typename T>
@@ -56,7 +33,7 @@ void run_ticks() {
   test::Driver<T> drv(c);
   test::BusState bus;
   bus[Signal::kRouteDistanceToGo] = 4000.0;
-  const long before = g_allocations;
+  const long before = busrange::testing::allocations();
   for (int k = 0; k < 200000; ++k) {
     const bool stopped = (k / 2000) % 2 == 0;
     bus[Signal::kVehicleSpeed] = stopped ? 0.0 : 10.0;
@@ -64,7 +41,7 @@ void run_ticks() {
     bus.present[index(Signal::kBatteryCurrent)] = (k / 30000) % 3 != 2;  // exercise fallback
     est->step(drv.inputs(bus), static_cast<T>(test::kDt));
   }
-  EXPECT_EQ(g_allocations - before, 0);
+  EXPECT_EQ(busrange::testing::allocations() - before, 0);
   EXPECT_TRUE(est->outputs().route_valid);
   delete est;
 }
