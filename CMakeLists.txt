@@ -35,5 +35,5 @@ if(BUSRANGE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 elseif(CMAKE_CROSSCOMPILING)
-  add_subdirectory(tests/ecu)  # test images that run under QEMU
+  add_subdirectory(tests/system/ecu)  # test images that run under QEMU
 endif()

@@ -4,8 +4,11 @@
 #                         [PHYS_TYPE float|double] [FILL_BYTE <0x00|0xFF>] [LENIENT])
 #
 # Makes the static library <lib> from ${PROJECT_BINARY_DIR}/generated/dbc/<lib>.{hpp,cpp}
-# (include as "dbc/<lib>.hpp"; "dbc/<lib>_reflect.hpp" is the host-test reflection header).
-# The code is regenerated when the DBC or the generator changes. The library links
+# (include as "dbc/<lib>.hpp"; "dbc/<lib>_reflect.hpp" is the host-test reflection header):
+# per message its struct, encode/decode and the raw level; per receiving node of BU_ its
+# dispatcher dispatch_to_<node> calling handler.on_<Message> (docs/can.md "Generated C++").
+# The code is regenerated when the DBC or the generator changes; what it looks like is
+# reviewed in tests/unit/tools/dbcgen/snapshot/ (ctest dbcgen_snapshot). The library links
 # busrange_common (include root) and, privately, busrange_core_flags (warnings as errors).
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 

@@ -8,7 +8,8 @@ target_compile_options(busrange_core_warnings INTERFACE
 # Host-only code (tools, sim, tests): the same warnings, not all as errors
 # (third-party headers such as CLI11 and toml++ are not -Wconversion clean).
 add_library(busrange_host_warnings INTERFACE)
-target_compile_options(busrange_host_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow)
+# An ignored Status or Result ([[nodiscard]]) is an error everywhere.
+target_compile_options(busrange_host_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Werror=unused-result)
 
 # Flags of the core on every target: no exceptions, no RTTI, nothing hidden.
 add_library(busrange_core_flags INTERFACE)

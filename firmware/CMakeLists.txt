@@ -7,13 +7,13 @@
 add_library(busrange_common INTERFACE)
 target_include_directories(busrange_common INTERFACE ${PROJECT_SOURCE_DIR})
 
-# Templates over the scalar type live in headers; this library instantiates them for
+# Templates over the scalar type live in headers; these sources instantiate them for
 # double and float so that both the host and the ECU build compile every line.
-file(GLOB BUSRANGE_FIRMWARE_SOURCES CONFIGURE_DEPENDS
-  ${CMAKE_CURRENT_SOURCE_DIR}/*/*.cpp)
 # target/ is the ECU's start-up code: it builds only for the ECU (below).
-list(FILTER BUSRANGE_FIRMWARE_SOURCES EXCLUDE REGEX "/target/")
-add_library(busrange_firmware STATIC ${BUSRANGE_FIRMWARE_SOURCES})
+add_library(busrange_firmware STATIC
+  common/version.cpp
+  model/bus_model.cpp
+  estimator/estimator.cpp)
 target_link_libraries(busrange_firmware PUBLIC busrange_common PRIVATE busrange_core_flags)
 
 if(CMAKE_CROSSCOMPILING)

@@ -17,12 +17,12 @@ target_include_directories(busrange_hal PUBLIC ${PROJECT_SOURCE_DIR})
 
 if(BUSRANGE_HOST)
   find_package(ZLIB REQUIRED)
-  file(GLOB BUSRANGE_HAL_HOST_SOURCES CONFIGURE_DEPENDS
-    ${CMAKE_CURRENT_SOURCE_DIR}/linux/*.cpp
-    ${CMAKE_CURRENT_SOURCE_DIR}/log/*.cpp
-    ${CMAKE_CURRENT_SOURCE_DIR}/replay/*.cpp)
-  if(BUSRANGE_HAL_HOST_SOURCES)
-    add_library(busrange_hal_host STATIC ${BUSRANGE_HAL_HOST_SOURCES})
-    target_link_libraries(busrange_hal_host PUBLIC busrange_hal PRIVATE ZLIB::ZLIB busrange_host_warnings)
-  endif()
+  add_library(busrange_hal_host STATIC
+    linux/file_nv_storage.cpp
+    linux/socketcan_bus.cpp
+    log/candump_format.cpp
+    log/candump_reader.cpp
+    log/candump_writer.cpp
+    replay/replay_can_bus.cpp)
+  target_link_libraries(busrange_hal_host PUBLIC busrange_hal PRIVATE ZLIB::ZLIB busrange_host_warnings)
 endif()

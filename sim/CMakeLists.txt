@@ -1,8 +1,6 @@
-# Host simulation: drive cycles, vehicle files, the virtual bus. Host-only.
-find_package(PkgConfig REQUIRED)
-file(GLOB BUSRANGE_SIM_DIRS LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
-foreach(dir ${BUSRANGE_SIM_DIRS})
-  if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
-endforeach()
+# Host simulation: drive cycles, vehicle files, the forward simulator, the virtual bus.
+# Host-only. Each folder is one library; the dependencies read bottom-up.
+add_subdirectory(cycles)    # busrange_sim_cycles: FASTSim/ADVISOR drive-cycle CSV
+add_subdirectory(config)    # busrange_sim_config: vehicle TOML <-> VehicleParams
+add_subdirectory(simulate)  # busrange_sim_simulate: a cycle through the bus model
+add_subdirectory(vbus)      # busrange_vbus_{plant,sensors,scenarios}: the virtual bus

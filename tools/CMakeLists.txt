@@ -1,7 +1,4 @@
-# Host tools: the busrange command line and the code generators.
-file(GLOB BUSRANGE_TOOL_DIRS LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
-foreach(dir ${BUSRANGE_TOOL_DIRS})
-  if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
-endforeach()
+# Host tools. The DBC generator (dbcgen/) is Python, run by cmake/BusrangeDbc.cmake; the
+# shell scripts here (setup, demo, tests, golden files, benchmarks) are run by hand or CI.
+add_subdirectory(busrange)  # the busrange command line
+add_subdirectory(ecu)       # busrange-ecu: the firmware's 10 ms task on Linux

@@ -10,15 +10,42 @@ echo "== ECU core: cross build for Cortex-M4F"
 cmake --preset arm-m4f >/dev/null
 cmake --build --preset arm-m4f -j "$jobs"
 
+# After a ctest run: says which of its skips are expected here and why ($1: its output).
+explain_skips() {
+  local skipped n
+  skipped=$(sed -n 's/^[[:space:]]*[0-9]* - \([^ ]*\).* (Skipped)$/\1/p' "$1")
+  [ -n "$skipped" ] || return 0
+  n=$(grep -c -E '/socketcan$|^SocketCanInterop\.' <<< "$skipped" || true)
+  if [ "$n" -gt 0 ]; then
+    echo "note: the $n SocketCAN tests above are skipped on purpose: this host's kernel has no CAN"
+    if grep -q 'hal_contract_socketcan_vcan .*Passed' "$1"; then
+      echo "      (socket(PF_CAN) fails); they ran and passed in a VM instead: hal_contract_socketcan_vcan"
+    else
+      echo "      (socket(PF_CAN) fails); they run in a VM in the release build (hal_contract_socketcan_vcan, label hil)"
+    fi
+  fi
+  for t in $(grep -E '^(hil_vm_kernel|hal_contract_socketcan_vcan|ecu_replay_vcan)$' <<< "$skipped"); do
+    echo "note: $t skipped: the VM could not boot or get Debian's kernel (tools/fetch-vm-kernel.sh);"
+    echo "      the reason is in its output: ctest --preset host-release -R $t -V"
+  done
+  n=$(grep -c -v -E '/socketcan$|^SocketCanInterop\.|^(hil_vm_kernel|hal_contract_socketcan_vcan|ecu_replay_vcan)$' <<< "$skipped" || true)
+  [ "$n" = 0 ] || echo "note: $n other skipped tests: see their output with ctest -V -R NAME"
+}
+
 echo "== host release build and tests"
 cmake --preset host-release >/dev/null
 cmake --build --preset host-release -j "$jobs"
-ctest --preset host-release -j "$jobs"
+rc=0
+ctest --preset host-release -j "$jobs" | tee build/host-release/ctest-output.log || rc=$?
+explain_skips build/host-release/ctest-output.log
+[ "$rc" = 0 ] || exit "$rc"
 
 echo "== host tests under AddressSanitizer + UBSan"
 cmake --preset host-asan >/dev/null
 cmake --build --preset host-asan -j "$jobs"
-ctest --preset host-asan -j "$jobs" -LE "hil|accuracy"
+ctest --preset host-asan -j "$jobs" -LE "hil|accuracy" | tee build/host-asan/ctest-output.log || rc=$?
+explain_skips build/host-asan/ctest-output.log
+[ "$rc" = 0 ] || exit "$rc"
 
 echo "== fuzzing (clang libFuzzer, ASan + UBSan): the log line parser and the bus decoder"
 cmake --preset fuzz >/dev/null

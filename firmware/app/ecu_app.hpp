@@ -1,10 +1,12 @@
 // EcuApp: the 10 ms task, thin. Per tick:
 //  1. drain the CanBus's received frames (at most kMaxFramesPerTick);
-//  2. decode them with the generated DBC code (dbc/busrange.dbc) into the signal store:
-//     value in SI units, fresh since the last tick, the decoder's validity;
+//  2. decode them with the generated DBC code (dbc/busrange.dbc): dispatch_to_Estimator calls
+//     the message's handler on_<Message> (named in its DBC comment), which puts the values
+//     into the signal store: value in SI units, fresh since the last tick, the decoder's
+//     validity, the frame's age;
 //  3. step the estimator (float, the ECU's scalar);
-//  4. encode the Est_* messages at their DBC cycle times, with AliveCounter (+1 mod 16
-//     per message) and Checksum (CRC-8 SAE J1850 over id and bytes 0..6, docs/can.md).
+//  4. send the Est_* messages at their DBC cycle times, each made by its make_est_*
+//     (outputs.hpp: AliveCounter +1 mod 16 per message, Checksum CRC-8 SAE J1850).
 // Key-off (Body_Status.KeyState falls from Run/Start to Off/Accessory) writes the SoC
 // record to NvStorage; so does save() (periodic or at shutdown, by the caller).
 // Core code: no heap, no exceptions; the caller owns the bus, the storage and the clock.
@@ -14,6 +16,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "firmware/app/outputs.hpp"
 #include "firmware/common/status.hpp"
 #include "firmware/estimator/estimator.hpp"
 #include "hal/can_bus.hpp"
@@ -21,7 +24,6 @@
 
 namespace busrange::app {
 
-using Scalar = float;  // the ECU's FPU is single precision
 using AppEstimator = estimator::Estimator<Scalar>;
 
 inline constexpr std::size_t kMaxFramesPerTick = 256;
@@ -33,12 +35,13 @@ estimator::EstimatorConfig dbc_estimator_config();
 struct AppCounters {
   std::uint64_t ticks = 0;
   std::uint64_t frames_received = 0;
-  std::uint64_t frames_unknown = 0;   // ids not in the database (other nodes' traffic)
+  std::uint64_t frames_unknown = 0;   // ids this ECU does not receive (other nodes' traffic)
   std::uint32_t decode_errors = 0;    // wrong length, error frames
   std::uint64_t frames_sent = 0;
   std::uint32_t send_errors = 0;
   std::uint32_t nv_writes = 0;
-  std::uint32_t nv_errors = 0;
+  std::uint32_t nv_errors = 0;              // failed saves (key-off or save())
+  std::uint32_t key_off_save_errors = 0;    // of those, at key-off: nobody else sees their Status
 };
 
 class EcuApp {
@@ -53,7 +56,8 @@ class EcuApp {
   // One tick at `now_us`. Returns: kOk; kEndOfStream (a replayed log has ended).
   Status tick(std::int64_t now_us);
 
-  // Writes the record. Returns: kOk; kBufferTooSmall; kIoError (the storage's).
+  // Writes the record; a failure is counted in counters().nv_errors. Returns: kOk;
+  // kBufferTooSmall; kIoError (the storage's).
   Status save(std::int64_t now_us);
 
   // The tick that just ran took longer than its period (measured by the caller).
@@ -65,24 +69,18 @@ class EcuApp {
   std::uint32_t param_hash() const { return param_hash_; }
 
  private:
-  struct Handler;
-  struct Schedule {
-    std::int64_t next_us = 0;
-    std::uint8_t alive = 0;
-  };
+  struct RxHandler;  // on_<Message> of every message the Estimator receives (ecu_app.cpp)
   enum Output : std::size_t { kSoc, kEnergy, kConsumption, kRange, kRoute, kStatus, kFaults, kVersion, kOutputs };
 
   void drain(std::int64_t now_us, bool& end_of_stream);
   void send_outputs(std::int64_t now_us);
-  // fix_raw: raw values the physical range cannot express (J1939 NotAvailable).
-  template <typename M>
-  void send(M& msg, Schedule& s, std::int64_t now_us, void (*fix_raw)(typename M::Raw&) = nullptr);
+  void transmit(hal::CanFrame frame, std::int64_t now_us);
 
   hal::CanBus& bus_;
   hal::NvStorage& nv_;
   AppEstimator estimator_;
   estimator::EstimatorInputs<Scalar> inputs_{};
-  std::array<Schedule, kOutputs> schedule_{};
+  std::array<OutputSlot, kOutputs> slots_{};
   AppCounters counters_{};
   std::uint32_t param_hash_;
   std::int64_t last_tick_us_ = 0;

@@ -7,24 +7,26 @@
 
 namespace busrange {
 
-enum class Status : std::uint8_t {
+// [[nodiscard]]: a Status that is ignored is a bug; discard one on purpose with
+// `static_cast<void>(...)` and a comment that says why. Each code below says who returns it.
+enum class [[nodiscard]] Status : std::uint8_t {
   kOk = 0,
-  kWouldBlock,       // nothing available now (non-blocking read); try again later
-  kTimeout,          // waited the given time, nothing arrived
-  kEndOfStream,      // a log or replay has no more frames
-  kInvalidArgument,  // caller passed something the function cannot take
-  kOutOfRange,       // a value outside its allowed range (it was saturated or rejected)
-  kWrongLength,      // a CAN frame whose length does not match its message
-  kUnknownId,        // a CAN id not in the database
-  kParseError,       // malformed text input (log line, DBC, TOML, CSV)
-  kUnavailable,      // the backend or resource does not exist here (e.g. no CAN in the kernel)
-  kIoError,          // a system call or device failed
-  kBufferTooSmall,   // the caller's buffer cannot hold the result
-  kBusError,         // the CAN controller reported an error frame
-  kNotFound,         // a named thing (interface, file, key) does not exist
+  kWouldBlock,       // CanBus::TryReceive: nothing waiting (non-blocking read); try again later
+  kTimeout,          // CanBus::Receive: waited the given time, nothing arrived
+  kEndOfStream,      // a finite source (candump reader, replay bus, EcuApp::tick) has no more frames
+  kInvalidArgument,  // the caller passed something the function cannot take (an invalid CAN
+                     // frame, too many filters, a route point out of order, an empty write)
+  kOutOfRange,       // generated DBC encode: a signal was saturated to its range (frame still valid)
+  kWrongLength,      // generated DBC decode/dispatch: frame length differs from the message's
+  kUnknownId,        // generated DBC dispatch: the id is not in the database
+  kParseError,       // malformed input: a candump line, an NV record (magic, version, length, CRC)
+  kUnavailable,      // the backend or resource is not there or not open (no CAN in the kernel,
+                     // interface down, CAN FD not enabled, reader/writer not open)
+  kIoError,          // a system call, file or device failed (the backend's error() says which)
+  kBufferTooSmall,   // the caller's or the storage's buffer cannot hold the data
+  kBusError,         // CanBus::Receive: an error frame (the controller's report) is in `frame`
+  kNotFound,         // a named thing does not exist: file, folder, CAN interface, NV record
   kFull,             // a fixed-capacity queue or table is full; the item was not stored
-  kNotAvailable,     // a J1939 "not available" raw value was received
-  kSignalError,      // a J1939 "error indicator" raw value was received
 };
 
 constexpr const char* to_string(Status s) {
@@ -44,8 +46,6 @@ constexpr const char* to_string(Status s) {
     case Status::kBusError: return "bus error";
     case Status::kNotFound: return "not found";
     case Status::kFull: return "full";
-    case Status::kNotAvailable: return "not available";
-    case Status::kSignalError: return "signal error";
   }
   return "unknown status";
 }
@@ -53,7 +53,7 @@ constexpr const char* to_string(Status s) {
 // A value or the reason there is none. T must be default-constructible and trivially
 // copyable enough for the core (no heap).
 template <typename T>
-class Result {
+class [[nodiscard]] Result {
  public:
   constexpr Result(T value) : value_(value), status_(Status::kOk) {}  // NOLINT: implicit by design
   constexpr Result(Status status) : value_(), status_(status) {}      // NOLINT: implicit by design

@@ -7,19 +7,27 @@
 #include <sstream>
 #include <string>
 
+#include "firmware/common/status.hpp"
+
 namespace busrange::sim {
 
-// On failure returns false and sets `error` to "path: cannot open: <reason>".
-inline bool read_text_file(const std::string& path, std::string& text, std::string& error) {
+// Returns: kOk; kNotFound (no such file); kIoError (cannot open or read it). On failure
+// sets `error` to "path: cannot open: <reason>" (or "path: cannot read").
+inline Status read_text_file(const std::string& path, std::string& text, std::string& error) {
   std::ifstream file(path, std::ios::binary);
   if (!file) {
-    error = path + ": cannot open: " + std::strerror(errno);
-    return false;
+    const int err = errno;
+    error = path + ": cannot open: " + std::strerror(err);
+    return err == ENOENT ? Status::kNotFound : Status::kIoError;
   }
   std::ostringstream buffer;
   buffer << file.rdbuf();
+  if (file.bad()) {
+    error = path + ": cannot read";
+    return Status::kIoError;
+  }
   text = buffer.str();
-  return true;
+  return Status::kOk;
 }
 
 }  // namespace busrange::sim

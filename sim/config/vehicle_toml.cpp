@@ -252,10 +252,10 @@ bool parse_vehicle_toml(const std::string& text, const std::string& source_name,
   return true;
 }
 
-bool load_vehicle_file(const std::string& path, VehicleParams& out, std::string& error) {
+Status load_vehicle_file(const std::string& path, VehicleParams& out, std::string& error) {
   std::string text;
-  if (!read_text_file(path, text, error)) return false;
-  return parse_vehicle_toml(text, path, out, error);
+  if (const Status s = read_text_file(path, text, error); s != Status::kOk) return s;
+  return parse_vehicle_toml(text, path, out, error) ? Status::kOk : Status::kParseError;
 }
 
 // --- Writing ------------------------------------------------------------------------

@@ -16,15 +16,16 @@
 #include <iosfwd>
 #include <string>
 
+#include "firmware/common/status.hpp"
 #include "firmware/vehicle/vehicle_params.hpp"
 
 namespace busrange::sim {
 
-// Loads a vehicle file. On failure returns false, leaves `out` unchanged and sets
-// `error` to "path:line:col: what" (TOML syntax errors, unknown sections or keys, wrong
+// Loads a vehicle file. Returns: kOk; kNotFound or kIoError (the file cannot be read);
+// kParseError (its content). On failure leaves `out` unchanged and sets `error` to "path:line:col: what" (TOML syntax errors, unknown sections or keys, wrong
 // types, tables too long or of unequal length, and values first_invalid_field()
 // rejects, located at the key that set them) or "path: what" if there is no place.
-bool load_vehicle_file(const std::string& path, VehicleParams& out, std::string& error);
+Status load_vehicle_file(const std::string& path, VehicleParams& out, std::string& error);
 
 // The same for text in memory; `source_name` stands in for the path in messages.
 bool parse_vehicle_toml(const std::string& text, const std::string& source_name, VehicleParams& out,

@@ -180,13 +180,13 @@ bool parse_drive_cycle(const std::string& text, const std::string& source_name, 
   return true;
 }
 
-bool load_drive_cycle(const std::string& path, DriveCycle& out, std::string& error) {
+Status load_drive_cycle(const std::string& path, DriveCycle& out, std::string& error) {
   std::string text;
-  if (!read_text_file(path, text, error)) return false;
+  if (const Status s = read_text_file(path, text, error); s != Status::kOk) return s;
   std::vector<CycleSample> samples;
-  if (!parse_samples(text, path, samples, error)) return false;
+  if (!parse_samples(text, path, samples, error)) return Status::kParseError;
   out = DriveCycle(std::filesystem::path(path).stem().string(), std::move(samples));
-  return true;
+  return Status::kOk;
 }
 
 }  // namespace busrange::sim

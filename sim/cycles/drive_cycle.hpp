@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include "firmware/common/status.hpp"
+
 namespace busrange::sim {
 
 struct CycleSample {
@@ -58,10 +60,11 @@ class DriveCycle {
   mutable std::size_t cursor_ = 0;
 };
 
-// Loads a cycle file; the name is the file stem ("CYC_MANHATTAN"). On failure returns
-// false, leaves `out` unchanged and sets `error` to "path:line: what" (or "path: what"
-// for whole-file errors such as an unreadable or empty file).
-bool load_drive_cycle(const std::string& path, DriveCycle& out, std::string& error);
+// Loads a cycle file; the name is the file stem ("CYC_MANHATTAN"). Returns: kOk;
+// kNotFound or kIoError (the file cannot be read); kParseError (its content, an empty file
+// too). On failure leaves `out` unchanged and sets `error` to "path:line: what" (or
+// "path: what" for whole-file errors).
+Status load_drive_cycle(const std::string& path, DriveCycle& out, std::string& error);
 
 // The same for text already in memory; `source_name` is used in error messages and as
 // the cycle name as given (no stem taken).

@@ -13,7 +13,7 @@
 
 #include "dbc/busrange_dbc_bus.hpp"
 #include "hal/log/candump_reader.hpp"
-#include "tools/busrange/log_synth.hpp"
+#include "tools/busrange/log/log_synth.hpp"
 
 using namespace busrange;
 namespace bus = busrange::dbc::bus;

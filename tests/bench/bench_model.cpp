@@ -17,7 +17,7 @@ namespace {
 sim::DriveCycle load(const char* file) {
   sim::DriveCycle c;
   std::string error;
-  if (!sim::load_drive_cycle(std::string(BUSRANGE_DATA_DIR) + "/cycles/" + file, c, error)) {
+  if (sim::load_drive_cycle(std::string(BUSRANGE_DATA_DIR) + "/cycles/" + file, c, error) != Status::kOk) {
     std::fprintf(stderr, "%s\n", error.c_str());
     std::abort();
   }

@@ -1,12 +1,25 @@
 # The busrange command line. Each subcommand lives in its own cmd_*.cpp and registers
 # itself (see command.hpp), so parts of the project add commands without touching main.
 find_package(CLI11 REQUIRED)
-file(GLOB BUSRANGE_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_executable(busrange ${BUSRANGE_CLI_SOURCES})
-target_link_libraries(busrange PRIVATE CLI11::CLI11 busrange_host_warnings)
-# Libraries the subcommands use; each part adds itself when it exists.
-foreach(lib busrange_sim_cycles busrange_sim_simulate busrange_sim_config busrange_hal_host busrange_dbc_bus busrange_vbus)
-  if(TARGET ${lib})
-    target_link_libraries(busrange PRIVATE ${lib})
-  endif()
-endforeach()
+
+# busrange log: candump logs through the DBC (to/from CSV, stats, synth), a library so
+# that its tests and the decode benchmark link the same code.
+add_library(busrange_cli_log STATIC
+  log/log_csv.cpp
+  log/log_messages.cpp
+  log/log_stats.cpp
+  log/log_synth.cpp)
+target_link_libraries(busrange_cli_log PUBLIC busrange_hal_host busrange_dbc_bus PRIVATE busrange_host_warnings)
+
+add_executable(busrange
+  main.cpp
+  cmd_log.cpp
+  cmd_simulate.cpp
+  cmd_vbus.cpp
+  cmd_vehicle.cpp)
+target_link_libraries(busrange PRIVATE
+  busrange_cli_log          # log
+  busrange_sim_simulate     # simulate
+  busrange_sim_config       # vehicle, simulate --vehicle
+  busrange_vbus_scenarios   # vbus
+  CLI11::CLI11 busrange_host_warnings)

@@ -9,12 +9,12 @@
 #include <memory>
 #include <string>
 
-#include "command.hpp"
+#include "tools/busrange/command.hpp"
 #include "hal/log/candump_reader.hpp"
 #include "hal/log/candump_writer.hpp"
-#include "log_csv.hpp"
-#include "log_stats.hpp"
-#include "log_synth.hpp"
+#include "tools/busrange/log/log_csv.hpp"
+#include "tools/busrange/log/log_stats.hpp"
+#include "tools/busrange/log/log_synth.hpp"
 
 namespace busrange::cli {
 namespace {

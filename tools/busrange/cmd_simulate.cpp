@@ -5,9 +5,9 @@
 #include <memory>
 #include <string>
 
-#include "command.hpp"
+#include "tools/busrange/command.hpp"
 #include "firmware/model/model_flags.hpp"
-#include "json_writer.hpp"
+#include "tools/busrange/json_writer.hpp"
 #include "sim/config/vehicle_toml.hpp"
 #include "sim/cycles/drive_cycle.hpp"
 #include "sim/simulate/simulator.hpp"
@@ -119,14 +119,16 @@ void print_json(const sim::SimulationSummary& s, const std::string& trace_path) 
 void run(const SimulateArgs& a) {
   sim::DriveCycle cycle;
   std::string error;
-  if (!sim::load_drive_cycle(a.cycle, cycle, error)) {
+  if (const Status s = sim::load_drive_cycle(a.cycle, cycle, error); s != Status::kOk) {
     std::fprintf(stderr, "busrange simulate: %s\n", error.c_str());
-    throw Exit{kExitBadInput};
+    throw Exit{exit_code_for(s)};
   }
   VehicleParams vehicle = kXcelsiorCharge40;
-  if (!a.vehicle.empty() && !sim::load_vehicle_file(a.vehicle, vehicle, error)) {
-    std::fprintf(stderr, "busrange simulate: %s\n", error.c_str());
-    throw Exit{kExitBadInput};
+  if (!a.vehicle.empty()) {
+    if (const Status s = sim::load_vehicle_file(a.vehicle, vehicle, error); s != Status::kOk) {
+      std::fprintf(stderr, "busrange simulate: %s\n", error.c_str());
+      throw Exit{exit_code_for(s)};
+    }
   }
   if (a.payload_kg >= 0) vehicle.payload_kg = a.payload_kg;
   if (a.aux_kw >= 0) vehicle.aux_power_W = a.aux_kw * 1000.0;

@@ -5,11 +5,11 @@
 #include <memory>
 #include <string>
 
-#include "command.hpp"
-#include "json_writer.hpp"
+#include "tools/busrange/command.hpp"
+#include "tools/busrange/json_writer.hpp"
 #include "sim/cycles/drive_cycle.hpp"
-#include "sim/plant/plant_toml.hpp"
-#include "sim/scenarios/scenarios.hpp"
+#include "sim/vbus/plant/plant_toml.hpp"
+#include "sim/vbus/scenarios/scenarios.hpp"
 
 namespace busrange::cli {
 namespace {
@@ -47,7 +47,7 @@ sim::DriveCycle load_cycle(const std::string& path) {
   sim::DriveCycle c;
   std::string error;
   if (path.empty()) fail("--cycle FILE is required", kExitUsage);
-  if (!sim::load_drive_cycle(path, c, error)) fail(error, kExitBadInput);
+  if (const Status s = sim::load_drive_cycle(path, c, error); s != Status::kOk) fail(error, exit_code_for(s));
   return c;
 }
 
@@ -113,7 +113,9 @@ void print(const sim::ScenarioResult& r, const sim::ScenarioConfig& c, double wa
 void run(const std::string& scenario, const VbusArgs& a) {
   sim::ScenarioConfig c;
   std::string error;
-  if (!a.plant.empty() && !sim::load_plant_file(a.plant, c.plant, error)) fail(error, kExitBadInput);
+  if (!a.plant.empty()) {
+    if (const Status s = sim::load_plant_file(a.plant, c.plant, error); s != Status::kOk) fail(error, exit_code_for(s));
+  }
   c.seed = a.seed;
   const bool dyno_default = scenario == "dyno";
   c.mode = a.mode.empty() ? (dyno_default ? sim::LogMode::kDyno : sim::LogMode::kDrive)

@@ -4,9 +4,9 @@
 #include <memory>
 #include <string>
 
-#include "command.hpp"
+#include "tools/busrange/command.hpp"
 #include "firmware/vehicle/param_hash.hpp"
-#include "json_writer.hpp"
+#include "tools/busrange/json_writer.hpp"
 #include "sim/config/vehicle_toml.hpp"
 
 namespace busrange::cli {
@@ -20,9 +20,11 @@ struct VehicleArgs {
 VehicleParams load_or_default(const std::string& file) {
   VehicleParams p = kXcelsiorCharge40;
   std::string error;
-  if (!file.empty() && !sim::load_vehicle_file(file, p, error)) {
-    std::fprintf(stderr, "busrange vehicle: %s\n", error.c_str());
-    throw Exit{kExitBadInput};
+  if (!file.empty()) {
+    if (const Status s = sim::load_vehicle_file(file, p, error); s != Status::kOk) {
+      std::fprintf(stderr, "busrange vehicle: %s\n", error.c_str());
+      throw Exit{exit_code_for(s)};
+    }
   }
   return p;
 }

@@ -6,16 +6,9 @@
 
 #include <CLI/CLI.hpp>
 
-namespace busrange::cli {
+#include "tools/common/exit_code.hpp"
 
-// Exit codes shared by every subcommand.
-enum ExitCode : int {
-  kExitOk = 0,
-  kExitFailed = 1,     // the job ran and its result is a failure (a check did not pass)
-  kExitUsage = 2,      // bad command line
-  kExitBadInput = 3,   // malformed input data (the message names the file and line)
-  kExitIo = 4,         // a file or device could not be opened, read or written
-};
+namespace busrange::cli {
 
 struct Exit {
   int code;

@@ -2,7 +2,7 @@
 #include <cstdio>
 #include <vector>
 
-#include "command.hpp"
+#include "tools/busrange/command.hpp"
 
 namespace busrange::cli {
 namespace {

@@ -66,6 +66,7 @@ class Message:
     line: int
     signals: list = field(default_factory=list)
     comment: str = ""
+    comment_line: int = 0  # of its CM_ BO_ (errors about the comment point there)
     attributes: dict = field(default_factory=dict)
 
     def signal(self, name):
@@ -433,6 +434,7 @@ class Parser:
                 message = self.db.message_by_raw_id(raw_id)
                 if message:
                     message.comment = text
+                    message.comment_line = line
             elif kind == "SG_":
                 raw_id = self.expect_int("the message id")
                 name = self.expect_ident("the signal name")

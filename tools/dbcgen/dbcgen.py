@@ -1,13 +1,16 @@
 #!/usr/bin/env python3
 """dbcgen: generate C++17 encode/decode code from a DBC file (see docs/can.md).
 
-Writes <out-dir>/<name>.hpp (message structs, metadata, dispatcher), <name>.cpp (pack,
-unpack, encode, decode) and <name>_reflect.hpp (index-based access for host tests).
+Writes <out-dir>/<name>.hpp (message structs, metadata, dispatchers), <name>.cpp (pack,
+unpack, encode, decode) and <name>_reflect.hpp (index-based access for host tests). The
+code is meant to be read: doc comments on every function, scale/offset/range/unit on every
+field; tests/unit/tools/dbcgen/snapshot/ shows it for the feature fixture (snapshot.py).
 Standard library only: CMake runs it with whatever python3 it finds.
 """
 
 import argparse
 import os
+import re
 import sys
 from fractions import Fraction
 
@@ -79,6 +82,16 @@ def ident_words(text):
 
 def comment_text(text):
     return " ".join(text.replace("*/", "* /").split())
+
+
+def num(value):
+    """A DBC number as the DBC writes it: 0.0025, -1600, 0.00390625."""
+    value = Fraction(value)
+    return str(value.numerator) if value.denominator == 1 else repr(float(value))
+
+
+# "Handler: on_<Message>" in a message's CM_ names the function its receiver implements.
+HANDLER_RE = re.compile(r"\bHandler:\s*([A-Za-z_][A-Za-z0-9_]*)")
 
 
 class SignalGen:
@@ -166,6 +179,35 @@ class SignalGen:
         return out
 
 
+def layout(g):
+    """Where a signal's bits are: "Name: 0|16 Intel"."""
+    return f"{g.s.name}: {g.s.start_bit}|{g.s.bit_size} {'Motorola' if g.s.big_endian else 'Intel'}"
+
+
+def decode_formula(g):
+    """How from_raw makes a signal's physical value: "X: phys = raw * 0.05 - 1600"."""
+    s = g.s
+    x = "raw" if s.value_type == 0 else f"IEEE float{32 if s.value_type == 1 else 64}(raw)"
+    if s.factor != 1:
+        x += f" * {num(s.factor)}"
+    if s.offset:
+        x += f" {'+' if s.offset > 0 else '-'} {num(abs(s.offset))}"
+    return f"{s.name}: phys = {x}"
+
+
+def encode_formula(g):
+    """How to_raw makes a signal's raw value: "X: raw = (phys + 1600) / 0.05, in 0..64255"."""
+    s = g.s
+    x = "phys"
+    if s.offset:
+        x = f"(phys {'-' if s.offset > 0 else '+'} {num(abs(s.offset))})"
+    if s.factor != 1:
+        x += f" / {num(s.factor)}"
+    if s.value_type != 0:
+        return f"{s.name}: raw = IEEE float{32 if s.value_type == 1 else 64}({x})"
+    return f"{s.name}: raw = {x}, in {g.raw_lo}..{g.raw_hi}"
+
+
 def segments(bits):
     """Group value bits by byte: (byte, lsb in byte, count, lsb in value)."""
     out = []
@@ -193,6 +235,17 @@ class MessageGen:
         def depth(g):
             return 0 if not g.s.mux_switch else 1 + depth(self.by_name[g.s.mux_switch])
         self.ordered = sorted(self.signals, key=depth)  # multiplexers before what they select
+        # The nodes of BU_ that receive it, in BU_ order: their dispatch_to_<node> calls handler.
+        self.receivers = [n for n in dict.fromkeys(db.nodes)
+                          if any(n in s.receivers for s in message.signals)]
+        self.handler = "on_" + message.name
+        named = HANDLER_RE.search(message.comment)
+        if named and named.group(1) != self.handler:
+            raise DbcError(db.path, message.comment_line, f"message '{message.name}': the comment "
+                           f"names handler '{named.group(1)}', but its handler is '{self.handler}'")
+        if named and not self.receivers:
+            raise DbcError(db.path, message.comment_line, f"message '{message.name}': the comment "
+                           f"names handler '{self.handler}', but no node of BU_ receives it")
         self.overlapping = set()
         for i, a in enumerate(self.signals):
             for b in self.signals[i + 1:]:
@@ -226,11 +279,61 @@ class MessageGen:
         return f"({parent}) && ({own})" if parent else f"({own})"
 
 
-def emit_header(db, gens, ns, header_name, source_name, phys):
+def message_summary(mg):
+    """One line on a message: id, length, cycle, who sends and who receives it."""
+    m = mg.m
+    kind = ("extended" if m.extended else "standard") + (", CAN FD" if mg.is_fd else "")
+    cycle = f"every {mg.cycle_ms} ms" if mg.cycle_ms else "not cyclic"
+    receivers = ", ".join(mg.receivers) or "no node of BU_"
+    digits = 8 if m.extended else 3
+    return (f"id 0x{m.frame_id:0{digits}X} ({kind}), {m.length} bytes, {cycle}; "
+            f"from {m.transmitter} to {receivers}")
+
+
+def raw_span(lo, hi):
+    return str(lo) if lo == hi else f"{lo}..{hi}"
+
+
+def signal_doc(g):
+    """Comment lines on a signal's physical member: scale, offset, range, unit, raw layout."""
+    s = g.s
+    span = f"{num(s.minimum)}..{num(s.maximum)}" if s.has_range else "none given ([0|0])"
+    lines = [f"{s.name}: scale {num(s.factor)}, offset {num(s.offset)}, range {span}, "
+             f'unit "{s.unit}".']
+    order = "Motorola" if s.big_endian else "Intel"
+    if s.value_type == 0:
+        raw = (f"Raw {g.raw_lo}..{g.raw_hi} in bits {s.start_bit}|{s.bit_size} {order}, "
+               f"{'signed' if s.is_signed else 'unsigned'}")
+    else:
+        raw = (f"IEEE {'float32' if s.value_type == 1 else 'float64'} in bits "
+               f"{s.start_bit}|{s.bit_size} {order}")
+    reserved = []
+    if g.err:
+        reserved.append(f"{raw_span(*g.err)} Error")
+    if g.na:
+        reserved.append(f"{raw_span(*g.na)} NotAvailable")
+    if reserved:
+        raw += "; J1939 raw " + ", ".join(reserved)
+    if s.mux_switch:
+        raw += f"; present when {s.mux_switch} is " + " or ".join(
+            raw_span(lo, hi) for lo, hi in s.mux_ranges)
+    lines.append(raw + ".")
+    if s.values:
+        lines.append(f"Values: {g.name}Values, {g.name}Description(raw).")
+    if s.comment:
+        lines.append(comment_text(s.comment))
+    return lines
+
+
+def emit_header(db, gens, ns, header_name, source_name, phys, fill):
     w = []
     out = w.append
     out(f"// Generated by tools/dbcgen from {os.path.basename(source_name)}. Do not edit.")
     out("// API: docs/can.md (\"Generated C++\").")
+    if gens:
+        out("//\n// Messages:")
+        for mg in gens:
+            out(f"//   {mg.name}: {message_summary(mg)}")
     out("#pragma once\n")
     out("#include <cstddef>\n#include <cstdint>\n")
     out('#include "dbc/runtime.hpp"')
@@ -240,6 +343,7 @@ def emit_header(db, gens, ns, header_name, source_name, phys):
     out(f"using Phys = {phys};  // physical type of scaled signals (--phys-type)\n")
     for mg in gens:
         m = mg.m
+        out(f"// {m.name}: {message_summary(mg)}.")
         if m.comment:
             out(f"// {comment_text(m.comment)}")
         out(f"struct {mg.name} {{")
@@ -250,6 +354,16 @@ def emit_header(db, gens, ns, header_name, source_name, phys):
         out(f"  static constexpr std::uint32_t kCycleTime_ms = {mg.cycle_ms}u;  // 0: not cyclic")
         out(f'  static constexpr const char* kName = "{m.name}";')
         out(f"  static constexpr std::size_t kSignalCount = {len(mg.signals)};\n")
+        if mg.signals:
+            out("  // Physical values: phys = raw * scale + offset.")
+        for g in mg.signals:
+            doc = signal_doc(g)
+            out(f"  // {doc[0]}")
+            for line in doc[1:]:
+                out(f"  //   {line}")
+            out(f"  {g.phys_type} {g.name}{{}};")
+        if mg.signals:
+            out("")
         out("  // Per-signal metadata: scaling, [min|max] (kHasRange false for [0|0]), layout, the")
         out("  // valid raw range and the J1939 reserved raw values.")
         out("  struct Meta {")
@@ -282,32 +396,41 @@ def emit_header(db, gens, ns, header_name, source_name, phys):
         out("  };\n")
         for g in mg.signals:
             emit_values(out, g)
+        out("  // Raw values as in the frame (float signals hold their bit pattern).")
         out("  struct Raw {")
         for g in mg.signals:
             out(f"    {g.raw_type} {g.name}{{}};")
         out("  };")
+        out("  // Per signal: kValid, kOutOfRange, kNotAvailable / kError (J1939) or kNotPresent")
+        out("  // (multiplexed out).")
         out("  struct Validity {")
         for g in mg.signals:
             out(f"    busrange::dbc::Validity {g.name}{{}};")
         out("  };\n")
-        for g in mg.signals:
-            s = g.s
-            note = [f"[{s.unit}]" if s.unit else "", f"mux {s.mux_switch}" if s.mux_switch else "",
-                    comment_text(s.comment)]
-            note = " ".join(n for n in note if n)
-            out(f"  {g.phys_type} {g.name}{{}};" + (f"  // {note}" if note else ""))
         out("};\n")
         t = mg.name
+        n = m.length
+        out(f"// Raw values -> payload bytes 0..{n - 1} (bits no signal covers: 0x{fill:02X}).")
+        out(f"// Returns kOk, or kBufferTooSmall if out.size() < {n}.")
         out(f"busrange::Status pack(const {t}::Raw& raw, busrange::Span<std::uint8_t> out);")
+        out(f"// Payload -> raw values. Returns kOk, or kWrongLength if data.size() != {n}.")
         out(f"busrange::Status unpack(busrange::Span<const std::uint8_t> data, {t}::Raw& raw);")
+        out("// Physical -> raw: rounded to nearest (halves away from zero), saturated to the valid")
+        out("// raw range (NaN: the minimum). Returns kOk, or kOutOfRange if a signal needed more")
+        out("// than rounding (that signal is kOutOfRange in *saturated).")
         out(f"busrange::Status to_raw(const {t}& msg, {t}::Raw& raw, "
             f"{t}::Validity* saturated = nullptr);")
+        out("// Raw -> physical; *validity says per signal whether the raw value is usable.")
         out(f"void from_raw(const {t}::Raw& raw, {t}& msg, {t}::Validity* validity = nullptr);")
+        out("// to_raw then pack. Returns kOk; kOutOfRange (saturated, the frame is still written);")
+        out(f"// kBufferTooSmall if out.size() < {n}.")
         out(f"busrange::Status encode(const {t}& msg, busrange::Span<std::uint8_t> out, "
             f"{t}::Validity* saturated = nullptr);")
+        out(f"// unpack then from_raw. Returns kOk, or kWrongLength if data.size() != {n}.")
         out(f"busrange::Status decode(busrange::Span<const std::uint8_t> data, {t}& msg, "
             f"{t}::Validity* validity = nullptr);\n")
 
+    out("// A message type as a value, for for_each_message.")
     out("template <typename M>\nstruct Tag {\n  using type = M;\n};\n")
     out("// Calls f(Tag<M>{}) for every message M of the database.")
     out("template <typename F>\nconstexpr void for_each_message(F&& f) {")
@@ -327,9 +450,10 @@ def emit_header(db, gens, ns, header_name, source_name, phys):
         "msg, &validity);")
     out("  if (status == busrange::Status::kOk) {\n    handler(msg, validity);\n  }")
     out("  return status;\n}\n}  // namespace detail\n")
-    out("// Decodes a received frame with its message's decode and calls")
-    out("// handler(const M& msg, const M::Validity& validity). Returns kOk, kUnknownId (id not in")
-    out("// the database, or in it with the other frame format) or kWrongLength (len differs")
+    out("// Decodes a received frame of any message of the database and calls")
+    out("// handler(const M& msg, const M::Validity& validity): for tools and tests that treat every")
+    out("// message alike. A node's code uses dispatch_to_<node> (below). Returns kOk, kUnknownId (id")
+    out("// not in the database, or in it with the other frame format) or kWrongLength (len differs")
     out("// from the message's DBC length); the handler is called only on kOk.")
     out("template <typename Handler>")
     out("busrange::Status dispatch(std::uint32_t id, bool extended, const std::uint8_t* data,")
@@ -345,8 +469,44 @@ def emit_header(db, gens, ns, header_name, source_name, phys):
         out("  static_cast<void>(data);\n  static_cast<void>(len);\n  static_cast<void>(handler);")
         out("  return busrange::Status::kUnknownId;")
     out("}\n")
+    for node in dict.fromkeys(db.nodes):
+        received = [mg for mg in gens if node in mg.receivers]
+        if received:
+            emit_node_dispatch(out, node, received)
     out(f"}}  // namespace {ns}")
     return "\n".join(w) + "\n"
+
+
+def emit_node_dispatch(out, node, received):
+    """dispatch_to_<node>: one message, one named handler (handler.on_<Message>)."""
+    out(f"// Receive dispatcher of node {node}: decodes a frame of a message {node} receives (a")
+    out("// receiver of one of its signals) and calls that message's handler:")
+    for mg in received:
+        out(f"//   {mg.m.name} -> handler.{mg.handler}(msg, validity, context...)")
+    out("// with msg and validity as decode gives them and the caller's context passed through (e.g.")
+    out("// the frame's time). A handler without one of these members does not compile. Returns kOk,")
+    out(f"// kWrongLength (len differs from the DBC length) or kUnknownId (an id {node} does not")
+    out("// receive, in the database or not); the handler is called only on kOk.")
+    out("template <typename Handler, typename... Context>")
+    head = f"busrange::Status dispatch_to_{node}("
+    out(f"{head}std::uint32_t id, bool extended, const std::uint8_t* data,")
+    out(f"{' ' * len(head)}std::size_t len, Handler& handler, const Context&... context) {{")
+    out("  if (id > (extended ? 0x1FFFFFFFu : 0x7FFu)) {\n    return busrange::Status::kUnknownId;\n  }")
+    out("  const busrange::Span<const std::uint8_t> payload(data, len);")
+    out("  switch (detail::dispatch_key(id, extended)) {")
+    for mg in received:
+        t = mg.name
+        out(f"    case detail::dispatch_key({t}::kId, {t}::kExtended): {{")
+        out(f"      {t} msg{{}};")
+        out(f"      {t}::Validity validity{{}};")
+        out("      const busrange::Status status = decode(payload, msg, &validity);")
+        out("      if (status == busrange::Status::kOk) {")
+        out(f"        handler.{mg.handler}(msg, validity, context...);")
+        out("      }")
+        out("      return status;")
+        out("    }")
+    out("    default:\n      return busrange::Status::kUnknownId;\n  }")
+    out("}\n")
 
 
 def emit_values(out, g):
@@ -392,6 +552,7 @@ def emit_source(db, gens, ns, header_name, source_name, phys, fill):
         t = mg.name
         n = mg.m.length
         any_sig = bool(mg.signals)
+        out(f"// {t}: {message_summary(mg)}.\n")
         # pack
         out(f"busrange::Status pack(const {t}::Raw& raw, busrange::Span<std::uint8_t> out) {{")
         out(f"  if (out.size() < {t}::kLength) {{\n    return busrange::Status::kBufferTooSmall;\n  }}")
@@ -406,7 +567,7 @@ def emit_source(db, gens, ns, header_name, source_name, phys, fill):
             if cond:
                 out(f"  if ({cond}) {{")
                 ind = "    "
-            out(f"{ind}{{")
+            out(f"{ind}{{  // {layout(g)}")
             out(f"{ind}  const {g.acc} u = static_cast<{g.acc}>(raw.{g.name});")
             for byte, lo, cnt, vlo in g.segments:
                 shifted = f"(u >> {vlo}u)" if vlo else "u"
@@ -446,7 +607,7 @@ def emit_source(db, gens, ns, header_name, source_name, phys, fill):
             if cond:
                 out(f"  if ({cond}) {{")
                 ind = "    "
-            out(f"{ind}{{")
+            out(f"{ind}{{  // {layout(g)}")
             out(f"{ind}  const {g.acc} u = {expr};")
             size = g.s.bit_size
             accbits = 32 if g.acc == "std::uint32_t" else 64
@@ -491,7 +652,7 @@ def emit_to_raw(out, mg, phys):
     for g in mg.signals:
         s = g.s
         rt = g.raw_type
-        out("  {")
+        out(f"  {{  // {encode_formula(g)}")
         out("    bool sat = false;")
         if g.phys_int and s.offset == 0:
             out(f"    {rt} r = static_cast<{rt}>(msg.{g.name});")
@@ -564,7 +725,7 @@ def emit_from_raw(out, mg, phys):
     for g in mg.signals:
         s = g.s
         cond = mg.presence(g)
-        out("  {")
+        out(f"  {{  // {decode_formula(g)}")
         out(f"    const bool present = {cond if cond else 'true'};")
         out("    if (present) {")
         if g.phys_int and s.offset == 0:
@@ -743,7 +904,8 @@ def main(argv=None):
     header = args.include_prefix + args.name + ".hpp"
     os.makedirs(args.out_dir, exist_ok=True)
     write(os.path.join(args.out_dir, args.name + ".hpp"),
-                     emit_header(db, gens, args.namespace, header, args.dbc, args.phys_type))
+                     emit_header(db, gens, args.namespace, header, args.dbc, args.phys_type,
+                                 args.fill_byte))
     write(os.path.join(args.out_dir, args.name + ".cpp"),
                      emit_source(db, gens, args.namespace, header, args.dbc, args.phys_type,
                                  args.fill_byte))

@@ -7,13 +7,15 @@
 //                 every minute and at exit
 //   --route CSV   a route profile: lines "distance_m,speed_m_s,grade" (# comments)
 //   --json        a summary on stdout at the end
-// Exit codes as the busrange command line (tools/busrange/command.hpp).
+// Exit codes: tools/common/exit_code.hpp (the README's table).
 #include <CLI/CLI.hpp>
 
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 #include <optional>
@@ -27,10 +29,11 @@
 #include "hal/log/candump_writer.hpp"
 #include "hal/nv_storage.hpp"
 #include "hal/replay/replay_can_bus.hpp"
+#include "tools/common/exit_code.hpp"
 
 namespace {
 
-enum ExitCode : int { kExitOk = 0, kExitFailed = 1, kExitUsage = 2, kExitBadInput = 3, kExitIo = 4 };
+using namespace busrange::cli;  // the exit codes
 
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop = true; }
@@ -60,7 +63,7 @@ class NoNvStorage final : public hal::NvStorage {
 int load_route(const std::string& path, busrange::estimator::RouteProfile& route) {
   std::ifstream in(path);
   if (!in) {
-    std::cerr << path << ": cannot open\n";
+    std::cerr << "busrange-ecu: " << path << ": cannot open: " << std::strerror(errno) << "\n";
     return kExitIo;
   }
   std::string line;
@@ -166,7 +169,7 @@ int main(int argc, char** argv) {
   hal::CandumpWriter writer;
   if (!out_log.empty()) {
     if (writer.Open(out_log) != Status::kOk) {
-      std::cerr << out_log << ": " << writer.error() << "\n";
+      std::cerr << "busrange-ecu: " << writer.error() << "\n";  // the writer names the file
       return kExitIo;
     }
   }
@@ -176,18 +179,24 @@ int main(int argc, char** argv) {
   const auto finish = [&](busrange::app::EcuApp& app, std::int64_t now_us) {
     if (app.save(now_us) != Status::kOk) std::cerr << nv_path << ": " << (file_nv ? file_nv->error() : "") << "\n";
     if (writer.is_open() && writer.Close() != Status::kOk) {
-      std::cerr << out_log << ": " << writer.error() << "\n";
+      std::cerr << "busrange-ecu: " << writer.error() << "\n";  // the writer names the file
       return kExitIo;
     }
     summary.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     if (json) print_json(app, summary);
     return kExitOk;
   };
+  // Power-up: every NV result leaves a working app (kNotFound: a first start); the route was
+  // checked point by point when it was loaded, so the estimator takes it.
   const auto start_app = [&](busrange::app::EcuApp& app, std::int64_t now_us) {
     const Status s = app.power_up(now_us);
     if (s == Status::kParseError) std::cerr << nv_path << ": stored record unusable; SoC from the first voltage\n";
     if (s == Status::kIoError) std::cerr << nv_path << ": " << file_nv->error() << "\n";
-    if (route.size >= 2) app.estimator().set_route(route);
+    if (route.size >= 2 && app.estimator().set_route(route) != Status::kOk) {
+      std::cerr << route_path << ": route refused by the estimator\n";
+      return false;
+    }
+    return true;
   };
 
   if (!replay_log.empty()) {
@@ -197,20 +206,20 @@ int main(int argc, char** argv) {
     if (writer.is_open()) options.transmit_log = &writer;
     const Status s = replay.Open(replay_log, options);
     if (s != Status::kOk) {
-      std::cerr << replay_log << ": " << replay.reader().error() << "\n";
+      std::cerr << "busrange-ecu: " << replay.reader().error() << "\n";  // the reader names the file
       return s == Status::kNotFound ? kExitIo : kExitBadInput;
     }
     busrange::app::EcuApp app(busrange::kXcelsiorCharge40, replay, nv);
     const std::int64_t t0 = replay.clock().NowMicros();
     std::int64_t t = t0;
-    start_app(app, t);
+    if (!start_app(app, t)) return kExitBadInput;
     while (!g_stop) {
       replay.AdvanceTo(t);
       if (app.tick(t) == Status::kEndOfStream) break;
       t += busrange::app::kTickPeriod_us;
     }
     if (!replay.reader().error().empty()) {
-      std::cerr << replay_log << ": " << replay.reader().error() << "\n";
+      std::cerr << "busrange-ecu: " << replay.reader().error() << "\n";  // the reader names the file
       finish(app, t);
       return kExitBadInput;
     }
@@ -229,7 +238,7 @@ int main(int argc, char** argv) {
   LogOutputBus to_log(can, writer);
   hal::CanBus& bus = writer.is_open() ? static_cast<hal::CanBus&>(to_log) : can;
   busrange::app::EcuApp app(busrange::kXcelsiorCharge40, bus, nv);
-  start_app(app, wall_us());
+  if (!start_app(app, wall_us())) return kExitBadInput;
   const auto period = std::chrono::microseconds(busrange::app::kTickPeriod_us);
   auto next = std::chrono::steady_clock::now();
   std::int64_t last_save_us = wall_us();
@@ -237,12 +246,16 @@ int main(int argc, char** argv) {
   while (!g_stop) {
     const auto begin = std::chrono::steady_clock::now();
     const std::int64_t now = wall_us();  // wall time: the NV stamp must survive a power cycle
-    app.tick(now);
+    // A live bus has no end of stream; receive errors are counted in app.counters().
+    static_cast<void>(app.tick(now));
     const double took_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - begin).count();
     if (took_us > static_cast<double>(busrange::app::kTickPeriod_us)) app.note_overrun();
     if (took_us > summary.max_tick_us) summary.max_tick_us = took_us;
     if (now - last_save_us > 60'000'000) {
-      app.save(now);
+      // Counted in app.counters().nv_errors (and in --json); said once here.
+      if (app.save(now) != Status::kOk && app.counters().nv_errors == 1) {
+        std::cerr << nv_path << ": cannot write the NV record: " << (file_nv ? file_nv->error() : "") << "\n";
+      }
       last_save_us = now;
     }
     next += period;

@@ -1,0 +1,215 @@
+#include "firmware/app/ecu_app.hpp"
+
+#include "dbc/busrange_dbc_bus.hpp"
+#include "firmware/common/version.hpp"
+#include "firmware/vehicle/param_hash.hpp"
+
+namespace busrange::app {
+
+namespace bus = dbc::bus;
+using estimator::Signal;
+
+namespace {
+
+constexpr double cycle_s(std::uint32_t ms) { return static_cast<double>(ms) * 1e-3; }
+
+constexpr bool ok(dbc::Validity v) { return v == dbc::Validity::kValid; }
+
+// Key states of Body_Status (docs/can.md): 2 Run, 3 Start.
+constexpr bool key_on(std::uint8_t k) { return k == 2 || k == 3; }
+
+}  // namespace
+
+estimator::EstimatorConfig dbc_estimator_config() {
+  estimator::EstimatorConfig c;
+  const auto set = [&c](Signal s, double cycle) { c.signals[estimator::index(s)].cycle_s = cycle; };
+  set(Signal::kVehicleSpeed, cycle_s(bus::VehicleSpeed::kCycleTime_ms));
+  set(Signal::kBatteryCurrent, cycle_s(bus::BMS_BattCurrent::kCycleTime_ms));
+  set(Signal::kBatteryVoltage, cycle_s(bus::DcDc_Voltage::kCycleTime_ms));
+  set(Signal::kBatteryTemperature, cycle_s(bus::BMS_Temperature::kCycleTime_ms));
+  set(Signal::kMotorInverterCurrent, cycle_s(bus::TractionInverter_Current::kCycleTime_ms));
+  set(Signal::kAuxInverterCurrent, cycle_s(bus::AuxInverter_Current::kCycleTime_ms));
+  set(Signal::kRouteDistanceToGo, cycle_s(bus::Route_Command::kCycleTime_ms));
+  set(Signal::kPackVoltage, cycle_s(bus::PackMeter_Measure::kCycleTime_ms));
+  return c;
+}
+
+// One message, one handler: dispatch_to_Estimator calls on_<Message>, the function the
+// message's DBC comment names; a message without its handler here does not compile. Raw CAN
+// units end here. age_s: the frame's age at this tick (tick time - its timestamp, >= 0).
+struct EcuApp::RxHandler {
+  EcuApp& app;
+
+  void store(estimator::SignalSample<Scalar>& x, float value, bool valid, float age_s) {
+    x.value = value;
+    x.fresh = true;
+    x.valid = valid;
+    x.age_s = age_s;
+  }
+  void store(Signal s, float value, bool valid, float age_s) { store(app.inputs_[s], value, valid, age_s); }
+
+  void on_BMS_BattCurrent(const bus::BMS_BattCurrent& m, const bus::BMS_BattCurrent::Validity& v, float age_s) {
+    store(Signal::kBatteryCurrent, m.BattCurrent_A, ok(v.BattCurrent_A), age_s);
+  }
+  void on_TractionInverter_Current(const bus::TractionInverter_Current& m,
+                                   const bus::TractionInverter_Current::Validity& v, float age_s) {
+    store(Signal::kMotorInverterCurrent, m.MotorInverterCurrent_A, ok(v.MotorInverterCurrent_A), age_s);
+  }
+  void on_AuxInverter_Current(const bus::AuxInverter_Current& m, const bus::AuxInverter_Current::Validity& v,
+                              float age_s) {
+    store(Signal::kAuxInverterCurrent, m.AuxInverterCurrent_A, ok(v.AuxInverterCurrent_A), age_s);
+  }
+  void on_DcDc_Voltage(const bus::DcDc_Voltage& m, const bus::DcDc_Voltage::Validity& v, float age_s) {
+    store(Signal::kBatteryVoltage, m.DcDcVoltage_V, ok(v.DcDcVoltage_V), age_s);
+  }
+  // PackAbsCurrent_A (a magnitude) is not used: the BMS current has the sign.
+  void on_PackMeter_Measure(const bus::PackMeter_Measure& m, const bus::PackMeter_Measure::Validity& v,
+                            float age_s) {
+    store(Signal::kPackVoltage, m.PackVoltage_V, ok(v.PackVoltage_V), age_s);
+  }
+  void on_VehicleSpeed(const bus::VehicleSpeed& m, const bus::VehicleSpeed::Validity& v, float age_s) {
+    store(Signal::kVehicleSpeed, m.VehicleSpeed_kph / 3.6f, ok(v.VehicleSpeed_kph), age_s);
+  }
+  // The charge limit clips the model's regen; the discharge limit is not used.
+  void on_BMS_Limits(const bus::BMS_Limits& m, const bus::BMS_Limits::Validity& v, float age_s) {
+    store(app.inputs_.charge_limit_A, m.BattChargeLimit_A, ok(v.BattChargeLimit_A), age_s);
+  }
+  // The mean cell temperature; coldest and hottest are not used.
+  void on_BMS_Temperature(const bus::BMS_Temperature& m, const bus::BMS_Temperature::Validity& v, float age_s) {
+    store(Signal::kBatteryTemperature, m.BattTemp_degC, ok(v.BattTemp_degC), age_s);
+  }
+  // The key state drives the key-off save (tick); the ambient temperature is not used.
+  void on_Body_Status(const bus::Body_Status& m, const bus::Body_Status::Validity& v, float /*age_s*/) {
+    if (ok(v.KeyState)) app.key_state_ = m.KeyState;
+  }
+  void on_Route_Command(const bus::Route_Command& m, const bus::Route_Command::Validity& v, float age_s) {
+    // RouteId 0 is "no route": a valid message meaning nothing to go (not a fault).
+    const bool no_route = m.RouteId == 0 && ok(v.RouteId);
+    store(Signal::kRouteDistanceToGo, no_route ? 0.0f : m.RouteDistanceToGo_km * 1000.0f,
+          no_route || (ok(v.RouteDistanceToGo_km) && ok(v.RouteId)), age_s);
+  }
+};
+
+EcuApp::EcuApp(const VehicleParams& params, hal::CanBus& can, hal::NvStorage& nv)
+    : bus_(can), nv_(nv), estimator_(params, dbc_estimator_config()), param_hash_(busrange::param_hash(params)) {}
+
+Status EcuApp::power_up(std::int64_t now_us) {
+  std::array<std::uint8_t, estimator::kNvRecordSize> buf{};
+  std::size_t n = 0;
+  const Status s = nv_.Read(Span<std::uint8_t>(buf.data(), buf.size()), n);
+  if (s == Status::kBufferTooSmall) return estimator_.restore(Span<const std::uint8_t>(), 0.0);
+  if (s != Status::kOk) return s;
+  const Span<const std::uint8_t> record(buf.data(), n);
+  const Result<estimator::PersistentState> r = estimator::decode_nv_record(record);
+  const std::int64_t off_us = r.ok() && now_us > r.value().saved_at_us ? now_us - r.value().saved_at_us : 0;
+  return estimator_.restore(record, static_cast<double>(off_us) * 1e-6);
+}
+
+Status EcuApp::save(std::int64_t now_us) {
+  std::array<std::uint8_t, estimator::kNvRecordSize> buf{};
+  const Result<std::size_t> n = estimator::encode_nv_record(estimator_.persistent_state(now_us), buf);
+  if (!n.ok()) {
+    ++counters_.nv_errors;
+    return n.status();
+  }
+  const Status s = nv_.Write(Span<const std::uint8_t>(buf.data(), n.value()));
+  if (s == Status::kOk) {
+    ++counters_.nv_writes;
+  } else {
+    ++counters_.nv_errors;
+  }
+  return s;
+}
+
+void EcuApp::drain(std::int64_t now_us, bool& end_of_stream) {
+  RxHandler handler{*this};
+  for (std::size_t i = 0; i < kMaxFramesPerTick; ++i) {
+    hal::CanFrame f;
+    const Status s = bus_.TryReceive(f);
+    if (s == Status::kEndOfStream) end_of_stream = true;
+    if (s == Status::kBusError) {
+      ++counters_.decode_errors;
+      continue;
+    }
+    if (s != Status::kOk) return;
+    ++counters_.frames_received;
+    // The signal's age starts at the frame's timestamp (stale: 3 cycles from there): the
+    // frame waited for this tick, at most one period. Unstamped frames (timestamp <= 0),
+    // frames from the future and a receive clock off the tick clock's: 0, resp. one period.
+    std::int64_t age_us = f.timestamp_us > 0 ? now_us - f.timestamp_us : 0;
+    age_us = age_us < 0 ? 0 : (age_us > kTickPeriod_us ? kTickPeriod_us : age_us);
+    const float age_s = static_cast<float>(static_cast<double>(age_us) * 1e-6);
+    const Status d = bus::dispatch_to_Estimator(f.id, f.extended, f.data.data(), f.length, handler, age_s);
+    if (d == Status::kUnknownId) {
+      ++counters_.frames_unknown;
+    } else if (d != Status::kOk) {
+      ++counters_.decode_errors;
+    }
+  }
+}
+
+Status EcuApp::tick(std::int64_t now_us) {
+  for (auto& s : inputs_.signals) s.fresh = false;
+  inputs_.charge_limit_A.fresh = false;
+  const std::uint8_t key_before = key_state_;
+  bool end_of_stream = false;
+  drain(now_us, end_of_stream);
+
+  // dt < 0 (the clock went back) is the estimator's to flag.
+  const std::int64_t dt_us = have_tick_ ? now_us - last_tick_us_ : 0;
+  if (!have_tick_ || dt_us >= 0) last_tick_us_ = now_us;
+  have_tick_ = true;
+  status_faults_ |= estimator_.step(inputs_, static_cast<Scalar>(static_cast<double>(dt_us) * 1e-6)).faults;
+  ++counters_.ticks;
+  send_outputs(now_us);
+  if (key_on(key_before) && key_state_ != 0xFF && !key_on(key_state_)) {
+    // The power is about to go: no retry. save() counts the failure in nv_errors; the key-off
+    // count is kept apart because this Status reaches no caller.
+    if (save(now_us) != Status::kOk) ++counters_.key_off_save_errors;
+  }
+  return end_of_stream ? Status::kEndOfStream : Status::kOk;
+}
+
+void EcuApp::transmit(hal::CanFrame frame, std::int64_t now_us) {
+  frame.timestamp_us = now_us;
+  if (bus_.Send(frame) == Status::kOk) {
+    ++counters_.frames_sent;
+  } else {
+    ++counters_.send_errors;
+  }
+}
+
+// Each Est_* message when due (its DBC cycle time), in the DBC's order.
+void EcuApp::send_outputs(std::int64_t now_us) {
+  const Outputs& o = estimator_.outputs();
+  const estimator::FaultCounters& fc = estimator_.counters();
+  if (slots_[kSoc].due(now_us, bus::Est_Soc::kCycleTime_ms)) {
+    transmit(make_est_soc(o, slots_[kSoc].take_alive_counter()), now_us);
+  }
+  if (slots_[kEnergy].due(now_us, bus::Est_Energy::kCycleTime_ms)) {
+    transmit(make_est_energy(o, slots_[kEnergy].take_alive_counter()), now_us);
+  }
+  if (slots_[kConsumption].due(now_us, bus::Est_Consumption::kCycleTime_ms)) {
+    transmit(make_est_consumption(o, slots_[kConsumption].take_alive_counter()), now_us);
+  }
+  if (slots_[kRange].due(now_us, bus::Est_Range::kCycleTime_ms)) {
+    transmit(make_est_range(o, slots_[kRange].take_alive_counter()), now_us);
+  }
+  if (slots_[kRoute].due(now_us, bus::Est_Route::kCycleTime_ms)) {
+    transmit(make_est_route(o, slots_[kRoute].take_alive_counter()), now_us);
+  }
+  if (slots_[kStatus].due(now_us, bus::Est_Status::kCycleTime_ms)) {
+    // The faults of every tick since the last Est_Status: a jump or a bad sample lasts a
+    // tick or two, the status frame comes every 100 ms.
+    transmit(make_est_status(o, status_faults_ | o.faults, fc, slots_[kStatus].take_alive_counter()), now_us);
+    status_faults_ = 0;
+  }
+  if (slots_[kFaults].due(now_us, bus::Est_FaultCounters::kCycleTime_ms)) {
+    transmit(make_est_fault_counters(fc, counters_.decode_errors, slots_[kFaults].take_alive_counter()), now_us);
+  }
+  if (slots_[kVersion].due(now_us, bus::Est_Version::kCycleTime_ms)) {
+    transmit(make_est_version(kFirmwareVersion, param_hash_, slots_[kVersion].take_alive_counter()), now_us);
+  }
+}
+
+}  // namespace busrange::app

@@ -1,0 +1,162 @@
+#include "firmware/app/outputs.hpp"
+
+#include "dbc/busrange_dbc_bus.hpp"
+#include "dbc/runtime.hpp"
+
+namespace busrange::app {
+
+namespace bus = dbc::bus;
+using estimator::Signal;
+using estimator::SignalFault;
+
+namespace {
+
+constexpr std::uint8_t saturate_u8(std::uint64_t v) { return v > 255u ? 255u : static_cast<std::uint8_t>(v); }
+
+// The raw values of an Est_* message.
+template <typename M>
+typename M::Raw raw_of(const M& msg) {
+  typename M::Raw raw{};
+  // kOutOfRange is not an error here: the frame holds the nearest value it can (docs/can.md).
+  static_cast<void>(bus::to_raw(msg, raw));
+  return raw;
+}
+
+// The frame of an Est_* message: its raw values, AliveCounter and Checksum (docs/can.md
+// "Alive counter and checksum").
+template <typename M>
+hal::CanFrame frame_of(typename M::Raw raw, std::uint8_t alive_counter) {
+  raw.AliveCounter = static_cast<std::uint8_t>(alive_counter & 0x0Fu);
+  hal::CanFrame f;
+  f.id = M::kId;
+  f.extended = M::kExtended;
+  f.length = static_cast<std::uint8_t>(M::kLength);
+  // Cannot fail: the frame's buffer is longer than kLength.
+  static_cast<void>(bus::pack(raw, Span<std::uint8_t>(f.data.data(), M::kLength)));
+  f.data[M::kLength - 1] = dbc::frame_checksum(M::kId, f.data.data(), M::kLength);
+  return f;
+}
+
+template <typename M>
+hal::CanFrame frame_of(const M& msg, std::uint8_t alive_counter) {
+  return frame_of<M>(raw_of(msg), alive_counter);
+}
+
+}  // namespace
+
+std::uint8_t mask_bit(Signal s) {
+  switch (s) {
+    case Signal::kBatteryCurrent: return 1u << 0;
+    case Signal::kMotorInverterCurrent: return 1u << 1;
+    case Signal::kAuxInverterCurrent: return 1u << 2;
+    case Signal::kBatteryVoltage: return 1u << 3;
+    case Signal::kPackVoltage: return 1u << 4;
+    case Signal::kVehicleSpeed: return 1u << 6;
+    default: return 1u << 7;
+  }
+}
+
+hal::CanFrame make_est_soc(const Outputs& o, std::uint8_t alive_counter) {
+  bus::Est_Soc m{};
+  m.SocMeasured_pct = o.soc * 100.0f;
+  m.SocModel_pct = o.soc_model * 100.0f;
+  m.PredictedBattCurrent_A = o.model_current_A;
+  return frame_of(m, alive_counter);
+}
+
+hal::CanFrame make_est_energy(const Outputs& o, std::uint8_t alive_counter) {
+  bus::Est_Energy m{};
+  m.EnergyConsumed_kWh = o.consumed_kWh;
+  m.EnergyRegenerated_kWh = o.regenerated_kWh;
+  m.TripDistance_km = o.distance_km;
+  return frame_of(m, alive_counter);
+}
+
+hal::CanFrame make_est_consumption(const Outputs& o, std::uint8_t alive_counter) {
+  bus::Est_Consumption m{};
+  m.ConsumptionTrip_kWhPerKm = o.trip_kWh_per_km;
+  m.ConsumptionRolling_kWhPerKm = o.window_kWh_per_km;
+  return frame_of(m, alive_counter);
+}
+
+hal::CanFrame make_est_range(const Outputs& o, std::uint8_t alive_counter) {
+  bus::Est_Range m{};
+  m.RangeRemaining_km = o.range_km;
+  m.RangeLow_km = o.range_low_km;
+  m.RangeHigh_km = o.range_high_km;
+  return frame_of(m, alive_counter);
+}
+
+hal::CanFrame make_est_route(const Outputs& o, std::uint8_t alive_counter) {
+  bus::Est_Route m{};
+  m.RouteSocAtEnd_pct = o.route_end_soc * 100.0f;
+  m.RouteCanComplete = o.route_can_complete ? 1u : 0u;
+  m.RouteEnergyToGo_kWh = o.route_energy_kWh;
+  bus::Est_Route::Raw raw = raw_of(m);
+  // Set at the raw level: the DBC range [0|1] would saturate a physical 3 to Yes.
+  if (!o.route_valid) raw.RouteCanComplete = bus::Est_Route::Meta::RouteCanComplete::kNotAvailable;
+  return frame_of<bus::Est_Route>(raw, alive_counter);
+}
+
+hal::CanFrame make_est_status(const Outputs& o, std::uint32_t faults, const estimator::FaultCounters& counters,
+                              std::uint8_t alive_counter) {
+  std::uint8_t stale = 0, range = 0, jump = 0;
+  for (std::size_t i = 0; i < estimator::kSignalCount; ++i) {
+    const auto s = static_cast<Signal>(i);
+    if ((faults & estimator::fault_bit(s, SignalFault::kStale)) != 0) stale |= mask_bit(s);
+    if ((faults & estimator::fault_bit(s, SignalFault::kRange)) != 0) range |= mask_bit(s);
+    if ((faults & estimator::fault_bit(s, SignalFault::kJump)) != 0) jump |= mask_bit(s);
+  }
+  bus::Est_Status m{};
+  m.FaultStale = stale != 0 ? 1u : 0u;
+  m.FaultOutOfRange = range != 0 ? 1u : 0u;
+  m.FaultImplausibleJump = jump != 0 ? 1u : 0u;
+  m.FaultTimeBackwards = (faults & estimator::kFaultTimeBackwards) != 0 ? 1u : 0u;
+  m.CurrentSource = static_cast<std::uint8_t>(o.current_source);  // 0 measured, 1 eq. 17, 2 model
+  m.StaleSignalMask = stale;
+  m.OutOfRangeSignalMask = range;
+  m.JumpSignalMask = jump;
+  m.TickOverrunCount = counters.overrun > 0xFFFFu ? std::uint16_t{0xFFFF} : static_cast<std::uint16_t>(counters.overrun);
+  return frame_of(m, alive_counter);
+}
+
+hal::CanFrame make_est_fault_counters(const estimator::FaultCounters& counters, std::uint32_t decode_errors,
+                                      std::uint8_t alive_counter) {
+  std::uint64_t sums[estimator::kSignalFaultCount] = {};
+  for (const auto& per_signal : counters.signal) {
+    for (std::size_t f = 0; f < estimator::kSignalFaultCount; ++f) sums[f] += per_signal[f];
+  }
+  bus::Est_FaultCounters m{};
+  m.StaleCount = saturate_u8(sums[static_cast<std::size_t>(SignalFault::kStale)]);
+  m.OutOfRangeCount = saturate_u8(sums[static_cast<std::size_t>(SignalFault::kRange)]);
+  m.ImplausibleJumpCount = saturate_u8(sums[static_cast<std::size_t>(SignalFault::kJump)]);
+  m.TimeBackwardsCount = saturate_u8(counters.time_backwards);
+  m.FallbackCount = saturate_u8(counters.current_fallback);
+  m.DecodeErrorCount = saturate_u8(decode_errors);
+  return frame_of(m, alive_counter);
+}
+
+hal::CanFrame make_est_version(const FirmwareVersion& version, std::uint32_t param_hash, std::uint8_t alive_counter) {
+  bus::Est_Version m{};
+  m.FwVersionMajor = version.major;
+  m.FwVersionMinor = version.minor;
+  m.FwVersionPatch = version.patch;
+  m.ParamHash = param_hash;
+  return frame_of(m, alive_counter);
+}
+
+bool OutputSlot::due(std::int64_t now_us, std::uint32_t cycle_ms) {
+  const std::int64_t cycle_us = static_cast<std::int64_t>(cycle_ms) * 1000;
+  if (now_us < next_us_ && next_us_ - now_us <= cycle_us) return false;
+  const bool on_time = now_us >= next_us_ && now_us - next_us_ < cycle_us;
+  next_us_ = on_time ? next_us_ + cycle_us : now_us + cycle_us;
+  return true;
+}
+
+std::uint8_t OutputSlot::take_alive_counter() {
+  const std::uint8_t now = alive_counter_;
+  alive_counter_ = static_cast<std::uint8_t>((alive_counter_ + 1u) & 0x0Fu);
+  return now;
+}
+
+}  // namespace busrange::app

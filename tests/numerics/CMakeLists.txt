@@ -1,3 +1,0 @@
-add_executable(test_numerics test_lookup_table.cpp)
-target_link_libraries(test_numerics PRIVATE busrange_firmware GTest::gtest_main)
-gtest_discover_tests(test_numerics)

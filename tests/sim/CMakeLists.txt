@@ -1,9 +1,0 @@
-add_executable(test_sim_cycles test_drive_cycle.cpp)
-target_link_libraries(test_sim_cycles PRIVATE busrange_sim_cycles busrange_host_warnings GTest::gtest_main)
-target_compile_definitions(test_sim_cycles PRIVATE BUSRANGE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
-gtest_discover_tests(test_sim_cycles)
-
-add_executable(test_sim_config test_vehicle_toml.cpp test_param_hash.cpp)
-target_link_libraries(test_sim_config PRIVATE busrange_sim_config busrange_host_warnings GTest::gtest_main)
-target_compile_definitions(test_sim_config PRIVATE BUSRANGE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
-gtest_discover_tests(test_sim_config)

@@ -1,0 +1,126 @@
+// The accuracy harness of issue 5: the virtual bus's runs streamed into the firmware app
+// (app::EcuApp, the float estimator behind the 10 ms task) and scored against the plant's
+// truth. A range run (~16 h simulated) is never written to disk: each CAN frame the
+// sensors emit goes into a StreamBus, the app ticks every 10 ms of the same virtual time,
+// and a sample (truth and estimator outputs) is kept every second.
+//
+// Scores:
+//  - SoC: |measured - true| against 0.5 pp + the drift the configured current-sensor
+//    errors explain since the last rest correction, accumulated per tick for the current
+//    source the estimator used: (|offset| dt + |gain error| |I_true| dt) / capacity.
+//  - range (range runs): from 10 % of the run's true total distance on, |range_km -
+//    true remaining| against 5 % of the true total; band coverage (low <= true <= high).
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <string>
+#include <vector>
+
+#include "firmware/app/ecu_app.hpp"
+#include "hal/can_bus.hpp"
+#include "sim/vbus/plant/plant_params.hpp"
+#include "sim/vbus/sensors/sensor_params.hpp"
+
+namespace busrange::accuracy {
+
+// A CanBus that delivers queued frames whose timestamp is at or before the cursor;
+// sent frames (the app's Est_* outputs) are counted and dropped.
+class StreamBus final : public hal::CanBus {
+ public:
+  void push(const hal::CanFrame& f) { queue_.push_back(f); }
+  void set_cursor(std::int64_t now_us) { cursor_us_ = now_us; }
+  std::size_t pending() const { return queue_.size(); }
+  std::uint64_t sent() const { return sent_; }
+
+ private:
+  Status DoSend(const hal::CanFrame&) override {
+    ++sent_;
+    return Status::kOk;
+  }
+  Status DoReceive(hal::CanFrame& f, std::uint32_t) override {
+    if (queue_.empty() || queue_.front().timestamp_us > cursor_us_) return Status::kWouldBlock;
+    f = queue_.front();
+    queue_.pop_front();
+    return Status::kOk;
+  }
+  Status DoSetFilters(Span<const hal::CanFilter>) override { return Status::kOk; }
+
+  std::deque<hal::CanFrame> queue_;
+  std::int64_t cursor_us_ = 0;
+  std::uint64_t sent_ = 0;
+};
+
+struct Sample {
+  double t_s = 0;
+  double distance_km = 0;         // true
+  double true_soc = 0;
+  double true_remaining_km = -1;  // range runs only
+  double soc = 0;                 // estimator (measured SoC)
+  double allowance = 0;           // SoC bound at this point: 0.005 + drift
+  double drift = 0;               // the sensor-explained part
+  double range_km = 0, range_low_km = 0, range_high_km = 0;
+  double window_kWh_km = 0, trip_kWh_km = 0, model_kWh_km = 0, expected_kWh_km = 0;
+  int source = 0;
+  int heater_on = 0;                // the estimator's battery-heater state
+  double heater_remaining_kWh = 0;
+};
+
+struct RunScore {
+  std::string name;
+  double true_total_km = 0;
+  double duration_s = 0;
+  double max_soc_error_pp = 0;       // max |soc - true|
+  double soc_margin_pp = 1e9;        // min (allowance - |error|) over the run (< 0: bound broken)
+  double allowance_at_worst_pp = 0;  // the allowance where the margin is smallest
+  double worst_soc_t_s = 0;
+  double final_allowance_pp = 0;
+  double max_range_error_pct = 0;    // max |range - true remaining| / total, from 10 % on
+  double worst_range_t_s = 0;
+  double mean_range_error_pct = 0;   // signed mean, from 10 % on
+  double band_coverage = 0;          // fraction of points from 10 % on inside the band
+  double mean_band_width_pct = 0;    // mean (high - low) / total
+  std::uint64_t range_points = 0;
+  std::uint64_t fallback_ticks = 0;  // ticks not on the battery current
+  double wall_s = 0;
+  std::vector<Sample> samples;
+};
+
+// The SoC allowance: 0.5 pp plus the drift per tick of the source the estimator counted.
+class DriftAllowance {
+ public:
+  DriftAllowance(const sim::SensorParams& s, double capacity_As) : s_(s), capacity_As_(capacity_As) {}
+  // One tick: the true battery current (and the true inverter currents for eq. 17).
+  void add(estimator::CurrentSource src, double i_batt, double i_motor, double i_aux, double dt);
+  void reset() { drift_As_ = 0; }
+  double drift() const { return drift_As_ / capacity_As_; }
+  double allowance() const { return 0.005 + drift(); }
+
+ private:
+  sim::SensorParams s_;
+  double capacity_As_;
+  double drift_As_ = 0;
+};
+
+struct RangeRunSpec {
+  std::string name;
+  std::string plant_file;  // empty: the built-in plant
+  std::string cycle = "CYC_OCC";
+  double layover_s = 300;
+  std::uint64_t seed = 1;
+  double initial_soc = 0.95;
+};
+
+// Streams a range run into the app. Throws on setup errors.
+RunScore run_range_streamed(const RangeRunSpec& spec);
+
+// Replays a bundled candump log through the app and scores the SoC against its truth CSV.
+// Cold start: no NV record (the SoC comes from the first voltage). Warm start: the record
+// of a key-off 60 s before the log, holding the true SoC (no OCV snap: shorter than a rest).
+RunScore replay_log(const std::string& name, const std::string& log_path, const std::string& truth_path,
+                    const std::string& plant_file, bool warm_start);
+
+// Writes the samples (every `every`-th) as CSV, for the figures.
+void write_samples_csv(const RunScore& s, const std::string& path, int every = 10);
+
+}  // namespace busrange::accuracy

@@ -1,0 +1,49 @@
+# Hardware in the loop on vcan (docs/hal.md). The host kernel has no CAN, so each test boots
+# Debian's kernel in QEMU (TCG, no KVM needed) with the host's / over 9p (vm/run-in-vm.sh);
+# User-Mode Linux only where there is no qemu-system-x86_64 (it cannot start programs on
+# hosts with AVX-512/AMX). Exit 77 (skipped) only when the VM cannot boot at all; failing
+# tests fail.
+find_program(BUSRANGE_QEMU_X86_64 qemu-system-x86_64)
+find_program(BUSRANGE_LINUX_UML linux.uml)
+
+# The guest's kernel: Debian's linux-image-*-amd64 unpacked (not installed) by
+# tools/fetch-vm-kernel.sh, which tools/setup-debian.sh runs. hil_vm_kernel runs it again
+# before the VM tests (a no-op when it is there: a fresh build/ downloads it, about 71 MB);
+# it skips when it cannot download, and the VM tests then skip too unless /boot has a kernel.
+set(BUSRANGE_VM_KERNEL_DIR "${PROJECT_SOURCE_DIR}/build/vm-kernel" CACHE PATH
+  "where tools/fetch-vm-kernel.sh unpacks the kernel for the hil VM tests")
+if(BUSRANGE_QEMU_X86_64)
+  add_test(NAME hil_vm_kernel
+    COMMAND bash ${PROJECT_SOURCE_DIR}/tools/fetch-vm-kernel.sh --dest ${BUSRANGE_VM_KERNEL_DIR})
+  set_tests_properties(hil_vm_kernel PROPERTIES LABELS hil FIXTURES_SETUP hil_vm_kernel
+    SKIP_RETURN_CODE 77 TIMEOUT 900)
+endif()
+
+# The CanBus contract and the cansend/candump interop suites on vcan0 (one boot for both).
+if(BUSRANGE_QEMU_X86_64)
+  add_test(NAME hal_contract_socketcan_vcan
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/vm/run-in-vm.sh
+      --workdir ${CMAKE_CURRENT_BINARY_DIR}/vm-hal-contract --timeout 240
+      --share ${PROJECT_SOURCE_DIR} --share ${PROJECT_BINARY_DIR} --
+      $<TARGET_FILE:test_hal_contract> --gtest_filter=*socketcan*:SocketCanInterop.*)
+  set_tests_properties(hal_contract_socketcan_vcan PROPERTIES LABELS hil SKIP_RETURN_CODE 77 TIMEOUT 300
+    FIXTURES_REQUIRED hil_vm_kernel ENVIRONMENT BUSRANGE_VM_KERNEL_DIR=${BUSRANGE_VM_KERNEL_DIR})
+elseif(BUSRANGE_LINUX_UML)
+  add_test(NAME hal_contract_socketcan_vcan
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/uml/run-in-uml.sh
+      --workdir ${CMAKE_CURRENT_BINARY_DIR}/uml-hal-contract --timeout 60 --
+      $<TARGET_FILE:test_hal_contract> --gtest_filter=*socketcan*:SocketCanInterop.*)
+  set_tests_properties(hal_contract_socketcan_vcan PROPERTIES LABELS hil SKIP_RETURN_CODE 77 TIMEOUT 90)
+endif()
+
+# The firmware: busrange-ecu --can vcan0 inside one VM boot, fed by canplayer with 30 s of
+# the dyno demo log at its own pace, its Est_* frames checked by
+# tests/system/replay/check_outputs.py on the host.
+if(BUSRANGE_QEMU_X86_64 AND BUSRANGE_ORACLE_PYTHON)
+  add_test(NAME ecu_replay_vcan
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/ecu_replay_vcan.sh --ecu $<TARGET_FILE:busrange-ecu>
+      --workdir ${CMAKE_CURRENT_BINARY_DIR}/ecu-replay-vcan --seconds 30 --timeout 150
+      --share ${PROJECT_BINARY_DIR})
+  set_tests_properties(ecu_replay_vcan PROPERTIES LABELS hil SKIP_RETURN_CODE 77 TIMEOUT 200
+    FIXTURES_REQUIRED hil_vm_kernel ENVIRONMENT BUSRANGE_VM_KERNEL_DIR=${BUSRANGE_VM_KERNEL_DIR})
+endif()

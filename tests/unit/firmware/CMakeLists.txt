@@ -1,0 +1,5 @@
+add_subdirectory(numerics)
+add_subdirectory(model)
+add_subdirectory(vehicle)
+add_subdirectory(estimator)
+add_subdirectory(app)

@@ -1,0 +1,213 @@
+// The 10 ms task on a loopback bus: input frames encoded with the generated DBC code go
+// in, the Est_* frames come out at their cycle times with alive counter and checksum.
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "dbc/busrange_dbc_bus.hpp"
+#include "dbc/runtime.hpp"
+#include "firmware/app/ecu_app.hpp"
+#include "hal/loopback/loopback_can_bus.hpp"
+#include "hal/nv_storage.hpp"
+#include "tests/support/bus_frames.hpp"
+
+namespace busrange::app {
+namespace {
+
+namespace bus = dbc::bus;
+
+template <typename M>
+hal::CanFrame frame_of(const M& m) {
+  Status encoded = Status::kOk;
+  const hal::CanFrame f = busrange::testing::frame_of(m, &encoded);
+  EXPECT_EQ(encoded, Status::kOk);
+  return f;
+}
+
+struct Rig {
+  hal::LoopbackCanBus<512> ecu_side;
+  hal::LoopbackCanBus<8192> test_side;
+  hal::MemoryNvStorage<64> nv;
+  std::int64_t now_us = 1'700'000'000'000'000;
+  std::int64_t tick_count = 0;
+  // What the simulated nodes send
+  float current_A = 100.0f;
+  float voltage_V = 600.0f;
+  float speed_kph = 36.0f;
+  std::uint8_t key = 2;
+  bool send_current = true;
+  bool send_speed = true;
+  std::vector<hal::CanFrame> out;
+
+  Rig() { ecu_side.ConnectTo(test_side); }
+
+  // One 10 ms tick: inputs due at this tick, the app's tick, the outputs collected.
+  void tick(EcuApp& app) {
+    if (send_current) {
+      bus::BMS_BattCurrent c{};
+      c.BattCurrent_A = current_A;
+      EXPECT_EQ(test_side.Send(frame_of(c)), Status::kOk);
+    }
+    bus::DcDc_Voltage v{};
+    v.DcDcVoltage_V = voltage_V;
+    EXPECT_EQ(test_side.Send(frame_of(v)), Status::kOk);
+    if (tick_count % 10 == 0) {
+      if (send_speed) {
+        bus::VehicleSpeed s{};
+        s.VehicleSpeed_kph = speed_kph;
+        EXPECT_EQ(test_side.Send(frame_of(s)), Status::kOk);
+      }
+      bus::Body_Status b{};
+      b.KeyState = key;
+      b.AmbientTemp_degC = 20.0f;
+      EXPECT_EQ(test_side.Send(frame_of(b)), Status::kOk);
+    }
+    EXPECT_EQ(app.tick(now_us), Status::kOk);
+    hal::CanFrame f;
+    while (test_side.TryReceive(f) == Status::kOk) out.push_back(f);
+    now_us += kTickPeriod_us;
+    ++tick_count;
+  }
+  template <typename M>
+  std::vector<M> received() const {
+    std::vector<M> r;
+    for (const auto& f : out) {
+      if (f.id != M::kId) continue;
+      M m{};
+      EXPECT_EQ(bus::decode(Span<const std::uint8_t>(f.data.data(), f.length), m), Status::kOk);
+      r.push_back(m);
+    }
+    return r;
+  }
+};
+
+void store_soc(hal::NvStorage& nv, double soc) {
+  estimator::PersistentState s;
+  s.soc = soc;
+  s.capacity_As = kXcelsiorCharge40.capacity_As();
+  std::array<std::uint8_t, estimator::kNvRecordSize> buf{};
+  ASSERT_TRUE(estimator::encode_nv_record(s, buf).ok());
+  ASSERT_EQ(nv.Write(Span<const std::uint8_t>(buf.data(), buf.size())), Status::kOk);
+}
+
+TEST(EcuApp, OutputsAtTheirCycleTimesWithAliveCounterAndChecksum) {
+  Rig rig;
+  store_soc(rig.nv, 0.8);
+  EcuApp app(kXcelsiorCharge40, rig.ecu_side, rig.nv);
+  ASSERT_EQ(app.power_up(rig.now_us), Status::kOk);
+  for (int k = 0; k < 200; ++k) rig.tick(app);  // 2 s
+  const auto soc = rig.received<bus::Est_Soc>();
+  ASSERT_EQ(soc.size(), 20u);  // 100 ms
+  EXPECT_EQ(rig.received<bus::Est_Range>().size(), 2u);  // 1 s
+  EXPECT_EQ(rig.received<bus::Est_Status>().size(), 20u);
+  for (std::size_t i = 0; i < soc.size(); ++i) EXPECT_EQ(soc[i].AliveCounter, i % 16) << i;
+  for (const auto& f : rig.out) {
+    EXPECT_EQ(f.data[7], dbc::frame_checksum(f.id, f.data.data(), 8)) << std::hex << f.id;
+  }
+  // 100 A for 2 s (the first tick has dt = 0): by hand, in the frame's 0.0025 % steps.
+  const double expected_pct = (0.8 - 100.0 * 1.99 / kXcelsiorCharge40.capacity_As()) * 100.0;
+  EXPECT_NEAR(soc.back().SocMeasured_pct, expected_pct, 0.0025);
+  EXPECT_EQ(rig.received<bus::Est_Status>().back().CurrentSource, 0u);
+  EXPECT_EQ(rig.received<bus::Est_Status>().back().StaleSignalMask & 0x4Fu, 0x06u);  // no inverter frames
+  const auto energy = rig.received<bus::Est_Energy>();
+  ASSERT_FALSE(energy.empty());
+  EXPECT_NEAR(energy.back().TripDistance_km, 10.0 * 0.99 / 1000.0, 0.05);
+}
+
+TEST(EcuApp, StaleSpeedAndLostCurrentShowInTheStatus) {
+  Rig rig;
+  store_soc(rig.nv, 0.8);
+  EcuApp app(kXcelsiorCharge40, rig.ecu_side, rig.nv);
+  ASSERT_EQ(app.power_up(rig.now_us), Status::kOk);
+  for (int k = 0; k < 100; ++k) rig.tick(app);
+  rig.send_speed = false;
+  rig.send_current = false;
+  rig.out.clear();
+  for (int k = 0; k < 50; ++k) rig.tick(app);  // 500 ms > 4 speed cycles
+  const auto st = rig.received<bus::Est_Status>().back();
+  EXPECT_EQ(st.FaultStale, 1u);
+  EXPECT_NE(st.StaleSignalMask & (1u << 6), 0u);  // VehicleSpeed
+  EXPECT_NE(st.StaleSignalMask & (1u << 0), 0u);  // BattCurrent
+  EXPECT_EQ(st.CurrentSource, 2u);  // no inverter currents either: the model
+  for (const auto& f : rig.out) EXPECT_EQ(f.data[7], dbc::frame_checksum(f.id, f.data.data(), 8));
+}
+
+// RouteId 0 means "no route" (docs/can.md): not a fault, and Est_Route says NotAvailable.
+TEST(EcuApp, NoRouteIsNotAFault) {
+  Rig rig;
+  store_soc(rig.nv, 0.8);
+  EcuApp app(kXcelsiorCharge40, rig.ecu_side, rig.nv);
+  ASSERT_EQ(app.power_up(rig.now_us), Status::kOk);
+  for (int k = 0; k < 300; ++k) {
+    if (k % 100 == 0) {
+      bus::Route_Command r{};
+      r.RouteId = 0;
+      r.RouteDistanceToGo_km = 0.0f;
+      EXPECT_EQ(rig.test_side.Send(frame_of(r)), Status::kOk);
+    }
+    rig.tick(app);
+  }
+  const auto st = rig.received<bus::Est_Status>().back();
+  EXPECT_EQ(st.FaultOutOfRange, 0u);
+  EXPECT_EQ(st.OutOfRangeSignalMask & 0x80u, 0u);  // bit 7: route and the other inputs
+  EXPECT_EQ(st.StaleSignalMask & 0x80u, 0u);
+  const hal::CanFrame* route = nullptr;
+  for (const auto& f : rig.out) {
+    if (f.id == bus::Est_Route::kId) route = &f;
+  }
+  ASSERT_NE(route, nullptr);
+  bus::Est_Route::Raw raw{};
+  ASSERT_EQ(bus::unpack(Span<const std::uint8_t>(route->data.data(), route->length), raw), Status::kOk);
+  EXPECT_EQ(raw.RouteCanComplete, bus::Est_Route::Meta::RouteCanComplete::kNotAvailable);
+}
+
+TEST(EcuApp, KeyOffWritesTheRecordAndKeyOnRestoresIt) {
+  Rig rig;
+  store_soc(rig.nv, 0.6);
+  double soc_at_key_off = 0;
+  {
+    EcuApp app(kXcelsiorCharge40, rig.ecu_side, rig.nv);
+    ASSERT_EQ(app.power_up(rig.now_us), Status::kOk);
+    for (int k = 0; k < 300; ++k) rig.tick(app);
+    rig.key = 0;
+    for (int k = 0; k < 20; ++k) rig.tick(app);
+    EXPECT_EQ(app.counters().nv_writes, 1u);
+    soc_at_key_off = static_cast<double>(app.estimator().outputs().soc);
+  }
+  std::array<std::uint8_t, 64> buf{};
+  std::size_t n = 0;
+  ASSERT_EQ(rig.nv.Read(Span<std::uint8_t>(buf.data(), buf.size()), n), Status::kOk);
+  const auto rec = estimator::decode_nv_record(Span<const std::uint8_t>(buf.data(), n));
+  ASSERT_TRUE(rec.ok());
+  // Saved at the key-off tick; 19 more ticks at 100 A followed (19 As = 6.3e-6 of SoC).
+  EXPECT_NEAR(rec.value().soc, soc_at_key_off + 19.0 / kXcelsiorCharge40.capacity_As(), 1e-6);
+  EXPECT_LT(rec.value().soc, 0.6);
+  // Key-on 8 h later: the pack rested, its voltage says 0.55.
+  rig.now_us += 8LL * 3600 * 1'000'000;
+  rig.current_A = 10.0f;
+  rig.voltage_V = static_cast<float>(kXcelsiorCharge40.pack_ocv_V(0.55) - 10.0 * 1.5e-3);
+  rig.key = 2;
+  EcuApp app(kXcelsiorCharge40, rig.ecu_side, rig.nv);
+  ASSERT_EQ(app.power_up(rig.now_us), Status::kOk);
+  rig.tick(app);
+  EXPECT_NEAR(app.estimator().outputs().soc, 0.55, 1e-4);
+}
+
+TEST(EcuApp, WrongLengthAndUnknownFramesAreCounted) {
+  Rig rig;
+  EcuApp app(kXcelsiorCharge40, rig.ecu_side, rig.nv);
+  EXPECT_EQ(app.power_up(rig.now_us), Status::kNotFound);
+  hal::CanFrame f = frame_of(bus::BMS_BattCurrent{});
+  f.length = 4;
+  EXPECT_EQ(rig.test_side.Send(f), Status::kOk);
+  hal::CanFrame other;
+  other.id = 0x123;
+  other.length = 8;
+  EXPECT_EQ(rig.test_side.Send(other), Status::kOk);
+  rig.tick(app);
+  EXPECT_EQ(app.counters().decode_errors, 1u);
+  EXPECT_EQ(app.counters().frames_unknown, 1u);
+}
+
+}  // namespace
+}  // namespace busrange::app

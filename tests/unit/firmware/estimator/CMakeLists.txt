@@ -1,0 +1,8 @@
+add_executable(test_estimator test_estimator.cpp test_faults.cpp test_power_cycle.cpp)
+target_link_libraries(test_estimator PRIVATE busrange_firmware busrange_hal busrange_host_warnings GTest::gtest_main)
+gtest_discover_tests(test_estimator)
+
+# No heap after initialisation: allocations counted by tests/support/allocation_counter.
+add_executable(test_estimator_no_heap test_no_heap.cpp)
+target_link_libraries(test_estimator_no_heap PRIVATE busrange_firmware busrange_test_allocation_counter GTest::gtest)
+gtest_discover_tests(test_estimator_no_heap)

@@ -1,0 +1,215 @@
+// Faults: each flagged within 4 cycle times of the last good frame, with its own
+// counter; outputs stay finite; the current source falls back in the stated order.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "firmware/estimator/estimator.hpp"
+#include "tests/unit/firmware/estimator/synthetic.hpp"
+
+namespace busrange::estimator {
+namespace {
+
+using test::BusState;
+using test::Driver;
+using test::kDt;
+using test::record_for;
+
+Estimator<double> restored(double soc) {
+  Estimator<double> est(kXcelsiorCharge40, EstimatorConfig{});
+  const auto rec = record_for(soc);
+  EXPECT_EQ(est.restore(Span<const std::uint8_t>(rec.data(), rec.size()), 0.0), Status::kOk);
+  return est;
+}
+
+void expect_finite(const EstimatorOutputs<double>& o) {
+  for (double v : {o.soc, o.soc_model, o.capacity_Ah, o.soh, o.battery_current_A, o.model_current_A,
+                   o.battery_voltage_V, o.accel_m_s2, o.consumed_kWh, o.regenerated_kWh, o.distance_km,
+                   o.trip_kWh_per_km, o.window_kWh_per_km, o.model_kWh_per_km, o.expected_kWh_per_km,
+                   o.usable_kWh, o.range_km, o.range_low_km, o.range_high_km, o.route_end_soc}) {
+    ASSERT_TRUE(std::isfinite(v));
+  }
+  EXPECT_GE(o.soc, 0.0);
+  EXPECT_LE(o.soc, 1.0);
+  EXPECT_LE(o.range_km, 5000.0);
+}
+
+class StaleSignal : public ::testing::TestWithParam<Signal> {};
+
+TEST_P(StaleSignal, FlaggedAfterThreeAndWithinFourCycles) {
+  const Signal s = GetParam();
+  const EstimatorConfig c;
+  const double cycle = c.signals[index(s)].cycle_s;
+  auto est = restored(0.8);
+  Driver<double> drv;
+  BusState bus;
+  bus[Signal::kVehicleSpeed] = 5.0;
+  bus[Signal::kBatteryCurrent] = 50.0;
+  bus[Signal::kMotorInverterCurrent] = 40.0;
+  bus[Signal::kAuxInverterCurrent] = 10.0;
+  bus[Signal::kRouteDistanceToGo] = 1000.0;
+  // Ticks 0..200: the last one (200) is a multiple of every cycle, so all signals are sent.
+  auto out = drv.run(est, bus, 2.0 + kDt);
+  EXPECT_EQ(out.faults & fault_bit(s, SignalFault::kStale), 0u);
+  bus.present[index(s)] = false;
+  double flagged_after = -1;
+  for (int k = 1; k <= static_cast<int>(5 * cycle / kDt); ++k) {
+    out = drv.run(est, bus, kDt);
+    if (flagged_after < 0 && (out.faults & fault_bit(s, SignalFault::kStale)) != 0) flagged_after = k * kDt;
+    expect_finite(out);
+  }
+  EXPECT_GT(flagged_after, 3 * cycle - 1e-9) << to_string(s);
+  EXPECT_LE(flagged_after, 4 * cycle + 1e-9) << to_string(s);
+  EXPECT_EQ(est.counters().signal[index(s)][0], 1u);
+  // Another signal is unaffected.
+  const Signal other = s == Signal::kBatteryVoltage ? Signal::kVehicleSpeed : Signal::kBatteryVoltage;
+  EXPECT_EQ(out.faults & fault_bit(other, SignalFault::kStale), 0u);
+}
+
+INSTANTIATE_TEST_SUITE_P(EverySignal, StaleSignal,
+                         ::testing::Values(Signal::kVehicleSpeed, Signal::kBatteryCurrent, Signal::kBatteryVoltage,
+                                           Signal::kBatteryTemperature, Signal::kMotorInverterCurrent,
+                                           Signal::kAuxInverterCurrent, Signal::kRouteDistanceToGo));
+
+// The age starts at the frame's own timestamp: a 100 ms signal whose frame was 0.255 s
+// old when the tick took it is stale (age > 3 x 0.1 s) on the 5th 10 ms tick after
+// (0.255 + 0.05 = 0.305), not on the 4th (0.295); counted from the tick it would be the
+// 30th-31st. A negative or NaN age counts as 0.
+TEST(SignalMonitorAge, StaleCountedFromTheFrameTimestamp) {
+  SignalMonitor<double> m(SignalLimits{0.1, 0.0, 40.0, 0.0});
+  SignalSample<double> s{5.0, true, true, 0.255};
+  m.update(s, 0.01);
+  ASSERT_TRUE(m.accepted());
+  EXPECT_DOUBLE_EQ(m.age_s(), 0.255);
+  s.fresh = false;
+  for (int k = 1; k <= 4; ++k) {
+    m.update(s, 0.01);
+    EXPECT_FALSE(m.stale()) << k;
+  }
+  m.update(s, 0.01);
+  EXPECT_TRUE(m.stale());
+  EXPECT_EQ(m.count(SignalFault::kStale), 1u);
+  for (double bad : {-0.5, std::nan("")}) {
+    SignalMonitor<double> n(SignalLimits{0.1, 0.0, 40.0, 0.0});
+    n.update(SignalSample<double>{5.0, true, true, bad}, 0.01);
+    EXPECT_EQ(n.age_s(), 0.0);
+  }
+}
+
+TEST(EstimatorFaults, MissingFromPowerUpGoesStale) {
+  auto est = restored(0.8);
+  Driver<double> drv;
+  BusState bus;
+  bus.present[index(Signal::kVehicleSpeed)] = false;
+  const auto out = drv.run(est, bus, 0.4);
+  EXPECT_NE(out.faults & fault_bit(Signal::kVehicleSpeed, SignalFault::kStale), 0u);
+}
+
+TEST(EstimatorFaults, OutOfRangeIsRejectedAndCounted) {
+  auto est = restored(0.8);
+  Driver<double> drv;
+  BusState bus;
+  bus[Signal::kVehicleSpeed] = 5.0;
+  drv.run(est, bus, 1.0);
+  bus[Signal::kVehicleSpeed] = 55.0;  // DBC range 0..40
+  const auto out = drv.run(est, bus, 0.1);
+  EXPECT_NE(out.faults & fault_bit(Signal::kVehicleSpeed, SignalFault::kRange), 0u);
+  EXPECT_EQ(est.counters().signal[index(Signal::kVehicleSpeed)][1], 1u);
+  EXPECT_EQ(est.monitor(Signal::kVehicleSpeed).value(), 5.0);
+  // The decoder's own verdict counts too.
+  EstimatorInputs<double> in = drv.inputs(bus);
+  in[Signal::kBatteryCurrent] = {10.0, true, false};
+  EXPECT_NE(est.step(in, kDt).faults & fault_bit(Signal::kBatteryCurrent, SignalFault::kRange), 0u);
+}
+
+TEST(EstimatorFaults, ImplausibleJumpIsRejectedThenANewLevelAccepted) {
+  auto est = restored(0.8);
+  Driver<double> drv;
+  BusState bus;
+  bus[Signal::kVehicleSpeed] = 5.0;
+  drv.run(est, bus, 1.0);
+  bus[Signal::kVehicleSpeed] = 15.0;  // +10 m/s in 100 ms
+  auto out = drv.run(est, bus, 0.1);
+  EXPECT_NE(out.faults & fault_bit(Signal::kVehicleSpeed, SignalFault::kJump), 0u);
+  EXPECT_EQ(est.monitor(Signal::kVehicleSpeed).value(), 5.0);
+  out = drv.run(est, bus, 0.2);  // the third sample in a row at the new level is taken
+  EXPECT_EQ(out.faults & fault_bit(Signal::kVehicleSpeed, SignalFault::kJump), 0u);
+  EXPECT_EQ(est.monitor(Signal::kVehicleSpeed).value(), 15.0);
+  EXPECT_EQ(est.counters().signal[index(Signal::kVehicleSpeed)][2], 2u);
+}
+
+TEST(EstimatorFaults, TimeGoingBackwardsIntegratesNothing) {
+  auto est = restored(0.8);
+  Driver<double> drv;
+  BusState bus;
+  bus[Signal::kBatteryCurrent] = 300.0;
+  auto out = drv.run(est, bus, 1.0);
+  const double soc = out.soc;
+  out = est.step(drv.inputs(bus), -0.5);
+  EXPECT_NE(out.faults & kFaultTimeBackwards, 0u);
+  EXPECT_EQ(out.soc, soc);
+  EXPECT_EQ(est.counters().time_backwards, 1u);
+  out = est.step(drv.inputs(bus), NAN);
+  EXPECT_EQ(est.counters().time_backwards, 2u);
+  out = est.step(drv.inputs(bus), kDt);
+  EXPECT_EQ(out.faults & kFaultTimeBackwards, 0u);
+}
+
+TEST(EstimatorFaults, OverrunIsFlaggedOnceAndCounted) {
+  auto est = restored(0.8);
+  Driver<double> drv;
+  BusState bus;
+  est.note_overrun();
+  EXPECT_NE(est.step(drv.inputs(bus), kDt).faults & kFaultOverrun, 0u);
+  EXPECT_EQ(est.step(drv.inputs(bus), kDt).faults & kFaultOverrun, 0u);
+  EXPECT_EQ(est.counters().overrun, 1u);
+}
+
+TEST(EstimatorFaults, GarbageInputsGiveFiniteBoundedOutputs) {
+  auto est = restored(0.8);
+  Driver<double> drv;
+  BusState bus;
+  for (int k = 0; k < 2000; ++k) {
+    EstimatorInputs<double> in = drv.inputs(bus);
+    for (auto& s : in.signals) {
+      s.fresh = true;
+      s.value = k % 3 == 0 ? NAN : (k % 3 == 1 ? 1e30 : -1e30);
+    }
+    const double dt = k % 7 == 0 ? 1e9 : kDt;
+    expect_finite(est.step(in, dt));
+  }
+}
+
+TEST(EstimatorFaults, CurrentFallsBackToInvertersThenModel) {
+  auto est = restored(0.8);
+  Driver<double> drv;
+  BusState bus;
+  bus[Signal::kVehicleSpeed] = 10.0;
+  bus[Signal::kBatteryCurrent] = 150.0;
+  bus[Signal::kMotorInverterCurrent] = 120.0;
+  bus[Signal::kAuxInverterCurrent] = 12.0;
+  auto out = drv.run(est, bus, 1.0);
+  EXPECT_EQ(out.current_source, CurrentSource::kBattery);
+  EXPECT_EQ(out.battery_current_A, 150.0);
+  EXPECT_EQ(out.faults & kFaultCurrentFallback, 0u);
+
+  bus.present[index(Signal::kBatteryCurrent)] = false;
+  out = drv.run(est, bus, 0.05);
+  EXPECT_EQ(out.current_source, CurrentSource::kInverters);
+  EXPECT_EQ(out.battery_current_A, 132.0);  // eq. 17: I_M-Inv + I_aux-Inv
+  EXPECT_NE(out.faults & kFaultCurrentFallback, 0u);
+
+  bus.present[index(Signal::kMotorInverterCurrent)] = false;
+  out = drv.run(est, bus, 0.05);
+  EXPECT_EQ(out.current_source, CurrentSource::kModel);
+  EXPECT_EQ(out.battery_current_A, out.model_current_A);
+  EXPECT_GT(out.model_current_A, 10.0);  // 10 m/s cruise draws traction current
+  EXPECT_EQ(est.counters().current_fallback, 1u);
+
+  bus.present.fill(true);
+  out = drv.run(est, bus, 0.05);
+  EXPECT_EQ(out.current_source, CurrentSource::kBattery);
+}
+
+}  // namespace
+}  // namespace busrange::estimator

@@ -1,0 +1,106 @@
+// Power cycle: key-off stores the SoC (NvStorage), the pack rests, key-on restores it
+// and corrects it from OCV. And the record's format: versioned, CRC-checked.
+#include <gtest/gtest.h>
+
+#include "firmware/estimator/estimator.hpp"
+#include "hal/nv_storage.hpp"
+#include "tests/unit/firmware/estimator/synthetic.hpp"
+
+namespace busrange::estimator {
+namespace {
+
+using test::BusState;
+using test::Driver;
+using test::pack_ocv;
+using test::record_for;
+
+TEST(NvRecord, RoundTripsAndRejectsCorruption) {
+  PersistentState s;
+  s.soc = 0.654321;
+  s.capacity_As = 2.9e6;
+  s.charge_since_anchor_uAs = -123456789;
+  s.anchor_soc = 0.9;
+  s.saved_at_us = 1700000000000000;
+  std::array<std::uint8_t, kNvRecordSize> buf{};
+  ASSERT_EQ(encode_nv_record(s, buf).value_or(0), kNvRecordSize);
+  const auto r = decode_nv_record(Span<const std::uint8_t>(buf.data(), buf.size()));
+  ASSERT_TRUE(r.ok());
+  EXPECT_NEAR(r.value().soc, s.soc, 1e-9);
+  EXPECT_NEAR(r.value().capacity_As, s.capacity_As, 1e-6);
+  EXPECT_EQ(r.value().charge_since_anchor_uAs, s.charge_since_anchor_uAs);
+  EXPECT_NEAR(r.value().anchor_soc, 0.9, 1e-9);
+  EXPECT_EQ(r.value().saved_at_us, s.saved_at_us);
+  for (std::size_t i = 0; i < kNvRecordSize; ++i) {  // any flipped bit is caught
+    auto bad = buf;
+    bad[i] ^= 0x10;
+    EXPECT_EQ(decode_nv_record(Span<const std::uint8_t>(bad.data(), bad.size())).status(), Status::kParseError) << i;
+  }
+  EXPECT_EQ(decode_nv_record(Span<const std::uint8_t>(buf.data(), 10)).status(), Status::kParseError);
+  std::array<std::uint8_t, 8> small{};
+  EXPECT_EQ(encode_nv_record(s, small).status(), Status::kBufferTooSmall);
+  // CRC-32 check value ("123456789" -> 0xCBF43926).
+  const std::uint8_t check[] = {'1', '2', '3', '4', '5', '6', '7', '8', '9'};
+  EXPECT_EQ(crc32(check, 9), 0xCBF43926u);
+}
+
+std::array<std::uint8_t, kNvRecordSize> key_off(const Estimator<double>& est, hal::NvStorage& nv) {
+  std::array<std::uint8_t, kNvRecordSize> buf{};
+  EXPECT_TRUE(encode_nv_record(est.persistent_state(0), buf).ok());
+  EXPECT_EQ(nv.Write(Span<const std::uint8_t>(buf.data(), buf.size())), Status::kOk);
+  return buf;
+}
+
+Status key_on(Estimator<double>& est, hal::NvStorage& nv, double off_s) {
+  std::array<std::uint8_t, 64> buf{};
+  std::size_t n = 0;
+  const Status s = nv.Read(Span<std::uint8_t>(buf.data(), buf.size()), n);
+  if (s != Status::kOk) return s;
+  return est.restore(Span<const std::uint8_t>(buf.data(), n), off_s);
+}
+
+TEST(PowerCycle, RestoresTheStoredSocAndCorrectsItByOcvAfterARest) {
+  hal::MemoryNvStorage<64> nv;
+  const EstimatorConfig c;
+  Driver<double> drv(c);
+  BusState bus;
+  {
+    Estimator<double> day(kXcelsiorCharge40, c);
+    const auto rec = record_for(0.70);
+    ASSERT_EQ(day.restore(Span<const std::uint8_t>(rec.data(), rec.size()), 0.0), Status::kOk);
+    bus[Signal::kBatteryCurrent] = 300.0;
+    bus[Signal::kBatteryVoltage] = 560.0;
+    const double soc = drv.run(day, bus, 600.0).soc;
+    EXPECT_NEAR(soc, 0.70 - 180000.0 / kXcelsiorCharge40.capacity_As(), 1e-9);
+    key_off(day, nv);
+  }
+  // Overnight the pack settles at an OCV that says 0.62 (the count drifted by 2 pp).
+  bus[Signal::kBatteryCurrent] = 12.0;  // aux already on at key-on
+  bus[Signal::kBatteryVoltage] = pack_ocv(0.62) - 12.0 * 1.5e-3;
+  {
+    Estimator<double> morning(kXcelsiorCharge40, c);
+    ASSERT_EQ(key_on(morning, nv, 8 * 3600.0), Status::kOk);
+    EXPECT_NEAR(Driver<double>(c).run(morning, bus, 0.01).soc, 0.62, 1e-5);
+  }
+  // A short stop (2 min off) keeps the stored SoC: the pack has not rested.
+  {
+    Estimator<double> quick(kXcelsiorCharge40, c);
+    ASSERT_EQ(key_on(quick, nv, 120.0), Status::kOk);
+    EXPECT_NEAR(Driver<double>(c).run(quick, bus, 0.01).soc, 0.70 - 180000.0 / kXcelsiorCharge40.capacity_As(), 1e-6);
+  }
+}
+
+TEST(PowerCycle, ACorruptRecordIsFlaggedAndTheVoltageUsed) {
+  hal::MemoryNvStorage<64> nv;
+  std::array<std::uint8_t, kNvRecordSize> junk{};
+  ASSERT_EQ(nv.Write(Span<const std::uint8_t>(junk.data(), junk.size())), Status::kOk);
+  Estimator<double> est(kXcelsiorCharge40, EstimatorConfig{});
+  EXPECT_EQ(key_on(est, nv, 0.0), Status::kParseError);
+  BusState bus;
+  bus[Signal::kBatteryVoltage] = pack_ocv(0.55);
+  const auto out = Driver<double>().run(est, bus, 0.01);
+  EXPECT_NEAR(out.soc, 0.55, 1e-6);
+  EXPECT_NE(out.faults & kFaultNvInvalid, 0u);
+}
+
+}  // namespace
+}  // namespace busrange::estimator

@@ -1,0 +1,3 @@
+add_executable(test_vehicle test_param_hash.cpp)
+target_link_libraries(test_vehicle PRIVATE busrange_firmware GTest::gtest_main)
+gtest_discover_tests(test_vehicle)

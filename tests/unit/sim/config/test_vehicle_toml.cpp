@@ -1,0 +1,219 @@
+// Vehicle files: the bundled ones, overrides, the writer's round trip, and each error.
+#include "sim/config/vehicle_toml.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "firmware/vehicle/param_hash.hpp"
+
+namespace busrange::sim {
+namespace {
+
+const std::string kDataDir = BUSRANGE_DATA_DIR;
+
+// Every field as numbers (a table as size, x..., y...), named, for field-by-field checks.
+struct Flatten {
+  std::vector<std::pair<std::string, std::vector<double>>> fields;
+  void operator()(const char*, const char* name, const double& v) { fields.push_back({name, {v}}); }
+  void operator()(const char*, const char* name, const int& v) { fields.push_back({name, {double(v)}}); }
+  template <std::size_t N>
+  void operator()(const char*, const char* name, const numerics::Table1D<double, N>& t, const char*, const char*) {
+    std::vector<double> v{double(t.size)};
+    for (std::size_t i = 0; i < t.size; ++i) v.push_back(t.x[i]);
+    for (std::size_t i = 0; i < t.size; ++i) v.push_back(t.y[i]);
+    fields.push_back({name, v});
+  }
+};
+
+void expect_same(const VehicleParams& a, const VehicleParams& b) {
+  Flatten fa, fb;
+  visit_vehicle_params(a, fa);
+  visit_vehicle_params(b, fb);
+  ASSERT_EQ(fa.fields.size(), fb.fields.size());
+  for (std::size_t i = 0; i < fa.fields.size(); ++i) {
+    EXPECT_EQ(fa.fields[i].second, fb.fields[i].second) << fa.fields[i].first;
+  }
+  EXPECT_EQ(param_hash(a), param_hash(b));
+}
+
+TEST(VehicleToml, TheBundledDefaultFileIsExactlyTheDefaultBus) {
+  VehicleParams p{};
+  p.curb_mass_kg = 1.0;  // the loader must start from the defaults, not from `out`
+  std::string error;
+  ASSERT_EQ(load_vehicle_file(kDataDir + "/vehicles/xcelsior_charge_ng40.toml", p, error), Status::kOk) << error;
+  expect_same(p, kXcelsiorCharge40);
+  EXPECT_EQ(p.cell_ocv_vs_soc.size, 21u);
+  EXPECT_EQ(p.cell_ocv_vs_soc.y[20], 4.1867);
+  EXPECT_EQ(p.regen_efficiency_vs_soc.x[1], 0.85);
+}
+
+TEST(VehicleToml, TheBundledFileIsWhatTheWriterWrites) {
+  std::ifstream file(kDataDir + "/vehicles/xcelsior_charge_ng40.toml");
+  std::stringstream bundled, written;
+  bundled << file.rdbuf();
+  write_vehicle_toml(kXcelsiorCharge40, written);
+  EXPECT_EQ(bundled.str(), written.str()) << "regenerate data/vehicles/xcelsior_charge_ng40.toml";
+}
+
+TEST(VehicleToml, FullLoadExampleOverridesOnlyThePayload) {
+  VehicleParams p;
+  std::string error;
+  ASSERT_EQ(load_vehicle_file(kDataDir + "/vehicles/xcelsior_full_load.toml", p, error), Status::kOk) << error;
+  EXPECT_EQ(p.payload_kg, 5727.0);
+  p.payload_kg = kXcelsiorCharge40.payload_kg;
+  expect_same(p, kXcelsiorCharge40);
+}
+
+VehicleParams parse_ok(const std::string& text) {
+  VehicleParams p;
+  std::string error;
+  EXPECT_TRUE(parse_vehicle_toml(text, "v.toml", p, error)) << error;
+  return p;
+}
+
+TEST(VehicleToml, OverridesTheKeysGivenAndKeepsTheRest) {
+  const VehicleParams p = parse_ok(
+      "[body]\ncurb_mass_kg = 12000   # an integer for a double\ndrag_coefficient = 0.6\n"
+      "[battery]\ncells_series = 150\n"
+      "cell_ocv_vs_soc = { soc = [0, 0.5, 1], ocv_V = [3.0, 3.7, 4.2] }\n");
+  EXPECT_EQ(p.curb_mass_kg, 12000.0);
+  EXPECT_EQ(p.drag_coefficient, 0.6);
+  EXPECT_EQ(p.cells_series, 150);
+  EXPECT_EQ(p.cell_ocv_vs_soc.size, 3u);
+  EXPECT_EQ(p.cell_ocv_vs_soc(0.75), 3.95);
+  EXPECT_EQ(p.cells_parallel, kXcelsiorCharge40.cells_parallel);
+  EXPECT_EQ(p.frontal_area_m2, kXcelsiorCharge40.frontal_area_m2);
+}
+
+TEST(VehicleToml, AcceptsATableAsItsOwnSection) {
+  const VehicleParams p = parse_ok("[motor.regen_efficiency_vs_soc]\nsoc = [0.0, 1.0]\nefficiency = [0.9, 0.1]\n");
+  EXPECT_EQ(p.regen_efficiency_vs_soc.size, 2u);
+  EXPECT_EQ(p.regen_efficiency_vs_soc(0.5), 0.5);
+}
+
+TEST(VehicleToml, AnEmptyFileIsTheDefaultBus) { expect_same(parse_ok(""), kXcelsiorCharge40); }
+
+// Each field moved off its default by an awkward amount (long mantissas), still valid.
+struct Perturb {
+  void operator()(const char*, const char*, double& v) { v = v * 1.01 + 1e-3 / 3.0; }
+  void operator()(const char*, const char*, int& v) { v += 7; }
+  template <std::size_t N>
+  void operator()(const char*, const char*, numerics::Table1D<double, N>& t, const char*, const char*) {
+    t.size -= 1;
+    for (std::size_t i = 0; i < t.size; ++i) {
+      t.x[i] = t.x[i] / 3.0;
+      t.y[i] = t.y[i] * 0.99 + 1e-3 / 7.0;
+    }
+    for (std::size_t i = t.size; i < N; ++i) t.x[i] = t.y[i] = 0.0;  // the loader zeroes the rest
+  }
+};
+
+TEST(VehicleToml, WhatIsWrittenLoadsBackExactly) {
+  VehicleParams p = kXcelsiorCharge40;
+  Perturb perturb;
+  visit_vehicle_params(p, perturb);
+  ASSERT_EQ(first_invalid_field(p), nullptr);
+  std::stringstream text;
+  write_vehicle_toml(p, text);
+  expect_same(parse_ok(text.str()), p);
+  EXPECT_NE(text.str().find("cells_series = 148  # not given; 440 kWh / 841.13 Ah / 3.716 V (mean cell OCV) = 140.8 "
+                            "(default 141)\n"),
+            std::string::npos)
+      << text.str();
+}
+
+std::string parse_error(const std::string& text) {
+  VehicleParams p = kXcelsiorCharge40;
+  p.payload_kg = 42.0;
+  std::string error;
+  EXPECT_FALSE(parse_vehicle_toml(text, "v.toml", p, error));
+  EXPECT_EQ(p.payload_kg, 42.0);  // untouched on failure
+  return error;
+}
+
+TEST(VehicleTomlErrors, SyntaxErrorsGiveLineAndColumn) {
+  const std::string e = parse_error("[body]\ncurb_mass_kg = 13086.0\npayload_kg = = 3\n");
+  EXPECT_EQ(e.rfind("v.toml:3:", 0), 0u) << e;
+}
+
+TEST(VehicleTomlErrors, UnknownSectionsAndKeys) {
+  EXPECT_EQ(parse_error("[body]\ncurb_mass_kg = 1.0\n[engine]\nbore = 1\n"),
+            "v.toml:3:2: unknown section [engine] (sections: body, wheel, final_drive, motor, inverter, battery, aux, "
+            "range)");
+  EXPECT_EQ(parse_error("[body]\ncurb_mass_kg = 1.0\n  mass = 2.0\n"), "v.toml:3:3: unknown key \"mass\" in [body]");
+  // A real field in the wrong section is unknown there.
+  EXPECT_EQ(parse_error("[wheel]\ncurb_mass_kg = 1.0\n"), "v.toml:2:1: unknown key \"curb_mass_kg\" in [wheel]");
+  EXPECT_EQ(parse_error("[battery]\ncell_ocv_vs_soc = { soc = [0, 1], ocv_V = [3, 4], t = [1, 2] }\n"),
+            "v.toml:2:51: battery.cell_ocv_vs_soc: unknown key \"t\" (expected soc and ocv_V)");
+}
+
+TEST(VehicleTomlErrors, WrongTypes) {
+  EXPECT_EQ(parse_error("body = 3\n"), "v.toml:1:8: body must be a table ([body]), got an integer");
+  EXPECT_EQ(parse_error("[body]\ncurb_mass_kg = \"heavy\"\n"),
+            "v.toml:2:16: body.curb_mass_kg: expected a number, got a string");
+  EXPECT_EQ(parse_error("[battery]\ncells_series = 141.0\n"),
+            "v.toml:2:16: battery.cells_series: expected an integer, got a float");
+  EXPECT_EQ(parse_error("[battery]\ncells_series = 3000000000\n"),
+            "v.toml:2:16: battery.cells_series: 3000000000 does not fit in an int");
+  EXPECT_EQ(parse_error("[battery]\ncell_ocv_vs_soc = [3.0, 4.0]\n"),
+            "v.toml:2:19: battery.cell_ocv_vs_soc: expected a table { soc = [...], ocv_V = [...] }, got an array");
+  EXPECT_EQ(parse_error("[battery]\ncell_ocv_vs_soc = { soc = [0, 1], ocv_V = 4 }\n"),
+            "v.toml:2:43: battery.cell_ocv_vs_soc.ocv_V: expected an array of numbers, got an integer");
+  EXPECT_EQ(parse_error("[battery]\ncell_ocv_vs_soc = { soc = [0, \"half\"], ocv_V = [3, 4] }\n"),
+            "v.toml:2:31: battery.cell_ocv_vs_soc.soc[1]: expected a number, got a string");
+}
+
+TEST(VehicleTomlErrors, BadTables) {
+  std::string many = "[battery]\ncell_ocv_vs_soc.soc = [";
+  for (int i = 0; i < 33; ++i) many += std::to_string(i) + (i < 32 ? ", " : "]\n");
+  EXPECT_EQ(parse_error(many + "cell_ocv_vs_soc.ocv_V = [1, 2]\n"),
+            "v.toml:2:23: battery.cell_ocv_vs_soc.soc: 33 points; the table holds 2 to 32");
+  EXPECT_EQ(parse_error("[motor]\nregen_efficiency_vs_soc = { soc = [0.5], efficiency = [0.9] }\n"),
+            "v.toml:2:35: motor.regen_efficiency_vs_soc.soc: 1 points; the table holds 2 to 16");
+  EXPECT_EQ(parse_error("[motor]\nregen_efficiency_vs_soc = { soc = [0, 1] }\n"),
+            "v.toml:2:27: motor.regen_efficiency_vs_soc.efficiency is missing (a table gives both soc and efficiency)");
+  EXPECT_EQ(parse_error("[motor]\nregen_efficiency_vs_soc = { soc = [0, 0.5, 1], efficiency = [0.9, 0.1] }\n"),
+            "v.toml:2:27: motor.regen_efficiency_vs_soc: soc has 3 points but efficiency has 2");
+}
+
+TEST(VehicleTomlErrors, ValuesTheRangeChecksReject) {
+  EXPECT_EQ(parse_error("[body]\npayload_kg = -1.0\n"),
+            "v.toml:2:14: invalid value of payload_kg (the range checks are first_invalid_field() in "
+            "firmware/vehicle/vehicle_params.hpp)");
+  EXPECT_EQ(parse_error("[battery]\ncell_ocv_vs_soc = { soc = [0, 1], ocv_V = [4, 3] }\n"),
+            "v.toml:2:19: invalid value of cell_ocv_vs_soc (the range checks are first_invalid_field() in "
+            "firmware/vehicle/vehicle_params.hpp)");
+  // Invalid through another key: the file does not name the field, so no line.
+  EXPECT_EQ(parse_error("[battery]\nmax_cell_voltage_V = 2.0\n"),
+            "v.toml: invalid value of min_cell_voltage_V (the range checks are first_invalid_field() in "
+            "firmware/vehicle/vehicle_params.hpp)");
+}
+
+TEST(VehicleTomlErrors, AMissingFile) {
+  VehicleParams p;
+  std::string error;
+  EXPECT_EQ(load_vehicle_file(kDataDir + "/vehicles/none.toml", p, error), Status::kNotFound);
+  EXPECT_EQ(error, kDataDir + "/vehicles/none.toml: cannot open: No such file or directory");
+}
+
+TEST(VehicleToml, EveryFieldHasASourceComment) {
+  std::stringstream text;
+  write_vehicle_toml(kXcelsiorCharge40, text);
+  std::string line;
+  std::size_t keys = 0;
+  while (std::getline(text, line)) {
+    if (line.find(" = ") != std::string::npos) ++keys;
+    // An empty comment ends a key line in "# " and a table's comment line in ": ".
+    const std::string end = line.size() >= 2 ? line.substr(line.size() - 2) : line;
+    EXPECT_TRUE(end != "# " && end != ": ") << line;
+  }
+  EXPECT_EQ(keys, 35u);  // 31 plain keys + 2 tables x 2 arrays
+}
+
+}  // namespace
+}  // namespace busrange::sim

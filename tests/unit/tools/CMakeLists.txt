@@ -1,0 +1,3 @@
+add_subdirectory(dbcgen)
+add_subdirectory(busrange)
+add_subdirectory(ecu)
