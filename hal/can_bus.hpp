@@ -21,13 +21,13 @@ class CanBus {
   // Queues one data or remote frame for transmission; does not wait.
   // Returns:
   //   kOk              queued (a loopback or replay bus: delivered or recorded)
-  //   kInvalidArgument the frame fails ValidateForSend (bad id, length, flags; error frame)
+  //   kInvalidArgument the frame fails validate_for_send (bad id, length, flags; error frame)
   //   kUnavailable     the bus is not open, or cannot carry the frame (FD on a classic bus)
   //   kFull            the transmit queue is full; try again later
   //   kIoError         the device or system call failed
-  Status Send(const CanFrame& frame) {
-    const Status valid = ValidateForSend(frame);
-    return valid != Status::kOk ? valid : DoSend(frame);
+  Status send(const CanFrame& frame) {
+    const Status valid = validate_for_send(frame);
+    return valid != Status::kOk ? valid : do_send(frame);
   }
 
   // Takes the next received frame that passes the filters, waiting up to timeout_us
@@ -40,10 +40,10 @@ class CanBus {
   //   kEndOfStream a finite source (a replayed log) has no more frames
   //   kUnavailable the bus is not open
   //   kIoError     the device or system call failed
-  Status Receive(CanFrame& frame, std::uint32_t timeout_us) {
-    return DoReceive(frame, timeout_us);
+  Status receive(CanFrame& frame, std::uint32_t timeout_us) {
+    return do_receive(frame, timeout_us);
   }
-  Status TryReceive(CanFrame& frame) { return Receive(frame, 0); }
+  Status try_receive(CanFrame& frame) { return receive(frame, 0); }
 
   // Replaces the acceptance filters; an empty list accepts every frame (the default).
   // Frames already received but not yet taken may still be delivered.
@@ -52,14 +52,14 @@ class CanBus {
   //   kInvalidArgument more than kMaxFilters filters
   //   kUnavailable     the bus is not open
   //   kIoError         the device or system call failed
-  Status SetFilters(Span<const CanFilter> filters) {
-    return filters.size() > kMaxFilters ? Status::kInvalidArgument : DoSetFilters(filters);
+  Status set_filters(Span<const CanFilter> filters) {
+    return filters.size() > kMaxFilters ? Status::kInvalidArgument : do_set_filters(filters);
   }
 
  private:
-  virtual Status DoSend(const CanFrame& frame) = 0;
-  virtual Status DoReceive(CanFrame& frame, std::uint32_t timeout_us) = 0;
-  virtual Status DoSetFilters(Span<const CanFilter> filters) = 0;
+  virtual Status do_send(const CanFrame& frame) = 0;
+  virtual Status do_receive(CanFrame& frame, std::uint32_t timeout_us) = 0;
+  virtual Status do_set_filters(Span<const CanFilter> filters) = 0;
 };
 
 // A fixed set of filters with the CanBus semantics (empty: accept all); for backends that
@@ -67,16 +67,16 @@ class CanBus {
 class FilterSet {
  public:
   // Returns: kOk; kInvalidArgument (more than kMaxFilters).
-  Status Set(Span<const CanFilter> filters) {
+  Status set(Span<const CanFilter> filters) {
     if (filters.size() > kMaxFilters) return Status::kInvalidArgument;
     count_ = 0;
     for (const CanFilter& f : filters) filters_[count_++] = f;
     return Status::kOk;
   }
-  bool Accepts(const CanFrame& frame) const {
+  bool accepts(const CanFrame& frame) const {
     if (count_ == 0 || frame.error) return true;
     for (std::size_t i = 0; i < count_; ++i) {
-      if (Matches(filters_[i], frame)) return true;
+      if (matches(filters_[i], frame)) return true;
     }
     return false;
   }

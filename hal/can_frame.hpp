@@ -49,7 +49,7 @@ struct CanFrame {
 };
 
 // True if `length` is a length a CAN FD frame can have (DLC 0..15 maps to these).
-constexpr bool IsValidFdLength(std::size_t length) {
+constexpr bool is_valid_fd_length(std::size_t length) {
   return length <= 8 || length == 12 || length == 16 || length == 20 || length == 24 ||
          length == 32 || length == 48 || length == 64;
 }
@@ -58,11 +58,11 @@ constexpr bool IsValidFdLength(std::size_t length) {
 // reports, never transmitted).
 // Returns: kOk; kInvalidArgument (id out of range, bad length, FD flags on a classic
 // frame, an FD remote frame, or an error frame).
-constexpr Status ValidateForSend(const CanFrame& f) {
+constexpr Status validate_for_send(const CanFrame& f) {
   if (f.error) return Status::kInvalidArgument;
   if (f.id > (f.extended ? kExtendedIdMask : kStandardIdMask)) return Status::kInvalidArgument;
   if (f.fd) {
-    if (f.remote || !IsValidFdLength(f.length)) return Status::kInvalidArgument;
+    if (f.remote || !is_valid_fd_length(f.length)) return Status::kInvalidArgument;
   } else if (f.bit_rate_switch || f.error_passive || f.length > kMaxClassicLength) {
     return Status::kInvalidArgument;
   }
@@ -70,7 +70,7 @@ constexpr Status ValidateForSend(const CanFrame& f) {
 }
 
 // Equal as frames on the bus: everything but the timestamp (remote frames carry no data).
-constexpr bool SameContent(const CanFrame& a, const CanFrame& b) {
+constexpr bool same_content(const CanFrame& a, const CanFrame& b) {
   if (a.id != b.id || a.length != b.length || a.extended != b.extended || a.fd != b.fd ||
       a.bit_rate_switch != b.bit_rate_switch || a.error_passive != b.error_passive ||
       a.remote != b.remote || a.error != b.error) {
@@ -94,7 +94,7 @@ struct CanFilter {
 // Most filters a backend must hold (ECU controllers have 14..28 filter banks).
 inline constexpr std::size_t kMaxFilters = 16;
 
-constexpr bool Matches(const CanFilter& filter, const CanFrame& f) {
+constexpr bool matches(const CanFilter& filter, const CanFrame& f) {
   return f.extended == filter.extended && (f.id & filter.mask) == (filter.id & filter.mask);
 }
 

@@ -9,10 +9,10 @@ class Clock {
  public:
   virtual ~Clock() = default;
   // Microseconds since an arbitrary origin; never goes backwards.
-  std::int64_t NowMicros() { return DoNowMicros(); }
+  std::int64_t now_us() { return do_now_us(); }
 
  private:
-  virtual std::int64_t DoNowMicros() = 0;
+  virtual std::int64_t do_now_us() = 0;
 };
 
 // A clock that moves only when told: unit tests and simulations in virtual time.
@@ -20,15 +20,15 @@ class ManualClock final : public Clock {
  public:
   explicit ManualClock(std::int64_t start_us = 0) : now_us_(start_us) {}
   // Moves time forward; a time in the past is ignored (the clock stays monotonic).
-  void Set(std::int64_t now_us) {
+  void set(std::int64_t now_us) {
     if (now_us > now_us_) now_us_ = now_us;
   }
-  void Advance(std::int64_t delta_us) {
+  void advance(std::int64_t delta_us) {
     if (delta_us > 0) now_us_ += delta_us;
   }
 
  private:
-  std::int64_t DoNowMicros() override { return now_us_; }
+  std::int64_t do_now_us() override { return now_us_; }
   std::int64_t now_us_;
 };
 

@@ -19,28 +19,28 @@ class NvStorage {
   // Reads the stored blob into `buffer`; its size goes to `length`.
   // Returns: kOk; kNotFound (nothing stored yet); kBufferTooSmall (blob larger than
   // `buffer`, nothing copied); kIoError.
-  Status Read(Span<std::uint8_t> buffer, std::size_t& length) { return DoRead(buffer, length); }
+  Status read(Span<std::uint8_t> buffer, std::size_t& length) { return do_read(buffer, length); }
 
   // Replaces the stored blob; after a power loss either the old or the replacement is found.
   // Returns: kOk; kBufferTooSmall (larger than the storage holds); kIoError.
-  Status Write(Span<const std::uint8_t> blob) { return DoWrite(blob); }
+  Status write(Span<const std::uint8_t> blob) { return do_write(blob); }
 
  private:
-  virtual Status DoRead(Span<std::uint8_t> buffer, std::size_t& length) = 0;
-  virtual Status DoWrite(Span<const std::uint8_t> blob) = 0;
+  virtual Status do_read(Span<std::uint8_t> buffer, std::size_t& length) = 0;
+  virtual Status do_write(Span<const std::uint8_t> blob) = 0;
 };
 
 template <std::size_t kCapacity>
 class MemoryNvStorage final : public NvStorage {
  private:
-  Status DoRead(Span<std::uint8_t> buffer, std::size_t& length) override {
+  Status do_read(Span<std::uint8_t> buffer, std::size_t& length) override {
     if (!stored_) return Status::kNotFound;
     if (buffer.size() < size_) return Status::kBufferTooSmall;
     if (size_ > 0) std::memcpy(buffer.data(), bytes_, size_);
     length = size_;
     return Status::kOk;
   }
-  Status DoWrite(Span<const std::uint8_t> blob) override {
+  Status do_write(Span<const std::uint8_t> blob) override {
     if (blob.size() > kCapacity) return Status::kBufferTooSmall;
     if (!blob.empty()) std::memcpy(bytes_, blob.data(), blob.size());
     size_ = blob.size();

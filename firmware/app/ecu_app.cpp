@@ -96,7 +96,7 @@ EcuApp::EcuApp(const VehicleParams& params, hal::CanBus& can, hal::NvStorage& nv
 Status EcuApp::power_up(std::int64_t now_us) {
   std::array<std::uint8_t, estimator::kNvRecordSize> buf{};
   std::size_t n = 0;
-  const Status s = nv_.Read(Span<std::uint8_t>(buf.data(), buf.size()), n);
+  const Status s = nv_.read(Span<std::uint8_t>(buf.data(), buf.size()), n);
   if (s == Status::kBufferTooSmall) return estimator_.restore(Span<const std::uint8_t>(), 0.0);
   if (s != Status::kOk) return s;
   const Span<const std::uint8_t> record(buf.data(), n);
@@ -112,7 +112,7 @@ Status EcuApp::save(std::int64_t now_us) {
     ++counters_.nv_errors;
     return n.status();
   }
-  const Status s = nv_.Write(Span<const std::uint8_t>(buf.data(), n.value()));
+  const Status s = nv_.write(Span<const std::uint8_t>(buf.data(), n.value()));
   if (s == Status::kOk) {
     ++counters_.nv_writes;
   } else {
@@ -125,7 +125,7 @@ void EcuApp::drain(std::int64_t now_us, bool& end_of_stream) {
   RxHandler handler{*this};
   for (std::size_t i = 0; i < kMaxFramesPerTick; ++i) {
     hal::CanFrame f;
-    const Status s = bus_.TryReceive(f);
+    const Status s = bus_.try_receive(f);
     if (s == Status::kEndOfStream) end_of_stream = true;
     if (s == Status::kBusError) {
       ++counters_.decode_errors;
@@ -172,7 +172,7 @@ Status EcuApp::tick(std::int64_t now_us) {
 
 void EcuApp::transmit(hal::CanFrame frame, std::int64_t now_us) {
   frame.timestamp_us = now_us;
-  if (bus_.Send(frame) == Status::kOk) {
+  if (bus_.send(frame) == Status::kOk) {
     ++counters_.frames_sent;
   } else {
     ++counters_.send_errors;

@@ -11,8 +11,8 @@ namespace busrange {
 // `static_cast<void>(...)` and a comment that says why. Each code below says who returns it.
 enum class [[nodiscard]] Status : std::uint8_t {
   kOk = 0,
-  kWouldBlock,       // CanBus::TryReceive: nothing waiting (non-blocking read); try again later
-  kTimeout,          // CanBus::Receive: waited the given time, nothing arrived
+  kWouldBlock,       // CanBus::try_receive: nothing waiting (non-blocking read); try again later
+  kTimeout,          // CanBus::receive: waited the given time, nothing arrived
   kEndOfStream,      // a finite source (candump reader, replay bus, EcuApp::tick) has no more frames
   kInvalidArgument,  // the caller passed something the function cannot take (an invalid CAN
                      // frame, too many filters, a route point out of order, an empty write)
@@ -24,7 +24,7 @@ enum class [[nodiscard]] Status : std::uint8_t {
                      // interface down, CAN FD not enabled, reader/writer not open)
   kIoError,          // a system call, file or device failed (the backend's error() says which)
   kBufferTooSmall,   // the caller's or the storage's buffer cannot hold the data
-  kBusError,         // CanBus::Receive: an error frame (the controller's report) is in `frame`
+  kBusError,         // CanBus::receive: an error frame (the controller's report) is in `frame`
   kNotFound,         // a named thing does not exist: file, folder, CAN interface, NV record
   kFull,             // a fixed-capacity queue or table is full; the item was not stored
 };

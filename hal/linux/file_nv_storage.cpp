@@ -9,7 +9,7 @@
 
 namespace busrange::hal {
 
-Status FileNvStorage::DoRead(Span<std::uint8_t> buffer, std::size_t& length) {
+Status FileNvStorage::do_read(Span<std::uint8_t> buffer, std::size_t& length) {
   const int fd = ::open(path_.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) {
     if (errno == ENOENT) return Status::kNotFound;
@@ -42,7 +42,7 @@ Status FileNvStorage::DoRead(Span<std::uint8_t> buffer, std::size_t& length) {
   return status;
 }
 
-Status FileNvStorage::DoWrite(Span<const std::uint8_t> blob) {
+Status FileNvStorage::do_write(Span<const std::uint8_t> blob) {
   if (blob.size() > capacity_) return Status::kBufferTooSmall;
   const std::string tmp = path_ + ".tmp";
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);

@@ -16,8 +16,8 @@ class FileNvStorage final : public NvStorage {
   const std::string& error() const { return error_; }  // why the last kIoError
 
  private:
-  Status DoRead(Span<std::uint8_t> buffer, std::size_t& length) override;
-  Status DoWrite(Span<const std::uint8_t> blob) override;
+  Status do_read(Span<std::uint8_t> buffer, std::size_t& length) override;
+  Status do_write(Span<const std::uint8_t> blob) override;
 
   std::string path_;
   std::size_t capacity_;

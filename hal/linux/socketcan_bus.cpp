@@ -16,22 +16,22 @@
 
 namespace busrange::hal {
 
-Status SocketCanBus::Fail(Status status, const char* call) {
+Status SocketCanBus::fail(Status status, const char* call) {
   const int err = errno;
   error_ = std::string(call) + " on " + interface_ + ": " + std::strerror(err);
   if (status == Status::kUnavailable) error_ = "no CAN in this kernel: " + error_;
-  Close();
+  close();
   return status;
 }
 
-void SocketCanBus::Close() {
+void SocketCanBus::close() {
   if (fd_ >= 0) ::close(fd_);
   fd_ = -1;
   fd_frames_ = false;
 }
 
-Status SocketCanBus::Open(const std::string& interface) {
-  Close();
+Status SocketCanBus::open(const std::string& interface) {
+  close();
   interface_ = interface;
   error_.clear();
   if (interface.empty() || interface.size() >= IFNAMSIZ) {
@@ -42,45 +42,45 @@ Status SocketCanBus::Open(const std::string& interface) {
   fd_ = ::socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
   if (fd_ < 0) {
     const bool no_can = errno == EAFNOSUPPORT || errno == EPROTONOSUPPORT || errno == ENOPROTOOPT;
-    return Fail(no_can ? Status::kUnavailable : Status::kIoError, "socket(PF_CAN, SOCK_RAW, CAN_RAW)");
+    return fail(no_can ? Status::kUnavailable : Status::kIoError, "socket(PF_CAN, SOCK_RAW, CAN_RAW)");
   }
 
   ifreq ifr{};
   std::memcpy(ifr.ifr_name, interface.c_str(), interface.size() + 1);
   if (::ioctl(fd_, SIOCGIFINDEX, &ifr) < 0) {
-    return Fail(errno == ENODEV ? Status::kNotFound : Status::kIoError, "ioctl(SIOCGIFINDEX)");
+    return fail(errno == ENODEV ? Status::kNotFound : Status::kIoError, "ioctl(SIOCGIFINDEX)");
   }
   const int ifindex = ifr.ifr_ifindex;
 
   // CAN FD only where the interface carries it; a classic socket refuses FD frames.
-  if (::ioctl(fd_, SIOCGIFMTU, &ifr) < 0) return Fail(Status::kIoError, "ioctl(SIOCGIFMTU)");
+  if (::ioctl(fd_, SIOCGIFMTU, &ifr) < 0) return fail(Status::kIoError, "ioctl(SIOCGIFMTU)");
   if (ifr.ifr_mtu == CANFD_MTU) {
     const int on = 1;
     if (::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FD_FRAMES, &on, sizeof on) < 0) {
-      return Fail(Status::kIoError, "setsockopt(CAN_RAW_FD_FRAMES)");
+      return fail(Status::kIoError, "setsockopt(CAN_RAW_FD_FRAMES)");
     }
     fd_frames_ = true;
   }
 
   const can_err_mask_t all_errors = CAN_ERR_MASK;
   if (::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &all_errors, sizeof all_errors) < 0) {
-    return Fail(Status::kIoError, "setsockopt(CAN_RAW_ERR_FILTER)");
+    return fail(Status::kIoError, "setsockopt(CAN_RAW_ERR_FILTER)");
   }
   const int on = 1;
   if (::setsockopt(fd_, SOL_SOCKET, SO_TIMESTAMP, &on, sizeof on) < 0) {
-    return Fail(Status::kIoError, "setsockopt(SO_TIMESTAMP)");
+    return fail(Status::kIoError, "setsockopt(SO_TIMESTAMP)");
   }
 
   sockaddr_can addr{};
   addr.can_family = AF_CAN;
   addr.can_ifindex = ifindex;
   if (::bind(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) < 0) {
-    return Fail(Status::kIoError, "bind");
+    return fail(Status::kIoError, "bind");
   }
   return Status::kOk;
 }
 
-Status SocketCanBus::DoSend(const CanFrame& frame) {
+Status SocketCanBus::do_send(const CanFrame& frame) {
   if (fd_ < 0) return Status::kUnavailable;
   if (frame.fd && !fd_frames_) return Status::kUnavailable;
 
@@ -111,7 +111,7 @@ Status SocketCanBus::DoSend(const CanFrame& frame) {
   }
 }
 
-Status SocketCanBus::DoReceive(CanFrame& frame, std::uint32_t timeout_us) {
+Status SocketCanBus::do_receive(CanFrame& frame, std::uint32_t timeout_us) {
   if (fd_ < 0) return Status::kUnavailable;
 
   timespec deadline{};
@@ -191,7 +191,7 @@ Status SocketCanBus::DoReceive(CanFrame& frame, std::uint32_t timeout_us) {
   }
 }
 
-Status SocketCanBus::DoSetFilters(Span<const CanFilter> filters) {
+Status SocketCanBus::do_set_filters(Span<const CanFilter> filters) {
   if (fd_ < 0) return Status::kUnavailable;
   can_filter raw[kMaxFilters];
   std::size_t count = 0;

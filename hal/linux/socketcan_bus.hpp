@@ -15,7 +15,7 @@ namespace busrange::hal {
 class SocketCanBus final : public CanBus {
  public:
   SocketCanBus() = default;
-  ~SocketCanBus() override { Close(); }
+  ~SocketCanBus() override { close(); }
   SocketCanBus(const SocketCanBus&) = delete;
   SocketCanBus& operator=(const SocketCanBus&) = delete;
 
@@ -27,19 +27,19 @@ class SocketCanBus final : public CanBus {
   //   kInvalidArgument the name is empty or longer than 15 characters
   //   kIoError         another system call failed
   // error() says which call failed and why.
-  Status Open(const std::string& interface);
-  void Close();
+  Status open(const std::string& interface);
+  void close();
 
   bool is_open() const { return fd_ >= 0; }
   bool fd_enabled() const { return fd_frames_; }  // the interface's MTU is CAN FD's
   const std::string& error() const { return error_; }
 
  private:
-  Status DoSend(const CanFrame& frame) override;
-  Status DoReceive(CanFrame& frame, std::uint32_t timeout_us) override;
-  Status DoSetFilters(Span<const CanFilter> filters) override;
+  Status do_send(const CanFrame& frame) override;
+  Status do_receive(CanFrame& frame, std::uint32_t timeout_us) override;
+  Status do_set_filters(Span<const CanFilter> filters) override;
 
-  Status Fail(Status status, const char* call);  // records error_, closes, returns status
+  Status fail(Status status, const char* call);  // records error_, closes, returns status
 
   int fd_ = -1;
   bool fd_frames_ = false;

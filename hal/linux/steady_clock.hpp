@@ -10,7 +10,7 @@ namespace busrange::hal {
 
 class SteadyClock final : public Clock {
  private:
-  std::int64_t DoNowMicros() override {
+  std::int64_t do_now_us() override {
     timespec ts{};
     ::clock_gettime(CLOCK_MONOTONIC, &ts);  // cannot fail for CLOCK_MONOTONIC
     return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000 + ts.tv_nsec / 1000;

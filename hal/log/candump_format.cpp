@@ -25,14 +25,14 @@ inline bool IsBlank(char c) { return c == ' ' || c == '\t'; }
 
 constexpr char kHexUpper[] = "0123456789ABCDEF";
 
-Status Fail(const char*& reason, const char* why) {
+Status fail(const char*& reason, const char* why) {
   reason = why;
   return Status::kParseError;
 }
 
 }  // namespace
 
-Status ParseLine(std::string_view line, CanFrame& frame, std::string_view& interface,
+Status parse_line(std::string_view line, CanFrame& frame, std::string_view& interface,
                  const char*& reason) {
   const char* p = line.data();
   const char* end = p + line.size();
@@ -40,34 +40,34 @@ Status ParseLine(std::string_view line, CanFrame& frame, std::string_view& inter
 
   // (seconds.microseconds): canplayer reads both with %lu; we insist on the 6 digits
   // candump writes, so a fraction is never misread.
-  if (p == end || *p != '(') return Fail(reason, "expected '(' and a timestamp");
+  if (p == end || *p != '(') return fail(reason, "expected '(' and a timestamp");
   ++p;
   std::int64_t seconds = 0;
   const char* digits = p;
   while (p < end && *p >= '0' && *p <= '9') {
     // At most 12 digits: checked before accumulating, so a long run cannot overflow.
-    if (p - digits == 12) return Fail(reason, "bad timestamp seconds");
+    if (p - digits == 12) return fail(reason, "bad timestamp seconds");
     seconds = seconds * 10 + (*p - '0');
     ++p;
   }
-  if (p == digits) return Fail(reason, "bad timestamp seconds");
-  if (p == end || *p != '.') return Fail(reason, "expected '.' in the timestamp");
+  if (p == digits) return fail(reason, "bad timestamp seconds");
+  if (p == end || *p != '.') return fail(reason, "expected '.' in the timestamp");
   ++p;
-  if (end - p < 7) return Fail(reason, "timestamp needs 6 fraction digits");
+  if (end - p < 7) return fail(reason, "timestamp needs 6 fraction digits");
   std::int64_t micros = 0;
   for (int i = 0; i < 6; ++i, ++p) {
-    if (*p < '0' || *p > '9') return Fail(reason, "timestamp needs 6 fraction digits");
+    if (*p < '0' || *p > '9') return fail(reason, "timestamp needs 6 fraction digits");
     micros = micros * 10 + (*p - '0');
   }
-  if (*p != ')') return Fail(reason, "expected ')' after the timestamp");
+  if (*p != ')') return fail(reason, "expected ')' after the timestamp");
   ++p;
 
-  if (p == end || !IsBlank(*p)) return Fail(reason, "expected a blank after the timestamp");
+  if (p == end || !IsBlank(*p)) return fail(reason, "expected a blank after the timestamp");
   while (p < end && IsBlank(*p)) ++p;
   const char* name = p;
   while (p < end && !IsBlank(*p)) ++p;
-  if (p == name) return Fail(reason, "missing interface name");
-  if (static_cast<std::size_t>(p - name) > kMaxInterfaceLength) return Fail(reason, "interface name too long");
+  if (p == name) return fail(reason, "missing interface name");
+  if (static_cast<std::size_t>(p - name) > kMaxInterfaceLength) return fail(reason, "interface name too long");
   const std::string_view name_view(name, static_cast<std::size_t>(p - name));
   while (p < end && IsBlank(*p)) ++p;
 
@@ -76,51 +76,51 @@ Status ParseLine(std::string_view line, CanFrame& frame, std::string_view& inter
   std::uint32_t id = 0;
   while (p < end && *p != '#') {
     const std::uint8_t v = Hex(*p);
-    if (v == kBad) return Fail(reason, "bad hex digit in the id");
+    if (v == kBad) return fail(reason, "bad hex digit in the id");
     id = (id << 4) | v;
     ++p;
-    if (p - id_start > 8) return Fail(reason, "id longer than 8 hex digits");
+    if (p - id_start > 8) return fail(reason, "id longer than 8 hex digits");
   }
-  if (p == end) return Fail(reason, "missing '#' after the id");
+  if (p == end) return fail(reason, "missing '#' after the id");
   const std::size_t id_digits = static_cast<std::size_t>(p - id_start);
   ++p;  // '#'
 
   CanFrame f;
   f.timestamp_us = seconds * 1'000'000 + micros;
   if (id_digits == 3) {
-    if (id > kStandardIdMask) return Fail(reason, "standard id above 0x7FF");
+    if (id > kStandardIdMask) return fail(reason, "standard id above 0x7FF");
   } else if (id_digits == 8) {
     if (id & kErrFlag) {
-      if (id & ~(kErrFlag | kExtendedIdMask)) return Fail(reason, "flag bits above the error flag");
+      if (id & ~(kErrFlag | kExtendedIdMask)) return fail(reason, "flag bits above the error flag");
       f.error = true;
       id &= kExtendedIdMask;
     } else if (id > kExtendedIdMask) {
-      return Fail(reason, "extended id above 0x1FFFFFFF");
+      return fail(reason, "extended id above 0x1FFFFFFF");
     } else {
       f.extended = true;
     }
   } else {
-    return Fail(reason, "id must have 3 or 8 hex digits");
+    return fail(reason, "id must have 3 or 8 hex digits");
   }
   f.id = id;
 
   std::size_t max_length = kMaxClassicLength;
   if (p < end && (*p == 'R' || *p == 'r')) {
-    if (f.error) return Fail(reason, "error frames cannot be remote frames");
+    if (f.error) return fail(reason, "error frames cannot be remote frames");
     f.remote = true;
     ++p;
     if (p < end) {
       const std::uint8_t dlc = Hex(*p);
-      if (dlc > kMaxClassicLength || p + 1 != end) return Fail(reason, "bad remote frame length");
+      if (dlc > kMaxClassicLength || p + 1 != end) return fail(reason, "bad remote frame length");
       f.length = dlc;
       ++p;
     }
   } else {
     if (p < end && *p == '#') {
-      if (f.error) return Fail(reason, "error frames cannot be CAN FD");
+      if (f.error) return fail(reason, "error frames cannot be CAN FD");
       ++p;
       const std::uint8_t flags = p < end ? Hex(*p) : kBad;
-      if (flags == kBad || (flags & 0x8)) return Fail(reason, "bad CAN FD flags nibble");
+      if (flags == kBad || (flags & 0x8)) return fail(reason, "bad CAN FD flags nibble");
       f.fd = true;
       f.bit_rate_switch = (flags & 0x1) != 0;
       f.error_passive = (flags & 0x2) != 0;
@@ -131,25 +131,25 @@ Status ParseLine(std::string_view line, CanFrame& frame, std::string_view& inter
     while (p < end) {
       if (*p == '.') ++p;  // optional byte separator, as in canplayer
       if (p == end) break;
-      if (end - p < 2) return Fail(reason, "odd number of hex digits in the data");
+      if (end - p < 2) return fail(reason, "odd number of hex digits in the data");
       const std::uint8_t hi = Hex(p[0]);
       const std::uint8_t lo = Hex(p[1]);
-      if ((hi | lo) > 0xF) return Fail(reason, "bad hex digit in the data");
-      if (n == max_length) return Fail(reason, "too many data bytes");
+      if ((hi | lo) > 0xF) return fail(reason, "bad hex digit in the data");
+      if (n == max_length) return fail(reason, "too many data bytes");
       f.data[n++] = static_cast<std::uint8_t>((hi << 4) | lo);
       p += 2;
     }
-    if (f.fd && !IsValidFdLength(n)) return Fail(reason, "CAN FD length not one of 0..8,12,16,20,24,32,48,64");
+    if (f.fd && !is_valid_fd_length(n)) return fail(reason, "CAN FD length not one of 0..8,12,16,20,24,32,48,64");
     f.length = static_cast<std::uint8_t>(n);
   }
-  if (p != end) return Fail(reason, "unexpected text after the frame");
+  if (p != end) return fail(reason, "unexpected text after the frame");
 
   frame = f;
   interface = name_view;
   return Status::kOk;
 }
 
-std::size_t FormatLine(const CanFrame& frame, std::string_view interface, char* out,
+std::size_t format_line(const CanFrame& frame, std::string_view interface, char* out,
                        std::size_t capacity) {
   if (capacity < kMaxLineLength || frame.timestamp_us < 0 || interface.empty() ||
       interface.size() > kMaxInterfaceLength) {
@@ -157,7 +157,7 @@ std::size_t FormatLine(const CanFrame& frame, std::string_view interface, char* 
   }
   if (frame.error) {
     if (frame.id > kExtendedIdMask || frame.fd || frame.remote || frame.length > kMaxClassicLength) return 0;
-  } else if (ValidateForSend(frame) != Status::kOk) {
+  } else if (validate_for_send(frame) != Status::kOk) {
     return 0;
   }
 

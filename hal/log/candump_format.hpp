@@ -15,7 +15,7 @@
 
 namespace busrange::hal::candump {
 
-// Longest line FormatLine writes: "(" 20 "." 6 ") " + 15-char name + " " + 8 + "##" + 1 +
+// Longest line format_line writes: "(" 20 "." 6 ") " + 15-char name + " " + 8 + "##" + 1 +
 // 128 hex digits + "\n"; rounded up.
 inline constexpr std::size_t kMaxLineLength = 256;
 inline constexpr std::size_t kMaxInterfaceLength = 15;  // IFNAMSIZ - 1
@@ -23,14 +23,14 @@ inline constexpr std::size_t kMaxInterfaceLength = 15;  // IFNAMSIZ - 1
 // Parses one line, without its '\n' (a trailing '\r' or blanks are ignored). On success
 // `frame` holds the frame and `interface` points into `line`.
 // Returns: kOk; kParseError with `reason` set to a static description.
-Status ParseLine(std::string_view line, CanFrame& frame, std::string_view& interface,
+Status parse_line(std::string_view line, CanFrame& frame, std::string_view& interface,
                  const char*& reason);
 
 // Writes the line for `frame` (with '\n') as candump -L would, into `out`.
 // Returns the number of characters written, or 0 if `out` is too small, the timestamp is
 // negative, the interface name is empty or too long, or the frame cannot exist (see
-// ValidateForSend; error frames are written).
-std::size_t FormatLine(const CanFrame& frame, std::string_view interface, char* out,
+// validate_for_send; error frames are written).
+std::size_t format_line(const CanFrame& frame, std::string_view interface, char* out,
                        std::size_t capacity);
 
 }  // namespace busrange::hal::candump

@@ -35,15 +35,15 @@ CandumpReader::~CandumpReader() = default;
 
 bool CandumpReader::is_open() const { return source_ != nullptr; }
 
-void CandumpReader::Close() {
+void CandumpReader::close() {
   source_.reset();
   begin_ = end_ = 0;
   eof_ = false;
   skipping_long_line_ = false;
 }
 
-Status CandumpReader::Open(const std::string& path) {
-  Close();
+Status CandumpReader::open(const std::string& path) {
+  close();
   counters_ = Counters{};
   path_ = path;
   error_.clear();
@@ -63,7 +63,7 @@ Status CandumpReader::Open(const std::string& path) {
   gzbuffer(source->file, 256u * 1024u);
   source_ = std::move(source);
   // gzdirect answers only after the first read: look at the start of the file now.
-  if (!Refill() && !error_.empty()) {
+  if (!refill() && !error_.empty()) {
     source_.reset();
     return Status::kIoError;
   }
@@ -71,7 +71,7 @@ Status CandumpReader::Open(const std::string& path) {
   return Status::kOk;
 }
 
-bool CandumpReader::Refill() {
+bool CandumpReader::refill() {
   if (eof_) return false;
   // Keep the unread tail (a partial line) and fill the rest of the buffer.
   const std::size_t tail = end_ - begin_;
@@ -100,14 +100,14 @@ bool CandumpReader::Refill() {
   return true;
 }
 
-void CandumpReader::Report(const char* reason) {
+void CandumpReader::report(const char* reason) {
   ++counters_.malformed;
   if (diagnostics_) {
     diagnostics_(path_ + ":" + std::to_string(counters_.lines) + ": " + reason);
   }
 }
 
-Status CandumpReader::Next(CanFrame& frame, std::string_view& interface) {
+Status CandumpReader::next(CanFrame& frame, std::string_view& interface) {
   if (source_ == nullptr) return Status::kUnavailable;
   for (;;) {
     const char* base = buffer_.get();
@@ -122,12 +122,12 @@ Status CandumpReader::Next(CanFrame& frame, std::string_view& interface) {
         // A line longer than the whole buffer is no candump line: drop it piecewise.
         if (!skipping_long_line_) {
           ++counters_.lines;
-          Report("line too long");
+          report("line too long");
         }
         skipping_long_line_ = true;
         begin_ = end_;
       }
-      Refill();  // at the end of input or on an error it sets eof_
+      refill();  // at the end of input or on an error it sets eof_
       continue;
     } else if (begin_ == end_) {
       return error_.empty() ? Status::kEndOfStream : Status::kIoError;
@@ -143,11 +143,11 @@ Status CandumpReader::Next(CanFrame& frame, std::string_view& interface) {
     ++counters_.lines;
     if (line.empty() || line == "\r") continue;
     const char* reason = nullptr;
-    if (candump::ParseLine(line, frame, interface, reason) == Status::kOk) {
+    if (candump::parse_line(line, frame, interface, reason) == Status::kOk) {
       ++counters_.frames;
       return Status::kOk;
     }
-    Report(reason);
+    report(reason);
   }
 }
 

@@ -34,17 +34,17 @@ class CandumpReader {
 
   // Opens a log; "-" is standard input. Closes any log open before.
   // Returns: kOk; kNotFound (no such file); kIoError (cannot open or read; see error()).
-  Status Open(const std::string& path);
-  void Close();
+  Status open(const std::string& path);
+  void close();
   bool is_open() const;
 
   // The next frame and the interface it was logged on (valid until the next call).
   // Returns: kOk; kEndOfStream (end of the log); kUnavailable (not open); kIoError (read
   // failed or the gzip stream is corrupt or truncated; see error()).
-  Status Next(CanFrame& frame, std::string_view& interface);
-  Status Next(CanFrame& frame) {
+  Status next(CanFrame& frame, std::string_view& interface);
+  Status next(CanFrame& frame) {
     std::string_view ignored;
-    return Next(frame, ignored);
+    return next(frame, ignored);
   }
 
   void set_diagnostics(Diagnostics diagnostics) { diagnostics_ = std::move(diagnostics); }
@@ -55,8 +55,8 @@ class CandumpReader {
 
  private:
   struct Source;
-  bool Refill();  // false at end of input or on error (error_ set)
-  void Report(const char* reason);
+  bool refill();  // false at end of input or on error (error_ set)
+  void report(const char* reason);
 
   std::unique_ptr<Source> source_;
   std::unique_ptr<char[]> buffer_;

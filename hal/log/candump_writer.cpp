@@ -26,12 +26,12 @@ struct CandumpWriter::Sink {
 
 CandumpWriter::CandumpWriter() : buffer_(new char[kBufferSize]) {}
 
-CandumpWriter::~CandumpWriter() { (void)Close(); }
+CandumpWriter::~CandumpWriter() { (void)close(); }
 
 bool CandumpWriter::is_open() const { return sink_ != nullptr; }
 
-Status CandumpWriter::Open(const std::string& path) {
-  (void)Close();  // a previous log's close error was the caller's to fetch
+Status CandumpWriter::open(const std::string& path) {
+  (void)close();  // a previous log's close error was the caller's to fetch
   path_ = path;
   error_.clear();
   frames_ = 0;
@@ -56,20 +56,20 @@ Status CandumpWriter::Open(const std::string& path) {
   return Status::kOk;
 }
 
-Status CandumpWriter::Write(const CanFrame& frame, std::string_view interface) {
+Status CandumpWriter::write(const CanFrame& frame, std::string_view interface) {
   if (sink_ == nullptr) return Status::kUnavailable;
   if (kBufferSize - used_ < candump::kMaxLineLength) {
-    const Status s = Flush();
+    const Status s = flush();
     if (s != Status::kOk) return s;
   }
-  const std::size_t n = candump::FormatLine(frame, interface, buffer_.get() + used_, kBufferSize - used_);
+  const std::size_t n = candump::format_line(frame, interface, buffer_.get() + used_, kBufferSize - used_);
   if (n == 0) return Status::kInvalidArgument;
   used_ += n;
   ++frames_;
   return Status::kOk;
 }
 
-Status CandumpWriter::Flush() {
+Status CandumpWriter::flush() {
   if (sink_ == nullptr) return Status::kUnavailable;
   const char* p = buffer_.get();
   std::size_t left = used_;
@@ -95,9 +95,9 @@ Status CandumpWriter::Flush() {
   return Status::kOk;
 }
 
-Status CandumpWriter::Close() {
+Status CandumpWriter::close() {
   if (sink_ == nullptr) return Status::kOk;
-  Status s = Flush();
+  Status s = flush();
   if (sink_->gz != nullptr) {
     if (gzclose(sink_->gz) != Z_OK && s == Status::kOk) {
       error_ = path_ + ": closing the gzip stream failed";

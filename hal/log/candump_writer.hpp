@@ -20,16 +20,16 @@ class CandumpWriter {
 
   // Creates or truncates `path`; "-" is standard output.
   // Returns: kOk; kNotFound (the folder does not exist); kIoError (see error()).
-  Status Open(const std::string& path);
+  Status open(const std::string& path);
 
   // Returns: kOk; kUnavailable (not open); kInvalidArgument (the frame or the interface
-  // name cannot be written, see candump::FormatLine); kIoError.
-  Status Write(const CanFrame& frame, std::string_view interface);
+  // name cannot be written, see candump::format_line); kIoError.
+  Status write(const CanFrame& frame, std::string_view interface);
 
   // Writes out what is buffered. Returns: kOk; kUnavailable (not open); kIoError.
-  Status Flush();
+  Status flush();
   // Flushes and closes. Returns: kOk (also when nothing was open); kIoError.
-  Status Close();
+  Status close();
 
   bool is_open() const;
   const std::string& error() const { return error_; }

@@ -2,10 +2,10 @@
 
 namespace busrange::hal {
 
-Status LoopbackCanBusBase::Enqueue(const CanFrame& frame) {
+Status LoopbackCanBusBase::enqueue(const CanFrame& frame) {
   // Filters act on arrival, as in a controller or the kernel: a rejected frame never
   // takes queue space.
-  if (!filters_.Accepts(frame)) return Status::kOk;
+  if (!filters_.accepts(frame)) return Status::kOk;
   if (count_ == capacity_) {
     ++overruns_;
     return Status::kFull;
@@ -15,15 +15,15 @@ Status LoopbackCanBusBase::Enqueue(const CanFrame& frame) {
   return Status::kOk;
 }
 
-Status LoopbackCanBusBase::InjectReceived(const CanFrame& frame) { return Enqueue(frame); }
+Status LoopbackCanBusBase::inject_received(const CanFrame& frame) { return enqueue(frame); }
 
-Status LoopbackCanBusBase::DoSend(const CanFrame& frame) {
+Status LoopbackCanBusBase::do_send(const CanFrame& frame) {
   CanFrame stamped = frame;
-  if (clock_ != nullptr) stamped.timestamp_us = clock_->NowMicros();
-  return peer_->Enqueue(stamped);
+  if (clock_ != nullptr) stamped.timestamp_us = clock_->now_us();
+  return peer_->enqueue(stamped);
 }
 
-Status LoopbackCanBusBase::DoReceive(CanFrame& frame, std::uint32_t timeout_us) {
+Status LoopbackCanBusBase::do_receive(CanFrame& frame, std::uint32_t timeout_us) {
   if (count_ == 0) return timeout_us == 0 ? Status::kWouldBlock : Status::kTimeout;
   frame = queue_[head_];
   head_ = (head_ + 1) % capacity_;

@@ -1,6 +1,6 @@
 // LoopbackCanBus: an in-memory CAN bus with a fixed-capacity receive queue and no heap
 // (builds for the ECU). Alone, what it sends it receives; two connected with
-// ConnectTo() form a wire, each receiving what the other sends (like two SocketCAN
+// connect_to() form a wire, each receiving what the other sends (like two SocketCAN
 // sockets on one vcan, which do not see their own frames).
 //
 // Single-threaded: nothing can arrive while a caller waits, so Receive with a timeout
@@ -18,7 +18,7 @@ namespace busrange::hal {
 class LoopbackCanBusBase : public CanBus {
  public:
   // Both directions: this bus's frames go to `peer` and the peer's to this bus.
-  void ConnectTo(LoopbackCanBusBase& peer) {
+  void connect_to(LoopbackCanBusBase& peer) {
     peer_ = &peer;
     peer.peer_ = this;
   }
@@ -26,7 +26,7 @@ class LoopbackCanBusBase : public CanBus {
   // Puts a frame into this bus's receive queue as if it came off the wire, without
   // the Send checks: error frames and malformed input for tests.
   // Returns: kOk; kFull (queue full, frame dropped and counted).
-  Status InjectReceived(const CanFrame& frame);
+  Status inject_received(const CanFrame& frame);
 
   std::size_t pending() const { return count_; }
   // Frames lost because this bus's receive queue was full (a controller's overrun).
@@ -38,11 +38,11 @@ class LoopbackCanBusBase : public CanBus {
       : queue_(storage), capacity_(capacity), clock_(clock), peer_(this) {}
 
  private:
-  Status DoSend(const CanFrame& frame) override;
-  Status DoReceive(CanFrame& frame, std::uint32_t timeout_us) override;
-  Status DoSetFilters(Span<const CanFilter> filters) override { return filters_.Set(filters); }
+  Status do_send(const CanFrame& frame) override;
+  Status do_receive(CanFrame& frame, std::uint32_t timeout_us) override;
+  Status do_set_filters(Span<const CanFilter> filters) override { return filters_.set(filters); }
 
-  Status Enqueue(const CanFrame& frame);
+  Status enqueue(const CanFrame& frame);
 
   CanFrame* queue_;
   std::size_t capacity_;

@@ -4,45 +4,45 @@
 
 namespace busrange::hal {
 
-Status ReplayCanBus::Open(const std::string& path, const ReplayOptions& options) {
+Status ReplayCanBus::open(const std::string& path, const ReplayOptions& options) {
   if (options.speed < 0.0) return Status::kInvalidArgument;
   options_ = options;
   open_ = false;
   next_status_ = Status::kUnavailable;
-  const Status s = reader_.Open(path);
+  const Status s = reader_.open(path);
   if (s != Status::kOk) return s;
   open_ = true;
-  next_status_ = FetchNext();
+  next_status_ = fetch_next();
   clock_.now_us = next_status_ == Status::kOk ? next_.timestamp_us : 0;
   pace_origin_virtual_us_ = clock_.now_us;
   pace_origin_real_ = std::chrono::steady_clock::now();
   return Status::kOk;
 }
 
-Status ReplayCanBus::FetchNext() {
+Status ReplayCanBus::fetch_next() {
   std::string_view interface;
   for (;;) {
-    const Status s = reader_.Next(next_, interface);
+    const Status s = reader_.next(next_, interface);
     if (s != Status::kOk) return s;
     if (options_.interface.empty() || interface == options_.interface) return Status::kOk;
   }
 }
 
-void ReplayCanBus::AdvanceTo(std::int64_t now_us) {
+void ReplayCanBus::advance_to(std::int64_t now_us) {
   if (now_us > clock_.now_us) {
     clock_.now_us = now_us;
-    PaceTo(now_us);
+    pace_to(now_us);
   }
 }
 
-void ReplayCanBus::PaceTo(std::int64_t virtual_us) {
+void ReplayCanBus::pace_to(std::int64_t virtual_us) {
   if (options_.speed <= 0.0) return;
   const double real_us = static_cast<double>(virtual_us - pace_origin_virtual_us_) / options_.speed;
   std::this_thread::sleep_until(pace_origin_real_ +
                                 std::chrono::microseconds(static_cast<std::int64_t>(real_us)));
 }
 
-Status ReplayCanBus::DoReceive(CanFrame& frame, std::uint32_t timeout_us) {
+Status ReplayCanBus::do_receive(CanFrame& frame, std::uint32_t timeout_us) {
   const std::int64_t deadline_us = clock_.now_us + timeout_us;
   for (;;) {
     if (next_status_ != Status::kOk) {
@@ -52,25 +52,25 @@ Status ReplayCanBus::DoReceive(CanFrame& frame, std::uint32_t timeout_us) {
     // Logs are not always in time order (merged captures): a frame from the past is
     // delivered now, time does not go back.
     if (next_.timestamp_us > deadline_us) {
-      AdvanceTo(deadline_us);
+      advance_to(deadline_us);
       return timeout_us == 0 ? Status::kWouldBlock : Status::kTimeout;
     }
-    AdvanceTo(next_.timestamp_us);
+    advance_to(next_.timestamp_us);
     const CanFrame candidate = next_;
-    next_status_ = FetchNext();
-    if (filters_.Accepts(candidate)) {
+    next_status_ = fetch_next();
+    if (filters_.accepts(candidate)) {
       frame = candidate;
       return frame.error ? Status::kBusError : Status::kOk;
     }
   }
 }
 
-Status ReplayCanBus::DoSend(const CanFrame& frame) {
+Status ReplayCanBus::do_send(const CanFrame& frame) {
   if (!open_) return Status::kUnavailable;
   if (options_.transmit_log != nullptr) {
     CanFrame stamped = frame;
     stamped.timestamp_us = clock_.now_us;
-    const Status s = options_.transmit_log->Write(stamped, options_.transmit_interface);
+    const Status s = options_.transmit_log->write(stamped, options_.transmit_interface);
     if (s != Status::kOk) return s == Status::kInvalidArgument ? s : Status::kIoError;
   }
   ++sent_;

@@ -27,13 +27,13 @@ class ReplayCanBus final : public CanBus {
  public:
   // Opens the log; virtual time starts at its first frame. Filters set before stay.
   // Returns: kOk; kNotFound; kIoError (see reader().error()); kInvalidArgument (speed < 0).
-  Status Open(const std::string& path, const ReplayOptions& options = {});
+  Status open(const std::string& path, const ReplayOptions& options = {});
 
   // The replay's time: the log's timestamps, microseconds since the Unix epoch.
   Clock& clock() { return clock_; }
   // Moves virtual time forward (never back): frames up to `now_us` become receivable
   // without waiting. For a 10 ms task loop driven by the replay.
-  void AdvanceTo(std::int64_t now_us);
+  void advance_to(std::int64_t now_us);
 
   const CandumpReader& reader() const { return reader_; }
   CandumpReader& reader() { return reader_; }
@@ -45,17 +45,17 @@ class ReplayCanBus final : public CanBus {
     std::int64_t now_us = 0;
 
    private:
-    std::int64_t DoNowMicros() override { return now_us; }
+    std::int64_t do_now_us() override { return now_us; }
   };
 
-  Status DoSend(const CanFrame& frame) override;
-  Status DoReceive(CanFrame& frame, std::uint32_t timeout_us) override;
-  Status DoSetFilters(Span<const CanFilter> filters) override { return filters_.Set(filters); }
+  Status do_send(const CanFrame& frame) override;
+  Status do_receive(CanFrame& frame, std::uint32_t timeout_us) override;
+  Status do_set_filters(Span<const CanFilter> filters) override { return filters_.set(filters); }
 
   // Reads ahead to the next frame of the chosen interface (filters apply on delivery, as
   // they may change while a frame waits). Returns kOk, kEndOfStream or kIoError.
-  Status FetchNext();
-  void PaceTo(std::int64_t virtual_us);
+  Status fetch_next();
+  void pace_to(std::int64_t virtual_us);
 
   CandumpReader reader_;
   ReplayOptions options_;

@@ -49,9 +49,9 @@ void BM_ReadLog(benchmark::State& state) {
   std::uint64_t frames = 0;
   for (auto _ : state) {
     hal::CandumpReader reader;
-    check(reader.Open(g_log) == Status::kOk, "cannot open the log");
+    check(reader.open(g_log) == Status::kOk, "cannot open the log");
     hal::CanFrame frame;
-    while (reader.Next(frame) == Status::kOk) benchmark::DoNotOptimize(frame.data[0]);
+    while (reader.next(frame) == Status::kOk) benchmark::DoNotOptimize(frame.data[0]);
     frames = reader.counters().frames;
     check(frames == g_frames && reader.counters().malformed == 0, "log does not hold the frames asked for");
   }
@@ -65,11 +65,11 @@ void BM_ReadDecodeLog(benchmark::State& state) {
   std::uint64_t frames = 0;
   for (auto _ : state) {
     hal::CandumpReader reader;
-    check(reader.Open(g_log) == Status::kOk, "cannot open the log");
+    check(reader.open(g_log) == Status::kOk, "cannot open the log");
     hal::CanFrame frame;
     SumHandler handler;
     std::uint64_t decoded = 0;
-    while (reader.Next(frame) == Status::kOk) {
+    while (reader.next(frame) == Status::kOk) {
       decoded += bus::dispatch(frame.id, frame.extended, frame.data.data(), frame.length, handler) == Status::kOk;
     }
     frames = reader.counters().frames;

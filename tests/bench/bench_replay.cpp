@@ -32,7 +32,7 @@ void send(hal::CanBus& b, const M& m) {
 
 void BM_AppTick(benchmark::State& state) {
   hal::LoopbackCanBus<512> ecu_side, node_side;
-  ecu_side.ConnectTo(node_side);
+  ecu_side.connect_to(node_side);
   hal::MemoryNvStorage<64> nv;
   app::EcuApp app(kXcelsiorCharge40, ecu_side, nv);
   std::int64_t now = 1'700'000'000'000'000;
@@ -70,7 +70,7 @@ void BM_AppTick(benchmark::State& state) {
     }
     benchmark::DoNotOptimize(app.tick(now));  // a loopback bus never ends: always kOk
     hal::CanFrame f;
-    while (node_side.TryReceive(f) == Status::kOk) benchmark::DoNotOptimize(f);
+    while (node_side.try_receive(f) == Status::kOk) benchmark::DoNotOptimize(f);
     now += app::kTickPeriod_us;
     ++k;
   }
@@ -90,17 +90,17 @@ void BM_ReplayFile(benchmark::State& state) {
   std::uint64_t frames = 0;
   for (auto _ : state) {
     hal::ReplayCanBus replay;
-    if (replay.Open(kLog) != Status::kOk) {
+    if (replay.open(kLog) != Status::kOk) {
       state.SkipWithError(("cannot open " + kLog).c_str());
       return;
     }
     hal::MemoryNvStorage<64> nv;
     app::EcuApp app(kXcelsiorCharge40, replay, nv);
-    const std::int64_t t0 = replay.clock().NowMicros();
+    const std::int64_t t0 = replay.clock().now_us();
     std::int64_t t = t0;
     static_cast<void>(app.power_up(t));  // an empty NV store: kNotFound, a first start
     for (;;) {
-      replay.AdvanceTo(t);
+      replay.advance_to(t);
       if (app.tick(t) == Status::kEndOfStream) break;
       t += app::kTickPeriod_us;
     }

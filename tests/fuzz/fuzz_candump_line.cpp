@@ -13,16 +13,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   hal::CanFrame frame{};
   std::string_view iface;
   const char* reason = nullptr;
-  if (hal::candump::ParseLine(line, frame, iface, reason) != Status::kOk) {
+  if (hal::candump::parse_line(line, frame, iface, reason) != Status::kOk) {
     if (reason == nullptr) std::abort();  // a rejection always says why
     return 0;
   }
   char out[hal::candump::kMaxLineLength];
-  const std::size_t n = hal::candump::FormatLine(frame, iface, out, sizeof out);
-  if (n == 0) return 0;  // e.g. a timestamp FormatLine cannot write
+  const std::size_t n = hal::candump::format_line(frame, iface, out, sizeof out);
+  if (n == 0) return 0;  // e.g. a timestamp format_line cannot write
   hal::CanFrame again{};
   std::string_view iface2;
-  if (hal::candump::ParseLine(std::string_view(out, n - 1), again, iface2, reason) != Status::kOk) std::abort();
-  if (!hal::SameContent(frame, again) || again.timestamp_us != frame.timestamp_us || iface2 != iface) std::abort();
+  if (hal::candump::parse_line(std::string_view(out, n - 1), again, iface2, reason) != Status::kOk) std::abort();
+  if (!hal::same_content(frame, again) || again.timestamp_us != frame.timestamp_us || iface2 != iface) std::abort();
   return 0;
 }

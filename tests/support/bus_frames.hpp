@@ -30,7 +30,7 @@ template <typename M>
 Status send(hal::CanBus& b, const M& m) {
   Status encoded = Status::kOk;
   const hal::CanFrame f = frame_of(m, &encoded);
-  const Status sent = b.Send(f);
+  const Status sent = b.send(f);
   return encoded != Status::kOk ? encoded : sent;
 }
 

@@ -41,7 +41,7 @@ void open_log(const char* sub, hal::CandumpReader& reader, const std::string& pa
     if (shown < kMalformedShown) std::fprintf(stderr, "%s\n", message.c_str());
     if (++shown == kMalformedShown) std::fprintf(stderr, "(further malformed lines are counted, not shown)\n");
   });
-  const Status s = reader.Open(path);
+  const Status s = reader.open(path);
   if (s != Status::kOk) fail(sub, kExitIo, reader.error());
 }
 
@@ -86,12 +86,12 @@ void run_to_csv(const LogArgs& a) {
 
 void run_from_csv(const LogArgs& a) {
   hal::CandumpWriter writer;
-  const Status open = writer.Open(a.output);
+  const Status open = writer.open(a.output);
   if (open != Status::kOk) fail("from-csv", kExitIo, writer.error());
   std::uint64_t frames = 0;
   std::string error;
   const Status s = logtool::csv_to_log(a.input, writer, frames, error);
-  const Status closed = writer.Close();
+  const Status closed = writer.close();
   if (s == Status::kParseError) fail("from-csv", kExitBadInput, error + " (log written up to that row)");
   if (s != Status::kOk) fail("from-csv", kExitIo, error);
   if (closed != Status::kOk) fail("from-csv", kExitIo, writer.error());
@@ -104,7 +104,7 @@ void run_stats(const LogArgs& a) {
   const auto progress = progress_reporter(a.progress);
   hal::CanFrame frame;
   Status s;
-  while ((s = reader.Next(frame)) == Status::kOk) {
+  while ((s = reader.next(frame)) == Status::kOk) {
     stats.add(frame);
     if (progress && reader.counters().frames % logtool::kProgressFrames == 0) progress(reader.counters().frames);
   }

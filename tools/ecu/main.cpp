@@ -47,17 +47,17 @@ class LogOutputBus final : public hal::CanBus {
   LogOutputBus(hal::CanBus& in, hal::CandumpWriter& out) : in_(in), out_(out) {}
 
  private:
-  Status DoSend(const hal::CanFrame& f) override { return out_.Write(f, "can0"); }
-  Status DoReceive(hal::CanFrame& f, std::uint32_t timeout_us) override { return in_.Receive(f, timeout_us); }
-  Status DoSetFilters(busrange::Span<const hal::CanFilter> filters) override { return in_.SetFilters(filters); }
+  Status do_send(const hal::CanFrame& f) override { return out_.write(f, "can0"); }
+  Status do_receive(hal::CanFrame& f, std::uint32_t timeout_us) override { return in_.receive(f, timeout_us); }
+  Status do_set_filters(busrange::Span<const hal::CanFilter> filters) override { return in_.set_filters(filters); }
   hal::CanBus& in_;
   hal::CandumpWriter& out_;
 };
 
 // An NvStorage that holds nothing: without --nv every start is a first start.
 class NoNvStorage final : public hal::NvStorage {
-  Status DoRead(busrange::Span<std::uint8_t>, std::size_t&) override { return Status::kNotFound; }
-  Status DoWrite(busrange::Span<const std::uint8_t>) override { return Status::kOk; }
+  Status do_read(busrange::Span<std::uint8_t>, std::size_t&) override { return Status::kNotFound; }
+  Status do_write(busrange::Span<const std::uint8_t>) override { return Status::kOk; }
 };
 
 int load_route(const std::string& path, busrange::estimator::RouteProfile& route) {
@@ -168,7 +168,7 @@ int main(int argc, char** argv) {
 
   hal::CandumpWriter writer;
   if (!out_log.empty()) {
-    if (writer.Open(out_log) != Status::kOk) {
+    if (writer.open(out_log) != Status::kOk) {
       std::cerr << "busrange-ecu: " << writer.error() << "\n";  // the writer names the file
       return kExitIo;
     }
@@ -178,7 +178,7 @@ int main(int argc, char** argv) {
   const auto wall_start = std::chrono::steady_clock::now();
   const auto finish = [&](busrange::app::EcuApp& app, std::int64_t now_us) {
     if (app.save(now_us) != Status::kOk) std::cerr << nv_path << ": " << (file_nv ? file_nv->error() : "") << "\n";
-    if (writer.is_open() && writer.Close() != Status::kOk) {
+    if (writer.is_open() && writer.close() != Status::kOk) {
       std::cerr << "busrange-ecu: " << writer.error() << "\n";  // the writer names the file
       return kExitIo;
     }
@@ -204,17 +204,17 @@ int main(int argc, char** argv) {
     hal::ReplayCanBus replay;
     hal::ReplayOptions options;
     if (writer.is_open()) options.transmit_log = &writer;
-    const Status s = replay.Open(replay_log, options);
+    const Status s = replay.open(replay_log, options);
     if (s != Status::kOk) {
       std::cerr << "busrange-ecu: " << replay.reader().error() << "\n";  // the reader names the file
       return s == Status::kNotFound ? kExitIo : kExitBadInput;
     }
     busrange::app::EcuApp app(busrange::kXcelsiorCharge40, replay, nv);
-    const std::int64_t t0 = replay.clock().NowMicros();
+    const std::int64_t t0 = replay.clock().now_us();
     std::int64_t t = t0;
     if (!start_app(app, t)) return kExitBadInput;
     while (!g_stop) {
-      replay.AdvanceTo(t);
+      replay.advance_to(t);
       if (app.tick(t) == Status::kEndOfStream) break;
       t += busrange::app::kTickPeriod_us;
     }
@@ -231,7 +231,7 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   hal::SocketCanBus can;
-  if (can.Open(can_iface) != Status::kOk) {
+  if (can.open(can_iface) != Status::kOk) {
     std::cerr << can_iface << ": " << can.error() << "\n";
     return kExitIo;
   }

@@ -22,7 +22,7 @@ class Recorder {
   Recorder(const ScenarioConfig& c, const char* name)
       : c_(c), name_(name), sensors_(c.plant.sensors, c.mode, c.seed, c.step_s, c.epoch_us),
         truth_(nullptr, &std::fclose) {
-    if (!c.log_path.empty() && log_.Open(c.log_path) != Status::kOk) {
+    if (!c.log_path.empty() && log_.open(c.log_path) != Status::kOk) {
       throw ScenarioError("cannot write the CAN log: " + log_.error());
     }
     if (!c.truth_path.empty()) {
@@ -69,7 +69,7 @@ class Recorder {
 
   ScenarioResult finish(const VirtualBus& bus, double initial_soc) {
     sensors_.drain(true, [this](const hal::CanFrame& f) { write(f); });
-    if (log_.is_open() && log_.Close() != Status::kOk) throw ScenarioError(log_.error());
+    if (log_.is_open() && log_.close() != Status::kOk) throw ScenarioError(log_.error());
     if (truth_) {
       if (std::fflush(truth_.get()) != 0 || std::ferror(truth_.get())) {
         throw ScenarioError("writing " + c_.truth_path + " failed: " + std::strerror(errno));
@@ -91,7 +91,7 @@ class Recorder {
  private:
   void write(const hal::CanFrame& f) {
     if (c_.on_frame) c_.on_frame(f);
-    if (log_.is_open() && log_.Write(f, "can0") != Status::kOk) throw ScenarioError(log_.error());
+    if (log_.is_open() && log_.write(f, "can0") != Status::kOk) throw ScenarioError(log_.error());
   }
 
   const ScenarioConfig& c_;

@@ -226,11 +226,11 @@ RunScore replay_log(const std::string& name, const std::string& log_path, const 
   if (truth.empty()) throw std::runtime_error(truth_path + ": no rows");
 
   hal::ReplayCanBus replay;
-  if (replay.Open(log_path) != Status::kOk) throw std::runtime_error(log_path + ": " + replay.reader().error());
+  if (replay.open(log_path) != Status::kOk) throw std::runtime_error(log_path + ": " + replay.reader().error());
   hal::MemoryNvStorage<64> nv;
   app::EcuApp ecu(plant.vehicle, replay, nv);
   Scorer scorer(plant.sensors, plant.vehicle.capacity_As());
-  const std::int64_t t0 = replay.clock().NowMicros();
+  const std::int64_t t0 = replay.clock().now_us();
   if (warm_start) {
     // The record of a key-off a minute before the log (shorter than a rest): the true SoC.
     estimator::PersistentState ps;
@@ -239,7 +239,7 @@ RunScore replay_log(const std::string& name, const std::string& log_path, const 
     ps.saved_at_us = t0 - 60000000;
     std::array<std::uint8_t, estimator::kNvRecordSize> buf{};
     const Result<std::size_t> n = estimator::encode_nv_record(ps, buf);
-    if (!n.ok() || nv.Write(Span<const std::uint8_t>(buf.data(), n.value())) != Status::kOk) {
+    if (!n.ok() || nv.write(Span<const std::uint8_t>(buf.data(), n.value())) != Status::kOk) {
       throw std::runtime_error("cannot store the warm-start record");
     }
   }
@@ -248,7 +248,7 @@ RunScore replay_log(const std::string& name, const std::string& log_path, const 
   std::size_t sampled_row = static_cast<std::size_t>(-1);
   std::int64_t last = t0;
   for (std::int64_t t = t0;; t += app::kTickPeriod_us) {
-    replay.AdvanceTo(t);
+    replay.advance_to(t);
     const Status st = ecu.tick(t);
     const double t_s = static_cast<double>(t - kEpoch_us) * 1e-6;
     while (row + 1 < truth.size() && truth[row + 1].t <= t_s + 1e-9) ++row;

@@ -34,17 +34,17 @@ class StreamBus final : public hal::CanBus {
   std::uint64_t sent() const { return sent_; }
 
  private:
-  Status DoSend(const hal::CanFrame&) override {
+  Status do_send(const hal::CanFrame&) override {
     ++sent_;
     return Status::kOk;
   }
-  Status DoReceive(hal::CanFrame& f, std::uint32_t) override {
+  Status do_receive(hal::CanFrame& f, std::uint32_t) override {
     if (queue_.empty() || queue_.front().timestamp_us > cursor_us_) return Status::kWouldBlock;
     f = queue_.front();
     queue_.pop_front();
     return Status::kOk;
   }
-  Status DoSetFilters(Span<const hal::CanFilter>) override { return Status::kOk; }
+  Status do_set_filters(Span<const hal::CanFilter>) override { return Status::kOk; }
 
   std::deque<hal::CanFrame> queue_;
   std::int64_t cursor_us_ = 0;

@@ -37,10 +37,10 @@ struct Log {
 inline Log load_log(const std::string& path, double until_s = kInf) {
   Log log;
   hal::CandumpReader reader;
-  if (reader.Open(path) != Status::kOk) return log;
+  if (reader.open(path) != Status::kOk) return log;
   hal::CanFrame f;
   std::string_view iface;
-  while (reader.Next(f, iface) == Status::kOk) {
+  while (reader.next(f, iface) == Status::kOk) {
     if (log.frames.empty()) log.t0_us = f.timestamp_us;
     if (log.rel_s(f.timestamp_us) > until_s) break;
     log.frames.push_back(f);
@@ -128,18 +128,18 @@ class VectorBus final : public hal::CanBus {
   std::uint64_t sent_count = 0;
 
  private:
-  Status DoSend(const hal::CanFrame& f) override {
+  Status do_send(const hal::CanFrame& f) override {
     ++sent_count;
     if (keep_sent) sent.push_back(f);
     return Status::kOk;
   }
-  Status DoReceive(hal::CanFrame& f, std::uint32_t) override {
+  Status do_receive(hal::CanFrame& f, std::uint32_t) override {
     if (next_ >= frames_.size()) return Status::kEndOfStream;
     if (frames_[next_].timestamp_us > now_us_) return Status::kWouldBlock;
     f = frames_[next_++];
     return Status::kOk;
   }
-  Status DoSetFilters(Span<const hal::CanFilter>) override { return Status::kOk; }
+  Status do_set_filters(Span<const hal::CanFilter>) override { return Status::kOk; }
   const std::vector<hal::CanFrame>& frames_;
   std::size_t next_ = 0;
   std::int64_t now_us_ = 0;

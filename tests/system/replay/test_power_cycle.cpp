@@ -45,7 +45,7 @@ const Session& session() {
 estimator::PersistentState stored(hal::NvStorage& nv) {
   std::array<std::uint8_t, estimator::kNvRecordSize> buf{};
   std::size_t n = 0;
-  EXPECT_EQ(nv.Read(Span<std::uint8_t>(buf.data(), buf.size()), n), Status::kOk);
+  EXPECT_EQ(nv.read(Span<std::uint8_t>(buf.data(), buf.size()), n), Status::kOk);
   const auto r = estimator::decode_nv_record(Span<const std::uint8_t>(buf.data(), n));
   EXPECT_TRUE(r.ok());
   return r.ok() ? r.value() : estimator::PersistentState{};

@@ -97,7 +97,7 @@ Status write_csv(hal::CandumpReader& reader, std::FILE* out, const ToCsvOptions&
   std::string_view interface;
   Decoded decoded;
   Status status;
-  while ((status = reader.Next(frame, interface)) == Status::kOk) {
+  while ((status = reader.next(frame, interface)) == Status::kOk) {
     if (options.progress && reader.counters().frames % kProgressFrames == 0) {
       options.progress(reader.counters().frames);
     }
@@ -241,7 +241,7 @@ Status csv_to_log(const std::string& csv_path, hal::CandumpWriter& writer, std::
     frame.extended = m->extended;
     frame.length = static_cast<std::uint8_t>(m->length);
     m->encode(raw, frame.data.data());
-    const Status s = writer.Write(frame, fields[1]);
+    const Status s = writer.write(frame, fields[1]);
     if (s == Status::kInvalidArgument) return fail(line_number, "interface name cannot be written to a log");
     if (s != Status::kOk) {
       error = writer.error();

@@ -54,7 +54,7 @@ Status write_synth_log(const std::string& path, const SynthOptions& options, std
       bus::Body_Status::kCycleTime_ms, bus::Route_Command::kCycleTime_ms};
   constexpr int kMessages = static_cast<int>(sizeof cycle_ms / sizeof cycle_ms[0]);
   hal::CandumpWriter writer;
-  Status s = writer.Open(path);
+  Status s = writer.open(path);
   if (s != Status::kOk) {
     error = writer.error();
     return s;
@@ -67,7 +67,7 @@ Status write_synth_log(const std::string& path, const SynthOptions& options, std
       if (t_ms < phase_ms || (t_ms - phase_ms) % cycle_ms[i] != 0) continue;
       make_frame(i, t_ms, frame);
       frame.timestamp_us = options.start_us + static_cast<std::int64_t>(t_ms) * 1000;
-      s = writer.Write(frame, options.interface);
+      s = writer.write(frame, options.interface);
       if (s != Status::kOk) {
         error = s == Status::kInvalidArgument ? "interface name cannot be written: " + options.interface
                                               : writer.error();
@@ -76,7 +76,7 @@ Status write_synth_log(const std::string& path, const SynthOptions& options, std
       ++written;
     }
   }
-  s = writer.Close();
+  s = writer.close();
   if (s != Status::kOk) error = writer.error();
   return s;
 }

@@ -36,7 +36,7 @@ TEST(AppNoHeap, CountingWorks) {
 TEST(AppNoHeap, TicksOnALoopbackWireAllocateNothing) {
   auto* ecu_side = new hal::LoopbackCanBus<512>();
   auto* node_side = new hal::LoopbackCanBus<512>();
-  ecu_side->ConnectTo(*node_side);
+  ecu_side->connect_to(*node_side);
   auto* nv = new hal::MemoryNvStorage<64>();
   auto* app = new EcuApp(kXcelsiorCharge40, *ecu_side, *nv);
   std::int64_t now = 1'700'000'000'000'000;
@@ -77,7 +77,7 @@ TEST(AppNoHeap, TicksOnALoopbackWireAllocateNothing) {
     }
     ASSERT_EQ(app->tick(now), Status::kOk);
     hal::CanFrame f;
-    while (node_side->TryReceive(f) == Status::kOk) ++received;
+    while (node_side->try_receive(f) == Status::kOk) ++received;
     now += kTickPeriod_us;
   }
   EXPECT_EQ(busrange::testing::allocations() - before, 0);

@@ -15,8 +15,8 @@ namespace bus = dbc::bus;
 
 class FailingNvStorage final : public hal::NvStorage {
  private:
-  Status DoRead(Span<std::uint8_t>, std::size_t&) override { return Status::kNotFound; }
-  Status DoWrite(Span<const std::uint8_t>) override { return Status::kIoError; }
+  Status do_read(Span<std::uint8_t>, std::size_t&) override { return Status::kNotFound; }
+  Status do_write(Span<const std::uint8_t>) override { return Status::kIoError; }
 };
 
 hal::CanFrame key_frame(std::uint8_t key_state) {
@@ -34,13 +34,13 @@ hal::CanFrame key_frame(std::uint8_t key_state) {
 TEST(AppNvErrors, FailedKeyOffSaveIsCounted) {
   hal::LoopbackCanBus<64> ecu_side;
   hal::LoopbackCanBus<4096> test_side;
-  ecu_side.ConnectTo(test_side);
+  ecu_side.connect_to(test_side);
   FailingNvStorage nv;
   EcuApp app(kXcelsiorCharge40, ecu_side, nv);
   EXPECT_EQ(app.power_up(0), Status::kNotFound);
   std::int64_t now_us = 1'000'000;
   for (std::uint8_t key : {std::uint8_t{2}, std::uint8_t{2}, std::uint8_t{0}, std::uint8_t{0}}) {
-    ASSERT_EQ(test_side.Send(key_frame(key)), Status::kOk);
+    ASSERT_EQ(test_side.send(key_frame(key)), Status::kOk);
     EXPECT_EQ(app.tick(now_us), Status::kOk);
     now_us += kTickPeriod_us;
   }

@@ -39,32 +39,32 @@ struct Rig {
   bool send_speed = true;
   std::vector<hal::CanFrame> out;
 
-  Rig() { ecu_side.ConnectTo(test_side); }
+  Rig() { ecu_side.connect_to(test_side); }
 
   // One 10 ms tick: inputs due at this tick, the app's tick, the outputs collected.
   void tick(EcuApp& app) {
     if (send_current) {
       bus::BMS_BattCurrent c{};
       c.BattCurrent_A = current_A;
-      EXPECT_EQ(test_side.Send(frame_of(c)), Status::kOk);
+      EXPECT_EQ(test_side.send(frame_of(c)), Status::kOk);
     }
     bus::DcDc_Voltage v{};
     v.DcDcVoltage_V = voltage_V;
-    EXPECT_EQ(test_side.Send(frame_of(v)), Status::kOk);
+    EXPECT_EQ(test_side.send(frame_of(v)), Status::kOk);
     if (tick_count % 10 == 0) {
       if (send_speed) {
         bus::VehicleSpeed s{};
         s.VehicleSpeed_kph = speed_kph;
-        EXPECT_EQ(test_side.Send(frame_of(s)), Status::kOk);
+        EXPECT_EQ(test_side.send(frame_of(s)), Status::kOk);
       }
       bus::Body_Status b{};
       b.KeyState = key;
       b.AmbientTemp_degC = 20.0f;
-      EXPECT_EQ(test_side.Send(frame_of(b)), Status::kOk);
+      EXPECT_EQ(test_side.send(frame_of(b)), Status::kOk);
     }
     EXPECT_EQ(app.tick(now_us), Status::kOk);
     hal::CanFrame f;
-    while (test_side.TryReceive(f) == Status::kOk) out.push_back(f);
+    while (test_side.try_receive(f) == Status::kOk) out.push_back(f);
     now_us += kTickPeriod_us;
     ++tick_count;
   }
@@ -87,7 +87,7 @@ void store_soc(hal::NvStorage& nv, double soc) {
   s.capacity_As = kXcelsiorCharge40.capacity_As();
   std::array<std::uint8_t, estimator::kNvRecordSize> buf{};
   ASSERT_TRUE(estimator::encode_nv_record(s, buf).ok());
-  ASSERT_EQ(nv.Write(Span<const std::uint8_t>(buf.data(), buf.size())), Status::kOk);
+  ASSERT_EQ(nv.write(Span<const std::uint8_t>(buf.data(), buf.size())), Status::kOk);
 }
 
 TEST(EcuApp, OutputsAtTheirCycleTimesWithAliveCounterAndChecksum) {
@@ -143,7 +143,7 @@ TEST(EcuApp, NoRouteIsNotAFault) {
       bus::Route_Command r{};
       r.RouteId = 0;
       r.RouteDistanceToGo_km = 0.0f;
-      EXPECT_EQ(rig.test_side.Send(frame_of(r)), Status::kOk);
+      EXPECT_EQ(rig.test_side.send(frame_of(r)), Status::kOk);
     }
     rig.tick(app);
   }
@@ -176,7 +176,7 @@ TEST(EcuApp, KeyOffWritesTheRecordAndKeyOnRestoresIt) {
   }
   std::array<std::uint8_t, 64> buf{};
   std::size_t n = 0;
-  ASSERT_EQ(rig.nv.Read(Span<std::uint8_t>(buf.data(), buf.size()), n), Status::kOk);
+  ASSERT_EQ(rig.nv.read(Span<std::uint8_t>(buf.data(), buf.size()), n), Status::kOk);
   const auto rec = estimator::decode_nv_record(Span<const std::uint8_t>(buf.data(), n));
   ASSERT_TRUE(rec.ok());
   // Saved at the key-off tick; 19 more ticks at 100 A followed (19 As = 6.3e-6 of SoC).
@@ -199,11 +199,11 @@ TEST(EcuApp, WrongLengthAndUnknownFramesAreCounted) {
   EXPECT_EQ(app.power_up(rig.now_us), Status::kNotFound);
   hal::CanFrame f = frame_of(bus::BMS_BattCurrent{});
   f.length = 4;
-  EXPECT_EQ(rig.test_side.Send(f), Status::kOk);
+  EXPECT_EQ(rig.test_side.send(f), Status::kOk);
   hal::CanFrame other;
   other.id = 0x123;
   other.length = 8;
-  EXPECT_EQ(rig.test_side.Send(other), Status::kOk);
+  EXPECT_EQ(rig.test_side.send(other), Status::kOk);
   rig.tick(app);
   EXPECT_EQ(app.counters().decode_errors, 1u);
   EXPECT_EQ(app.counters().frames_unknown, 1u);

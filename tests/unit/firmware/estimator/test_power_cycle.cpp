@@ -46,14 +46,14 @@ TEST(NvRecord, RoundTripsAndRejectsCorruption) {
 std::array<std::uint8_t, kNvRecordSize> key_off(const Estimator<double>& est, hal::NvStorage& nv) {
   std::array<std::uint8_t, kNvRecordSize> buf{};
   EXPECT_TRUE(encode_nv_record(est.persistent_state(0), buf).ok());
-  EXPECT_EQ(nv.Write(Span<const std::uint8_t>(buf.data(), buf.size())), Status::kOk);
+  EXPECT_EQ(nv.write(Span<const std::uint8_t>(buf.data(), buf.size())), Status::kOk);
   return buf;
 }
 
 Status key_on(Estimator<double>& est, hal::NvStorage& nv, double off_s) {
   std::array<std::uint8_t, 64> buf{};
   std::size_t n = 0;
-  const Status s = nv.Read(Span<std::uint8_t>(buf.data(), buf.size()), n);
+  const Status s = nv.read(Span<std::uint8_t>(buf.data(), buf.size()), n);
   if (s != Status::kOk) return s;
   return est.restore(Span<const std::uint8_t>(buf.data(), n), off_s);
 }
@@ -92,7 +92,7 @@ TEST(PowerCycle, RestoresTheStoredSocAndCorrectsItByOcvAfterARest) {
 TEST(PowerCycle, ACorruptRecordIsFlaggedAndTheVoltageUsed) {
   hal::MemoryNvStorage<64> nv;
   std::array<std::uint8_t, kNvRecordSize> junk{};
-  ASSERT_EQ(nv.Write(Span<const std::uint8_t>(junk.data(), junk.size())), Status::kOk);
+  ASSERT_EQ(nv.write(Span<const std::uint8_t>(junk.data(), junk.size())), Status::kOk);
   Estimator<double> est(kXcelsiorCharge40, EstimatorConfig{});
   EXPECT_EQ(key_on(est, nv, 0.0), Status::kParseError);
   BusState bus;

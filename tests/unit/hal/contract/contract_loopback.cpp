@@ -6,10 +6,10 @@ namespace {
 
 class LoopbackBackend final : public Backend {
  public:
-  LoopbackBackend() { a_.ConnectTo(b_); }
+  LoopbackBackend() { a_.connect_to(b_); }
   CanBus& tx() override { return a_; }
   CanBus& rx() override { return b_; }
-  void Inject(const CanFrame& frame) override { (void)b_.InjectReceived(frame); }
+  void Inject(const CanFrame& frame) override { (void)b_.inject_received(frame); }
 
  private:
   LoopbackCanBus<256> a_;

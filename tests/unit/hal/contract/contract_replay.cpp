@@ -17,16 +17,16 @@ namespace {
 class LogWritingBus final : public CanBus {
  public:
   explicit LogWritingBus(CandumpWriter& writer) : writer_(writer) {}
-  Status Write(const CanFrame& frame) {
+  Status write(const CanFrame& frame) {
     CanFrame stamped = frame;
     stamped.timestamp_us = (now_us_ += 100);
-    return writer_.Write(stamped, "can0");
+    return writer_.write(stamped, "can0");
   }
 
  private:
-  Status DoSend(const CanFrame& frame) override { return Write(frame); }
-  Status DoReceive(CanFrame&, std::uint32_t) override { return Status::kUnavailable; }
-  Status DoSetFilters(Span<const CanFilter>) override { return Status::kOk; }
+  Status do_send(const CanFrame& frame) override { return write(frame); }
+  Status do_receive(CanFrame&, std::uint32_t) override { return Status::kUnavailable; }
+  Status do_set_filters(Span<const CanFilter>) override { return Status::kOk; }
 
   CandumpWriter& writer_;
   std::int64_t now_us_ = 1'600'000'000'000'000;
@@ -37,16 +37,16 @@ class ReplayBackend final : public Backend {
   ReplayBackend()
       : path_(::testing::TempDir() + "busrange_contract_" + std::to_string(getpid()) + ".log"),
         tx_(writer_) {
-    EXPECT_EQ(writer_.Open(path_), Status::kOk) << writer_.error();
+    EXPECT_EQ(writer_.open(path_), Status::kOk) << writer_.error();
   }
   ~ReplayBackend() override { std::remove(path_.c_str()); }
   CanBus& tx() override { return tx_; }
   CanBus& rx() override { return rx_; }
   void Deliver() override {
-    EXPECT_EQ(writer_.Close(), Status::kOk) << writer_.error();
-    EXPECT_EQ(rx_.Open(path_), Status::kOk) << rx_.reader().error();
+    EXPECT_EQ(writer_.close(), Status::kOk) << writer_.error();
+    EXPECT_EQ(rx_.open(path_), Status::kOk) << rx_.reader().error();
   }
-  void Inject(const CanFrame& frame) override { EXPECT_EQ(tx_.Write(frame), Status::kOk); }
+  void Inject(const CanFrame& frame) override { EXPECT_EQ(tx_.write(frame), Status::kOk); }
   bool finite() const override { return true; }
 
  private:

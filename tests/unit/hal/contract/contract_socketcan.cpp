@@ -27,8 +27,8 @@ class SocketCanBackend final : public Backend {
  public:
   std::string Unavailable() override {
     const std::string name = CanInterface();
-    if (tx_.Open(name) != Status::kOk) return tx_.error();
-    if (rx_.Open(name) != Status::kOk) return rx_.error();
+    if (tx_.open(name) != Status::kOk) return tx_.error();
+    if (rx_.open(name) != Status::kOk) return rx_.error();
     return {};
   }
   CanBus& tx() override { return tx_; }

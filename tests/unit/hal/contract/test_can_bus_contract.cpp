@@ -48,7 +48,7 @@ class CanBusContract : public ::testing::TestWithParam<BackendParam> {
   }
 
   void SendAll(const std::vector<CanFrame>& frames) {
-    for (const CanFrame& f : frames) ASSERT_EQ(backend_->tx().Send(f), Status::kOk) << f.id;
+    for (const CanFrame& f : frames) ASSERT_EQ(backend_->tx().send(f), Status::kOk) << f.id;
   }
 
   // Receives frames.size() frames and checks each against the expectation, in order.
@@ -56,8 +56,8 @@ class CanBusContract : public ::testing::TestWithParam<BackendParam> {
     for (std::size_t i = 0; i < frames.size(); ++i) {
       CanFrame got;
       const Status expected = frames[i].error ? Status::kBusError : Status::kOk;
-      ASSERT_EQ(backend_->rx().Receive(got, kWaitUs), expected) << "frame " << i;
-      EXPECT_TRUE(SameContent(got, frames[i]))
+      ASSERT_EQ(backend_->rx().receive(got, kWaitUs), expected) << "frame " << i;
+      EXPECT_TRUE(same_content(got, frames[i]))
           << "frame " << i << ": got id " << std::hex << got.id << " length " << std::dec
           << int(got.length) << ", sent id " << std::hex << frames[i].id;
     }
@@ -66,7 +66,7 @@ class CanBusContract : public ::testing::TestWithParam<BackendParam> {
   // Nothing more is waiting: kWouldBlock, or kEndOfStream for a finite source.
   void ExpectNothingMore() {
     CanFrame got;
-    const Status s = backend_->rx().TryReceive(got);
+    const Status s = backend_->rx().try_receive(got);
     if (backend_->finite()) {
       EXPECT_EQ(s, Status::kEndOfStream) << "unexpected frame id " << std::hex << got.id;
     } else {
@@ -132,8 +132,8 @@ TEST_P(CanBusContract, BurstKeepsOrder) {
   std::int64_t last_us = INT64_MIN;
   for (std::size_t i = 0; i < frames.size(); ++i) {
     CanFrame got;
-    ASSERT_EQ(backend_->rx().Receive(got, kWaitUs), Status::kOk) << i;
-    ASSERT_TRUE(SameContent(got, frames[i])) << i;
+    ASSERT_EQ(backend_->rx().receive(got, kWaitUs), Status::kOk) << i;
+    ASSERT_TRUE(same_content(got, frames[i])) << i;
     EXPECT_GE(got.timestamp_us, last_us) << "timestamps go backwards at frame " << i;
     last_us = got.timestamp_us;
   }
@@ -145,9 +145,9 @@ TEST_P(CanBusContract, EmptyBusWouldBlockOrTimesOut) {
   CanFrame got;
   const Status want_try = backend_->finite() ? Status::kEndOfStream : Status::kWouldBlock;
   const Status want_wait = backend_->finite() ? Status::kEndOfStream : Status::kTimeout;
-  EXPECT_EQ(backend_->rx().TryReceive(got), want_try);
+  EXPECT_EQ(backend_->rx().try_receive(got), want_try);
   const auto start = std::chrono::steady_clock::now();
-  EXPECT_EQ(backend_->rx().Receive(got, 20'000), want_wait);
+  EXPECT_EQ(backend_->rx().receive(got, 20'000), want_wait);
   const auto waited = std::chrono::steady_clock::now() - start;
   if (backend_->real_time() && !backend_->finite()) {
     EXPECT_GE(waited, std::chrono::milliseconds(19)) << "returned before the timeout";
@@ -160,7 +160,7 @@ TEST_P(CanBusContract, FiltersSelectByIdMaskAndFormat) {
       {0x100, 0x7FF, false},             // exactly standard 0x100
       {0x18FF0000, 0x1FFF0000, true},    // extended 0x18FFxxxx
   };
-  ASSERT_EQ(backend_->rx().SetFilters(filters), Status::kOk);
+  ASSERT_EQ(backend_->rx().set_filters(filters), Status::kOk);
   const CanFrame pass_std = Classic(0x100, {1});
   const CanFrame pass_ext = Classic(0x18FF1234, {2}, true);
   SendAll({Classic(0x101, {0}), Classic(0x100, {0}, true), pass_std, Classic(0x200, {0}),
@@ -172,8 +172,8 @@ TEST_P(CanBusContract, FiltersSelectByIdMaskAndFormat) {
 
 TEST_P(CanBusContract, EmptyFilterListAcceptsAll) {
   const CanFilter only[] = {{0x100, 0x7FF, false}};
-  ASSERT_EQ(backend_->rx().SetFilters(only), Status::kOk);
-  ASSERT_EQ(backend_->rx().SetFilters({}), Status::kOk);
+  ASSERT_EQ(backend_->rx().set_filters(only), Status::kOk);
+  ASSERT_EQ(backend_->rx().set_filters({}), Status::kOk);
   const std::vector<CanFrame> frames = {Classic(0x200, {1}), Classic(0x1234, {2}, true)};
   SendAll(frames);
   backend_->Deliver();
@@ -182,8 +182,8 @@ TEST_P(CanBusContract, EmptyFilterListAcceptsAll) {
 
 TEST_P(CanBusContract, TooManyFiltersAreRefused) {
   CanFilter filters[kMaxFilters + 1] = {};
-  EXPECT_EQ(backend_->rx().SetFilters(filters), Status::kInvalidArgument);
-  EXPECT_EQ(backend_->rx().SetFilters(Span<const CanFilter>(filters, kMaxFilters)), Status::kOk);
+  EXPECT_EQ(backend_->rx().set_filters(filters), Status::kInvalidArgument);
+  EXPECT_EQ(backend_->rx().set_filters(Span<const CanFilter>(filters, kMaxFilters)), Status::kOk);
 }
 
 TEST_P(CanBusContract, InvalidFramesAreRefusedAndNotSent) {
@@ -205,7 +205,7 @@ TEST_P(CanBusContract, InvalidFramesAreRefusedAndNotSent) {
   f.error = true;                                       // error frames are not sent
   bad.push_back(f);
   for (std::size_t i = 0; i < bad.size(); ++i) {
-    EXPECT_EQ(backend_->tx().Send(bad[i]), Status::kInvalidArgument) << "case " << i;
+    EXPECT_EQ(backend_->tx().send(bad[i]), Status::kInvalidArgument) << "case " << i;
   }
   backend_->Deliver();
   ExpectNothingMore();
@@ -213,7 +213,7 @@ TEST_P(CanBusContract, InvalidFramesAreRefusedAndNotSent) {
 
 TEST_P(CanBusContract, ErrorFramesAreReportedAsBusErrorsPastFilters) {
   const CanFilter only[] = {{0x100, 0x7FF, false}};
-  ASSERT_EQ(backend_->rx().SetFilters(only), Status::kOk);
+  ASSERT_EQ(backend_->rx().set_filters(only), Status::kOk);
   CanFrame err = Classic(can_error::kController | can_error::kBusOff, {0, 0x10, 0, 0, 0, 0, 0x80, 0x7F});
   err.error = true;
   backend_->Inject(err);

@@ -36,14 +36,14 @@ CanFrame FromText(const std::string& text) {
   std::string_view name;
   const char* reason = "";
   const std::string line = "(0000000000.000000) " + contract::CanInterface() + " " + text;
-  EXPECT_EQ(candump::ParseLine(line, f, name, reason), Status::kOk) << text << ": " << reason;
+  EXPECT_EQ(candump::parse_line(line, f, name, reason), Status::kOk) << text << ": " << reason;
   return f;
 }
 
 class SocketCanInterop : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (bus_.Open(contract::CanInterface()) != Status::kOk) {
+    if (bus_.open(contract::CanInterface()) != Status::kOk) {
       if (std::getenv("BUSRANGE_REQUIRE_CAN") != nullptr) FAIL() << bus_.error();
       GTEST_SKIP() << bus_.error();
     }
@@ -81,8 +81,8 @@ TEST_F(SocketCanInterop, CansendFramesAreReadIntact) {
     if (want.fd && !bus_.fd_enabled()) continue;
     ASSERT_EQ(Run({"/usr/bin/cansend", contract::CanInterface(), text}, nullptr, nullptr), 0) << text;
     CanFrame got;
-    ASSERT_EQ(bus_.Receive(got, 2'000'000), Status::kOk) << text;
-    EXPECT_TRUE(SameContent(got, want)) << text << ": got id " << std::hex << got.id << " length "
+    ASSERT_EQ(bus_.receive(got, 2'000'000), Status::kOk) << text;
+    EXPECT_TRUE(same_content(got, want)) << text << ": got id " << std::hex << got.id << " length "
                                         << std::dec << int(got.length);
     EXPECT_GT(got.timestamp_us, 1'000'000'000'000'000) << "kernel timestamp missing";
   }
@@ -97,12 +97,12 @@ TEST_F(SocketCanInterop, CandumpCapturesOurFramesExactly) {
   CanFrame sync;
   sync.id = 0x7FE;
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  ASSERT_EQ(bus_.Send(sync), Status::kOk);
+  ASSERT_EQ(bus_.send(sync), Status::kOk);
   std::vector<CanFrame> sent;
   for (const char* text : kFrames) {
     const CanFrame f = FromText(text);
     if (f.fd && !bus_.fd_enabled()) continue;
-    ASSERT_EQ(bus_.Send(f), Status::kOk) << text;
+    ASSERT_EQ(bus_.send(f), Status::kOk) << text;
     sent.push_back(f);
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
@@ -111,15 +111,15 @@ TEST_F(SocketCanInterop, CandumpCapturesOurFramesExactly) {
   waitpid(candump, &status, 0);
 
   CandumpReader reader;
-  ASSERT_EQ(reader.Open(log), Status::kOk) << reader.error();
+  ASSERT_EQ(reader.open(log), Status::kOk) << reader.error();
   CanFrame got;
-  ASSERT_EQ(reader.Next(got), Status::kOk) << "candump logged nothing (started too late?)";
+  ASSERT_EQ(reader.next(got), Status::kOk) << "candump logged nothing (started too late?)";
   EXPECT_EQ(got.id, 0x7FEu);
   for (const CanFrame& want : sent) {
-    ASSERT_EQ(reader.Next(got), Status::kOk);
-    EXPECT_TRUE(SameContent(got, want)) << "id " << std::hex << want.id;
+    ASSERT_EQ(reader.next(got), Status::kOk);
+    EXPECT_TRUE(same_content(got, want)) << "id " << std::hex << want.id;
   }
-  EXPECT_EQ(reader.Next(got), Status::kEndOfStream);
+  EXPECT_EQ(reader.next(got), Status::kEndOfStream);
   EXPECT_EQ(reader.counters().malformed, 0u);
 }
 

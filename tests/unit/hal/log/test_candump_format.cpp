@@ -20,7 +20,7 @@ Parsed Parse(std::string_view line) {
   Parsed p;
   std::string_view name;
   const char* reason = "";
-  p.status = ParseLine(line, p.frame, name, reason);
+  p.status = parse_line(line, p.frame, name, reason);
   p.interface = std::string(name);
   p.reason = reason;
   return p;
@@ -28,7 +28,7 @@ Parsed Parse(std::string_view line) {
 
 std::string Format(const CanFrame& f, std::string_view interface = "can0") {
   char buf[kMaxLineLength];
-  const std::size_t n = FormatLine(f, interface, buf, sizeof buf);
+  const std::size_t n = format_line(f, interface, buf, sizeof buf);
   return std::string(buf, n);
 }
 
@@ -170,7 +170,7 @@ TEST(CandumpFormat, FormatRefusesFramesThatCannotExist) {
   EXPECT_EQ(Format(f, ""), "");
   EXPECT_EQ(Format(f, "sixteen-chars-xx"), "");
   char tiny[8];
-  EXPECT_EQ(FormatLine(f, "can0", tiny, sizeof tiny), 0u);
+  EXPECT_EQ(format_line(f, "can0", tiny, sizeof tiny), 0u);
 }
 
 }  // namespace

@@ -36,7 +36,7 @@ std::vector<CanFrame> ReadAll(CandumpReader& reader, Status* end_status = nullpt
   std::vector<CanFrame> frames;
   CanFrame f;
   Status s;
-  while ((s = reader.Next(f)) == Status::kOk) frames.push_back(f);
+  while ((s = reader.next(f)) == Status::kOk) frames.push_back(f);
   if (end_status != nullptr) *end_status = s;
   return frames;
 }
@@ -77,16 +77,16 @@ std::vector<CanFrame> MixedFrames(std::size_t count) {
 
 std::string WriteLog(const std::string& path, const std::vector<CanFrame>& frames) {
   CandumpWriter writer;
-  EXPECT_EQ(writer.Open(path), Status::kOk) << writer.error();
-  for (const CanFrame& f : frames) EXPECT_EQ(writer.Write(f, "can0"), Status::kOk);
-  EXPECT_EQ(writer.Close(), Status::kOk) << writer.error();
+  EXPECT_EQ(writer.open(path), Status::kOk) << writer.error();
+  for (const CanFrame& f : frames) EXPECT_EQ(writer.write(f, "can0"), Status::kOk);
+  EXPECT_EQ(writer.close(), Status::kOk) << writer.error();
   return path;
 }
 
 void ExpectSameFrames(const std::vector<CanFrame>& got, const std::vector<CanFrame>& want) {
   ASSERT_EQ(got.size(), want.size());
   for (std::size_t i = 0; i < want.size(); ++i) {
-    ASSERT_TRUE(SameContent(got[i], want[i])) << "frame " << i;
+    ASSERT_TRUE(same_content(got[i], want[i])) << "frame " << i;
     ASSERT_EQ(got[i].timestamp_us, want[i].timestamp_us) << "frame " << i;
   }
 }
@@ -95,7 +95,7 @@ TEST(CandumpReader, WriterAndReaderRoundTripEveryForm) {
   const std::vector<CanFrame> frames = MixedFrames(5000);
   const std::string path = WriteLog(TempPath("mixed.log"), frames);
   CandumpReader reader;
-  ASSERT_EQ(reader.Open(path), Status::kOk);
+  ASSERT_EQ(reader.open(path), Status::kOk);
   EXPECT_FALSE(reader.compressed());
   Status end;
   ExpectSameFrames(ReadAll(reader, &end), frames);
@@ -112,7 +112,7 @@ TEST(CandumpReader, GzipLogsAreDetectedAndRead) {
   ASSERT_EQ(raw.get(), 0x1F);
   ASSERT_EQ(raw.get(), 0x8B);
   CandumpReader reader;
-  ASSERT_EQ(reader.Open(path), Status::kOk);
+  ASSERT_EQ(reader.open(path), Status::kOk);
   EXPECT_TRUE(reader.compressed());
   ExpectSameFrames(ReadAll(reader), frames);
   std::remove(path.c_str());
@@ -127,7 +127,7 @@ TEST(CandumpReader, TruncatedGzipIsAnIoErrorAfterTheGoodFrames) {
   std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   WriteFile(path, bytes.substr(0, bytes.size() / 2));
   CandumpReader reader;
-  ASSERT_EQ(reader.Open(path), Status::kOk);
+  ASSERT_EQ(reader.open(path), Status::kOk);
   Status end;
   const auto frames = ReadAll(reader, &end);
   EXPECT_EQ(end, Status::kIoError);
@@ -149,7 +149,7 @@ TEST(CandumpReader, MalformedLinesAreReportedWithLineNumbersSkippedAndCounted) {
   CandumpReader reader;
   std::vector<std::string> messages;
   reader.set_diagnostics([&](const std::string& m) { messages.push_back(m); });
-  ASSERT_EQ(reader.Open(path), Status::kOk);
+  ASSERT_EQ(reader.open(path), Status::kOk);
   const auto frames = ReadAll(reader);
   ASSERT_EQ(frames.size(), 3u);
   EXPECT_EQ(frames[1].id, 0x456u);
@@ -171,7 +171,7 @@ TEST(CandumpReader, LinesAcrossBufferBoundariesAndHugeLines) {
   WriteFile(path, text);
   CandumpReader reader;
   reader.set_diagnostics(nullptr);
-  ASSERT_EQ(reader.Open(path), Status::kOk);
+  ASSERT_EQ(reader.open(path), Status::kOk);
   const auto frames = ReadAll(reader);
   ASSERT_EQ(frames.size(), 100002u);
   EXPECT_EQ(frames[1].id, 2u);
@@ -183,24 +183,24 @@ TEST(CandumpReader, LinesAcrossBufferBoundariesAndHugeLines) {
 TEST(CandumpReader, MissingFileAndUnopenedReader) {
   CandumpReader reader;
   CanFrame f;
-  EXPECT_EQ(reader.Next(f), Status::kUnavailable);
-  EXPECT_EQ(reader.Open(TempPath("does-not-exist.log")), Status::kNotFound);
+  EXPECT_EQ(reader.next(f), Status::kUnavailable);
+  EXPECT_EQ(reader.open(TempPath("does-not-exist.log")), Status::kNotFound);
   EXPECT_NE(reader.error().find("does-not-exist"), std::string::npos);
   CandumpWriter writer;
-  EXPECT_EQ(writer.Write(f, "can0"), Status::kUnavailable);
-  EXPECT_EQ(writer.Open("/nonexistent-dir/x.log"), Status::kNotFound);
+  EXPECT_EQ(writer.write(f, "can0"), Status::kUnavailable);
+  EXPECT_EQ(writer.open("/nonexistent-dir/x.log"), Status::kNotFound);
 }
 
 TEST(CandumpWriter, RefusesUnwritableFrames) {
   CandumpWriter writer;
   const std::string path = TempPath("refuse.log");
-  ASSERT_EQ(writer.Open(path), Status::kOk);
+  ASSERT_EQ(writer.open(path), Status::kOk);
   CanFrame f;
   f.id = 0x800;
-  EXPECT_EQ(writer.Write(f, "can0"), Status::kInvalidArgument);
+  EXPECT_EQ(writer.write(f, "can0"), Status::kInvalidArgument);
   f.id = 1;
-  EXPECT_EQ(writer.Write(f, ""), Status::kInvalidArgument);
-  EXPECT_EQ(writer.Close(), Status::kOk);
+  EXPECT_EQ(writer.write(f, ""), Status::kInvalidArgument);
+  EXPECT_EQ(writer.close(), Status::kOk);
   EXPECT_EQ(writer.frames(), 0u);
   std::remove(path.c_str());
 }

@@ -33,57 +33,57 @@ class Replay : public ::testing::Test {
 
 TEST_F(Replay, TimeStartsAtTheFirstFrameAndFollowsTheLog) {
   ReplayCanBus bus;
-  ASSERT_EQ(bus.Open(path_), Status::kOk);
-  EXPECT_EQ(bus.clock().NowMicros(), 100'000'000);
+  ASSERT_EQ(bus.open(path_), Status::kOk);
+  EXPECT_EQ(bus.clock().now_us(), 100'000'000);
   CanFrame f;
-  ASSERT_EQ(bus.TryReceive(f), Status::kOk);
+  ASSERT_EQ(bus.try_receive(f), Status::kOk);
   EXPECT_EQ(f.id, 0x100u);
-  EXPECT_EQ(bus.TryReceive(f), Status::kWouldBlock);  // next frame is 10 ms later
-  ASSERT_EQ(bus.Receive(f, 5'000), Status::kTimeout);
-  EXPECT_EQ(bus.clock().NowMicros(), 100'005'000);     // the timeout passed in virtual time
-  ASSERT_EQ(bus.Receive(f, 1'000'000), Status::kOk);
+  EXPECT_EQ(bus.try_receive(f), Status::kWouldBlock);  // next frame is 10 ms later
+  ASSERT_EQ(bus.receive(f, 5'000), Status::kTimeout);
+  EXPECT_EQ(bus.clock().now_us(), 100'005'000);     // the timeout passed in virtual time
+  ASSERT_EQ(bus.receive(f, 1'000'000), Status::kOk);
   EXPECT_EQ(f.id, 0x200u);
-  EXPECT_EQ(bus.clock().NowMicros(), 100'010'000);     // time jumped to the frame
-  bus.AdvanceTo(100'020'000);
-  ASSERT_EQ(bus.TryReceive(f), Status::kOk);
+  EXPECT_EQ(bus.clock().now_us(), 100'010'000);     // time jumped to the frame
+  bus.advance_to(100'020'000);
+  ASSERT_EQ(bus.try_receive(f), Status::kOk);
   EXPECT_EQ(f.id, 0x101u);
-  ASSERT_EQ(bus.TryReceive(f), Status::kBusError);
+  ASSERT_EQ(bus.try_receive(f), Status::kBusError);
   EXPECT_EQ(f.id, can_error::kBusOff);
-  ASSERT_EQ(bus.Receive(f, 1'000'000), Status::kOk);
+  ASSERT_EQ(bus.receive(f, 1'000'000), Status::kOk);
   EXPECT_EQ(f.id, 0x102u);
-  EXPECT_EQ(bus.Receive(f, 1'000'000), Status::kEndOfStream);
-  EXPECT_EQ(bus.clock().NowMicros(), 100'500'000);
+  EXPECT_EQ(bus.receive(f, 1'000'000), Status::kEndOfStream);
+  EXPECT_EQ(bus.clock().now_us(), 100'500'000);
 }
 
 TEST_F(Replay, SelectsOneInterface) {
   ReplayCanBus bus;
   ReplayOptions options;
   options.interface = "can1";
-  ASSERT_EQ(bus.Open(path_, options), Status::kOk);
-  EXPECT_EQ(bus.clock().NowMicros(), 100'010'000);
+  ASSERT_EQ(bus.open(path_, options), Status::kOk);
+  EXPECT_EQ(bus.clock().now_us(), 100'010'000);
   CanFrame f;
-  ASSERT_EQ(bus.TryReceive(f), Status::kOk);
+  ASSERT_EQ(bus.try_receive(f), Status::kOk);
   EXPECT_EQ(f.id, 0x200u);
-  EXPECT_EQ(bus.TryReceive(f), Status::kEndOfStream);
+  EXPECT_EQ(bus.try_receive(f), Status::kEndOfStream);
 }
 
 TEST_F(Replay, SentFramesGoToTheTransmitLogInReplayTime) {
   const std::string tx_path = TempPath("tx.log");
   CandumpWriter tx;
-  ASSERT_EQ(tx.Open(tx_path), Status::kOk);
+  ASSERT_EQ(tx.open(tx_path), Status::kOk);
   ReplayOptions options;
   options.transmit_log = &tx;
   options.transmit_interface = "vcan9";
   ReplayCanBus bus;
   CanFrame f;
-  EXPECT_EQ(bus.Send(f), Status::kUnavailable);  // not open yet
-  ASSERT_EQ(bus.Open(path_, options), Status::kOk);
-  ASSERT_EQ(bus.Receive(f, 20'000), Status::kOk);
+  EXPECT_EQ(bus.send(f), Status::kUnavailable);  // not open yet
+  ASSERT_EQ(bus.open(path_, options), Status::kOk);
+  ASSERT_EQ(bus.receive(f, 20'000), Status::kOk);
   f.id = 0x7AB;
-  bus.AdvanceTo(100'001'234);
-  ASSERT_EQ(bus.Send(f), Status::kOk);
+  bus.advance_to(100'001'234);
+  ASSERT_EQ(bus.send(f), Status::kOk);
   EXPECT_EQ(bus.sent(), 1u);
-  ASSERT_EQ(tx.Close(), Status::kOk);
+  ASSERT_EQ(tx.close(), Status::kOk);
   std::ifstream in(tx_path);
   std::string line;
   std::getline(in, line);
@@ -95,12 +95,12 @@ TEST_F(Replay, PacedReplayWaitsInRealTime) {
   ReplayCanBus bus;
   ReplayOptions options;
   options.speed = 10.0;  // 500 ms of log in about 50 ms
-  ASSERT_EQ(bus.Open(path_, options), Status::kOk);
+  ASSERT_EQ(bus.open(path_, options), Status::kOk);
   const auto start = std::chrono::steady_clock::now();
   CanFrame f;
   int frames = 0;
   Status s;
-  while ((s = bus.Receive(f, 1'000'000)) == Status::kOk || s == Status::kBusError) ++frames;
+  while ((s = bus.receive(f, 1'000'000)) == Status::kOk || s == Status::kBusError) ++frames;
   const auto took = std::chrono::steady_clock::now() - start;
   EXPECT_EQ(frames, 5);
   EXPECT_GE(took, std::chrono::milliseconds(45));
@@ -110,11 +110,11 @@ TEST_F(Replay, PacedReplayWaitsInRealTime) {
 TEST(ReplayErrors, MissingLogAndBadOptions) {
   ReplayCanBus bus;
   CanFrame f;
-  EXPECT_EQ(bus.TryReceive(f), Status::kUnavailable);
-  EXPECT_EQ(bus.Open(TempPath("missing.log")), Status::kNotFound);
+  EXPECT_EQ(bus.try_receive(f), Status::kUnavailable);
+  EXPECT_EQ(bus.open(TempPath("missing.log")), Status::kNotFound);
   ReplayOptions options;
   options.speed = -1.0;
-  EXPECT_EQ(bus.Open(TempPath("missing.log"), options), Status::kInvalidArgument);
+  EXPECT_EQ(bus.open(TempPath("missing.log"), options), Status::kInvalidArgument);
 }
 
 }  // namespace

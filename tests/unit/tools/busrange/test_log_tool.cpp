@@ -40,7 +40,7 @@ std::string read_text(const std::string& path) {
 std::string to_csv(const std::string& log, bool wide, ToCsvResult* result = nullptr) {
   hal::CandumpReader reader;
   reader.set_diagnostics([](const std::string&) {});
-  EXPECT_EQ(reader.Open(log), Status::kOk);
+  EXPECT_EQ(reader.open(log), Status::kOk);
   const std::string csv = log + (wide ? ".wide.csv" : ".csv");
   std::FILE* out = std::fopen(csv.c_str(), "w");
   ToCsvOptions options;
@@ -55,10 +55,10 @@ std::string to_csv(const std::string& log, bool wide, ToCsvResult* result = null
 
 Status from_csv(const std::string& csv, const std::string& log, std::string& error) {
   hal::CandumpWriter writer;
-  EXPECT_EQ(writer.Open(log), Status::kOk);
+  EXPECT_EQ(writer.open(log), Status::kOk);
   std::uint64_t frames = 0;
   const Status s = csv_to_log(csv, writer, frames, error);
-  EXPECT_EQ(writer.Close(), Status::kOk);
+  EXPECT_EQ(writer.close(), Status::kOk);
   return s;
 }
 
@@ -198,7 +198,7 @@ TEST(LogRoundTrip, LogToCsvToLogIsByteIdentical) {
   const std::string log = temp_path("random.log");
   {
     hal::CandumpWriter w;
-    ASSERT_EQ(w.Open(log), Status::kOk);
+    ASSERT_EQ(w.open(log), Status::kOk);
     std::mt19937_64 rng(42);
     const auto& messages = bus_messages();
     for (int k = 0; k < 20000; ++k) {
@@ -211,9 +211,9 @@ TEST(LogRoundTrip, LogToCsvToLogIsByteIdentical) {
       f.extended = m.extended;
       f.length = static_cast<std::uint8_t>(m.length);
       m.encode(raw, f.data.data());
-      ASSERT_EQ(w.Write(f, k % 3 ? "can0" : "vcan12"), Status::kOk);
+      ASSERT_EQ(w.write(f, k % 3 ? "can0" : "vcan12"), Status::kOk);
     }
-    ASSERT_EQ(w.Close(), Status::kOk);
+    ASSERT_EQ(w.close(), Status::kOk);
   }
   const std::string synth = temp_path("synth.log");
   SynthOptions options;
@@ -288,10 +288,10 @@ TEST(LogStats, KnownGapRatesAndCounts) {
   hal::CandumpReader reader;
   std::vector<std::string> reports;
   reader.set_diagnostics([&reports](const std::string& m) { reports.push_back(m); });
-  ASSERT_EQ(reader.Open(log), Status::kOk);
+  ASSERT_EQ(reader.open(log), Status::kOk);
   StatsAccumulator acc;
   hal::CanFrame f;
-  while (reader.Next(f) == Status::kOk) acc.add(f);
+  while (reader.next(f) == Status::kOk) acc.add(f);
   const LogStats s = acc.finish(log, reader.counters().lines, reader.counters().malformed);
 
   // 99 + 10 + 2 + 1 frames on 114 lines.
