@@ -3,11 +3,28 @@
 Every error is a DbcError carrying file:line, so a malformed DBC is reported as
 `file:line: what was expected`. Numbers are kept as exact Fractions (parsed from their
 decimal text) so that raw ranges derived from min/max/factor/offset are exact.
+
+Inputs are bounded (LIMITS below, docs/can.md): a hostile or broken file gets a file:line
+error in bounded time and memory, never a traceback or a hang.
 """
 
 import re
 from dataclasses import dataclass, field
 from fractions import Fraction
+
+
+# Far above what real files use (the largest fixtures: lines of 1,880 characters, strings of
+# 199, 155 signals in a message, 2 multiplexer levels); each bounds the time and memory of a
+# later step: tokenizing, Fraction arithmetic, the pairwise overlap check, the generated code.
+LIMITS = {
+    "line_length": 65536,  # characters in one line
+    "string_length": 65536,  # characters in one quoted string (a comment, unit, description)
+    "number_length": 64,  # characters in one number
+    "exponent": 400,  # |e| of 1.5e<e>: beyond any double; 1e-99999999 would take minutes
+    "signals_per_message": 1024,
+    "mux_ranges": 64,  # ranges of one SG_MUL_VAL_ line
+    "mux_depth": 16,  # multiplexer levels above a signal (extended multiplexing)
+}
 
 
 class DbcError(Exception):
@@ -68,12 +85,14 @@ class Message:
     comment: str = ""
     comment_line: int = 0  # of its CM_ BO_ (errors about the comment point there)
     attributes: dict = field(default_factory=dict)
+    by_name: dict = field(default_factory=dict)
+
+    def add_signal(self, signal):
+        self.signals.append(signal)
+        self.by_name[signal.name] = signal
 
     def signal(self, name):
-        for s in self.signals:
-            if s.name == name:
-                return s
-        return None
+        return self.by_name.get(name)
 
 
 @dataclass
@@ -95,12 +114,18 @@ class Database:
     attributes: dict = field(default_factory=dict)  # database-level BA_
     comment: str = ""
     warnings: list = field(default_factory=list)
+    # Lookups by id and name: a linear search per BO_, VAL_ or BA_ is quadratic in the file.
+    by_id: dict = field(default_factory=dict)
+    by_name: dict = field(default_factory=dict)
+    node_index: dict = field(default_factory=dict)  # BU_ position of each node (its first)
+
+    def add_message(self, message):
+        self.messages.append(message)
+        self.by_id[(message.frame_id, message.extended)] = message
+        self.by_name[message.name] = message
 
     def message_by_id(self, frame_id, extended):
-        for m in self.messages:
-            if m.frame_id == frame_id and m.extended == extended:
-                return m
-        return None
+        return self.by_id.get((frame_id, extended))
 
     def message_by_raw_id(self, raw_id):
         return self.message_by_id(raw_id & 0x1FFFFFFF, bool(raw_id & 0x80000000))
@@ -129,13 +154,20 @@ _TOKEN_RE = re.compile(r"""
     (?P<ws>[ \t\r\f\v]+)
   | (?P<nl>\n)
   | (?P<comment>//[^\n]*)
-  | (?P<string>"(?:[^"\\]|\\.)*")
+  | (?P<string>"[^"\\]*(?:\\.[^"\\]*)*")
   | (?P<number>(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)
   | (?P<ident>[A-Za-z_][A-Za-z0-9_]*)
   | (?P<punct>[:;|@()\[\],+\-])
 """, re.VERBOSE | re.DOTALL)
 
 CAN_FD_LENGTHS = {0, 1, 2, 3, 4, 5, 6, 7, 8, 12, 16, 20, 24, 32, 48, 64}
+
+
+def shown(token):
+    """A token for an error message: on the one error line, quoted, at most 40 characters."""
+    text = f'"{token.text}"' if token.kind == "string" else token.text
+    text = text if len(text) <= 40 else text[:40] + "..."
+    return "'" + re.sub(r"[\x00-\x1f\x7f]", lambda m: f"\\x{ord(m.group()):02x}", text) + "'"
 
 
 def tokenize(path, text):
@@ -150,6 +182,12 @@ def tokenize(path, text):
             raise DbcError(path, line, f"unexpected character {text[pos]!r}")
         kind = m.lastgroup
         value = m.group()
+        if kind == "string" and len(value) - 2 > LIMITS["string_length"]:
+            raise DbcError(path, line, f"a quoted string (comment, unit, description) of "
+                           f"{len(value) - 2} characters; the limit is {LIMITS['string_length']}")
+        if kind == "number" and len(value) > LIMITS["number_length"]:
+            raise DbcError(path, line, f"a number of {len(value)} characters; the limit is "
+                           f"{LIMITS['number_length']}")
         if kind == "string":
             tokens.append(Token("string", value[1:-1].replace('\\"', '"').replace("\\\\", "\\"),
                                 line))
@@ -196,7 +234,7 @@ class Parser:
     def expect_punct(self, ch):
         t = self.next(f"'{ch}'")
         if t.kind != "punct" or t.text != ch:
-            raise self.error(f"expected '{ch}', found '{t.text}'", t.line)
+            raise self.error(f"expected '{ch}', found {shown(t)}", t.line)
         return t
 
     def accept_punct(self, ch):
@@ -209,13 +247,13 @@ class Parser:
     def expect_ident(self, what):
         t = self.next(what)
         if t.kind != "ident":
-            raise self.error(f"expected {what}, found '{t.text}'", t.line)
+            raise self.error(f"expected {what}, found {shown(t)}", t.line)
         return t.text
 
     def expect_string(self, what):
         t = self.next(what)
         if t.kind != "string":
-            raise self.error(f"expected {what} (a quoted string), found '{t.text}'", t.line)
+            raise self.error(f"expected {what} (a quoted string), found {shown(t)}", t.line)
         return t.text
 
     def expect_number(self, what):
@@ -226,7 +264,11 @@ class Parser:
             self.pos += 1
         t = self.next(what)
         if t.kind != "number":
-            raise self.error(f"expected {what} (a number), found '{t.text}'", t.line)
+            raise self.error(f"expected {what} (a number), found {shown(t)}", t.line)
+        mantissa, _, exponent = t.text.lower().partition("e")
+        if exponent and abs(int(exponent)) > LIMITS["exponent"]:
+            raise self.error(f"{what} {t.text}: the exponent is beyond +-{LIMITS['exponent']}",
+                             t.line)
         return Fraction(sign + t.text)
 
     def expect_int(self, what):
@@ -254,7 +296,7 @@ class Parser:
         while self.peek() is not None:
             t = self.next("a DBC keyword")
             if t.kind != "ident" or t.text not in KEYWORDS:
-                raise self.error(f"expected a DBC keyword (BO_, SG_, CM_, ...), found '{t.text}'",
+                raise self.error(f"expected a DBC keyword (BO_, SG_, CM_, ...), found {shown(t)}",
                                  t.line)
             kw = t.text
             if kw == "VERSION":
@@ -296,6 +338,10 @@ class Parser:
                 self.skip_statement()
         self.apply_values()
         self.resolve_multiplexing()
+        for i, node in enumerate(self.db.nodes):
+            self.db.node_index.setdefault(node, i)
+        if not self.db.messages:  # almost surely the wrong file; code with no message is useless
+            raise self.error("the database has no message (BO_)", 1)
         return self.db
 
     def parse_bit_timing(self):
@@ -330,16 +376,20 @@ class Parser:
                                  f"64), found {length}", line)
             if self.db.message_by_id(frame_id, extended):
                 raise self.error(f"duplicate message id 0x{frame_id:X}", line)
-            if any(m.name == name for m in self.db.messages):
+            if name in self.db.by_name:
                 raise self.error(f"duplicate message name '{name}'", line)
         message = Message(frame_id, extended, name, length, transmitter, line)
         while self.peek() and self.peek().kind == "ident" and self.peek().text == "SG_":
             self.pos += 1
             signal = self.parse_signal(message)
-            if signal is not None:
-                message.signals.append(signal)
+            if signal is None:
+                continue
+            if len(message.signals) == LIMITS["signals_per_message"]:
+                raise self.error(f"message '{name}' has more than "
+                                 f"{LIMITS['signals_per_message']} signals", signal.line)
+            message.add_signal(signal)
         if not pseudo:  # signals not in any frame (Vector's placeholder) are not generated
-            self.db.messages.append(message)
+            self.db.add_message(message)
 
     def parse_signal(self, message):
         line = self.line()
@@ -349,9 +399,9 @@ class Parser:
         if t and t.kind == "ident":
             mux = t.text
             self.pos += 1
-            if not re.fullmatch(r"M|m\d+M?", mux):
-                raise self.error(f"expected a multiplexer indicator (M, m<N> or m<N>M), "
-                                 f"found '{mux}'", line)
+            if not re.fullmatch(r"M|m\d{1,20}M?", mux):
+                raise self.error(f"expected a multiplexer indicator (M, m<N> or m<N>M, N up "
+                                 f"to 20 digits), found '{mux}'", line)
         self.expect_punct(":")
         start = self.expect_int("the start bit")
         self.expect_punct("|")
@@ -360,10 +410,10 @@ class Parser:
         order_tok = self.next("the byte order (0 Motorola, 1 Intel)")
         if order_tok.kind != "number" or order_tok.text not in ("0", "1"):
             raise self.error(f"expected the byte order 0 (Motorola) or 1 (Intel), "
-                             f"found '{order_tok.text}'", order_tok.line)
+                             f"found {shown(order_tok)}", order_tok.line)
         sign_tok = self.next("'+' (unsigned) or '-' (signed)")
         if sign_tok.kind != "punct" or sign_tok.text not in "+-":
-            raise self.error(f"expected '+' (unsigned) or '-' (signed), found '{sign_tok.text}'",
+            raise self.error(f"expected '+' (unsigned) or '-' (signed), found {shown(sign_tok)}",
                              sign_tok.line)
         self.expect_punct("(")
         factor = self.expect_number("the factor")
@@ -545,8 +595,20 @@ class Parser:
         for line, raw_id, name, values in self.pending_values:
             message = self.find_message(raw_id, line)
             signal = self.find_signal(message, name, line)
-            if signal is not None:
-                signal.values = values
+            if signal is None:
+                continue
+            # One description per raw value: the generated switch cannot have a case twice.
+            kept = {}
+            for raw, desc in values:
+                if raw not in kept:
+                    kept[raw] = desc
+                elif not self.lenient:
+                    raise self.error(f"signal '{name}': VAL_ describes raw value {raw} twice",
+                                     line)
+                else:
+                    self.warnings.append(f"{self.path}:{line}: warning: signal '{name}': VAL_ "
+                                         f"describes raw value {raw} twice; the first kept")
+            signal.values = list(kept.items())
 
     def parse_signal_value_type(self, line):
         raw_id = self.expect_int("the message id")
@@ -580,6 +642,9 @@ class Parser:
             ranges.append((lo, hi))
             if not self.accept_punct(","):
                 break
+            if len(ranges) == LIMITS["mux_ranges"]:
+                raise self.error(f"more than {LIMITS['mux_ranges']} ranges in one SG_MUL_VAL_",
+                                 line)
         self.expect_punct(";")
         self.mux_values.append((line, raw_id, name, switch, ranges))
 
@@ -614,6 +679,10 @@ class Parser:
                 while cur.mux_switch:
                     if cur.name in seen:
                         raise self.error(f"multiplexer loop through '{cur.name}'", s.line)
+                    # The generator walks the chain recursively; bound it.
+                    if len(seen) == LIMITS["mux_depth"]:
+                        raise self.error(f"'{s.name}' is nested in more than "
+                                         f"{LIMITS['mux_depth']} multiplexer levels", s.line)
                     seen.add(cur.name)
                     cur = message.signal(cur.mux_switch)
 
@@ -643,8 +712,21 @@ def parse_file(path, lenient=False):
             data = f.read()
     except OSError as e:
         raise DbcError(path, 0, f"cannot read: {e.strerror}") from None
-    # DBC files are officially cp1252; Latin-1 maps every byte, so no file fails to decode.
-    parser = Parser(path, data.decode("latin-1"), lenient)
+    if data.startswith(b"\xef\xbb\xbf"):  # a UTF-8 byte order mark: the file is UTF-8
+        try:
+            text = data[3:].decode("utf-8")
+        except UnicodeDecodeError as e:
+            line = data[:e.start].count(b"\n") + 1
+            raise DbcError(path, line, "invalid UTF-8 in a file that starts with a UTF-8 byte "
+                           "order mark") from None
+    else:
+        # DBC files are officially cp1252; Latin-1 maps every byte, so no file fails to decode.
+        text = data.decode("latin-1")
+    for number, line in enumerate(text.split("\n"), 1):
+        if len(line) > LIMITS["line_length"]:
+            raise DbcError(path, number, f"a line of {len(line)} characters; the limit is "
+                           f"{LIMITS['line_length']}")
+    parser = Parser(path, text, lenient)
     db = parser.parse()
     db.warnings = parser.warnings
     return db

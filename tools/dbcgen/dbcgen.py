@@ -24,14 +24,42 @@ long mutable namespace new noexcept not not_eq nullptr operator or or_eq private
 register reinterpret_cast return short signed sizeof static static_assert static_cast struct
 switch template this thread_local throw true try typedef typeid typename union unsigned using
 virtual void volatile wchar_t while xor xor_eq""".split())
-# Names used inside each generated message struct.
+# Names used inside each generated message struct; a signal so named gets a trailing '_'.
 RESERVED_MEMBERS = {"Raw", "Validity", "Meta", "kId", "kExtended", "kLength", "kIsFd",
                     "kCycleTime_ms", "kName", "kSignalCount"}
+# Names the generated code looks up inside a message struct: a signal so named would hide them.
+CLASS_SCOPE_NAMES = {"Phys", "std", "busrange"}
+# Members of each Meta::<Signal> struct: a signal so named would be a member named as its class.
+META_MEMBERS = {"RawType", "PhysType", "kUnit", "kFactor", "kOffset", "kMinimum", "kMaximum",
+                "kHasRange", "kStartBit", "kBitSize", "kBigEndian", "kSigned", "kValueType",
+                "kRawMin", "kRawMax", "kHasNotAvailable", "kNotAvailable", "kHasError", "kError"}
+# Names of the generated namespace (and its reflect and detail parts), template parameters
+# and function locals: a message struct so named would hide them (`dispatch`, `msg`) or be
+# hidden by them (`Handler`). dispatch_to_<node> is added per node.
+NAMESPACE_NAMES = {
+    "Phys", "Tag", "for_each_message", "detail", "dispatch", "dispatch_key", "decode_and_visit",
+    "pack", "unpack", "to_raw", "from_raw", "encode", "decode", "reflect", "Message",
+    "SignalInfo", "sign_extend", "kSignals", "get_raw", "set_raw", "get_phys", "set_phys",
+    "get_validity", "is_present", "busrange", "std", "F", "Handler", "Context",
+    "raw", "msg", "d", "u", "r", "x", "f", "v", "i", "m", "data", "out", "len", "id", "bits",
+    "value", "validity", "saturated", "sat", "any_saturated", "present", "status", "payload",
+    "handler", "context", "extended", "type"}
+# Macros of the headers the generated code includes (<cstddef>, <cstdint>, <cstring>,
+# <array>), and identifiers reserved to the compiler (_X..., __...): a name would expand.
+MACRO_RE = re.compile(r"NULL|offsetof|errno|assert|U?INT(8|16|32|64|MAX|PTR)_(MAX|MIN|C)|"
+                      r"U?INT_(LEAST|FAST)(8|16|32|64)_(MAX|MIN)|(PTRDIFF|SIG_ATOMIC|WCHAR|WINT)_"
+                      r"(MAX|MIN)|SIZE_MAX|_[A-Z_].*|.*__.*")
 
 # Mantissa bits of the physical type. A scaled signal round-trips at the raw level when
 # |raw| * |factor| + |offset| stays below 2^(mantissa - 3) times |factor|: the four
 # rounded operations (raw*F, +O, -O, /F) then err by less than half a raw step in total.
 MANTISSA = {"float": 24, "double": 53}
+# Magnitudes a literal of the physical type can have: 0 or smallest normal..largest finite
+# (beyond, g++ refuses the constant or the value is inf; below, clang warns it is 0).
+PHYS_RANGE = {"float": (Fraction(2) ** -126, (2 - Fraction(2) ** -23) * Fraction(2) ** 127),
+              "double": (Fraction(2) ** -1022, (2 - Fraction(2) ** -52) * Fraction(2) ** 1023)}
+# Generated code above this size is a mistake of the DBC (or an attack), not a bus.
+MAX_OUTPUT_BYTES = 64 * 1024 * 1024
 
 
 def int_type(lo, hi):
@@ -81,7 +109,26 @@ def ident_words(text):
 
 
 def comment_text(text):
-    return " ".join(text.replace("*/", "* /").split())
+    """Text for a // comment: one line, no control characters, no line splice at the end."""
+    text = " ".join(text.replace("*/", "* /").split())
+    text = re.sub(r"[\x00-\x1f\x7f]", "?", text)
+    return text + "." if text.endswith("\\") else text
+
+
+def cpp_string(text):
+    """A C++ string literal's contents: quotes, backslashes and control characters escaped
+    (octal: a hex escape would swallow the digits after it)."""
+    return re.sub(r'["\\\x00-\x1f\x7f]',
+                  lambda m: "\\" + m.group() if m.group() in '"\\' else f"\\{ord(m.group()):03o}",
+                  text)
+
+
+def float_text(value):
+    """A Fraction for a message: as a double, or its order of magnitude beyond double."""
+    try:
+        return repr(float(value))
+    except OverflowError:
+        return f"~1e{len(str(abs(value.numerator))) - len(str(value.denominator))}"
 
 
 def num(value):
@@ -117,6 +164,13 @@ class SignalGen:
         self.acc = "std::uint32_t" if size <= 32 else "std::uint64_t"
         f, o = signal.factor, signal.offset
         where = lambda line, msg: DbcError(db.path, line, msg)  # noqa: E731
+        low, high = PHYS_RANGE[phys]
+        for what, v in (("factor", f), ("offset", o), ("minimum", signal.minimum),
+                        ("maximum", signal.maximum)):
+            if v != 0 and not low <= abs(v) <= high:
+                raise where(signal.line, f"signal '{signal.name}': the {what} {float_text(v)} is "
+                            f"out of {phys}'s range (0 or {float(low):.3g}..{float(high):.4g} in "
+                            "magnitude)")
 
         # The valid raw range: the DBC [min|max] mapped to raw steps, inside the bit range.
         self.raw_lo, self.raw_hi = self.bit_min, self.bit_max
@@ -125,12 +179,13 @@ class SignalGen:
             lo, hi = (a, b) if f > 0 else (b, a)
             lo_i = -((-lo.numerator) // lo.denominator)  # ceil
             hi_i = hi.numerator // hi.denominator  # floor
-            if lo_i > hi_i:
+            lo_c, hi_c = max(self.bit_min, lo_i), min(self.bit_max, hi_i)
+            if lo_c > hi_c:  # no raw of the scaling, or none the bits can carry
                 if not lenient:
                     raise where(signal.line, f"signal '{signal.name}': [min|max] holds no raw "
-                                "value of its scaling")
+                                f"value of its scaling in its {size} bits")
             else:
-                self.raw_lo, self.raw_hi = max(self.bit_min, lo_i), min(self.bit_max, hi_i)
+                self.raw_lo, self.raw_hi = lo_c, hi_c
 
         # J1939 reserved raw values, marked by VAL_ entries (docs/can.md).
         self.na = self.err = None
@@ -153,6 +208,12 @@ class SignalGen:
                 self.phys_type = found[0]
         if not self.phys_int:
             self.phys_type = phys
+            # The largest physical value decode can make must be finite in the phys type.
+            raw_max = max(abs(self.raw_lo), abs(self.raw_hi)) if signal.value_type == 0 else \
+                PHYS_RANGE["float" if signal.value_type == 1 else "double"][1]
+            if raw_max * abs(f) + abs(o) > high:
+                raise where(signal.line, f"signal '{signal.name}': scaling ({float_text(f)}, "
+                            f"{float_text(o)}) overflows {phys} over the raw range")
             if signal.value_type == 0:
                 m = max(abs(self.raw_lo), abs(self.raw_hi)) * abs(f) + abs(o)
                 if m / abs(f) >= 2 ** (MANTISSA[phys] - 3):
@@ -236,8 +297,9 @@ class MessageGen:
             return 0 if not g.s.mux_switch else 1 + depth(self.by_name[g.s.mux_switch])
         self.ordered = sorted(self.signals, key=depth)  # multiplexers before what they select
         # The nodes of BU_ that receive it, in BU_ order: their dispatch_to_<node> calls handler.
-        self.receivers = [n for n in dict.fromkeys(db.nodes)
-                          if any(n in s.receivers for s in message.signals)]
+        received_by = {n for s in message.signals for n in s.receivers}
+        self.receivers = sorted((n for n in received_by if n in db.node_index),
+                                key=db.node_index.get)
         self.handler = "on_" + message.name
         named = HANDLER_RE.search(message.comment)
         if named and named.group(1) != self.handler:
@@ -246,17 +308,40 @@ class MessageGen:
         if named and not self.receivers:
             raise DbcError(db.path, message.comment_line, f"message '{message.name}': the comment "
                            f"names handler '{self.handler}', but no node of BU_ receives it")
+        # Signals that can be in the same frame must not share bits: pack would overwrite one
+        # with the other. Strict: an error; lenient: a warning, both kept (reflect's overlaps).
         self.overlapping = set()
+        masks = [sum(1 << b for b in g.bits) for g in self.signals]
+        selectors = [self.selectors(g) for g in self.signals]
         for i, a in enumerate(self.signals):
-            for b in self.signals[i + 1:]:
-                if set(a.bits) & set(b.bits) and self.may_coexist(a, b):
-                    self.overlapping.update((a.s.name, b.s.name))
+            for j in range(i + 1, len(self.signals)):
+                shared = masks[i] & masks[j]
+                if not shared or self.exclusive(selectors[i], selectors[j]):
+                    continue
+                b = self.signals[j]
+                bits = [k for k in range(shared.bit_length()) if shared >> k & 1]
+                what = (f"signals '{a.s.name}' (line {a.s.line}) and '{b.s.name}' share payload "
+                        f"bit{'s' if len(bits) > 1 else ''} {bit_list(bits)} and can be in the "
+                        "same frame")
+                if not lenient:
+                    raise DbcError(db.path, b.s.line, f"message '{message.name}': {what}")
+                db.warnings.append(f"{db.path}:{b.s.line}: warning: message '{message.name}': "
+                                   f"{what}; both kept")
+                self.overlapping.update((a.s.name, b.s.name))
 
-    def may_coexist(self, a, b):
-        if a.s.mux_switch and a.s.mux_switch == b.s.mux_switch:
-            return any(lo1 <= hi2 and lo2 <= hi1
-                       for lo1, hi1 in a.s.mux_ranges for lo2, hi2 in b.s.mux_ranges)
-        return True
+    def selectors(self, g):
+        """{switch: raw ranges} every multiplexer above g must be in for g to be present."""
+        out = {}
+        while g.s.mux_switch:
+            out[g.s.mux_switch] = g.s.mux_ranges
+            g = self.by_name[g.s.mux_switch]
+        return out
+
+    @staticmethod
+    def exclusive(a, b):
+        """Whether one switch must be in disjoint ranges for the two to be present."""
+        return any(not any(lo1 <= hi2 and lo2 <= hi1 for lo1, hi1 in a[k] for lo2, hi2 in b[k])
+                   for k in a.keys() & b.keys())
 
     def presence(self, g, raw="raw"):
         """C++ condition under which g is in the frame, or None when it always is."""
@@ -276,7 +361,19 @@ class MessageGen:
                 alternatives.append("(" + " && ".join(checks) + ")" if checks else "true")
         own = " || ".join(alternatives) if alternatives else "false"
         parent = self.presence(switch, raw)
-        return f"({parent}) && ({own})" if parent else f"({own})"
+        # Unwrapped when alone: clang warns on `if ((a == b))` (-Wparentheses-equality).
+        return f"({parent}) && ({own})" if parent else own
+
+
+def bit_list(bits):
+    """[4, 5, 6, 7, 9] -> "4-7, 9"."""
+    runs = []
+    for b in bits:
+        if runs and runs[-1][1] == b - 1:
+            runs[-1][1] = b
+        else:
+            runs.append([b, b])
+    return ", ".join(str(lo) if lo == hi else f"{lo}-{hi}" for lo, hi in runs)
 
 
 def message_summary(mg):
@@ -299,7 +396,7 @@ def signal_doc(g):
     s = g.s
     span = f"{num(s.minimum)}..{num(s.maximum)}" if s.has_range else "none given ([0|0])"
     lines = [f"{s.name}: scale {num(s.factor)}, offset {num(s.offset)}, range {span}, "
-             f'unit "{s.unit}".']
+             f'unit "{comment_text(s.unit)}".']
     order = "Motorola" if s.big_endian else "Intel"
     if s.value_type == 0:
         raw = (f"Raw {g.raw_lo}..{g.raw_hi} in bits {s.start_bit}|{s.bit_size} {order}, "
@@ -328,7 +425,8 @@ def signal_doc(g):
 def emit_header(db, gens, ns, header_name, source_name, phys, fill):
     w = []
     out = w.append
-    out(f"// Generated by tools/dbcgen from {os.path.basename(source_name)}. Do not edit.")
+    out(f"// Generated by tools/dbcgen from {comment_text(os.path.basename(source_name))}. "
+        "Do not edit.")
     out("// API: docs/can.md (\"Generated C++\").")
     if gens:
         out("//\n// Messages:")
@@ -373,7 +471,7 @@ def emit_header(db, gens, ns, header_name, source_name, phys, fill):
             out(f"    struct {g.name} {{")
             out(f"      using RawType = {rt};")
             out(f"      using PhysType = {g.phys_type};")
-            out(f'      static constexpr const char* kUnit = "{s.unit}";')
+            out(f'      static constexpr const char* kUnit = "{cpp_string(s.unit)}";')
             out(f"      static constexpr Phys kFactor = {flit(s.factor, phys)};")
             out(f"      static constexpr Phys kOffset = {flit(s.offset, phys)};")
             out(f"      static constexpr Phys kMinimum = {flit(s.minimum, phys)};")
@@ -469,10 +567,12 @@ def emit_header(db, gens, ns, header_name, source_name, phys, fill):
         out("  static_cast<void>(data);\n  static_cast<void>(len);\n  static_cast<void>(handler);")
         out("  return busrange::Status::kUnknownId;")
     out("}\n")
-    for node in dict.fromkeys(db.nodes):
-        received = [mg for mg in gens if node in mg.receivers]
-        if received:
-            emit_node_dispatch(out, node, received)
+    received = {}
+    for mg in gens:
+        for node in mg.receivers:
+            received.setdefault(node, []).append(mg)
+    for node in sorted(received, key=db.node_index.get):
+        emit_node_dispatch(out, node, received[node])
     out(f"}}  // namespace {ns}")
     return "\n".join(w) + "\n"
 
@@ -533,8 +633,7 @@ def emit_values(out, g):
     if entries:
         out("    switch (raw) {")
         for name, raw, desc in entries:
-            text = desc.replace("\\", "\\\\").replace('"', '\\"')
-            out(f"      case {lit(raw, g.raw_type)}: return \"{text}\";")
+            out(f"      case {lit(raw, g.raw_type)}: return \"{cpp_string(desc)}\";")
         out("      default: return nullptr;\n    }")
     else:
         out("    static_cast<void>(raw);\n    return nullptr;")
@@ -544,7 +643,8 @@ def emit_values(out, g):
 def emit_source(db, gens, ns, header_name, source_name, phys, fill):
     w = []
     out = w.append
-    out(f"// Generated by tools/dbcgen from {os.path.basename(source_name)}. Do not edit.")
+    out(f"// Generated by tools/dbcgen from {comment_text(os.path.basename(source_name))}. "
+        "Do not edit.")
     out(f'#include "{header_name}"\n')
     out("#include <cstring>\n")
     out(f"namespace {ns} {{\n")
@@ -783,7 +883,8 @@ def emit_from_raw(out, mg, phys):
 def emit_reflect(db, gens, ns, header_name, source_name):
     w = []
     out = w.append
-    out(f"// Generated by tools/dbcgen from {os.path.basename(source_name)}. Do not edit.")
+    out(f"// Generated by tools/dbcgen from {comment_text(os.path.basename(source_name))}. "
+        "Do not edit.")
     out("// Index-based access to every signal, for host tests (oracle, round trips). Not for the")
     out("// ECU: it converts to double.")
     out("#pragma once\n")
@@ -867,6 +968,42 @@ def emit_reflect(db, gens, ns, header_name, source_name):
     return "\n".join(w) + "\n"
 
 
+def check_names(db, gens):
+    """Refuses names whose generated code would not compile (or would mean something else)."""
+    def fail(line, what):
+        raise DbcError(db.path, line, what)
+    taken = {n: "a name of the generated code" for n in NAMESPACE_NAMES}
+    # A struct must not have a member named as itself.
+    taken.update({n: "a member of every message struct" for n in RESERVED_MEMBERS})
+    for mg in gens:
+        for node in mg.receivers:
+            taken["dispatch_to_" + node] = f"the dispatcher of node '{node}'"
+    for mg in gens:
+        m = mg.m
+        if MACRO_RE.fullmatch(m.name):
+            fail(m.line, f"message '{m.name}': the name is a C++ macro or reserved identifier")
+        if mg.name in taken:
+            fail(m.line, f"message '{m.name}': its struct '{mg.name}' clashes with {taken[mg.name]}")
+        taken[mg.name] = f"message '{m.name}'"
+        members = {n: "a member of every message struct" for n in RESERVED_MEMBERS}
+        members.update({n: "a name the struct uses" for n in CLASS_SCOPE_NAMES})
+        for g in mg.signals:
+            s = g.s
+            if MACRO_RE.fullmatch(s.name):
+                fail(s.line, f"signal '{s.name}': the name is a C++ macro or reserved identifier")
+            if g.name in META_MEMBERS:
+                fail(s.line, f"signal '{s.name}': the name is a member of its Meta::{g.name}")
+            # A data member may be named as its class (real files do); a member type or
+            # function may not.
+            names = [g.name] + ([g.name + "Values", g.name + "Description"] if s.values else [])
+            for name in names:
+                if name in members or (name != g.name and name == mg.name):
+                    members.setdefault(name, "the message's struct")
+                    fail(s.line, f"signal '{s.name}': '{name}' in struct '{mg.name}' clashes "
+                         f"with {members[name]}")
+                members[name] = f"signal '{s.name}'"
+
+
 def write(path, text):
     with open(path, "w", encoding="utf-8") as f:
         f.write(text)
@@ -891,26 +1028,42 @@ def main(argv=None):
                     help="accept known defects of real files with a warning: signals beyond "
                     "the DLC (left out), references to missing signals, a last ';' missing")
     args = ap.parse_args(argv)
+    header = args.include_prefix + args.name + ".hpp"
+    db = None
     try:
         db = parse_file(args.dbc, args.lenient)
-        for warning in db.warnings:
-            print(warning, file=sys.stderr)
         j1939 = db.attributes.get("ProtocolType") == "J1939" or \
             db.attribute(db, "ProtocolType") == "J1939"
         gens = [MessageGen(db, m, args.phys_type, j1939, args.lenient) for m in db.messages]
+        check_names(db, gens)
+        for warning in db.warnings:
+            print(warning, file=sys.stderr)
+        files = {
+            ".hpp": emit_header(db, gens, args.namespace, header, args.dbc, args.phys_type,
+                                args.fill_byte),
+            ".cpp": emit_source(db, gens, args.namespace, header, args.dbc, args.phys_type,
+                                args.fill_byte),
+            "_reflect.hpp": emit_reflect(db, gens, args.namespace, header, args.dbc),
+        }
+        size = sum(len(text) for text in files.values())
+        if size > MAX_OUTPUT_BYTES:
+            biggest = max(gens, key=lambda mg: len(mg.signals))
+            raise DbcError(db.path, biggest.m.line, f"the generated code would be {size >> 20} "
+                           f"MiB, more than the limit of {MAX_OUTPUT_BYTES >> 20} MiB (the "
+                           f"largest message, '{biggest.m.name}', has {len(biggest.signals)} "
+                           "signals)")
     except DbcError as e:
+        for warning in db.warnings if db else []:
+            print(warning, file=sys.stderr)
         print(e, file=sys.stderr)
         return 1
-    header = args.include_prefix + args.name + ".hpp"
-    os.makedirs(args.out_dir, exist_ok=True)
-    write(os.path.join(args.out_dir, args.name + ".hpp"),
-                     emit_header(db, gens, args.namespace, header, args.dbc, args.phys_type,
-                                 args.fill_byte))
-    write(os.path.join(args.out_dir, args.name + ".cpp"),
-                     emit_source(db, gens, args.namespace, header, args.dbc, args.phys_type,
-                                 args.fill_byte))
-    write(os.path.join(args.out_dir, args.name + "_reflect.hpp"),
-                     emit_reflect(db, gens, args.namespace, header, args.dbc))
+    try:
+        os.makedirs(args.out_dir, exist_ok=True)
+        for suffix, text in files.items():
+            write(os.path.join(args.out_dir, args.name + suffix), text)
+    except OSError as e:
+        print(f"dbcgen: cannot write {e.filename}: {e.strerror}", file=sys.stderr)
+        return 1
     return 0
 
 

@@ -34,10 +34,28 @@ if(BUSRANGE_ORACLE_PYTHON)
                    $<TARGET_FILE:dbc_oracle_dump> ${fixtures} ${PROJECT_SOURCE_DIR}/dbc)
 endif()
 
-# Malformed DBC files: exit status 1 and file:line on stderr.
+# Malformed DBC files: exit status 1 and file:line on stderr; odd but valid ones generate code
+# that compiles. Every input the mutation fuzz below broke the generator with is a case here.
 add_test(NAME dbcgen_malformed
          COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/test_malformed.py
-                 ${PROJECT_SOURCE_DIR}/tools/dbcgen/dbcgen.py)
+                 ${PROJECT_SOURCE_DIR}/tools/dbcgen/dbcgen.py ${CMAKE_CXX_COMPILER})
+
+# Mutation fuzz of dbcgen over the real DBC files for 25 s, seed 1: a file:line error or code
+# that compiles, never a traceback or a hang. Python, so it needs no sanitizer build: it runs
+# once, in the fuzz stage of tools/run-tests.sh (ctest --preset fuzz, label fuzz), not again
+# in host-release and host-asan. By hand: fuzz_mutation.py --help.
+if(BUSRANGE_FUZZ)
+  add_test(NAME dbcgen_mutation_fuzz
+           COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_mutation.py
+                   --dbcgen ${PROJECT_SOURCE_DIR}/tools/dbcgen/dbcgen.py
+                   --root ${PROJECT_SOURCE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/mutation_fuzz
+                   --seconds 25 --seed 1 --cxx ${CMAKE_CXX_COMPILER}
+                   ${fixtures}/features.dbc ${fixtures}/gm_global_a_high_voltage_management.dbc
+                   ${fixtures}/gm_global_a_powertrain.dbc ${fixtures}/tesla_can.dbc
+                   ${fixtures}/tesla_model3_party.dbc ${fixtures}/Model3CAN.dbc
+                   ${PROJECT_SOURCE_DIR}/dbc/busrange.dbc)
+  set_tests_properties(dbcgen_mutation_fuzz PROPERTIES LABELS fuzz TIMEOUT 120)
+endif()
 
 # The generated code of features.dbc against its checked-in snapshot (snapshot/): regenerated
 # here, any difference fails with the diff; the snapshot is never written by the test. After an

@@ -524,14 +524,14 @@ busrange::Status pack(const SimpleMux::Raw& raw, busrange::Span<std::uint8_t> ou
     const std::uint32_t u = static_cast<std::uint32_t>(raw.Sel);
     d[0] = static_cast<std::uint8_t>(u);
   }
-  if ((raw.Sel == 0u)) {
+  if (raw.Sel == 0u) {
     {  // A: 8|16 Intel
       const std::uint32_t u = static_cast<std::uint32_t>(raw.A);
       d[1] = static_cast<std::uint8_t>(u);
       d[2] = static_cast<std::uint8_t>((u >> 8u));
     }
   }
-  if ((raw.Sel == 1u)) {
+  if (raw.Sel == 1u) {
     {  // B: 8|16 Intel
       const std::uint32_t u = static_cast<std::uint32_t>(raw.B);
       d[1] = static_cast<std::uint8_t>(u);
@@ -559,13 +559,13 @@ busrange::Status unpack(busrange::Span<const std::uint8_t> data, SimpleMux::Raw&
     const std::uint32_t u = static_cast<std::uint32_t>(d[3]);
     raw.Always = static_cast<std::uint8_t>(u);
   }
-  if ((raw.Sel == 0u)) {
+  if (raw.Sel == 0u) {
     {  // A: 8|16 Intel
       const std::uint32_t u = static_cast<std::uint32_t>(d[1]) | (static_cast<std::uint32_t>(d[2]) << 8u);
       raw.A = static_cast<std::uint16_t>(u);
     }
   }
-  if ((raw.Sel == 1u)) {
+  if (raw.Sel == 1u) {
     {  // B: 8|16 Intel
       const std::uint32_t u = static_cast<std::uint32_t>(d[1]) | (static_cast<std::uint32_t>(d[2]) << 8u);
       raw.B = static_cast<std::int16_t>(static_cast<std::int32_t>(u ^ 32768u) - static_cast<std::int32_t>(32768u));  // sign-extend
@@ -640,7 +640,7 @@ void from_raw(const SimpleMux::Raw& raw, SimpleMux& msg, SimpleMux::Validity* va
     }
   }
   {  // A: phys = raw * 0.1
-    const bool present = (raw.Sel == 0u);
+    const bool present = raw.Sel == 0u;
     if (present) {
       msg.A = static_cast<Phys>(raw.A) * 0.1;
     }
@@ -653,7 +653,7 @@ void from_raw(const SimpleMux::Raw& raw, SimpleMux& msg, SimpleMux::Validity* va
     }
   }
   {  // B: phys = raw
-    const bool present = (raw.Sel == 1u);
+    const bool present = raw.Sel == 1u;
     if (present) {
       msg.B = static_cast<std::int16_t>(raw.B);
     }
@@ -712,19 +712,19 @@ busrange::Status pack(const ExtMux::Raw& raw, busrange::Span<std::uint8_t> out) 
     const std::uint32_t u = static_cast<std::uint32_t>(raw.Sel);
     d[0] = static_cast<std::uint8_t>((d[0] & 0xF0u) | (u & 0xFu));
   }
-  if (((raw.Sel >= 1u && raw.Sel <= 2u))) {
+  if ((raw.Sel >= 1u && raw.Sel <= 2u)) {
     {  // Sub: 4|4 Intel
       const std::uint32_t u = static_cast<std::uint32_t>(raw.Sub);
       d[0] = static_cast<std::uint8_t>((d[0] & 0x0Fu) | ((u & 0xFu) << 4u));
     }
   }
-  if ((((raw.Sel >= 1u && raw.Sel <= 2u))) && ((raw.Sub <= 3u))) {
+  if (((raw.Sel >= 1u && raw.Sel <= 2u)) && ((raw.Sub <= 3u))) {
     {  // X: 8|8 Intel
       const std::uint32_t u = static_cast<std::uint32_t>(raw.X);
       d[1] = static_cast<std::uint8_t>(u);
     }
   }
-  if (((raw.Sel >= 3u && raw.Sel <= 4u) || raw.Sel == 6u)) {
+  if ((raw.Sel >= 3u && raw.Sel <= 4u) || raw.Sel == 6u) {
     {  // Y: 16|16 Intel
       const std::uint32_t u = static_cast<std::uint32_t>(raw.Y);
       d[2] = static_cast<std::uint8_t>(u);
@@ -744,19 +744,19 @@ busrange::Status unpack(busrange::Span<const std::uint8_t> data, ExtMux::Raw& ra
     const std::uint32_t u = (static_cast<std::uint32_t>(d[0]) & 0xFu);
     raw.Sel = static_cast<std::uint8_t>(u);
   }
-  if (((raw.Sel >= 1u && raw.Sel <= 2u))) {
+  if ((raw.Sel >= 1u && raw.Sel <= 2u)) {
     {  // Sub: 4|4 Intel
       const std::uint32_t u = ((static_cast<std::uint32_t>(d[0]) >> 4u) & 0xFu);
       raw.Sub = static_cast<std::uint8_t>(u);
     }
   }
-  if (((raw.Sel >= 3u && raw.Sel <= 4u) || raw.Sel == 6u)) {
+  if ((raw.Sel >= 3u && raw.Sel <= 4u) || raw.Sel == 6u) {
     {  // Y: 16|16 Intel
       const std::uint32_t u = static_cast<std::uint32_t>(d[2]) | (static_cast<std::uint32_t>(d[3]) << 8u);
       raw.Y = static_cast<std::uint16_t>(u);
     }
   }
-  if ((((raw.Sel >= 1u && raw.Sel <= 2u))) && ((raw.Sub <= 3u))) {
+  if (((raw.Sel >= 1u && raw.Sel <= 2u)) && ((raw.Sub <= 3u))) {
     {  // X: 8|8 Intel
       const std::uint32_t u = static_cast<std::uint32_t>(d[1]);
       raw.X = static_cast<std::uint8_t>(u);
@@ -830,7 +830,7 @@ void from_raw(const ExtMux::Raw& raw, ExtMux& msg, ExtMux::Validity* validity) {
     }
   }
   {  // Sub: phys = raw
-    const bool present = ((raw.Sel >= 1u && raw.Sel <= 2u));
+    const bool present = (raw.Sel >= 1u && raw.Sel <= 2u);
     if (present) {
       msg.Sub = static_cast<std::uint8_t>(raw.Sub);
     }
@@ -843,7 +843,7 @@ void from_raw(const ExtMux::Raw& raw, ExtMux& msg, ExtMux::Validity* validity) {
     }
   }
   {  // X: phys = raw
-    const bool present = (((raw.Sel >= 1u && raw.Sel <= 2u))) && ((raw.Sub <= 3u));
+    const bool present = ((raw.Sel >= 1u && raw.Sel <= 2u)) && ((raw.Sub <= 3u));
     if (present) {
       msg.X = static_cast<std::uint8_t>(raw.X);
     }
@@ -856,7 +856,7 @@ void from_raw(const ExtMux::Raw& raw, ExtMux& msg, ExtMux::Validity* validity) {
     }
   }
   {  // Y: phys = raw
-    const bool present = ((raw.Sel >= 3u && raw.Sel <= 4u) || raw.Sel == 6u);
+    const bool present = (raw.Sel >= 3u && raw.Sel <= 4u) || raw.Sel == 6u;
     if (present) {
       msg.Y = static_cast<std::uint16_t>(raw.Y);
     }

@@ -295,8 +295,8 @@ struct Message<SimpleMux> {
   static bool is_present([[maybe_unused]] const SimpleMux::Raw& raw, std::size_t i) {
     switch (i) {
       case 0: return true;
-      case 1: return (raw.Sel == 0u);
-      case 2: return (raw.Sel == 1u);
+      case 1: return raw.Sel == 0u;
+      case 2: return raw.Sel == 1u;
       case 3: return true;
       default: return false;
     }
@@ -359,9 +359,9 @@ struct Message<ExtMux> {
   static bool is_present([[maybe_unused]] const ExtMux::Raw& raw, std::size_t i) {
     switch (i) {
       case 0: return true;
-      case 1: return ((raw.Sel >= 1u && raw.Sel <= 2u));
-      case 2: return (((raw.Sel >= 1u && raw.Sel <= 2u))) && ((raw.Sub <= 3u));
-      case 3: return ((raw.Sel >= 3u && raw.Sel <= 4u) || raw.Sel == 6u);
+      case 1: return (raw.Sel >= 1u && raw.Sel <= 2u);
+      case 2: return ((raw.Sel >= 1u && raw.Sel <= 2u)) && ((raw.Sub <= 3u));
+      case 3: return (raw.Sel >= 3u && raw.Sel <= 4u) || raw.Sel == 6u;
       default: return false;
     }
   }
