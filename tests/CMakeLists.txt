@@ -1,7 +1,8 @@
 # Tests. The layout mirrors the source tree, so a unit's test is found from its path:
 #   firmware/numerics/coulomb_counter.hpp -> tests/unit/firmware/numerics/test_coulomb_counter.cpp
 # System tests (several parts together) are in system/{replay,accuracy,ecu,hil}; benchmarks
-# in bench/, libFuzzer targets in fuzz/, shared test code in support/, input files in fixtures/.
+# in bench/, libFuzzer targets in fuzz/, the programs on hostile inputs in bad_input/, shared
+# test code in support/, input files in fixtures/.
 find_package(GTest REQUIRED)
 include(GoogleTest)
 if(BUSRANGE_BUILD_BENCHMARKS)
@@ -23,3 +24,4 @@ add_subdirectory(unit)
 add_subdirectory(system)
 add_subdirectory(bench)
 add_subdirectory(fuzz)
+add_subdirectory(bad_input)  # hostile inputs to the programs: exit codes and messages

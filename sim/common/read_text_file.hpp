@@ -3,6 +3,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -11,9 +12,15 @@
 
 namespace busrange::sim {
 
-// Returns: kOk; kNotFound (no such file); kIoError (cannot open or read it). On failure
-// sets `error` to "path: cannot open: <reason>" (or "path: cannot read").
+// Returns: kOk; kNotFound (no such file); kIoError (cannot open or read it, or it is a
+// folder: an ifstream reads one as empty, which would pass for a file of defaults). On
+// failure sets `error` to "path: cannot open: <reason>" (or "path: cannot read").
 inline Status read_text_file(const std::string& path, std::string& text, std::string& error) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    error = path + ": cannot open: it is a folder, not a file";
+    return Status::kIoError;
+  }
   std::ifstream file(path, std::ios::binary);
   if (!file) {
     const int err = errno;

@@ -15,6 +15,7 @@
 
 #include "firmware/vehicle/param_hash.hpp"
 #include "sim/common/read_text_file.hpp"
+#include "sim/common/toml_limits.hpp"
 
 namespace busrange::sim {
 namespace {
@@ -200,6 +201,7 @@ struct Overrides {
 bool parse_vehicle_toml(const std::string& text, const std::string& source_name, VehicleParams& out,
                         std::string& error) {
   toml::table root;
+  if (!toml_within_limits(text, source_name, error)) return false;
   try {
     root = toml::parse(text, source_name);
   } catch (const toml::parse_error& e) {

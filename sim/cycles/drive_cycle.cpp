@@ -157,6 +157,18 @@ bool parse_samples(const std::string& text, const std::string& source_name, std:
       s.grade = values[2];
     }
     if (values[1] < 0.0) return fail(line_no, "negative speed " + format_number(values[1]));
+    if (s.speed_m_s > kMaxSpeed_m_s) {
+      return fail(line_no, "speed " + format_number(values[1]) + " is above " + format_number(kMaxSpeed_m_s) +
+                               " m/s (no road vehicle's cycle)");
+    }
+    if (!(std::fabs(s.grade) <= kMaxGrade)) {
+      return fail(line_no, "grade " + format_number(s.grade) + " is steeper than " + format_number(kMaxGrade) +
+                               " (rise over run; a column in percent must be divided by 100)");
+    }
+    if (s.time_s < 0.0 || s.time_s > kMaxCycleDuration_s) {
+      return fail(line_no, "time " + format_number(s.time_s) + " s is outside [0, " +
+                               format_number(kMaxCycleDuration_s) + "] s (a cycle is at most a day)");
+    }
     if (!samples.empty() && !(s.time_s > samples.back().time_s)) {
       return fail(line_no, "time " + format_number(s.time_s) + " s is not after the previous " +
                                format_number(samples.back().time_s) + " s (time must strictly increase)");

@@ -20,6 +20,11 @@
 
 namespace busrange::sim {
 
+// What a cycle file may hold (each row is checked; the message names the line):
+inline constexpr double kMaxSpeed_m_s = 60.0;           // 216 km/h: above any road cycle (US06: 36 m/s)
+inline constexpr double kMaxGrade = 0.35;               // rise over run: the steepest public streets
+inline constexpr double kMaxCycleDuration_s = 86400.0;  // one day; at 10 ms steps, 8.6 M steps
+
 struct CycleSample {
   double time_s = 0.0;
   double speed_m_s = 0.0;

@@ -10,6 +10,8 @@
 #include <string>
 
 #include "tools/busrange/command.hpp"
+#include "tools/busrange/options.hpp"
+#include "tools/common/output_path.hpp"
 #include "hal/log/candump_reader.hpp"
 #include "hal/log/candump_writer.hpp"
 #include "tools/busrange/log/log_csv.hpp"
@@ -53,7 +55,14 @@ std::function<void(std::uint64_t)> progress_reporter(bool asked) {
   };
 }
 
+// Refuses an output that would destroy an input (tools/common/output_path.hpp).
+void check_output(const char* sub, const LogArgs& a) {
+  std::string error;
+  if (!output_path_is_safe(a.output, {a.input}, error)) fail(sub, kExitIo, error);
+}
+
 void run_to_csv(const LogArgs& a) {
+  check_output("to-csv", a);
   hal::CandumpReader reader;
   open_log("to-csv", reader, a.input);
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> owned(nullptr, &std::fclose);
@@ -85,6 +94,7 @@ void run_to_csv(const LogArgs& a) {
 }
 
 void run_from_csv(const LogArgs& a) {
+  check_output("from-csv", a);
   hal::CandumpWriter writer;
   const Status open = writer.open(a.output);
   if (open != Status::kOk) fail("from-csv", kExitIo, writer.error());
@@ -118,6 +128,7 @@ void run_stats(const LogArgs& a) {
 }
 
 void run_synth(const LogArgs& a) {
+  check_output("synth", a);
   logtool::SynthOptions options;
   options.frames = a.frames;
   std::string error;
@@ -153,7 +164,9 @@ void setup(CLI::App& root) {
   CLI::App* synth = log->add_subcommand(
       "synth", "Write a deterministic log of the bus's inputs at their DBC cycle times (benchmarks, tests)");
   synth->add_option("-o,--output", args->output, "Log to write ('.gz': compressed)")->required();
-  synth->add_option("--frames", args->frames, "Number of frames")->capture_default_str();
+  synth->add_option("--frames", args->frames, "Number of frames")
+      ->check(whole_in(1, 1000000000))  // 1e9 frames: about 40 GB of log, the most that makes sense
+      ->capture_default_str();
   synth->callback([args] { run_synth(*args); });
 }
 

@@ -6,6 +6,8 @@
 #include <string>
 
 #include "tools/busrange/command.hpp"
+#include "tools/busrange/options.hpp"
+#include "tools/common/output_path.hpp"
 #include "firmware/model/model_flags.hpp"
 #include "tools/busrange/json_writer.hpp"
 #include "sim/config/vehicle_toml.hpp"
@@ -141,6 +143,10 @@ void run(const SimulateArgs& a) {
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> trace(nullptr, &std::fclose);
   if (!a.no_trace) {
     trace_path = a.trace.empty() ? stem_of(a.cycle) + "_trace.csv" : a.trace;
+    if (std::string why; !output_path_is_safe(trace_path, {a.cycle, a.vehicle}, why)) {
+      std::fprintf(stderr, "busrange simulate: %s\n", why.c_str());
+      throw Exit{kExitIo};
+    }
     trace.reset(std::fopen(trace_path.c_str(), "w"));
     if (!trace) {
       std::fprintf(stderr, "busrange simulate: cannot write %s: %s\n", trace_path.c_str(), std::strerror(errno));
@@ -183,13 +189,14 @@ void setup(CLI::App& root) {
   sub->add_option("--cycle", args->cycle, "Drive cycle CSV (FASTSim or ADVISOR format)")->required();
   sub->add_option("--vehicle", args->vehicle, "Vehicle TOML file (default: the built-in Xcelsior CHARGE 40)");
   sub->add_option("--payload-kg", args->payload_kg, "Passenger and load mass, kg (overrides the vehicle file)")
-      ->check(CLI::Range(0.0, 1e5));
+      ->check(finite_in(0.0, 1e5));
   sub->add_option("--aux-kw", args->aux_kw, "Auxiliary load, kW (overrides the vehicle file)")
-      ->check(CLI::Range(0.0, 1e3));
+      ->check(finite_in(0.0, 1e3));
   sub->add_option("--initial-soc", args->initial_soc, "State of charge at the start, 0..1")
-      ->check(CLI::Range(0.0, 1.0))
+      ->check(finite_in(0.0, 1.0))
       ->capture_default_str();
-  sub->add_option("--wind-m-s", args->wind_m_s, "Wind along the direction of travel, m/s (tailwind > 0)");
+  sub->add_option("--wind-m-s", args->wind_m_s, "Wind along the direction of travel, m/s (tailwind > 0)")
+      ->check(finite_in(-60.0, 60.0));  // beyond a hurricane's 60 m/s the road load is not a bus's
   sub->add_option("--trace", args->trace, "Trace CSV to write (default: <cycle>_trace.csv)");
   sub->add_flag("--no-trace", args->no_trace, "Do not write a trace");
   sub->add_flag("--float", args->use_float, "Run the model in float (the ECU's scalar) instead of double");

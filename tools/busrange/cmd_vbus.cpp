@@ -6,6 +6,8 @@
 #include <string>
 
 #include "tools/busrange/command.hpp"
+#include "tools/busrange/options.hpp"
+#include "tools/common/output_path.hpp"
 #include "tools/busrange/json_writer.hpp"
 #include "sim/cycles/drive_cycle.hpp"
 #include "sim/vbus/plant/plant_toml.hpp"
@@ -124,6 +126,10 @@ void run(const std::string& scenario, const VbusArgs& a) {
   const bool log_by_default = scenario != "range";
   c.log_path = a.no_log ? "" : !a.log.empty() ? a.log : log_by_default ? scenario + ".log" : "";
   c.truth_path = a.no_truth ? "" : !a.truth.empty() ? a.truth : scenario + "_truth.csv";
+  for (const std::string& out : {c.log_path, c.truth_path}) {
+    if (std::string why; !output_path_is_safe(out, {a.plant, a.cycle}, why)) fail(why, kExitIo);
+  }
+  if (!c.log_path.empty() && c.log_path == c.truth_path) fail(c.log_path + ": given as both --log and --truth", kExitUsage);
   c.truth_every = a.truth_every;
   c.progress = !a.quiet;
   if (a.initial_soc >= 0) {
@@ -151,7 +157,9 @@ void run(const std::string& scenario, const VbusArgs& a) {
 }
 
 void add_common(CLI::App* sub, VbusArgs& a, const std::string& name) {
-  sub->add_option("--seed", a.seed, "Random seed: the same seed gives the same log")->capture_default_str();
+  sub->add_option("--seed", a.seed, "Random seed: the same seed gives the same log")
+      ->check(whole_in(0, 9007199254740991LL))  // 2^53 - 1: exact in the JSON summary
+      ->capture_default_str();
   sub->add_option("--plant", a.plant, "Plant TOML file (data/plant/; default: the built-in mild plant)");
   sub->add_option("--log", a.log, "CAN log to write, candump -L; .gz compresses (default: " +
                                       (name == "range" ? std::string("none") : name + ".log") + ")");
@@ -159,11 +167,11 @@ void add_common(CLI::App* sub, VbusArgs& a, const std::string& name) {
   sub->add_option("--truth", a.truth, "Truth CSV to write (default: " + name + "_truth.csv)");
   sub->add_flag("--no-truth", a.no_truth, "Do not write the truth CSV");
   sub->add_option("--truth-every", a.truth_every, "Write a truth row every N steps of 10 ms")
-      ->check(CLI::Range(1, 1000000))
+      ->check(whole_in(1, 1000000))
       ->capture_default_str();
   sub->add_option("--mode", a.mode, "Sensor mode: dyno (clean, synchronous) or drive (jitter, drops, gaps)")
       ->check(CLI::IsMember({"dyno", "drive"}));
-  sub->add_option("--initial-soc", a.initial_soc, "True SoC at the start, 0..1")->check(CLI::Range(0.0, 1.0));
+  sub->add_option("--initial-soc", a.initial_soc, "True SoC at the start, 0..1")->check(finite_in(0.0, 1.0));
   sub->add_flag("--json", a.json, "Print the summary as one JSON object");
   sub->add_flag("--quiet", a.quiet, "No progress lines on stderr");
 }
@@ -179,9 +187,9 @@ void setup(CLI::App& root) {
   CLI::App* drive = vbus->add_subcommand("drive", "Laps of a drive cycle with stops and layovers");
   add_common(drive, *args, "drive");
   drive->add_option("--cycle", args->cycle, "Drive cycle CSV (data/cycles/)")->required();
-  drive->add_option("--laps", args->laps, "Laps of the cycle")->check(CLI::Range(1, 10000))->capture_default_str();
+  drive->add_option("--laps", args->laps, "Laps of the cycle")->check(whole_in(1, 10000))->capture_default_str();
   drive->add_option("--layover-s", args->layover_s, "Layover at the terminus after each lap, s")
-      ->check(CLI::Range(0.0, 86400.0))
+      ->check(finite_in(0.0, 86400.0))
       ->capture_default_str();
   drive->callback([args] { run("drive", *args); });
 
@@ -189,17 +197,17 @@ void setup(CLI::App& root) {
   add_common(range, *args, "range");
   range->add_option("--cycle", args->cycle, "Drive cycle CSV of the route (data/cycles/)")->required();
   range->add_option("--layover-s", args->layover_s, "Layover after each lap, s")
-      ->check(CLI::Range(0.0, 86400.0))
+      ->check(finite_in(0.0, 86400.0))
       ->capture_default_str();
   range->callback([args] { run("range", *args); });
 
   CLI::App* charge = vbus->add_subcommand("charge", "A depot charging session with key-off and key-on");
   add_common(charge, *args, "charge");
   charge->add_option("--charge-s", args->charge_s, "Time on the charger, s")
-      ->check(CLI::Range(1.0, 86400.0))
+      ->check(finite_in(1.0, 86400.0))
       ->capture_default_str();
   charge->add_option("--charger-kw", args->charger_kw, "Charger DC power, kW")
-      ->check(CLI::Range(1.0, 1000.0))
+      ->check(finite_in(1.0, 1000.0))
       ->capture_default_str();
   charge->callback([args] { run("charge", *args); });
 }

@@ -27,7 +27,7 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? 0 : busrange::cli::kExitUsage;
   } catch (const busrange::cli::Exit& e) {
-    return e.code;
+    return busrange::cli::with_stdout_flushed(e.code);
   }
-  return 0;
+  return busrange::cli::with_stdout_flushed(busrange::cli::kExitOk);
 }

@@ -2,6 +2,8 @@
 // lists them. One definition, so that the two programs and their docs cannot drift apart.
 #pragma once
 
+#include <cstdio>
+
 #include "firmware/common/status.hpp"
 
 namespace busrange::cli {
@@ -24,6 +26,16 @@ constexpr ExitCode exit_code_for(Status s) {
     case Status::kUnavailable: return kExitIo;
     default: return kExitBadInput;
   }
+}
+
+// The exit code once standard output is flushed: a result that could not be written (a full
+// disk, a closed pipe) is an I/O error, not a success.
+inline int with_stdout_flushed(int code) {
+  if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
+    std::fputs("busrange: cannot write standard output\n", stderr);
+    return code == kExitOk ? kExitIo : code;
+  }
+  return code;
 }
 
 }  // namespace busrange::cli

@@ -30,6 +30,7 @@
 #include "hal/nv_storage.hpp"
 #include "hal/replay/replay_can_bus.hpp"
 #include "tools/common/exit_code.hpp"
+#include "tools/common/output_path.hpp"
 
 namespace {
 
@@ -136,7 +137,7 @@ std::int64_t wall_us() {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int run(int argc, char** argv) {  // main, with the exit code before stdout is flushed
   CLI::App cli{"busrange-ecu: the range estimator's 10 ms task on Linux (SocketCAN or a replayed candump log)"};
   std::string can_iface, replay_log, out_log, nv_path, route_path;
   bool json = false;
@@ -154,6 +155,19 @@ int main(int argc, char** argv) {
   }
   if (can_iface.empty() == replay_log.empty()) {
     std::cerr << "busrange-ecu: give exactly one of --can IFACE or --replay LOG (see --help)\n";
+    return kExitUsage;
+  }
+
+  // The outputs never destroy an input (the NV store is written with a rename, which would
+  // also replace a device node by a regular file).
+  for (const std::string& output : {out_log, nv_path}) {
+    if (std::string why; !output_path_is_safe(output, {replay_log, route_path}, why)) {
+      std::cerr << "busrange-ecu: " << why << "\n";
+      return kExitIo;
+    }
+  }
+  if (!nv_path.empty() && nv_path == out_log) {
+    std::cerr << "busrange-ecu: " << nv_path << " given as both --nv and --out\n";
     return kExitUsage;
   }
 
@@ -264,3 +278,5 @@ int main(int argc, char** argv) {
   summary.virtual_s = static_cast<double>(wall_us() - t0) * 1e-6;
   return finish(app, wall_us());
 }
+
+int main(int argc, char** argv) { return with_stdout_flushed(run(argc, argv)); }

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "sim/common/read_text_file.hpp"
+#include "sim/common/toml_limits.hpp"
 #include "sim/config/vehicle_toml.hpp"
 
 namespace busrange::sim {
@@ -186,6 +187,7 @@ bool apply_table(const toml::table& t, std::string_view section, Fields& f, cons
 bool parse_plant_toml(const std::string& text, const std::string& source_name, const std::string& base_dir,
                       PlantParams& out, std::string& error) {
   toml::table doc;
+  if (!toml_within_limits(text, source_name, error)) return false;
   try {
     doc = toml::parse(text, source_name);
   } catch (const toml::parse_error& e) {
