@@ -37,3 +37,21 @@ target_link_libraries(bench_replay PRIVATE busrange_app busrange_hal_host benchm
 target_compile_definitions(bench_replay PRIVATE BUSRANGE_BENCH_LOG="${BUSRANGE_BENCH_HOUR_LOG}")
 add_test(NAME bench_replay_smoke COMMAND bench_replay --benchmark_min_time=0.01)
 set_tests_properties(bench_replay_smoke PROPERTIES LABELS bench)
+
+# The regen network's inference (float, int16, int8) at the compact and the thesis size,
+# on networks busrange-train trains at build time (compact: 40 epochs on the synthetic
+# map, 0.2 s; thesis: 3 epochs, about 1 s: speed and size do not depend on the fit).
+set(BUSRANGE_BENCH_NN ${CMAKE_CURRENT_BINARY_DIR}/generated/nn)
+add_custom_command(
+  OUTPUT ${BUSRANGE_BENCH_NN}/bench_compact.hpp ${BUSRANGE_BENCH_NN}/bench_thesis.hpp
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${BUSRANGE_BENCH_NN}
+  COMMAND busrange-train --synthetic 3000 --quiet --name bench_compact --header ${BUSRANGE_BENCH_NN}/bench_compact.hpp
+  COMMAND busrange-train --synthetic 800 --thesis --epochs 3 --batch-size 16 --quiet --name bench_thesis
+          --header ${BUSRANGE_BENCH_NN}/bench_thesis.hpp
+  DEPENDS busrange-train
+  COMMENT "busrange-train: the benchmark's compact and thesis-size networks")
+add_executable(bench_nn bench_nn.cpp ${BUSRANGE_BENCH_NN}/bench_compact.hpp ${BUSRANGE_BENCH_NN}/bench_thesis.hpp)
+target_include_directories(bench_nn PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(bench_nn PRIVATE busrange_nn busrange_train benchmark::benchmark busrange_host_warnings)
+add_test(NAME bench_nn_smoke COMMAND bench_nn --benchmark_min_time=0.01)
+set_tests_properties(bench_nn_smoke PROPERTIES LABELS bench)
