@@ -2,7 +2,6 @@
 
 #include "dbc/busrange_dbc_bus.hpp"
 #include "firmware/common/version.hpp"
-#include "firmware/vehicle/param_hash.hpp"
 
 namespace busrange::app {
 
@@ -20,9 +19,9 @@ constexpr bool key_on(std::uint8_t k) { return k == 2 || k == 3; }
 
 }  // namespace
 
-estimator::EstimatorConfig dbc_estimator_config() {
-  estimator::EstimatorConfig c;
-  const auto set = [&c](Signal s, double cycle) { c.signals[estimator::index(s)].cycle_s = cycle; };
+estimator::EstimatorConfig dbc_estimator_config(estimator::EstimatorConfig base) {
+  estimator::EstimatorConfig c = base;
+  const auto set = [&c](Signal s, double cycle) { c.faults.signals[estimator::index(s)].cycle_s = cycle; };
   set(Signal::kVehicleSpeed, cycle_s(bus::VehicleSpeed::kCycleTime_ms));
   set(Signal::kBatteryCurrent, cycle_s(bus::BMS_BattCurrent::kCycleTime_ms));
   set(Signal::kBatteryVoltage, cycle_s(bus::DcDc_Voltage::kCycleTime_ms));
@@ -91,7 +90,15 @@ struct EcuApp::RxHandler {
 };
 
 EcuApp::EcuApp(const VehicleParams& params, hal::CanBus& can, hal::NvStorage& nv)
-    : bus_(can), nv_(nv), estimator_(params, dbc_estimator_config()), param_hash_(busrange::param_hash(params)) {}
+    : EcuApp(params, estimator::EstimatorConfig{}, can, nv, ConfigSource::kBuiltIn) {}
+
+EcuApp::EcuApp(const VehicleParams& params, const estimator::EstimatorConfig& config, hal::CanBus& can,
+               hal::NvStorage& nv, ConfigSource source)
+    : bus_(can),
+      nv_(nv),
+      estimator_(params, dbc_estimator_config(config)),
+      param_hash_(estimator::loaded_hash(params, dbc_estimator_config(config))),
+      config_source_(source) {}
 
 Status EcuApp::power_up(std::int64_t now_us) {
   std::array<std::uint8_t, estimator::kNvRecordSize> buf{};

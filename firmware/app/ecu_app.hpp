@@ -29,8 +29,12 @@ using AppEstimator = estimator::Estimator<Scalar>;
 inline constexpr std::size_t kMaxFramesPerTick = 256;
 inline constexpr std::int64_t kTickPeriod_us = 10000;
 
-// The estimator's configuration with the cycle times of the DBC.
-estimator::EstimatorConfig dbc_estimator_config();
+// `base` (the defaults, a loaded file or the generated table) with each signal's cycle time
+// set from the DBC (the DBC is the one source of cycle times; a file cannot set them).
+estimator::EstimatorConfig dbc_estimator_config(estimator::EstimatorConfig base = {});
+
+// Where the vehicle and estimator settings came from (Est_Diag ConfigSource).
+enum class ConfigSource : std::uint8_t { kBuiltIn = 0, kGeneratedTable = 1, kFile = 2 };
 
 struct AppCounters {
   std::uint64_t ticks = 0;
@@ -46,7 +50,12 @@ struct AppCounters {
 
 class EcuApp {
  public:
+  // The built-in defaults (VehicleParams{}, EstimatorConfig{}).
   EcuApp(const VehicleParams& params, hal::CanBus& bus, hal::NvStorage& nv);
+  // `config` as loaded (its cycle times are set from the DBC here). Est_Version carries
+  // loaded_hash(params, that configuration).
+  EcuApp(const VehicleParams& params, const estimator::EstimatorConfig& config, hal::CanBus& bus,
+         hal::NvStorage& nv, ConfigSource source = ConfigSource::kFile);
 
   // Power-up: restores the stored record (off time from its stamp to `now_us`, the
   // clock must then be the one that stamped it). Returns: kOk; kNotFound (nothing
@@ -66,7 +75,9 @@ class EcuApp {
   AppEstimator& estimator() { return estimator_; }
   const AppEstimator& estimator() const { return estimator_; }
   const AppCounters& counters() const { return counters_; }
+  // loaded_hash() of the vehicle and the configuration in use (Est_Version ParamHash).
   std::uint32_t param_hash() const { return param_hash_; }
+  ConfigSource config_source() const { return config_source_; }
 
  private:
   struct RxHandler;  // on_<Message> of every message the Estimator receives (ecu_app.cpp)
@@ -83,6 +94,7 @@ class EcuApp {
   std::array<OutputSlot, kOutputs> slots_{};
   AppCounters counters_{};
   std::uint32_t param_hash_;
+  ConfigSource config_source_;
   std::int64_t last_tick_us_ = 0;
   bool have_tick_ = false;
   std::uint8_t key_state_ = 0xFF;  // not yet received

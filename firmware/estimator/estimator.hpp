@@ -31,6 +31,7 @@
 #include <cstdint>
 
 #include "firmware/common/status.hpp"
+#include "firmware/estimator/config.hpp"
 #include "firmware/estimator/integral.hpp"
 #include "firmware/estimator/nv_record.hpp"
 #include "firmware/estimator/route.hpp"
@@ -44,100 +45,6 @@ namespace busrange::estimator {
 
 inline constexpr std::size_t kWindowSegments = 50;
 inline constexpr std::size_t kTempRing = 16;  // temperature samples for the heater's slope
-
-struct EstimatorConfig {
-  // Signals: DBC cycle time and range, plus a jump limit (per sample).
-  std::array<SignalLimits, kSignalCount> signals{{
-      {0.1, 0.0, 40.0, 2.0},          // vehicle speed: 2 m/s in 100 ms = 20 m/s^2
-      {0.01, -1000.0, 1000.0, 400.0}, // battery current
-      {0.01, 300.0, 800.0, 60.0},     // battery voltage
-      {1.0, -40.0, 85.0, 5.0},        // battery temperature
-      {0.01, -1000.0, 1000.0, 400.0}, // motor inverter current
-      {0.01, -100.0, 200.0, 100.0},   // aux inverter current
-      {1.0, 0.0, 200000.0, 0.0},      // route distance to go (jumps when the route changes)
-      {1.0, 300.0, 800.0, 60.0, true},  // pack voltage (pack meter): optional
-  }};
-  // Rest correction
-  double rest_current_A = 5.0;
-  double rest_time_s = 600.0;
-  double ocv_blend_tau_s = 30.0;
-  double rest_min_temp_C = 5.0;
-  double rest_max_temp_C = 45.0;
-  double power_up_current_A = 30.0;  // at key-on after a rest, aux may already draw
-  double initial_soc = 0.5;          // used only until the first voltage if nothing is stored
-  // A SoC set at power-up from the (coarse) link voltage is set again from the first
-  // pack-meter voltage within this time, while |I| stays below init_refine_current_A
-  // (V + R0 I is then close to the OCV: the pack has not polarised yet).
-  double init_refine_s = 5.0;
-  double init_refine_current_A = 100.0;
-  // SoC uncertainty (stated with the range band): at an OCV point, plus the current
-  // sensor's datasheet drift (offset and gain error) since then.
-  double soc_uncertainty_ocv = 0.005;
-  double current_sensor_offset_A = 0.3;
-  double current_sensor_gain = 0.005;
-  // Capacity
-  double capacity_min = 0.70;  // x nominal
-  double capacity_max = 1.05;
-  double capacity_gain = 0.3;
-  double capacity_min_delta_soc = 0.2;
-  // Acceleration filter
-  double accel_tau_s = 0.5;
-  // Energy window and range
-  double window_m = 20000.0;            // rolling window: the last 20 km (stops and layovers in it)
-  double measured_ramp_m = 5000.0;      // the measured rates take over from the model over this trip distance
-  double measured_weight_max = 1.0;     // share of the measured rate after measured_ramp_m
-  double trip_weight = 0.0;             // measured rate = trip_weight x trip + (1 - trip_weight) x window
-  double band_min_rate = 0.03;          // the band's consumption spread is at least +-3 %
-  double default_consumption_J_m = 4320.0;  // 1.2 kWh/km until anything is known
-  double min_consumption_J_m = 1080.0;  // 0.3 kWh/km: floor, so range stays finite
-  double max_consumption_J_m = 18000.0; // 5 kWh/km
-  // Regen clipped by the BMS charge limit (BMS_Limits). At high SoC (and in a cold pack)
-  // the limit cuts regen; the window's consumption then over-predicts the consumption
-  // ahead, where the limit no longer binds. Per tick with a fresh limit, the model's regen
-  // charge current at full regen efficiency (the table's maximum, no SoC cut) is clipped
-  // once at the measured limit and once at the vehicle's max_charge_current_A; the window
-  // sums both and the measured regen. Clipped regen per km = k x (free - at limit) / km,
-  // k = measured / model-at-limit regen (the plant's regen is not the model's), clamped.
-  // It is expected back below clip_free_soc (linearly between the SoC now and there).
-  double charge_limit_timeout_s = 0.5;  // a limit older than this is not used (100 ms message)
-  double clip_free_soc = 0.60;          // the BMS charge limit no longer binds below this SoC
-  double clip_ratio_min = 0.3;          // k bounds
-  double clip_ratio_max = 1.2;
-  double clip_min_regen_J_m = 36.0;     // 0.01 kWh/km of model regen at the limit: below, k = 1
-  double clip_band_share = 0.5;         // the band's u covers this share of the correction
-  // Battery heater (BMS datasheet values; heater_W = 0: no heater). The heater draws from
-  // the aux inverter, so the window's aux energy carries it into the prediction for the
-  // whole range although it stops when the pack is warm. The estimator mirrors the BMS
-  // rule: on below heater_on_C, off above heater_off_C, and takes the heater as on only
-  // while the measured pack temperature rises (slope over temp_ring_s) by at least
-  // heater_min_rise_C_h. While on, heater_W x dt is booked as heater energy: the rates
-  // without it are the base rates, and the heater's remaining energy is
-  // heater_W x (heater_off_C - T) / slope, spent before the base consumption takes over.
-  double heater_W = 6000.0;
-  double heater_on_C = 5.0;
-  double heater_off_C = 10.0;
-  double heater_min_rise_C_h = 0.5;
-  double temp_sample_s = 120.0;         // the temperature ring: one sample every 2 min (30 min span)
-  double heater_band_share = 0.3;       // the band's u covers this share of the heater's remaining energy
-  // The BMS's rule acts on its own sensor: latched below heater_on_C + heater_temp_tol_C
-  // (the temperature sensor's datasheet accuracy), so an offset of our reading cannot hide
-  // a heater that switched on (the rise still has to be seen).
-  double heater_temp_tol_C = 1.0;
-  // After a heater cycle the pack cools and the BMS heats it again: the heater cycles
-  // between heater_on_C and heater_off_C. Once the heating slope s_on (while on) and the
-  // cooling slope s_off (off, below heater_off_C) have been measured, its mean power ahead
-  // is heater_W x s_off / (s_on + s_off) (duty = t_on / (t_on + t_off) over one cycle),
-  // predicted as time energy over the range after the present phase.
-  double heater_min_fall_C_h = 0.2;     // a slower fall is no cooling (s_off not taken)
-  // Before the first cooling has been seen (the first heater phase), the mean power of the
-  // cycles to come is the pack's heat loss while heating: heater_W - C x s_on, with C the
-  // pack's heat capacity (pack datasheet: cell mass x specific heat; 0: unknown, none
-  // predicted until the cooling slope is measured).
-  double pack_heat_capacity_J_K = 2.6e6;
-  // Route look-ahead
-  double route_step_m = 20.0;
-  std::uint32_t route_quota = 16;  // profile steps per tick
-};
 
 enum class CurrentSource : std::uint8_t { kBattery = 0, kInverters, kModel };
 

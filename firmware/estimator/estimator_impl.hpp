@@ -16,13 +16,13 @@ Estimator<T, Regen>::Estimator(const VehicleParams& p, const EstimatorConfig& c,
       free_charge_limit_A_(numerics::from_double<T>(p.max_charge_current_A)),
       nominal_capacity_As_d_(p.capacity_As()),
       capacity_As_(p.capacity_As()),
-      soc_counter_(p.capacity_As(), c.initial_soc),
-      model_counter_(p.capacity_As(), c.initial_soc),
-      segment_um_(static_cast<std::int64_t>(c.window_m / static_cast<double>(kWindowSegments - 1) * 1e6)),
-      route_(c.route_step_m, c.route_quota) {
+      soc_counter_(p.capacity_As(), c.soc.initial_soc),
+      model_counter_(p.capacity_As(), c.soc.initial_soc),
+      segment_um_(static_cast<std::int64_t>(c.window.length_m / static_cast<double>(kWindowSegments - 1) * 1e6)),
+      route_(c.route.step_m, c.route.quota) {
   const T n = numerics::from_double<T>(static_cast<double>(p.cells_series));
   for (std::size_t i = 0; i < pack_ocv_.size; ++i) pack_ocv_.y[i] = pack_ocv_.y[i] * n;
-  for (std::size_t i = 0; i < kSignalCount; ++i) monitors_[i] = SignalMonitor<T>(c.signals[i]);
+  for (std::size_t i = 0; i < kSignalCount; ++i) monitors_[i] = SignalMonitor<T>(c.faults.signals[i]);
   for (std::size_t i = 0; i < p.regen_efficiency_vs_soc.size; ++i) {
     regen_eff_ref_ = numerics::max(regen_eff_ref_, numerics::from_double<T>(p.regen_efficiency_vs_soc.y[i]));
   }
@@ -36,8 +36,8 @@ Status Estimator<T, Regen>::restore(Span<const std::uint8_t> record, double off_
     return Status::kParseError;
   }
   const PersistentState& s = r.value();
-  const double lo = config_.capacity_min * nominal_capacity_As_d_;
-  const double hi = config_.capacity_max * nominal_capacity_As_d_;
+  const double lo = config_.capacity.min * nominal_capacity_As_d_;
+  const double hi = config_.capacity.max * nominal_capacity_As_d_;
   capacity_As_ = numerics::clamp(s.capacity_As, lo, hi);
   soc_counter_ = numerics::CoulombCounter<T>(capacity_As_, s.soc);
   model_counter_ = soc_counter_;
@@ -45,7 +45,7 @@ Status Estimator<T, Regen>::restore(Span<const std::uint8_t> record, double off_
   anchor_soc_ = static_cast<T>(s.anchor_soc);
   charge_since_anchor_.reset();
   charge_since_anchor_.add_counts(s.charge_since_anchor_uAs);
-  power_up_snap_ = off_time_s >= config_.rest_time_s;
+  power_up_snap_ = off_time_s >= config_.rest.time_s;
   return Status::kOk;
 }
 
@@ -121,7 +121,7 @@ const EstimatorOutputs<T>& Estimator<T, Regen>::step(const EstimatorInputs<T>& i
   if (speed.accepted()) {
     if (have_speed_prev_ && since_speed_s_ > T(0)) {
       const T raw = (speed.value() - speed_prev_) / since_speed_s_;
-      const T alpha = since_speed_s_ / (static_cast<T>(config_.accel_tau_s) + since_speed_s_);
+      const T alpha = since_speed_s_ / (static_cast<T>(config_.speed.accel_tau_s) + since_speed_s_);
       accel_ += alpha * (raw - accel_);
     }
     speed_prev_ = speed.value();
@@ -171,8 +171,8 @@ const EstimatorOutputs<T>& Estimator<T, Regen>::step(const EstimatorInputs<T>& i
     soc_known_ = true;
   } else if (refine_pending_) {
     since_init_s_ += dt;
-    if (!(since_init_s_ <= static_cast<T>(config_.init_refine_s)) ||
-        !(numerics::abs(current) < static_cast<T>(config_.init_refine_current_A))) {
+    if (!(since_init_s_ <= static_cast<T>(config_.soc.init_refine_s)) ||
+        !(numerics::abs(current) < static_cast<T>(config_.soc.init_refine_current_A))) {
       refine_pending_ = false;
     } else if (pack_voltage.accepted() && current_measured) {
       set_soc_from_ocv(pack_ocv_.inverse(pack_voltage.value() + r0_ohm_ * current), true);
@@ -181,8 +181,8 @@ const EstimatorOutputs<T>& Estimator<T, Regen>::step(const EstimatorInputs<T>& i
   if (soc_known_) {
     soc_counter_.add(current, dt);
     charge_since_anchor_.add(current, dt);
-    const T drift_rate = static_cast<T>(config_.current_sensor_offset_A) +
-                         static_cast<T>(config_.current_sensor_gain) * numerics::abs(current);
+    const T drift_rate = static_cast<T>(config_.soc.current_sensor_offset_A) +
+                         static_cast<T>(config_.soc.current_sensor_gain) * numerics::abs(current);
     drift_As_.add(drift_rate, dt);
   }
   model_counter_.add(mo.battery_current_A, dt);
@@ -196,7 +196,7 @@ const EstimatorOutputs<T>& Estimator<T, Regen>::step(const EstimatorInputs<T>& i
     charge_limit_age_s_ = cl.age_s > T(0) ? numerics::min(cl.age_s, T(1.0e6f)) : T(0);
     have_charge_limit_ = true;
   }
-  const bool limit_known = have_charge_limit_ && charge_limit_age_s_ <= static_cast<T>(config_.charge_limit_timeout_s);
+  const bool limit_known = have_charge_limit_ && charge_limit_age_s_ <= static_cast<T>(config_.regen_clip.charge_limit_timeout_s);
 
   update_heater(dt);
 
@@ -207,7 +207,7 @@ const EstimatorOutputs<T>& Estimator<T, Regen>::step(const EstimatorInputs<T>& i
     d.aux_mJ = Integral<T>::to_counts(volts * aux_current.value() * dt * T(1000));
   }
   if (heater_on_ && aux_current.usable()) {
-    d.heater_mJ = Integral<T>::to_counts(static_cast<T>(config_.heater_W) * dt * T(1000));
+    d.heater_mJ = Integral<T>::to_counts(static_cast<T>(config_.thermal.heater_W) * dt * T(1000));
     heater_energy_.add_counts(d.heater_mJ);
   }
   const std::int32_t e_mJ = Integral<T>::to_counts(volts * current * dt * T(1000));
@@ -238,7 +238,7 @@ const EstimatorOutputs<T>& Estimator<T, Regen>::step(const EstimatorInputs<T>& i
   out_.soc_model = model_counter_.soc();
   out_.capacity_Ah = static_cast<T>(capacity_As_ / 3600.0);
   out_.soh = static_cast<T>(capacity_As_ / nominal_capacity_As_d_);
-  out_.soc_uncertainty = static_cast<T>(config_.soc_uncertainty_ocv) + drift_As_.value() / static_cast<T>(capacity_As_);
+  out_.soc_uncertainty = static_cast<T>(config_.soc.uncertainty_ocv) + drift_As_.value() / static_cast<T>(capacity_As_);
   out_.battery_current_A = current;
   out_.current_source = source;
   out_.model_current_A = mo.battery_current_A;
@@ -261,34 +261,34 @@ void Estimator<T, Regen>::update_rest(T current_A, T voltage_V, bool current_mea
     return;
   }
   const SignalMonitor<T>& temp = monitor(Signal::kBatteryTemperature);
-  const bool temp_ok = !temp.usable() || (temp.value() >= static_cast<T>(config_.rest_min_temp_C) &&
-                                          temp.value() <= static_cast<T>(config_.rest_max_temp_C));
+  const bool temp_ok = !temp.usable() || (temp.value() >= static_cast<T>(config_.rest.min_temp_C) &&
+                                          temp.value() <= static_cast<T>(config_.rest.max_temp_C));
   const T abs_i = numerics::abs(current_A);
   const T soc_ocv = pack_ocv_.inverse(voltage_V + r0_ohm_ * current_A);
   if (power_up_snap_) {
     // The first measurement after a rested key-off: set, do not blend.
     power_up_snap_ = false;
-    if (abs_i < static_cast<T>(config_.power_up_current_A) && temp_ok) {
+    if (abs_i < static_cast<T>(config_.soc.power_up_current_A) && temp_ok) {
       set_soc_from_ocv(soc_ocv, monitor(Signal::kPackVoltage).usable());
       update_capacity(soc_ocv);
       out_.ocv_correcting = true;
     }
   }
-  if (!(abs_i < static_cast<T>(config_.rest_current_A))) {
+  if (!(abs_i < static_cast<T>(config_.rest.current_A))) {
     rest_s_ = T(0);
     resting_ = false;
     out_.resting = false;
     return;
   }
   rest_s_ = numerics::min(rest_s_ + dt, T(1.0e6f));
-  out_.resting = rest_s_ >= static_cast<T>(config_.rest_time_s);
+  out_.resting = rest_s_ >= static_cast<T>(config_.rest.time_s);
   if (!out_.resting || !temp_ok) return;
   if (!resting_) {
     resting_ = true;
     update_capacity(soc_ocv);
   }
   const T soc = soc_counter_.soc();
-  const T alpha = dt / (static_cast<T>(config_.ocv_blend_tau_s) + dt);
+  const T alpha = dt / (static_cast<T>(config_.rest.ocv_blend_tau_s) + dt);
   soc_counter_.set_soc(static_cast<double>(soc + alpha * (soc_ocv - soc)));
   // The blend forgets the drift at its own rate.
   drift_As_.add_counts(-static_cast<std::int64_t>(static_cast<double>(alpha) * static_cast<double>(drift_As_.counts())));
@@ -309,11 +309,11 @@ void Estimator<T, Regen>::update_capacity(T soc_ocv) {
   if (anchor_soc_ >= T(0)) {
     const double dsoc = static_cast<double>(anchor_soc_ - soc_ocv);  // > 0 after a discharge
     const double dq_As = static_cast<double>(charge_since_anchor_.counts()) * numerics::CoulombCounter<T>::kUnit_As;
-    if (numerics::abs(dsoc) >= config_.capacity_min_delta_soc) {
-      const double lo = config_.capacity_min * nominal_capacity_As_d_;
-      const double hi = config_.capacity_max * nominal_capacity_As_d_;
+    if (numerics::abs(dsoc) >= config_.capacity.min_delta_soc) {
+      const double lo = config_.capacity.min * nominal_capacity_As_d_;
+      const double hi = config_.capacity.max * nominal_capacity_As_d_;
       const double measured = numerics::clamp(dq_As / dsoc, lo, hi);
-      capacity_As_ = numerics::clamp(capacity_As_ + config_.capacity_gain * (measured - capacity_As_), lo, hi);
+      capacity_As_ = numerics::clamp(capacity_As_ + config_.capacity.gain * (measured - capacity_As_), lo, hi);
       soc_counter_ = numerics::CoulombCounter<T>(capacity_As_, static_cast<double>(soc_counter_.soc()));
       model_counter_ = numerics::CoulombCounter<T>(capacity_As_, static_cast<double>(model_counter_.soc()));
     }
@@ -325,14 +325,14 @@ void Estimator<T, Regen>::update_capacity(T soc_ocv) {
 template <typename T, typename Regen>
 void Estimator<T, Regen>::update_heater(T dt) {
   const SignalMonitor<T>& temp = monitor(Signal::kBatteryTemperature);
-  if (!(config_.heater_W > 0.0)) {
+  if (!(config_.thermal.heater_W > 0.0)) {
     heater_on_ = false;
     return;
   }
   if (!temp.usable()) return;  // a gap holds the state (drive-mode gaps are seconds)
   const T t = temp.value();
   heater_temp_C_ = t;
-  const T sample_s = static_cast<T>(config_.temp_sample_s);
+  const T sample_s = static_cast<T>(config_.thermal.temp_sample_s);
   temp_since_s_ = numerics::min(temp_since_s_ + dt, T(1.0e6f));
   if (temp_count_ == 0 || temp_since_s_ >= sample_s) {
     temp_ring_[temp_head_] = t;
@@ -346,10 +346,10 @@ void Estimator<T, Regen>::update_heater(T dt) {
     const T oldest = temp_ring_[temp_head_];
     heater_slope_C_s_ = (newest - oldest) / (static_cast<T>(kTempRing - 1) * sample_s);
   }
-  if (t < static_cast<T>(config_.heater_on_C + config_.heater_temp_tol_C)) heater_latched_ = true;
-  if (t > static_cast<T>(config_.heater_off_C)) heater_latched_ = false;
+  if (t < static_cast<T>(config_.thermal.heater_on_C + config_.thermal.heater_temp_tol_C)) heater_latched_ = true;
+  if (t > static_cast<T>(config_.thermal.heater_off_C)) heater_latched_ = false;
   const bool rising =
-      temp_count_ < kTempRing || heater_slope_C_s_ * T(3600) >= static_cast<T>(config_.heater_min_rise_C_h);
+      temp_count_ < kTempRing || heater_slope_C_s_ * T(3600) >= static_cast<T>(config_.thermal.heater_min_rise_C_h);
   heater_on_ = heater_latched_ && rising;
   // The cycle's slopes: heating while on, cooling once a heater phase has been seen and
   // the pack falls below heater_off_C again (the ring holds no heater-on sample then).
@@ -361,8 +361,8 @@ void Estimator<T, Regen>::update_heater(T dt) {
   heater_was_on_ = heater_on_;
   if (temp_count_ == kTempRing) {
     if (heater_on_) heater_rise_C_s_ = numerics::max(heater_rise_C_s_, heater_slope_C_s_);
-    if (!heater_on_ && heater_rise_C_s_ > T(0) && t < static_cast<T>(config_.heater_off_C) &&
-        -heater_slope_C_s_ * T(3600) >= static_cast<T>(config_.heater_min_fall_C_h)) {
+    if (!heater_on_ && heater_rise_C_s_ > T(0) && t < static_cast<T>(config_.thermal.heater_off_C) &&
+        -heater_slope_C_s_ * T(3600) >= static_cast<T>(config_.thermal.heater_min_fall_C_h)) {
       heater_fall_C_s_ = -heater_slope_C_s_;
     }
   }
@@ -403,8 +403,8 @@ void Estimator<T, Regen>::update_window(const Segment& d) {
 template <typename T, typename Regen>
 void Estimator<T, Regen>::update_range() {
   constexpr T kMinDistance_m = T(100);  // below this a measured rate is noise
-  const T lo = static_cast<T>(config_.min_consumption_J_m);
-  const T hi = static_cast<T>(config_.max_consumption_J_m);
+  const T lo = static_cast<T>(config_.window.min_consumption_J_m);
+  const T hi = static_cast<T>(config_.window.max_consumption_J_m);
   const T trip_m = distance_.value();
   const T trip_J = consumed_.value() - regenerated_.value();
   const T window_m = static_cast<T>(window_sum_.distance_um) * T(1e-6f);
@@ -436,7 +436,7 @@ void Estimator<T, Regen>::update_range() {
   // The model's rate for the road ahead: the route look-ahead, else the model over the
   // window's road, else the configured default.
   const RoutePrediction<T>& route = route_.prediction();
-  T model_rate = static_cast<T>(config_.default_consumption_J_m);
+  T model_rate = static_cast<T>(config_.window.default_consumption_J_m);
   if (route.valid && route.distance_m > kMinDistance_m) {
     model_rate = route.consumption_J_m;
   } else if (have_window) {
@@ -447,15 +447,15 @@ void Estimator<T, Regen>::update_range() {
   // Measured rate: the trip average (long term, standstill and layovers included) with
   // the window (recent: follows a change of route, load or weather). It takes over from
   // the model as the trip grows (up to measured_weight_max after measured_ramp_m).
-  const T tw = static_cast<T>(config_.trip_weight);
+  const T tw = static_cast<T>(config_.window.trip_weight);
   T measured = T(0);
   if (have_trip && have_window) {
     measured = tw * trip_rate + (T(1) - tw) * window_rate;
   } else if (have_trip) {
     measured = trip_rate;
   }
-  const T ramp = numerics::clamp(trip_m / static_cast<T>(config_.measured_ramp_m), T(0), T(1));
-  const T w = have_trip ? static_cast<T>(config_.measured_weight_max) * ramp : T(0);
+  const T ramp = numerics::clamp(trip_m / static_cast<T>(config_.window.measured_ramp_m), T(0), T(1));
+  const T w = have_trip ? static_cast<T>(config_.window.measured_weight_max) * ramp : T(0);
   const T blended = numerics::clamp(w * measured + (T(1) - w) * model_rate, lo, hi);
 
   // Regen the BMS charge limit clips now (J/m), expected back as the SoC falls: the loss
@@ -467,15 +467,15 @@ void Estimator<T, Regen>::update_range() {
     const T regen_J = static_cast<T>(window_sum_.regen_mJ) * T(1e-3f);
     const T m_limit_J = static_cast<T>(window_sum_.model_regen_limit_mJ) * T(1e-3f);
     const T m_free_J = static_cast<T>(window_sum_.model_regen_free_mJ) * T(1e-3f);
-    if (m_limit_J > static_cast<T>(config_.clip_min_regen_J_m) * window_m) {
-      k = numerics::clamp(regen_J / m_limit_J, static_cast<T>(config_.clip_ratio_min),
-                          static_cast<T>(config_.clip_ratio_max));
+    if (m_limit_J > static_cast<T>(config_.regen_clip.min_regen_J_m) * window_m) {
+      k = numerics::clamp(regen_J / m_limit_J, static_cast<T>(config_.regen_clip.ratio_min),
+                          static_cast<T>(config_.regen_clip.ratio_max));
     }
     clip = w * numerics::clamp(k * (m_free_J - m_limit_J) / window_m, T(0), T(0.5f) * blended);
   }
   const T soc_now = soc_counter_.soc();
   const T usable_J = usable_energy_J(soc_now);
-  const T soc_free = numerics::min(numerics::max(static_cast<T>(config_.clip_free_soc), reserve_soc_), soc_now);
+  const T soc_free = numerics::min(numerics::max(static_cast<T>(config_.regen_clip.free_soc), reserve_soc_), soc_now);
   const T above_J = energy_between_J(soc_free, soc_now);
   const T below_J = usable_J - above_J;
   const auto range_of = [&](T above, T below, T extra) {
@@ -491,24 +491,24 @@ void Estimator<T, Regen>::update_range() {
   T cycle_W = T(0);
   const T rise = heater_on_ && heater_rise_prev_C_s_ > T(0) ? heater_rise_prev_C_s_ : heater_rise_C_s_;
   if (rise > T(0) && heater_fall_C_s_ > T(0)) {
-    cycle_W = static_cast<T>(config_.heater_W) * heater_fall_C_s_ / (rise + heater_fall_C_s_);
+    cycle_W = static_cast<T>(config_.thermal.heater_W) * heater_fall_C_s_ / (rise + heater_fall_C_s_);
   }
-  else if (heater_on_ && rise > T(0) && config_.pack_heat_capacity_J_K > 0.0) {
-    cycle_W = numerics::clamp(static_cast<T>(config_.heater_W) - static_cast<T>(config_.pack_heat_capacity_J_K) * rise,
-                              T(0), static_cast<T>(config_.heater_W));
+  else if (heater_on_ && rise > T(0) && config_.thermal.pack_heat_capacity_J_K > 0.0) {
+    cycle_W = numerics::clamp(static_cast<T>(config_.thermal.heater_W) - static_cast<T>(config_.thermal.pack_heat_capacity_J_K) * rise,
+                              T(0), static_cast<T>(config_.thermal.heater_W));
   }
   const T cycle_rate = have_window && window_s > T(1) ? cycle_W / v_mean : T(0);
   T range_m = range_of(above_J, below_J, cycle_rate);
   if (heater_on_ && have_window && window_s > T(1)) {
-    const T heater_rate = static_cast<T>(config_.heater_W) / v_mean;
-    const T min_slope = static_cast<T>(config_.heater_min_rise_C_h) / T(3600);
+    const T heater_rate = static_cast<T>(config_.thermal.heater_W) / v_mean;
+    const T min_slope = static_cast<T>(config_.thermal.heater_min_rise_C_h) / T(3600);
     bool finite = false;
     // The slope: the ring's, at least the previous heater phase's (the ring starts a new
     // phase with cooling samples in it).
     const T slope = numerics::max(heater_slope_C_s_, heater_rise_prev_C_s_);
     if (slope >= min_slope && slope > T(0)) {
-      const T t_h = numerics::max(static_cast<T>(config_.heater_off_C) - heater_temp_C_, T(0)) / slope;
-      heater_J = static_cast<T>(config_.heater_W) * t_h;
+      const T t_h = numerics::max(static_cast<T>(config_.thermal.heater_off_C) - heater_temp_C_, T(0)) / slope;
+      heater_J = static_cast<T>(config_.thermal.heater_W) * t_h;
       const T above2 = numerics::max(above_J - heater_J, T(0));
       const T below2 = numerics::max(below_J - numerics::max(heater_J - above_J, T(0)), T(0));
       const T r = range_of(above2, below2, cycle_rate);
@@ -526,13 +526,13 @@ void Estimator<T, Regen>::update_range() {
   // Band. Consumption ahead: expected x (1 +- u), u = the larger of band_min_rate, the
   // disagreement of the recent and the long-term rate, and the model's share of its
   // disagreement with the measurement. SoC: +- soc_uncertainty (in OCV energy).
-  T u = static_cast<T>(config_.band_min_rate);
+  T u = static_cast<T>(config_.band.min_rate);
   if (have_trip && have_window) u = numerics::max(u, numerics::abs(window_rate - trip_rate) / expected);
   if (have_trip) u = numerics::max(u, (T(1) - w) * numerics::abs(model_rate - measured) / expected);
-  if (!have_trip) u = numerics::max(u, T(0.3f));
-  u = numerics::max(u, static_cast<T>(config_.clip_band_share) * clip / expected);
+  if (!have_trip) u = numerics::max(u, static_cast<T>(config_.band.no_trip_rate));
+  u = numerics::max(u, static_cast<T>(config_.band.clip_share) * clip / expected);
   const T cycle_J = cycle_rate * range_m;
-  if (usable_J > T(1)) u += static_cast<T>(config_.heater_band_share) * (heater_J + cycle_J) / usable_J;
+  if (usable_J > T(1)) u += static_cast<T>(config_.band.heater_share) * (heater_J + cycle_J) / usable_J;
   const T rate_max = numerics::min(expected * (T(1) + u), hi);
   const T rate_min = numerics::max(expected * (T(1) - u), lo);
   const T du = out_.soc_uncertainty;

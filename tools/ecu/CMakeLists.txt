@@ -2,4 +2,6 @@
 # log replayed in virtual time). Host-only main around the core library busrange_app.
 find_package(CLI11 REQUIRED)
 add_executable(busrange-ecu main.cpp)
-target_link_libraries(busrange-ecu PRIVATE busrange_app busrange_hal_host CLI11::CLI11 busrange_host_warnings)
+# --vehicle and --config files: busrange_sim_config (the host loaders).
+target_link_libraries(busrange-ecu PRIVATE busrange_app busrange_hal_host busrange_sim_config CLI11::CLI11
+                      busrange_host_warnings)

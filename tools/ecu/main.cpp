@@ -6,6 +6,9 @@
 //   --nv FILE     the non-volatile store (SoC record); read at start, written at key-off,
 //                 every minute and at exit
 //   --route CSV   a route profile: lines "distance_m,speed_m_s,grade" (# comments)
+//   --vehicle F   the vehicle's datasheet values (TOML, data/vehicles/; docs/config.md)
+//   --config F    the estimator's settings (TOML, data/config/); without these two, the
+//                 build's own (the defaults). Est_Version carries the hash of what was loaded
 //   --json        a summary on stdout at the end
 // Exit codes: tools/common/exit_code.hpp (the README's table).
 #include <CLI/CLI.hpp>
@@ -24,11 +27,14 @@
 #include <thread>
 
 #include "firmware/app/ecu_app.hpp"
+#include "firmware/estimator/config.hpp"
 #include "hal/linux/file_nv_storage.hpp"
 #include "hal/linux/socketcan_bus.hpp"
 #include "hal/log/candump_writer.hpp"
 #include "hal/nv_storage.hpp"
 #include "hal/replay/replay_can_bus.hpp"
+#include "sim/config/estimator_config_toml.hpp"
+#include "sim/config/vehicle_toml.hpp"
 #include "tools/common/exit_code.hpp"
 #include "tools/common/output_path.hpp"
 
@@ -115,7 +121,8 @@ void print_json(const busrange::app::EcuApp& app, const Summary& s) {
       " \"range_km\": %.2f, \"range_low_km\": %.2f, \"range_high_km\": %.2f,"
       " \"route_valid\": %s, \"route_end_soc\": %.4f, \"route_can_complete\": %s,\n"
       " \"faults\": %u, \"stale_count\": %llu, \"range_count\": %llu, \"jump_count\": %llu,"
-      " \"time_backwards_count\": %u, \"overrun_count\": %u, \"fallback_count\": %u}\n",
+      " \"time_backwards_count\": %u, \"overrun_count\": %u, \"fallback_count\": %u,\n"
+      " \"param_hash\": \"0x%08x\", \"config_source\": %u}\n",
       s.mode.c_str(), static_cast<unsigned long long>(c.ticks), s.virtual_s, s.wall_s, s.max_tick_us,
       static_cast<unsigned long long>(c.frames_received), static_cast<unsigned long long>(c.frames_unknown),
       c.decode_errors, static_cast<unsigned long long>(c.frames_sent), c.send_errors, c.nv_writes, c.nv_errors,
@@ -127,7 +134,7 @@ void print_json(const busrange::app::EcuApp& app, const Summary& s) {
       o.route_valid ? "true" : "false", static_cast<double>(o.route_end_soc),
       o.route_can_complete ? "true" : "false", o.faults, static_cast<unsigned long long>(stale),
       static_cast<unsigned long long>(range), static_cast<unsigned long long>(jump), f.time_backwards, f.overrun,
-      f.current_fallback);
+      f.current_fallback, static_cast<unsigned>(app.param_hash()), static_cast<unsigned>(app.config_source()));
 }
 
 std::int64_t wall_us() {
@@ -139,7 +146,7 @@ std::int64_t wall_us() {
 
 static int run(int argc, char** argv) {  // main, with the exit code before stdout is flushed
   CLI::App cli{"busrange-ecu: the range estimator's 10 ms task on Linux (SocketCAN or a replayed candump log)"};
-  std::string can_iface, replay_log, out_log, nv_path, route_path;
+  std::string can_iface, replay_log, out_log, nv_path, route_path, vehicle_path, config_path;
   bool json = false;
   auto* can_opt = cli.add_option("--can", can_iface, "SocketCAN interface (e.g. vcan0); real-time ticks");
   auto* replay_opt = cli.add_option("--replay", replay_log, "candump -L log (.gz ok) replayed in virtual time");
@@ -147,6 +154,8 @@ static int run(int argc, char** argv) {  // main, with the exit code before stdo
   cli.add_option("--out", out_log, "write output frames to this candump log instead of the bus");
   cli.add_option("--nv", nv_path, "non-volatile store file (the SoC record)");
   cli.add_option("--route", route_path, "route profile CSV: distance_m,speed_m_s,grade");
+  cli.add_option("--vehicle", vehicle_path, "vehicle TOML file (data/vehicles/); default: the build's");
+  cli.add_option("--config", config_path, "estimator configuration TOML (data/config/); default: the build's");
   cli.add_flag("--json", json, "print a JSON summary on stdout");
   try {
     cli.parse(argc, argv);
@@ -169,6 +178,24 @@ static int run(int argc, char** argv) {  // main, with the exit code before stdo
   if (!nv_path.empty() && nv_path == out_log) {
     std::cerr << "busrange-ecu: " << nv_path << " given as both --nv and --out\n";
     return kExitUsage;
+  }
+
+  // The vehicle and the estimator's settings: the files given, else the build's own.
+  busrange::VehicleParams vehicle = busrange::kXcelsiorCharge40;
+  busrange::estimator::EstimatorConfig config{};
+  auto config_source = busrange::app::ConfigSource::kBuiltIn;
+  if (!vehicle_path.empty() || !config_path.empty()) {
+    std::string error;
+    Status s = Status::kOk;
+    if (!vehicle_path.empty()) s = busrange::sim::load_vehicle_file(vehicle_path, vehicle, error);
+    if (s == Status::kOk && !config_path.empty()) {
+      s = busrange::sim::load_estimator_config_file(config_path, config, error);
+    }
+    if (s != Status::kOk) {
+      std::cerr << error << "\n";  // the loaders name the file, line and key
+      return exit_code_for(s);
+    }
+    config_source = busrange::app::ConfigSource::kFile;
   }
 
   busrange::estimator::RouteProfile route;
@@ -223,7 +250,7 @@ static int run(int argc, char** argv) {  // main, with the exit code before stdo
       std::cerr << "busrange-ecu: " << replay.reader().error() << "\n";  // the reader names the file
       return s == Status::kNotFound ? kExitIo : kExitBadInput;
     }
-    busrange::app::EcuApp app(busrange::kXcelsiorCharge40, replay, nv);
+    busrange::app::EcuApp app(vehicle, config, replay, nv, config_source);
     const std::int64_t t0 = replay.clock().now_us();
     std::int64_t t = t0;
     if (!start_app(app, t)) return kExitBadInput;
@@ -251,7 +278,7 @@ static int run(int argc, char** argv) {  // main, with the exit code before stdo
   }
   LogOutputBus to_log(can, writer);
   hal::CanBus& bus = writer.is_open() ? static_cast<hal::CanBus&>(to_log) : can;
-  busrange::app::EcuApp app(busrange::kXcelsiorCharge40, bus, nv);
+  busrange::app::EcuApp app(vehicle, config, bus, nv, config_source);
   if (!start_app(app, wall_us())) return kExitBadInput;
   const auto period = std::chrono::microseconds(busrange::app::kTickPeriod_us);
   auto next = std::chrono::steady_clock::now();

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstring>
 #include <memory>
+#include <optional>
 
 #include "hal/log/candump_writer.hpp"
 #include "sim/vbus/scenarios/mission.hpp"
@@ -182,9 +183,52 @@ ScenarioResult run_drive(const ScenarioConfig& c, const DriveCycle& cycle, int l
   return r;
 }
 
-ScenarioResult run_range(const ScenarioConfig& c, const DriveCycle& cycle, double layover_s) {
+namespace {
+
+// The range scenario's laps: `cycle`, or then_after_laps of it and then `then_cycle`.
+class RangeMission {
+ public:
+  RangeMission(const DriveCycle& cycle, VirtualBus& bus, const MissionOptions& o, const DriveCycle* then_cycle,
+               int then_after_laps)
+      : bus_(bus), options_(o), then_cycle_(then_cycle) {
+    MissionOptions first = o;
+    if (then_cycle) first.laps = then_after_laps;
+    first_.emplace(cycle, bus, first);
+  }
+  bool step() {
+    if (!second_) {
+      if (first_->step()) return true;
+      if (!then_cycle_) return false;
+      MissionOptions second = options_;
+      second.seed = options_.seed + 1;  // its own passengers
+      laps_before_ = first_->context().lap;
+      second_.emplace(*then_cycle_, bus_, second);
+      return true;
+    }
+    return second_->step();
+  }
+  MissionContext context() const {
+    if (!second_) return first_->context();
+    MissionContext c = second_->context();
+    c.lap += laps_before_;
+    return c;
+  }
+
+ private:
+  VirtualBus& bus_;
+  MissionOptions options_;
+  const DriveCycle* then_cycle_;
+  std::optional<Mission> first_, second_;
+  int laps_before_ = 0;
+};
+
+}  // namespace
+
+ScenarioResult run_range(const ScenarioConfig& c, const DriveCycle& cycle, double layover_s,
+                         const DriveCycle* then_cycle, int then_after_laps) {
   const double reserve = c.plant.vehicle.reserve_soc;
   if (!(c.initial_soc > reserve)) throw ScenarioError("the start SoC must be above the reserve SoC");
+  if (then_cycle && then_after_laps <= 0) throw ScenarioError("a route change needs then_after_laps > 0");
   constexpr int kMaxLaps = 100000;
   MissionOptions o;
   o.step_s = c.step_s;
@@ -196,13 +240,13 @@ ScenarioResult run_range(const ScenarioConfig& c, const DriveCycle& cycle, doubl
   double range_m = 0;
   {
     VirtualBus bus(c.plant, c.initial_soc);
-    Mission m(cycle, bus, o);
+    RangeMission m(cycle, bus, o, then_cycle, then_after_laps);
     while (m.step() && bus.soc() > reserve) {
     }
     range_m = bus.state().distance_m;
   }
   VirtualBus bus(c.plant, c.initial_soc);
-  Mission m(cycle, bus, o);
+  RangeMission m(cycle, bus, o, then_cycle, then_after_laps);
   Recorder rec(c, "range");
   const double initial = bus.soc();
   bool more = true;

@@ -67,7 +67,10 @@ DriveCycle dyno_cycle();
 
 ScenarioResult run_dyno(const ScenarioConfig& c);
 ScenarioResult run_drive(const ScenarioConfig& c, const DriveCycle& cycle, int laps, double layover_s);
-ScenarioResult run_range(const ScenarioConfig& c, const DriveCycle& cycle, double layover_s);
+// then_cycle (optional): after then_after_laps laps of `cycle` the bus changes route and
+// drives laps of then_cycle (same layovers) until the reserve: a route the window has not seen.
+ScenarioResult run_range(const ScenarioConfig& c, const DriveCycle& cycle, double layover_s,
+                         const DriveCycle* then_cycle = nullptr, int then_after_laps = 0);
 ScenarioResult run_charge(const ScenarioConfig& c, double charge_s, double charger_kW);
 
 }  // namespace busrange::sim

@@ -12,6 +12,8 @@
 
 #include "hal/nv_storage.hpp"
 #include "hal/replay/replay_can_bus.hpp"
+#include "sim/config/estimator_config_toml.hpp"
+#include "sim/config/vehicle_toml.hpp"
 #include "sim/cycles/drive_cycle.hpp"
 #include "sim/vbus/plant/plant_toml.hpp"
 #include "sim/vbus/scenarios/scenarios.hpp"
@@ -27,14 +29,8 @@ constexpr std::int64_t kAppLag_us = 50000;
 constexpr double kRestResetS = 150.0;
 constexpr double kSampleEvery_s = 1.0;
 
-sim::PlantParams load_plant(const std::string& file) {
-  sim::PlantParams p;
-  if (file.empty()) return p;
-  std::string error;
-  if (sim::load_plant_file(std::string(BUSRANGE_DATA_DIR) + "/plant/" + file, p, error) != Status::kOk) {
-    throw std::runtime_error(error);
-  }
-  return p;
+std::string data_path(const std::string& file, const char* folder) {
+  return file.find('/') == std::string::npos ? std::string(BUSRANGE_DATA_DIR) + "/" + folder + "/" + file : file;
 }
 
 // Scores the samples (range only where a true remaining range is known).
@@ -125,6 +121,30 @@ class Scorer {
 
 }  // namespace
 
+sim::PlantParams load_plant(const std::string& file) {
+  sim::PlantParams p;
+  if (file.empty()) return p;
+  std::string error;
+  if (const Status st = sim::load_plant_file(data_path(file, "plant"), p, error); st != Status::kOk) {
+    throw SetupError(error, st);
+  }
+  return p;
+}
+
+LoadedSetup load_setup(const EstimatorSetup& setup) {
+  LoadedSetup s;
+  std::string error;
+  if (const Status st = sim::load_vehicle_file(data_path(setup.vehicle_file, "vehicles"), s.vehicle, error);
+      st != Status::kOk) {
+    throw SetupError(error, st);
+  }
+  if (const Status st = sim::load_estimator_config_file(data_path(setup.config_file, "config"), s.config, error);
+      st != Status::kOk) {
+    throw SetupError(error, st);
+  }
+  return s;
+}
+
 void DriftAllowance::add(estimator::CurrentSource src, double i_batt, double i_motor, double i_aux, double dt) {
   switch (src) {
     case estimator::CurrentSource::kBattery:
@@ -142,11 +162,13 @@ void DriftAllowance::add(estimator::CurrentSource src, double i_batt, double i_m
 
 RunScore run_range_streamed(const RangeRunSpec& spec) {
   const auto wall0 = std::chrono::steady_clock::now();
-  sim::DriveCycle cycle;
+  sim::DriveCycle cycle, then_cycle;
   std::string error;
-  if (sim::load_drive_cycle(std::string(BUSRANGE_DATA_DIR) + "/cycles/advisor/" + spec.cycle + ".csv", cycle,
-                            error) != Status::kOk) {
-    throw std::runtime_error(error);
+  for (auto [name, out] : {std::pair{&spec.cycle, &cycle}, std::pair{&spec.then_cycle, &then_cycle}}) {
+    if (name->empty()) continue;
+    const Status st = sim::load_drive_cycle(std::string(BUSRANGE_DATA_DIR) + "/cycles/advisor/" + *name + ".csv",
+                                            *out, error);
+    if (st != Status::kOk) throw SetupError(error, st);
   }
   sim::ScenarioConfig c;
   c.plant = load_plant(spec.plant_file);
@@ -157,7 +179,8 @@ RunScore run_range_streamed(const RangeRunSpec& spec) {
 
   StreamBus can;
   hal::MemoryNvStorage<64> nv;
-  app::EcuApp ecu(c.plant.vehicle, can, nv);
+  const LoadedSetup setup = load_setup(spec.estimator);  // never the plant's parameters
+  app::EcuApp ecu(setup.vehicle, setup.config, can, nv);
   Scorer scorer(c.plant.sensors, c.plant.vehicle.capacity_As());
   bool started = false;
   std::int64_t last_tick_us = 0;
@@ -179,7 +202,8 @@ RunScore run_range_streamed(const RangeRunSpec& spec) {
     scorer.after_tick(ecu, s.time_s, dt, s.battery_current_A, s.motor_current_A, s.aux_current_A);
     if (scorer.due(s.time_s)) scorer.sample(ecu, s.time_s, s.distance_m, s.soc, remaining_m);
   };
-  const sim::ScenarioResult res = sim::run_range(c, cycle, spec.layover_s);
+  const sim::ScenarioResult res = sim::run_range(c, cycle, spec.layover_s, spec.then_cycle.empty() ? nullptr : &then_cycle,
+                                                 spec.then_after_laps);
 
   RunScore r;
   r.name = spec.name;
@@ -193,9 +217,10 @@ RunScore run_range_streamed(const RangeRunSpec& spec) {
 }
 
 RunScore replay_log(const std::string& name, const std::string& log_path, const std::string& truth_path,
-                    const std::string& plant_file, bool warm_start) {
+                    const std::string& plant_file, bool warm_start, const EstimatorSetup& estimator_setup) {
   const auto wall0 = std::chrono::steady_clock::now();
   const sim::PlantParams plant = load_plant(plant_file);
+  const LoadedSetup setup = load_setup(estimator_setup);
   // The truth: time, SoC, distance and the currents, by column name.
   struct Row {
     double t, soc, distance, i_batt, i_motor, i_aux;
@@ -228,14 +253,14 @@ RunScore replay_log(const std::string& name, const std::string& log_path, const 
   hal::ReplayCanBus replay;
   if (replay.open(log_path) != Status::kOk) throw std::runtime_error(log_path + ": " + replay.reader().error());
   hal::MemoryNvStorage<64> nv;
-  app::EcuApp ecu(plant.vehicle, replay, nv);
+  app::EcuApp ecu(setup.vehicle, setup.config, replay, nv);
   Scorer scorer(plant.sensors, plant.vehicle.capacity_As());
   const std::int64_t t0 = replay.clock().now_us();
   if (warm_start) {
     // The record of a key-off a minute before the log (shorter than a rest): the true SoC.
     estimator::PersistentState ps;
     ps.soc = truth.front().soc;
-    ps.capacity_As = plant.vehicle.capacity_As();
+    ps.capacity_As = setup.vehicle.capacity_As();  // the nominal capacity: nothing learnt yet
     ps.saved_at_us = t0 - 60000000;
     std::array<std::uint8_t, estimator::kNvRecordSize> buf{};
     const Result<std::size_t> n = estimator::encode_nv_record(ps, buf);

@@ -14,6 +14,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -102,14 +103,40 @@ class DriftAllowance {
   double drift_As_ = 0;
 };
 
+// What the estimator is built from: the vehicle file and the configuration file a user
+// would give busrange-ecu (never the plant's parameters). A name without a '/' is a file
+// of data/vehicles/ or data/config/.
+struct EstimatorSetup {
+  std::string vehicle_file = "xcelsior_charge_ng40.toml";
+  std::string config_file = "estimator_default.toml";
+};
+
 struct RangeRunSpec {
   std::string name;
-  std::string plant_file;  // empty: the built-in plant
+  std::string plant_file;  // empty: the built-in plant; without a '/': in data/plant/
   std::string cycle = "CYC_OCC";
+  std::string then_cycle;   // non-empty: after then_after_laps laps of `cycle`, this route
+  int then_after_laps = 0;
   double layover_s = 300;
   std::uint64_t seed = 1;
   double initial_soc = 0.95;
+  EstimatorSetup estimator{};
 };
+
+// A file of a run's setup could not be loaded: the loader's message and Status.
+struct SetupError : std::runtime_error {
+  SetupError(const std::string& what, Status s) : std::runtime_error(what), status(s) {}
+  Status status;
+};
+
+// The plant of a run (throws SetupError, with the file's message).
+sim::PlantParams load_plant(const std::string& plant_file);
+// The vehicle and configuration of an estimator setup (throws SetupError).
+struct LoadedSetup {
+  VehicleParams vehicle;
+  estimator::EstimatorConfig config;
+};
+LoadedSetup load_setup(const EstimatorSetup& setup);
 
 // Streams a range run into the app. Throws on setup errors.
 RunScore run_range_streamed(const RangeRunSpec& spec);
@@ -118,7 +145,7 @@ RunScore run_range_streamed(const RangeRunSpec& spec);
 // Cold start: no NV record (the SoC comes from the first voltage). Warm start: the record
 // of a key-off 60 s before the log, holding the true SoC (no OCV snap: shorter than a rest).
 RunScore replay_log(const std::string& name, const std::string& log_path, const std::string& truth_path,
-                    const std::string& plant_file, bool warm_start);
+                    const std::string& plant_file, bool warm_start, const EstimatorSetup& setup = {});
 
 // Writes the samples (every `every`-th) as CSV, for the figures.
 void write_samples_csv(const RunScore& s, const std::string& path, int every = 10);

@@ -1,4 +1,6 @@
-// The runs of the accuracy tests (issue 5), shared by test_accuracy and accuracy_report.
+// The runs of the accuracy tests (issues 5 and 9), shared by test_accuracy and accuracy_report.
+// Every run builds the estimator from the nominal vehicle file and the default configuration
+// (RangeRunSpec::estimator), never from the plant it is scored against.
 #pragma once
 
 #include <string>
@@ -8,23 +10,58 @@
 
 namespace busrange::accuracy {
 
-// Which of issue 5's bounds a run is held to. Every run is held to the SoC bound; the
-// range bounds are asserted where they are met today. The others are known gaps, with
-// their measured figures in docs/firmware.md (Accuracy) and printed by every run.
+// Which bounds a run is held to; the others are known gaps, with their measured figures
+// in docs/firmware.md (Accuracy), printed by every run.
 struct RangeRun {
   RangeRunSpec spec;
+  bool assert_soc_bound;    // |SoC - true| <= 0.5 pp + sensor drift, at every point
   bool assert_range_error;  // |range - true| <= 5 % of the total from 10 % on
   bool assert_coverage;     // true remaining inside the band at >= 80 % of the points
 };
 
-// Range runs: CYC_OCC laps with 300 s layovers from SoC 0.95 to the reserve.
+inline RangeRunSpec range_spec(const std::string& name, const std::string& plant, std::uint64_t seed) {
+  RangeRunSpec s;
+  s.name = name;
+  s.plant_file = plant;
+  s.seed = seed;
+  return s;
+}
+
+inline std::string fixture_plant(const std::string& file) { return std::string(BUSRANGE_FIXTURE_DIR) + "/plant/" + file; }
+
+// The fixed runs: CYC_OCC laps with 300 s layovers from SoC 0.95 to the reserve.
 inline std::vector<RangeRun> range_runs() {
   return {
-      {{"range_default_seed1", "", "CYC_OCC", 300, 1, 0.95}, true, true},
-      {{"range_default_seed2", "", "CYC_OCC", 300, 2, 0.95}, true, true},
-      {{"range_summer_seed2", "mild_summer.toml", "CYC_OCC", 300, 2, 0.95}, true, true},
-      {{"range_full_load_seed2", "full_load.toml", "CYC_OCC", 300, 2, 0.95}, true, true},
-      {{"range_winter_seed1", "winter.toml", "CYC_OCC", 300, 1, 0.95}, true, true},
+      {range_spec("range_default_seed1", "", 1), true, true, true},
+      {range_spec("range_default_seed2", "", 2), true, true, true},
+      {range_spec("range_summer_seed2", "mild_summer.toml", 2), true, true, true},
+      {range_spec("range_full_load_seed2", "full_load.toml", 2), true, true, true},
+      // The range bound in winter held with the plant's own heater settings (6 kW, 5/10 degC:
+      // 4.3 %), not with the datasheet defaults (10 kW, 3/8 degC: 12.6 %). Part 2 observes
+      // the heater's power from the aux current (docs/firmware.md, Accuracy).
+      {range_spec("range_winter_seed1", "winter.toml", 1), true, false, true},
+  };
+}
+
+// Issue 9's plant variants (tests/fixtures/plant/): the plant changed, the estimator left
+// at the nominal vehicle and the default configuration, as a new user would run it. What
+// is asserted is what part 1 (configuration, no learning in service) can hold; the rest
+// is printed as a known gap (docs/firmware.md, Accuracy: what part 2 must fix).
+inline std::vector<RangeRun> variant_runs() {
+  RangeRunSpec route_change = range_spec("variant_route_change_seed1", "", 1);
+  route_change.then_cycle = "CYC_NewYorkBus";
+  route_change.then_after_laps = 4;
+  return {
+      {range_spec("variant_pack_92pct_seed1", fixture_plant("pack_92pct.toml"), 1), false, false, false},
+      {range_spec("variant_pack_85pct_r150_seed1", fixture_plant("pack_85pct_r150.toml"), 1), false, false, false},
+      {range_spec("variant_hot_day_seed1", fixture_plant("hot_day.toml"), 1), true, false, true},
+      {range_spec("variant_winter_heater_4kw_seed1", fixture_plant("winter_heater_4kw.toml"), 1), true, false, true},
+      {range_spec("variant_winter_heater_3_8_seed1", fixture_plant("winter_heater_3_8.toml"), 1), true, false, true},
+      {range_spec("variant_winter_heat_capacity_1_8_seed1", fixture_plant("winter_heat_capacity_1_8.toml"), 1), true,
+       false, true},
+      {route_change, true, false, false},
+      {range_spec("variant_heavy_bus_seed1", fixture_plant("heavy_bus.toml"), 1), true, true, true},
+      {range_spec("variant_bms_taper_80_seed1", fixture_plant("bms_taper_80.toml"), 1), true, true, true},
   };
 }
 

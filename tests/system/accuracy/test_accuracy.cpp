@@ -1,7 +1,9 @@
-// Issue 5's accuracy bounds, asserted on runs of the virtual bus through the firmware app.
+// Issue 5's accuracy bounds, asserted on runs of the virtual bus through the firmware app,
+// the estimator built from the nominal vehicle file and the default configuration (issue 9).
 //  - test_accuracy_logs: the bundled demo logs (data/logs) replayed, SoC bound.
 //  - test_accuracy_range (label accuracy, ~8 s each in Release): range runs streamed from
-//    the plant into the app; SoC bound, range error and band coverage (see runs.hpp).
+//    the plant into the app; SoC bound, range error and band coverage (see runs.hpp); the
+//    fixed runs (VirtualBus/*) and issue 9's plant variants (PlantVariants/*).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -52,7 +54,11 @@ TEST_P(RangeAccuracy, SocRangeAndBand) {
   report(r);
   ASSERT_GT(r.true_total_km, 50.0);
   ASSERT_GT(r.range_points, 1000u);
-  expect_soc_bound(r);
+  if (run.assert_soc_bound) {
+    expect_soc_bound(r);
+  } else {
+    std::printf("[ known gap] %s: the SoC bound is not met (docs/firmware.md, Accuracy)\n", r.name.c_str());
+  }
   if (run.assert_range_error) {
     const double bound_km = 0.05 * r.true_total_km;
     for (const Sample& s : r.samples) {
@@ -72,6 +78,8 @@ TEST_P(RangeAccuracy, SocRangeAndBand) {
 }
 
 INSTANTIATE_TEST_SUITE_P(VirtualBus, RangeAccuracy, ::testing::ValuesIn(range_runs()),
+                         [](const ::testing::TestParamInfo<RangeRun>& i) { return i.param.spec.name; });
+INSTANTIATE_TEST_SUITE_P(PlantVariants, RangeAccuracy, ::testing::ValuesIn(variant_runs()),
                          [](const ::testing::TestParamInfo<RangeRun>& i) { return i.param.spec.name; });
 
 class LogAccuracy : public ::testing::TestWithParam<LogSpec> {};

@@ -37,7 +37,7 @@ class Driver {
   EstimatorInputs<T> inputs(const BusState& bus) {
     EstimatorInputs<T> in;
     for (std::size_t i = 0; i < kSignalCount; ++i) {
-      const auto period = std::max<std::int64_t>(1, static_cast<std::int64_t>(config_.signals[i].cycle_s / dt_ + 0.5));
+      const auto period = std::max<std::int64_t>(1, static_cast<std::int64_t>(config_.faults.signals[i].cycle_s / dt_ + 0.5));
       in.signals[i].value = static_cast<T>(bus.value[i]);
       in.signals[i].fresh = bus.present[i] && tick_ % period == 0;
       in.signals[i].valid = true;

@@ -56,9 +56,9 @@ TEST(EstimatorSoc, RestCorrectionConvergesWithoutAJump) {
   bus[Signal::kBatteryVoltage] = pack_ocv(0.6) - 2.0 * 1.5e-3;  // true SoC 0.6 at 2 A
   Driver<double> drv;
   // Not yet rested: only Coulomb counting.
-  auto out = drv.run(est, bus, c.rest_time_s - 1.0);
+  auto out = drv.run(est, bus, c.rest.time_s - 1.0);
   EXPECT_FALSE(out.resting);
-  EXPECT_NEAR(out.soc, 0.8 - 2.0 * (c.rest_time_s - 1.0) / kCapacityAs, 1e-9);
+  EXPECT_NEAR(out.soc, 0.8 - 2.0 * (c.rest.time_s - 1.0) / kCapacityAs, 1e-9);
   double prev = out.soc;
   double max_step = 0;
   for (int k = 0; k < 30000; ++k) {  // 300 s = 10 time constants
@@ -69,7 +69,7 @@ TEST(EstimatorSoc, RestCorrectionConvergesWithoutAJump) {
   EXPECT_TRUE(out.resting);
   EXPECT_NEAR(out.soc, 0.6, 1e-4);
   // First-order blend: a tick moves at most dt / (tau + dt) of the 0.2 error.
-  EXPECT_LE(max_step, 0.2 * kDt / (c.ocv_blend_tau_s + kDt) + 1e-9);
+  EXPECT_LE(max_step, 0.2 * kDt / (c.rest.ocv_blend_tau_s + kDt) + 1e-9);
   EXPECT_GT(max_step, 0.0);
 }
 
@@ -97,7 +97,7 @@ TEST(EstimatorSoc, WithoutAStoredRecordTheFirstVoltageGivesTheSoc) {
 // charge back to 0.9, rest, ... The voltage follows the true SoC.
 TEST(EstimatorCapacity, RecoversAKnownCapacity) {
   EstimatorConfig c;
-  c.rest_time_s = 60.0;  // short rests keep the test fast; the logic is the same
+  c.rest.time_s = 60.0;  // short rests keep the test fast; the logic is the same
   const double true_As = 0.9 * kCapacityAs;
   auto est = restored<double>(0.9, c);
   const double dt = 0.1;  // coarser ticks keep the test fast; counting is exact anyway
@@ -127,7 +127,7 @@ TEST(EstimatorCapacity, RecoversAKnownCapacity) {
 
 TEST(EstimatorCapacity, SmallSocSwingsDoNotUpdateIt) {
   EstimatorConfig c;
-  c.rest_time_s = 60.0;
+  c.rest.time_s = 60.0;
   auto est = restored<double>(0.8, c);
   Driver<double> drv(c);
   BusState bus;
@@ -159,7 +159,7 @@ TEST(EstimatorRange, UsableEnergyOverDefaultConsumptionBeforeAnyDistance) {
   const auto out = drv.run(est, bus, 0.01);
   const double usable = usable_by_hand_J(out.soc);
   EXPECT_NEAR(out.usable_kWh, usable / 3.6e6, 1e-3);
-  EXPECT_NEAR(out.range_km, usable / c.default_consumption_J_m / 1000.0, 1e-3);
+  EXPECT_NEAR(out.range_km, usable / c.window.default_consumption_J_m / 1000.0, 1e-3);
   EXPECT_NEAR(est.energy_between_J(0.1, 0.1), 0.0, 1e-9);
 }
 
@@ -177,7 +177,7 @@ TEST(EstimatorRange, BlendOfMeasuredAndModelRate) {
   EXPECT_NEAR(out.window_kWh_per_km, 6000.0 / 3600.0, 1e-3);
   // The measured rate (trip and window agree here) takes over from the model over
   // measured_ramp_m of trip distance.
-  const double w = c.measured_weight_max * 2000.0 / c.measured_ramp_m;
+  const double w = c.window.measured_weight_max * 2000.0 / c.window.measured_ramp_m;
   const double expected_J_m = w * 6000.0 + (1 - w) * out.model_kWh_per_km * 3600.0;
   EXPECT_NEAR(out.expected_kWh_per_km * 3600.0, expected_J_m, 1.0);
   EXPECT_NEAR(out.range_km, usable_by_hand_J(out.soc) / expected_J_m / 1000.0, 0.05);
@@ -202,13 +202,23 @@ TEST(EstimatorRange, BandContainsThePointEstimateThroughAVaryingDrive) {
   }
 }
 
+// The heater settings the hand computations below use (not the defaults: docs/config.md).
+EstimatorConfig heater_config() {
+  EstimatorConfig c;
+  c.thermal.heater_W = 6000.0;
+  c.thermal.heater_on_C = 5.0;
+  c.thermal.heater_off_C = 10.0;
+  c.thermal.pack_heat_capacity_J_K = 2.6e6;
+  return c;
+}
+
 // Battery heater (config: 6 kW, on below 5 degC, off above 10 degC). 60 kW at 10 m/s with
 // 10 A x 600 V = 6 kW of aux, all of it the heater; the pack warms from 0 degC at 1 K per
 // 300 s. At 2000 s: T = 6.667 degC, slope over the ring 1/300 K/s, so the heater has
 // (10 - 6.667) x 300 = 1000 s left = 6 MJ. Base rate (no heater): 54 kW / 10 m/s =
 // 5400 J/m. Range = (usable - 6 MJ) / 5400 J/m (it lasts longer than the heater's 10 km).
 TEST(EstimatorRange, HeaterEnergyIsSpentFirstThenTheBaseRate) {
-  EstimatorConfig c;
+  EstimatorConfig c = heater_config();
   auto est = restored<double>(0.9, c);
   Driver<double> drv(c);
   BusState bus;
@@ -240,7 +250,7 @@ TEST(EstimatorRange, HeaterEnergyIsSpentFirstThenTheBaseRate) {
 
 // No heater below heater_on_C without a rise: a cold pack that does not warm is not heated.
 TEST(EstimatorRange, ColdPackThatDoesNotWarmHasNoHeater) {
-  EstimatorConfig c;
+  EstimatorConfig c = heater_config();
   auto est = restored<float>(0.9, c);
   Driver<float> drv(c);
   BusState bus;
@@ -269,7 +279,7 @@ TEST(EstimatorRange, ColdPackThatDoesNotWarmHasNoHeater) {
 //  - At 9600 s (off, ring and window all cooling): duty = (1/1200) / (1/600 + 1/1200) = 1/3,
 //    2000 W = 200 J/m: range = usable / 5600 J/m.
 TEST(EstimatorRange, CyclingHeaterMeanPowerFromItsSlopes) {
-  EstimatorConfig c;
+  EstimatorConfig c = heater_config();
   auto est = restored<double>(0.9, c);
   Driver<double> drv(c);
   BusState bus;
@@ -307,7 +317,7 @@ TEST(EstimatorRange, CyclingHeaterMeanPowerFromItsSlopes) {
 // The BMS acts on its own sensor: a reading up to heater_temp_tol_C above heater_on_C
 // latches the rule, so a pack at 5.5 degC on our sensor that warms is heated.
 TEST(EstimatorRange, HeaterSeenThroughAnOffsetSensor) {
-  EstimatorConfig c;
+  EstimatorConfig c = heater_config();
   auto est = restored<float>(0.9, c);
   Driver<float> drv(c);
   BusState bus;
@@ -318,7 +328,7 @@ TEST(EstimatorRange, HeaterSeenThroughAnOffsetSensor) {
   bus[Signal::kBatteryTemperature] = 5.5;
   const auto out = drv.run(est, bus, 10.0);
   EXPECT_TRUE(out.heater_on);  // ring not full: taken as rising
-  c.heater_temp_tol_C = 0.0;
+  c.thermal.heater_temp_tol_C = 0.0;
   auto est0 = restored<float>(0.9, c);
   Driver<float> drv0(c);
   EXPECT_FALSE(drv0.run(est0, bus, 10.0).heater_on);
@@ -437,9 +447,9 @@ TEST(EstimatorRange, ClippedRegenComesBackBelowTheFreeSoc) {
   const double clip = o_zero.regen_clipped_kWh_per_km * 3600.0;
   ASSERT_LT(clip, 0.5 * b + 1e-9);
   const double soc = o_zero.soc;
-  ASSERT_GT(soc, c.clip_free_soc);
-  const double above = zero.energy_between_J(c.clip_free_soc, soc);
-  const double below = zero.energy_between_J(kXcelsiorCharge40.reserve_soc, c.clip_free_soc);
+  ASSERT_GT(soc, c.regen_clip.free_soc);
+  const double above = zero.energy_between_J(c.regen_clip.free_soc, soc);
+  const double below = zero.energy_between_J(kXcelsiorCharge40.reserve_soc, c.regen_clip.free_soc);
   const double expect_m = above / (b - 0.5 * clip) + below / (b - clip);
   EXPECT_NEAR(o_zero.range_km * 1000.0, expect_m, 1e-6 * expect_m);
   EXPECT_GT(o_zero.range_km, o_plain.range_km);

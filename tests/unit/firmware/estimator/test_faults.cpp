@@ -39,7 +39,7 @@ class StaleSignal : public ::testing::TestWithParam<Signal> {};
 TEST_P(StaleSignal, FlaggedAfterThreeAndWithinFourCycles) {
   const Signal s = GetParam();
   const EstimatorConfig c;
-  const double cycle = c.signals[index(s)].cycle_s;
+  const double cycle = c.faults.signals[index(s)].cycle_s;
   auto est = restored(0.8);
   Driver<double> drv;
   BusState bus;

@@ -24,7 +24,7 @@ TEST(NoHeap, CountingWorks) {
 template <typename T>
 void run_ticks() {
   EstimatorConfig c;
-  c.rest_time_s = 5.0;  // exercise the rest and capacity paths too
+  c.rest.time_s = 5.0;  // exercise the rest and capacity paths too
   auto* est = new Estimator<T>(kXcelsiorCharge40, c);  // initialisation may allocate
   RouteProfile route;
   ASSERT_EQ(route.add({0.0, 10.0, 0.0}), Status::kOk);
