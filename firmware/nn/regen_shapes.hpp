@@ -4,8 +4,8 @@
 // theta = [T_diff, omega_diff, eta_EM] (Figure 11), normalised by the constants that
 // travel with the weights, and read P_EM (W, <= 0 in regen) from its one output.
 // T_diff is the motor torque (the machine drives the differential directly) and
-// omega_diff the motor speed. A network with SoC and battery temperature as inputs 4
-// and 5 is a new Shape with kInputs = 4 or 5; the input order below stays.
+// omega_diff the motor speed. A network that also takes SoC and battery temperature
+// (inputs 4 and 5) is another Shape, with kInputs = 4 or 5; the input order below stays.
 #pragma once
 
 #include <cstddef>
