@@ -10,29 +10,13 @@
 #include <vector>
 
 #include "sim/common/read_text_file.hpp"
-#include "sim/common/toml_limits.hpp"
+#include "sim/common/toml_text.hpp"
 
 namespace busrange::sim {
 namespace {
 
 using estimator::EstimatorConfig;
 using estimator::NotInFile;
-
-std::string location(const std::string& source, const toml::source_region& where) {
-  return source + ":" + std::to_string(where.begin.line) + ":" + std::to_string(where.begin.column);
-}
-
-const char* type_name(const toml::node& n) {
-  switch (n.type()) {
-    case toml::node_type::table: return "a table";
-    case toml::node_type::array: return "an array";
-    case toml::node_type::string: return "a string";
-    case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a float";
-    case toml::node_type::boolean: return "a boolean";
-    default: return "a date or time";
-  }
-}
 
 // The groups and keys a file may use (and those it may not: the cycle times).
 struct KnownKeys {
@@ -168,13 +152,7 @@ struct Overrides {
 bool parse_estimator_config_toml(const std::string& text, const std::string& source_name, EstimatorConfig& inout,
                                  std::string& error) {
   toml::table root;
-  if (!toml_within_limits(text, source_name, error)) return false;
-  try {
-    root = toml::parse(text, source_name);
-  } catch (const toml::parse_error& e) {
-    error = location(source_name, e.source()) + ": " + std::string(e.description());
-    return false;
-  }
+  if (!parse_toml_text(text, source_name, root, error)) return false;
   KnownKeys known;
   visit_estimator_config(inout, known);
   if (!check_structure(root, "", known, source_name, error)) return false;
@@ -206,14 +184,6 @@ Status load_estimator_config_file(const std::string& path, EstimatorConfig& inou
 }
 
 namespace {
-
-std::string toml_float(double v) {
-  char buf[32];
-  const auto end = std::to_chars(buf, buf + sizeof buf, v).ptr;
-  std::string s(buf, end);
-  if (s.find_first_of(".en") == std::string::npos) s += ".0";  // "nan"/"inf" stay as they are
-  return s;
-}
 
 struct Writer {
   std::ostream& os;

@@ -15,7 +15,7 @@
 
 #include "firmware/vehicle/param_hash.hpp"
 #include "sim/common/read_text_file.hpp"
-#include "sim/common/toml_limits.hpp"
+#include "sim/common/toml_text.hpp"
 
 namespace busrange::sim {
 namespace {
@@ -66,22 +66,6 @@ std::string_view comment_for(std::string_view name) {
 }
 
 // --- Loading ------------------------------------------------------------------------
-
-std::string location(const std::string& source, const toml::source_region& where) {
-  return source + ":" + std::to_string(where.begin.line) + ":" + std::to_string(where.begin.column);
-}
-
-const char* type_name(const toml::node& n) {
-  switch (n.type()) {
-    case toml::node_type::table: return "a table";
-    case toml::node_type::array: return "an array";
-    case toml::node_type::string: return "a string";
-    case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a float";
-    case toml::node_type::boolean: return "a boolean";
-    default: return "a date or time";
-  }
-}
 
 // The sections and keys a file may use, from visit_vehicle_params().
 struct KnownFields {
@@ -201,13 +185,7 @@ struct Overrides {
 bool parse_vehicle_toml(const std::string& text, const std::string& source_name, VehicleParams& out,
                         std::string& error) {
   toml::table root;
-  if (!toml_within_limits(text, source_name, error)) return false;
-  try {
-    root = toml::parse(text, source_name);
-  } catch (const toml::parse_error& e) {
-    error = location(source_name, e.source()) + ": " + std::string(e.description());
-    return false;
-  }
+  if (!parse_toml_text(text, source_name, root, error)) return false;
 
   KnownFields known;
   visit_vehicle_params(kXcelsiorCharge40, known);
@@ -263,16 +241,6 @@ Status load_vehicle_file(const std::string& path, VehicleParams& out, std::strin
 // --- Writing ------------------------------------------------------------------------
 
 namespace {
-
-// Shortest text that parses back to the same double, always with a '.' or an
-// exponent so that TOML reads a float.
-std::string toml_float(double v) {
-  char buf[32];
-  const auto end = std::to_chars(buf, buf + sizeof buf, v).ptr;
-  std::string s(buf, end);
-  if (s.find_first_of(".e") == std::string::npos) s += ".0";
-  return s;
-}
 
 template <std::size_t N>
 std::string toml_array(const std::array<double, N>& values, std::size_t size) {

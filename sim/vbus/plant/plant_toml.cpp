@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "sim/common/read_text_file.hpp"
-#include "sim/common/toml_limits.hpp"
+#include "sim/common/toml_text.hpp"
 #include "sim/config/vehicle_toml.hpp"
 
 namespace busrange::sim {
@@ -187,15 +187,7 @@ bool apply_table(const toml::table& t, std::string_view section, Fields& f, cons
 bool parse_plant_toml(const std::string& text, const std::string& source_name, const std::string& base_dir,
                       PlantParams& out, std::string& error) {
   toml::table doc;
-  if (!toml_within_limits(text, source_name, error)) return false;
-  try {
-    doc = toml::parse(text, source_name);
-  } catch (const toml::parse_error& e) {
-    const auto& b = e.source().begin;
-    error = source_name + ":" + std::to_string(b.line) + ":" + std::to_string(b.column) + ": " +
-            std::string(e.description());
-    return false;
-  }
+  if (!parse_toml_text(text, source_name, doc, error)) return false;
   PlantParams p;
   for (const auto& [key_node, node] : doc) {
     const std::string_view key = key_node.str();
