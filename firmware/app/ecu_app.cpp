@@ -1,5 +1,6 @@
 #include "firmware/app/ecu_app.hpp"
 
+#include "config/ecu_config.hpp"
 #include "dbc/busrange_dbc_bus.hpp"
 #include "firmware/common/version.hpp"
 
@@ -88,6 +89,9 @@ struct EcuApp::RxHandler {
           no_route || (ok(v.RouteDistanceToGo_km) && ok(v.RouteId)), age_s);
   }
 };
+
+EcuApp::EcuApp(hal::CanBus& can, hal::NvStorage& nv)
+    : EcuApp(generated::kEcuVehicle, generated::kEcuConfig, can, nv, ConfigSource::kGeneratedTable) {}
 
 EcuApp::EcuApp(const VehicleParams& params, hal::CanBus& can, hal::NvStorage& nv)
     : EcuApp(params, estimator::EstimatorConfig{}, can, nv, ConfigSource::kBuiltIn) {}
@@ -216,6 +220,9 @@ void EcuApp::send_outputs(std::int64_t now_us) {
   }
   if (slots_[kVersion].due(now_us, bus::Est_Version::kCycleTime_ms)) {
     transmit(make_est_version(kFirmwareVersion, param_hash_, slots_[kVersion].take_alive_counter()), now_us);
+  }
+  if (slots_[kDiag].due(now_us, bus::Est_Diag::kCycleTime_ms)) {
+    transmit(make_est_diag(fc, config_source_, slots_[kDiag].take_alive_counter()), now_us);
   }
 }
 

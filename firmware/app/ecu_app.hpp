@@ -33,9 +33,6 @@ inline constexpr std::int64_t kTickPeriod_us = 10000;
 // set from the DBC (the DBC is the one source of cycle times; a file cannot set them).
 estimator::EstimatorConfig dbc_estimator_config(estimator::EstimatorConfig base = {});
 
-// Where the vehicle and estimator settings came from (Est_Diag ConfigSource).
-enum class ConfigSource : std::uint8_t { kBuiltIn = 0, kGeneratedTable = 1, kFile = 2 };
-
 struct AppCounters {
   std::uint64_t ticks = 0;
   std::uint64_t frames_received = 0;
@@ -50,7 +47,10 @@ struct AppCounters {
 
 class EcuApp {
  public:
-  // The built-in defaults (VehicleParams{}, EstimatorConfig{}).
+  // The ECU's own settings: the constant table the build generates from the vehicle and
+  // configuration files (generated/config/ecu_config.hpp; ConfigSource::kGeneratedTable).
+  EcuApp(hal::CanBus& bus, hal::NvStorage& nv);
+  // `params` and the built-in estimator defaults (EstimatorConfig{}).
   EcuApp(const VehicleParams& params, hal::CanBus& bus, hal::NvStorage& nv);
   // `config` as loaded (its cycle times are set from the DBC here). Est_Version carries
   // loaded_hash(params, that configuration).
@@ -81,7 +81,7 @@ class EcuApp {
 
  private:
   struct RxHandler;  // on_<Message> of every message the Estimator receives (ecu_app.cpp)
-  enum Output : std::size_t { kSoc, kEnergy, kConsumption, kRange, kRoute, kStatus, kFaults, kVersion, kOutputs };
+  enum Output : std::size_t { kSoc, kEnergy, kConsumption, kRange, kRoute, kStatus, kFaults, kVersion, kDiag, kOutputs };
 
   void drain(std::int64_t now_us, bool& end_of_stream);
   void send_outputs(std::int64_t now_us);

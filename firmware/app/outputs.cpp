@@ -84,7 +84,16 @@ hal::CanFrame make_est_range(const Outputs& o, std::uint8_t alive_counter) {
   m.RangeRemaining_km = o.range_km;
   m.RangeLow_km = o.range_low_km;
   m.RangeHigh_km = o.range_high_km;
-  return frame_of(m, alive_counter);
+  const auto finite = [](float v) { return v - v == 0.0f; };  // false for NaN and inf
+  if (o.range_valid && finite(o.range_km) && finite(o.range_low_km) && finite(o.range_high_km)) {
+    return frame_of(m, alive_counter);
+  }
+  // Set at the raw level: no range is NotAvailable, not a valid 0 km.
+  bus::Est_Range::Raw raw = raw_of(m);
+  raw.RangeRemaining_km = bus::Est_Range::Meta::RangeRemaining_km::kNotAvailable;
+  raw.RangeLow_km = bus::Est_Range::Meta::RangeLow_km::kNotAvailable;
+  raw.RangeHigh_km = bus::Est_Range::Meta::RangeHigh_km::kNotAvailable;
+  return frame_of<bus::Est_Range>(raw, alive_counter);
 }
 
 hal::CanFrame make_est_route(const Outputs& o, std::uint8_t alive_counter) {
@@ -142,6 +151,15 @@ hal::CanFrame make_est_version(const FirmwareVersion& version, std::uint32_t par
   m.FwVersionMinor = version.minor;
   m.FwVersionPatch = version.patch;
   m.ParamHash = param_hash;
+  return frame_of(m, alive_counter);
+}
+
+hal::CanFrame make_est_diag(const estimator::FaultCounters& counters, ConfigSource source, std::uint8_t alive_counter) {
+  bus::Est_Diag m{};
+  m.NonFiniteCount = saturate_u8(counters.non_finite);
+  m.SpeedGapsBridged = saturate_u8(counters.speed_gaps_bridged);
+  m.SpeedGapsFlagged = saturate_u8(counters.speed_gaps_flagged);
+  m.ConfigSource = static_cast<std::uint8_t>(source);
   return frame_of(m, alive_counter);
 }
 

@@ -28,7 +28,9 @@ hal::CanFrame make_est_soc(const Outputs& o, std::uint8_t alive_counter);
 hal::CanFrame make_est_energy(const Outputs& o, std::uint8_t alive_counter);
 // Est_Consumption: trip and rolling-window consumption (kWh/km).
 hal::CanFrame make_est_consumption(const Outputs& o, std::uint8_t alive_counter);
-// Est_Range: remaining range and its low/high band (km).
+// Est_Range: remaining range and its low/high band (km); all three NotAvailable when the
+// estimator caught a non-finite range (o.range_valid false) or one is not finite here:
+// never a valid-looking 0 km.
 hal::CanFrame make_est_range(const Outputs& o, std::uint8_t alive_counter);
 // Est_Route: SoC at the route's end, energy to go, can-complete flag; with no route the flag
 // is NotAvailable (raw 3, which the physical range [0|1] cannot express).
@@ -45,6 +47,13 @@ hal::CanFrame make_est_fault_counters(const estimator::FaultCounters& counters,
 // Est_Version: the firmware version (major in 4 bits) and the vehicle parameter hash.
 hal::CanFrame make_est_version(const FirmwareVersion& version, std::uint32_t param_hash,
                                std::uint8_t alive_counter);
+
+// Where the vehicle and estimator settings came from (Est_Diag ConfigSource).
+enum class ConfigSource : std::uint8_t { kBuiltIn = 0, kGeneratedTable = 1, kFile = 2 };
+
+// Est_Diag: non-finite outputs caught by sanitize, speed gaps bridged and flagged (each
+// saturating at 255), where the settings came from.
+hal::CanFrame make_est_diag(const estimator::FaultCounters& counters, ConfigSource source, std::uint8_t alive_counter);
 
 // Est_Status mask bit of each estimator input (docs/can.md order; bit 7: any other input).
 std::uint8_t mask_bit(estimator::Signal s);

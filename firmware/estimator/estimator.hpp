@@ -1,254 +1,347 @@
 // Estimator: the pure core of the range estimator. Inputs and dt in, outputs out; no
 // heap, no I/O, no clock. Templated on the scalar (double: host reference, float: ECU)
-// and on the regen block of its bus model (model/regen.hpp).
+// and on the regen block of its bus model (model/regen.hpp). One class per concern, in
+// the manner of PX4 EKF2, each with its own tests (tests/unit/firmware/estimator/):
 //
-// Per tick (step):
-//  1. Signal checks (signals.hpp): stale, out of range, implausible jump; dt < 0 or NaN
-//     is "time going backwards" and integrates nothing; dt is capped at kMaxDt_s.
-//  2. Acceleration from the speed signal at its own rate: on each accepted speed sample,
-//     a = (v - v_prev) / (its interval), low-passed to first order with accel_tau_s; held
-//     between samples, so the 10 ms model never sees a differentiated step.
-//  3. Bus model (measured speed, that acceleration, grade 0, aux power = measured aux
-//     current x voltage) -> modelled current, voltage and (own counter) modelled SoC.
-//  4. Current source, in this order: measured battery current; else motor + aux inverter
-//     currents (eq. 17); else the modelled current. Voltage: measured, else modelled.
-//  5. Measured SoC: the current in an integer Coulomb counter. At rest (|I| < rest_current_A
-//     for rest_time_s) it is pulled towards the OCV-table SoC of V + R0 I with a first-order
-//     blend (time constant ocv_blend_tau_s): no jump. The table has no temperature axis
-//     (it is the 25 degC curve), so the correction is inhibited when the measured pack
-//     temperature lies outside [rest_min_temp_C, rest_max_temp_C].
-//  6. Capacity: at the start of each rest, delta charge / delta SoC_ocv since the previous
-//     rest, if |delta SoC| >= capacity_min_delta_soc, updates the capacity with gain
-//     capacity_gain, bounded to [capacity_min, capacity_max] x nominal.
-//  7. Energy (V x I), distance (integral of speed), kWh/km for the trip and over the last
-//     window_m of distance (a ring of fixed segments).
-//  8. Range = usable energy down to the reserve SoC / expected consumption (see range()).
-//  9. Route completion, time-sliced (route.hpp).
+//   faults.hpp            FaultHandler: signal checks, time, overrun, fallback; sanitize()
+//   speed_tracker.hpp     SpeedTracker: acceleration; distance speed bridged over short gaps
+//   soc_tracker.hpp       SocTracker: Coulomb count, rest blend, power-up, stated uncertainty
+//   capacity_learner.hpp  CapacityLearner: capacity from charge between OCV points
+//   thermal_observer.hpp  ThermalObserver: the battery heater from the pack temperature
+//   energy_window.hpp     EnergyWindow: the last window.length_m of energy (Segment += / -=)
+//   range_predictor.hpp   RangePredictor: range and band, a pure function of its inputs
+//   route_predictor.hpp   RoutePredictor: the model over the route ahead, time-sliced
+//
+// The settings are EstimatorConfig (config.hpp); each part converts its group into T once,
+// at construction, so the tick runs on T alone (no double on the float ECU path).
+// step() is the sequence of the parts' calls, in this order:
+//  1. faults: dt checks and every signal's (stale, range, jump);
+//  2. speed: acceleration at the speed signal's rate, the distance speed;
+//  3. the bus model with the measured speed, that acceleration, grade 0 and the measured
+//     aux power: the model's current, voltage and (own counter) SoC;
+//  4. the current source: battery sensor, else motor + aux inverter currents (eq. 17), else
+//     the model; voltage: measured, else the model's;
+//  5. SoC and capacity: count, then the rest correction, whose OCV points anchor the
+//     capacity learner;
+//  6. the BMS charge limit and the heater;
+//  7. the tick's energy into the trip integrals and the window;
+//  8. the route look-ahead's time slice;
+//  9. the outputs, the range prediction, sanitize().
 #pragma once
 
-#include <array>
 #include <cstddef>
 #include <cstdint>
 
+#include "firmware/common/span.hpp"
 #include "firmware/common/status.hpp"
+#include "firmware/estimator/capacity_learner.hpp"
 #include "firmware/estimator/config.hpp"
+#include "firmware/estimator/energy_window.hpp"
+#include "firmware/estimator/estimator_io.hpp"
+#include "firmware/estimator/faults.hpp"
 #include "firmware/estimator/integral.hpp"
 #include "firmware/estimator/nv_record.hpp"
-#include "firmware/estimator/route.hpp"
+#include "firmware/estimator/range_predictor.hpp"
+#include "firmware/estimator/route_predictor.hpp"
 #include "firmware/estimator/signals.hpp"
+#include "firmware/estimator/soc_tracker.hpp"
+#include "firmware/estimator/speed_tracker.hpp"
+#include "firmware/estimator/thermal_observer.hpp"
 #include "firmware/model/bus_model.hpp"
-#include "firmware/numerics/coulomb_counter.hpp"
-#include "firmware/numerics/lookup_table.hpp"
 #include "firmware/vehicle/vehicle_params.hpp"
 
 namespace busrange::estimator {
 
-inline constexpr std::size_t kWindowSegments = 50;
-inline constexpr std::size_t kTempRing = 16;  // temperature samples for the heater's slope
-
-enum class CurrentSource : std::uint8_t { kBattery = 0, kInverters, kModel };
-
-constexpr const char* to_string(CurrentSource s) {
-  switch (s) {
-    case CurrentSource::kBattery: return "battery";
-    case CurrentSource::kInverters: return "inverters";
-    case CurrentSource::kModel: return "model";
-  }
-  return "unknown";
-}
-
-// Faults beyond the per-signal bits (fault_bit(signal, fault), bits 0..20).
-enum EstimatorFault : std::uint32_t {
-  kFaultTimeBackwards = 1u << 24,
-  kFaultOverrun = 1u << 25,          // set by the task (note_overrun)
-  kFaultCurrentFallback = 1u << 26,  // battery current lost: inverters or model in use
-  kFaultNvInvalid = 1u << 27,        // the stored record was unusable (set by restore)
-};
-
-struct FaultCounters {
-  std::array<std::array<std::uint32_t, kSignalFaultCount>, kSignalCount> signal{};
-  std::uint32_t time_backwards = 0;
-  std::uint32_t overrun = 0;
-  std::uint32_t current_fallback = 0;  // times the source left the battery current
-};
-
-template <typename T>
-struct EstimatorInputs {
-  std::array<SignalSample<T>, kSignalCount> signals{};
-  // BMS charge current limit (BMS_Limits.BattChargeLimit_A, A, >= 0). Not a monitored
-  // signal (no fault bits): used while fresher than charge_limit_timeout_s, else ignored.
-  SignalSample<T> charge_limit_A{};
-  SignalSample<T>& operator[](Signal s) { return signals[index(s)]; }
-  const SignalSample<T>& operator[](Signal s) const { return signals[index(s)]; }
-};
-
-template <typename T>
-struct EstimatorOutputs {
-  // State of charge and health
-  T soc = T(0);              // measured (Coulomb + OCV), 0..1
-  T soc_model = T(0);        // the model's own Coulomb count from the same start
-  T capacity_Ah = T(0);      // estimated usable capacity
-  T soh = T(0);              // capacity / nominal
-  T soc_uncertainty = T(0);  // stated: OCV accuracy + current-sensor drift since (fraction)
-  bool resting = false;      // the pack has rested long enough for OCV
-  bool ocv_correcting = false;
-  // Current
-  T battery_current_A = T(0);  // the one counted (see source)
-  CurrentSource current_source = CurrentSource::kBattery;
-  T model_current_A = T(0);
-  T battery_voltage_V = T(0);
-  T accel_m_s2 = T(0);
-  // Energy
-  T consumed_kWh = T(0);
-  T regenerated_kWh = T(0);
-  T distance_km = T(0);
-  T trip_kWh_per_km = T(0);
-  T window_kWh_per_km = T(0);
-  T model_kWh_per_km = T(0);   // the model's rate for the route ahead (or the window)
-  T expected_kWh_per_km = T(0);
-  T regen_clipped_kWh_per_km = T(0);  // regen the charge limit cuts now (window), expected back
-  T regen_clip_ratio = T(1);          // k: measured / model regen at the measured limit
-  bool heater_on = false;             // the battery heater taken as on (see EstimatorConfig)
-  T heater_remaining_kWh = T(0);      // its energy until the pack reaches heater_off_C (0: off)
-  T heater_cycle_kW = T(0);           // its mean power once it cycles (learnt slopes; 0: not known)
-  // Range
-  T usable_kWh = T(0);        // down to the reserve SoC
-  T range_km = T(0);
-  T range_low_km = T(0);      // band: consumption + spread, SoC - uncertainty (see update_range)
-  T range_high_km = T(0);     // consumption - spread, SoC + uncertainty
-  // Route
-  bool route_valid = false;
-  bool route_can_complete = false;
-  T route_end_soc = T(0);
-  T route_energy_kWh = T(0);  // battery energy over the rest of the route
-  // Faults
-  std::uint32_t faults = 0;
-};
-
 template <typename T, typename Regen = model::RegenEfficiencyTable<T>>
 class Estimator {
  public:
-  static constexpr double kMaxDt_s = 1.0;  // a longer gap is not integrated beyond this
+  static constexpr double kMaxDt_s = FaultHandler<T>::kMaxDt_s;
 
   Estimator(const VehicleParams& p, const EstimatorConfig& c) : Estimator(p, c, Regen(p)) {}
-  Estimator(const VehicleParams& p, const EstimatorConfig& c, const Regen& regen);
+  Estimator(const VehicleParams& p, const EstimatorConfig& c, const Regen& regen)
+      : bus_(p, regen),
+        faults_(c.faults),
+        speed_(c.speed),
+        range_(p, c),
+        soc_(p, c.soc, c.rest, range_.pack().ocv()),
+        capacity_(p.capacity_As(), c.capacity),
+        thermal_(c.thermal),
+        window_(c.window),
+        route_(c.route),
+        default_aux_power_W_(numerics::from_double<T>(p.aux_power_W)),
+        free_charge_limit_A_(numerics::from_double<T>(p.max_charge_current_A)),
+        charge_limit_timeout_s_(numerics::from_double<T>(c.regen_clip.charge_limit_timeout_s)),
+        heater_mW_(numerics::from_double<T>(c.thermal.heater_W * 1000.0)),
+        rest_min_temp_C_(numerics::from_double<T>(c.rest.min_temp_C)),
+        rest_max_temp_C_(numerics::from_double<T>(c.rest.max_temp_C)) {
+    for (std::size_t i = 0; i < p.regen_efficiency_vs_soc.size; ++i) {
+      regen_eff_ref_ = numerics::max(regen_eff_ref_, numerics::from_double<T>(p.regen_efficiency_vs_soc.y[i]));
+    }
+  }
 
   // At power-up, before the first step: the stored record and how long the bus was off
-  // (0 if unknown). Rested long enough: the first step with |I| < power_up_current_A sets
-  // the SoC from OCV at once (nothing has been shown yet, so nothing jumps).
+  // (0 if unknown). Rested long enough: the first step with |I| < soc.power_up_current_A
+  // sets the SoC from OCV at once (nothing has been shown yet, so nothing jumps).
   // Returns: kOk; kParseError (record unusable: the SoC will come from the first voltage).
-  Status restore(Span<const std::uint8_t> record, double off_time_s);
+  Status restore(Span<const std::uint8_t> record, double off_time_s) {
+    const Result<PersistentState> r = decode_nv_record(record);
+    if (!r.ok()) {
+      faults_.note_nv_invalid();
+      return Status::kParseError;
+    }
+    const PersistentState& s = r.value();
+    capacity_.restore(numerics::from_double<T>(s.capacity_As), s.charge_since_anchor_uAs,
+                      numerics::from_double<T>(s.anchor_soc));
+    soc_.restore(s.soc, capacity_.capacity_As(), off_time_s);
+    return Status::kOk;
+  }
   // What to store; `now_us` is stamped into the record.
-  PersistentState persistent_state(std::int64_t now_us) const;
+  PersistentState persistent_state(std::int64_t now_us) const {
+    PersistentState s;
+    s.soc = static_cast<double>(soc_.soc());
+    s.capacity_As = static_cast<double>(capacity_.capacity_As());
+    s.charge_since_anchor_uAs = capacity_.charge_since_anchor_counts();
+    s.anchor_soc = static_cast<double>(capacity_.anchor_soc());
+    s.saved_at_us = now_us;
+    return s;
+  }
 
   // Replaces the route profile. Returns: kOk; kInvalidArgument (fewer than two points).
   Status set_route(const RouteProfile& profile) { return route_.set_profile(profile); }
 
-  const EstimatorOutputs<T>& step(const EstimatorInputs<T>& in, T dt_s);
-
-  // The 10 ms task reports a tick that overran its period.
-  void note_overrun() {
-    ++counters_.overrun;
-    overrun_pending_ = true;
+  const EstimatorOutputs<T>& step(const EstimatorInputs<T>& in, T dt_s) {
+    const T dt = faults_.begin_tick(in, dt_s);
+    const SpeedTracker<T>& speed = update_speed(dt);
+    const model::ModelOutputs<T> mo = run_model(speed);
+    const Measured m = measure(mo);
+    faults_.note_source(m.source);
+    track_soc(m, mo, dt);
+    update_charge_limit(in.charge_limit_A, dt);
+    thermal_.update(monitor(Signal::kBatteryTemperature), dt);
+    add_energy(m, mo, speed.distance_speed(), dt);
+    step_route(m.aux_power_W);
+    publish(m, mo, speed);
+    out_ = raw_;
+    faults_.note_non_finite(sanitize(out_));
+    out_.faults = faults_.faults();
+    return out_;
   }
 
+  // The task reports a tick that overran its period.
+  void note_overrun() { faults_.note_overrun(); }
+
   const EstimatorOutputs<T>& outputs() const { return out_; }
-  const FaultCounters& counters() const { return counters_; }
-  const SignalMonitor<T>& monitor(Signal s) const { return monitors_[index(s)]; }
+  // This tick's outputs before sanitize(): what the parts computed (tests check these).
+  const EstimatorOutputs<T>& raw_outputs() const { return raw_; }
+  const FaultCounters& counters() const { return faults_.counters(); }
+  const SignalMonitor<T>& monitor(Signal s) const { return faults_.monitor(s); }
   const model::BusModel<T, Regen>& bus() const { return bus_; }
-  double capacity_As() const { return capacity_As_; }
+  T capacity_As() const { return capacity_.capacity_As(); }
 
   // Battery energy from `soc_low` to `soc_high` at OCV (J): capacity x the integral of
   // the pack OCV over SoC (exact for the piecewise-linear table).
-  T energy_between_J(T soc_low, T soc_high) const;
+  T energy_between_J(T soc_low, T soc_high) const {
+    return range_.pack().between_J(soc_low, soc_high, capacity_.capacity_As());
+  }
 
  private:
-  struct Segment {
-    std::int64_t distance_um = 0;
-    std::int64_t energy_mJ = 0;
-    std::int64_t model_energy_mJ = 0;
-    std::int64_t regen_mJ = 0;              // measured regen (battery side)
-    std::int64_t model_regen_limit_mJ = 0;  // model regen at full efficiency, clipped at the BMS limit
-    std::int64_t model_regen_free_mJ = 0;   // same, clipped at the vehicle's max charge current
-    std::int64_t heater_mJ = 0;             // battery heater (taken as on) x dt
-    std::int64_t aux_mJ = 0;                // aux inverter current x voltage x dt (time energy)
-    std::int64_t time_ms = 0;
+  // What the tick measured, and from where.
+  struct Measured {
+    T current_A;
+    CurrentSource source;
+    T volts;             // the link voltage, else the model's
+    T aux_power_W;       // aux inverter current x voltage, else the vehicle's default
+    SocMeasurement<T> soc;
   };
 
-  T usable_energy_J(T soc) const { return energy_between_J(reserve_soc_, soc); }
-  void update_rest(T current_A, T voltage_V, bool current_measured, bool voltage_measured, T dt);
-  void set_soc_from_ocv(T soc_ocv, bool precise);
-  void update_capacity(T soc_ocv);
-  void update_window(const Segment& d);
-  void update_heater(T dt);
-  void update_range();
-  void sanitize();
+  const SpeedTracker<T>& update_speed(T dt) {
+    const typename SpeedTracker<T>::Gap g = speed_.update(monitor(Signal::kVehicleSpeed), dt, T(kMaxDt_s));
+    faults_.note_speed_gap(g.flagged_now, g.bridged_ended, g.long_gap);
+    return speed_;
+  }
 
-  EstimatorConfig config_;
+  model::ModelOutputs<T> run_model(const SpeedTracker<T>& speed) {
+    const SignalMonitor<T>& voltage = monitor(Signal::kBatteryVoltage);
+    const SignalMonitor<T>& aux = monitor(Signal::kAuxInverterCurrent);
+    const T soc = soc_.soc();
+    const T v_link = voltage.usable() ? voltage.value() : bus_.battery().ocv_V(soc);
+    model::ModelInputs<T> mi;
+    mi.speed_m_s = speed.model_speed();
+    mi.accel_m_s2 = speed.accel();
+    mi.aux_power_W = aux.usable() ? numerics::max(aux.value() * v_link, T(0)) : default_aux_power_W_;
+    aux_power_W_ = mi.aux_power_W;
+    return bus_.step(mi, soc);
+  }
+
+  Measured measure(const model::ModelOutputs<T>& mo) const {
+    const SignalMonitor<T>& battery = monitor(Signal::kBatteryCurrent);
+    const SignalMonitor<T>& motor = monitor(Signal::kMotorInverterCurrent);
+    const SignalMonitor<T>& aux = monitor(Signal::kAuxInverterCurrent);
+    const SignalMonitor<T>& voltage = monitor(Signal::kBatteryVoltage);
+    const SignalMonitor<T>& pack = monitor(Signal::kPackVoltage);
+    const SignalMonitor<T>& temp = monitor(Signal::kBatteryTemperature);
+    Measured m{mo.battery_current_A, CurrentSource::kModel, T(0), aux_power_W_, {}};
+    if (battery.usable()) {
+      m.current_A = battery.value();
+      m.source = CurrentSource::kBattery;
+    } else if (motor.usable() && aux.usable()) {
+      m.current_A = motor.value() + aux.value();
+      m.source = CurrentSource::kInverters;
+    }
+    m.volts = voltage.usable() ? voltage.value() : mo.battery_voltage_V;
+    SocMeasurement<T>& s = m.soc;
+    s.current_A = m.current_A;
+    s.current_measured = m.source != CurrentSource::kModel;
+    // For the OCV: the pack meter where there is one (0.05 % class), else the link voltage.
+    s.pack_meter_usable = pack.usable();
+    s.pack_meter_accepted = pack.accepted();
+    s.pack_meter_V = pack.value();
+    s.ocv_voltage_measured = pack.usable() || voltage.usable();
+    s.ocv_voltage_V = pack.usable() ? pack.value() : m.volts;
+    s.temp_ok = !temp.usable() || (temp.value() >= rest_min_temp_C_ && temp.value() <= rest_max_temp_C_);
+    return m;
+  }
+
+  void track_soc(const Measured& m, const model::ModelOutputs<T>& mo, T dt) {
+    soc_.count(m.soc, mo.battery_current_A, dt);
+    if (soc_.known()) capacity_.add_charge(m.current_A, dt);
+    const T anchor = soc_.rest(m.soc, dt);
+    if (anchor >= T(0) && capacity_.at_anchor(anchor)) soc_.set_capacity(capacity_.capacity_As());
+  }
+
+  // The BMS charge limit, while fresh (age from the frame's timestamp).
+  void update_charge_limit(const SignalSample<T>& cl, T dt) {
+    charge_limit_age_s_ = numerics::min(charge_limit_age_s_ + dt, T(1.0e6f));
+    if (cl.fresh && cl.valid && cl.value >= T(0) && cl.value <= T(5000)) {
+      charge_limit_A_ = cl.value;
+      charge_limit_age_s_ = cl.age_s > T(0) ? numerics::min(cl.age_s, T(1.0e6f)) : T(0);
+      have_charge_limit_ = true;
+    }
+  }
+
+  // The tick's energy, distance and time into the trip integrals and the window.
+  void add_energy(const Measured& m, const model::ModelOutputs<T>& mo, T distance_speed, T dt) {
+    const SignalMonitor<T>& aux = monitor(Signal::kAuxInverterCurrent);
+    const bool current_measured = m.source != CurrentSource::kModel;
+    Segment d;
+    d.time_ms = trip_time_.add(T(1), dt);
+    if (aux.usable() && current_measured) d.aux_mJ = Integral<T>::to_counts(m.volts * aux.value() * dt * T(1000));
+    if (thermal_.heater_on() && aux.usable()) {
+      d.heater_mJ = Integral<T>::to_counts(heater_mW_ * dt);
+      heater_energy_.add_counts(d.heater_mJ);
+    }
+    const std::int32_t e_mJ = Integral<T>::to_counts(m.volts * m.current_A * dt * T(1000));
+    (e_mJ >= 0 ? consumed_ : regenerated_).add_counts(e_mJ >= 0 ? e_mJ : -e_mJ);
+    d.energy_mJ = e_mJ;
+    d.model_energy_mJ = model_energy_.add(mo.battery_power_W, dt);
+    d.distance_um = distance_.add(distance_speed, dt);
+    const bool limit_known = have_charge_limit_ && charge_limit_age_s_ <= charge_limit_timeout_s_;
+    if (limit_known && current_measured) {
+      d.regen_mJ = e_mJ < 0 ? -e_mJ : 0;
+      if (mo.regen_efficiency > T(0.01f) && m.volts > T(1)) {
+        // The model's net charge current at full regen efficiency, clipped both ways.
+        const T p_full = mo.inverter_power_W * (regen_eff_ref_ / mo.regen_efficiency) + mo.aux_power_W;
+        const T charge_A = numerics::max(-p_full / m.volts, T(0));
+        const T k_J = m.volts * dt * T(1000);
+        d.model_regen_limit_mJ = Integral<T>::to_counts(numerics::min(charge_A, charge_limit_A_) * k_J);
+        d.model_regen_free_mJ = Integral<T>::to_counts(numerics::min(charge_A, free_charge_limit_A_) * k_J);
+      }
+    }
+    window_.add(d);
+  }
+
+  void step_route(T aux_power_W) {
+    const SignalMonitor<T>& to_go = monitor(Signal::kRouteDistanceToGo);
+    const bool on_route = to_go.usable() && to_go.value() > T(0);  // 0 m: no route
+    if (route_.has_profile() && on_route) {
+      route_.step(bus_, to_go.value(), soc_.soc(), capacity_.capacity_As(), aux_power_W);
+    }
+  }
+
+  void publish(const Measured& m, const model::ModelOutputs<T>& mo, const SpeedTracker<T>& speed) {
+    constexpr T kJ_per_kWh = T(3.6e6f);
+    EstimatorOutputs<T>& o = raw_;
+    o.soc = soc_.soc();
+    o.soc_model = soc_.soc_model();
+    o.capacity_Ah = capacity_.capacity_As() * T(1.0f / 3600.0f);
+    o.soh = capacity_.soh();
+    o.soc_uncertainty = soc_.uncertainty();
+    o.resting = soc_.rested();
+    o.ocv_correcting = soc_.correcting();
+    o.battery_current_A = m.current_A;
+    o.current_source = m.source;
+    o.model_current_A = mo.battery_current_A;
+    o.battery_voltage_V = m.volts;
+    o.accel_m_s2 = speed.accel();
+    o.consumed_kWh = consumed_.value() / kJ_per_kWh;
+    o.regenerated_kWh = regenerated_.value() / kJ_per_kWh;
+    o.distance_km = distance_.value() * T(1e-3f);
+    const RoutePrediction<T>& route = route_.prediction();
+    RangeInputs<T> ri;
+    ri.trip_m = distance_.value();
+    ri.trip_J = consumed_.value() - regenerated_.value();
+    ri.trip_heater_J = heater_energy_.value();
+    ri.trip_s = trip_time_.value();
+    ri.window = window_.sum();
+    ri.route_valid = route.valid;
+    ri.route_distance_m = route.distance_m;
+    ri.route_consumption_J_m = route.consumption_J_m;
+    ri.soc = o.soc;
+    ri.soc_uncertainty = o.soc_uncertainty;
+    ri.capacity_As = capacity_.capacity_As();
+    ri.heater = thermal_.state();
+    const RangePrediction<T> r = range_(ri);
+    o.trip_kWh_per_km = r.trip_kWh_per_km;
+    o.window_kWh_per_km = r.window_kWh_per_km;
+    o.model_kWh_per_km = r.model_kWh_per_km;
+    o.expected_kWh_per_km = r.expected_kWh_per_km;
+    o.regen_clipped_kWh_per_km = r.regen_clipped_kWh_per_km;
+    o.regen_clip_ratio = r.regen_clip_ratio;
+    o.heater_on = thermal_.heater_on();
+    o.heater_remaining_kWh = r.heater_remaining_kWh;
+    o.heater_cycle_kW = r.heater_cycle_kW;
+    o.usable_kWh = r.usable_kWh;
+    o.range_km = r.range_km;
+    o.range_low_km = r.range_low_km;
+    o.range_high_km = r.range_high_km;
+    o.range_valid = true;
+    const SignalMonitor<T>& to_go = monitor(Signal::kRouteDistanceToGo);
+    o.route_valid = route.valid && to_go.usable() && to_go.value() > T(0);  // 0 m: no route
+    o.route_end_soc = route.end_soc;
+    o.route_energy_kWh = route.energy_J / kJ_per_kWh;
+    o.route_can_complete = o.route_valid && route.end_soc >= range_.pack().reserve_soc();
+    o.faults = faults_.faults();
+  }
+
   model::BusModel<T, Regen> bus_;
-  std::array<SignalMonitor<T>, kSignalCount> monitors_{};
-  numerics::Table1D<T, kOcvTableCapacity> pack_ocv_;
-  T reserve_soc_;
-  T nominal_capacity_As_;
-  T r0_ohm_;
+  FaultHandler<T> faults_;
+  SpeedTracker<T> speed_;
+  RangePredictor<T> range_;
+  SocTracker<T> soc_;
+  CapacityLearner<T> capacity_;
+  ThermalObserver<T> thermal_;
+  EnergyWindow window_;
+  RoutePredictor<T, Regen> route_;
   T default_aux_power_W_;
-  T regen_eff_ref_;       // the regen table's maximum (where the pack takes charge freely)
-  T free_charge_limit_A_; // the vehicle's max charge current
+  T free_charge_limit_A_;
+  T charge_limit_timeout_s_;
+  T heater_mW_;
+  T rest_min_temp_C_;
+  T rest_max_temp_C_;
+  T regen_eff_ref_ = T(0);  // the regen table's maximum (where the pack takes charge freely)
+  T aux_power_W_ = T(0);    // this tick's, as the model got it
+  // BMS charge limit
   T charge_limit_A_ = T(0);
   T charge_limit_age_s_ = T(1.0e6f);
   bool have_charge_limit_ = false;
-  double nominal_capacity_As_d_;
-  double capacity_As_;
-  numerics::CoulombCounter<T> soc_counter_;
-  numerics::CoulombCounter<T> model_counter_;
-  bool soc_known_ = false;  // false: the first voltage sets it
-  bool model_soc_started_ = false;
-  // Rest and capacity
-  T rest_s_ = T(0);
-  bool resting_ = false;
-  bool power_up_snap_ = false;
-  bool refine_pending_ = false;  // SoC set from the link voltage; the pack meter may refine it
-  T since_init_s_ = T(0);
-  Integral<T> drift_As_{numerics::CoulombCounter<T>::kUnit_As};  // current-sensor drift since the OCV
-  Integral<T> charge_since_anchor_{numerics::CoulombCounter<T>::kUnit_As};
-  T anchor_soc_ = T(-1);
-  // Acceleration
-  T accel_ = T(0);
-  T speed_prev_ = T(0);
-  T since_speed_s_ = T(0);
-  bool have_speed_prev_ = false;
-  // Energy
+  // Trip integrals
   Integral<T> consumed_{1e-3};     // mJ
   Integral<T> regenerated_{1e-3};
   Integral<T> model_energy_{1e-3};
   Integral<T> distance_{1e-6};     // um
-  std::array<Segment, kWindowSegments> window_{};
-  std::size_t window_head_ = 0;    // the segment being filled
-  std::size_t window_full_ = 0;    // closed segments in the ring
-  Segment window_sum_{};          // over the whole ring
-  std::int64_t segment_um_;
   Integral<T> heater_energy_{1e-3};  // mJ, trip
   Integral<T> trip_time_{1e-3};      // ms, trip (mean speed with stops and layovers)
-  // Battery heater: temperature ring and state
-  std::array<T, kTempRing> temp_ring_{};
-  std::size_t temp_head_ = 0;   // next slot
-  std::size_t temp_count_ = 0;
-  T temp_since_s_ = T(0);
-  bool heater_latched_ = false; // the BMS rule (below heater_on_C, until above heater_off_C)
-  bool heater_on_ = false;
-  T heater_slope_C_s_ = T(0);   // over the ring, 0 until it is full
-  T heater_temp_C_ = T(0);      // the last usable pack temperature
-  T heater_rise_C_s_ = T(0);    // the steepest heating slope of the present (or last) heater phase
-  T heater_rise_prev_C_s_ = T(0);  // that of the heater phase before (0: none)
-  bool heater_was_on_ = false;
-  T heater_fall_C_s_ = T(0);    // last cooling slope after a heater phase (0: none seen)
-  // Route
-  RoutePredictor<T, Regen> route_;
-  // Faults
-  FaultCounters counters_{};
-  bool overrun_pending_ = false;
-  std::uint32_t sticky_faults_ = 0;
-  bool on_fallback_ = false;
+  EstimatorOutputs<T> raw_{};
   EstimatorOutputs<T> out_{};
 };
 
@@ -256,5 +349,3 @@ extern template class Estimator<double>;
 extern template class Estimator<float>;
 
 }  // namespace busrange::estimator
-
-#include "firmware/estimator/estimator_impl.hpp"

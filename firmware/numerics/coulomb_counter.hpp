@@ -44,12 +44,26 @@ class CoulombCounter {
     return false;
   }
 
+  // The same from T values (the estimator's capacity learner: no double on the ECU path).
+  // The capacity is rounded to T's precision first (float: 0.25 A*s of 3e6).
+  static constexpr CoulombCounter from_scalar(T capacity_As, T soc) {
+    CoulombCounter c(1.0, 0.0);
+    c.capacity_counts_ = static_cast<std::int64_t>(capacity_As * kCountsPerAs + T(0.5));
+    c.inv_capacity_ = T(kUnit_As) / capacity_As;
+    c.set_soc_scalar(soc);
+    return c;
+  }
+
   constexpr T soc() const { return static_cast<T>(counts_) * inv_capacity_; }
   constexpr std::int64_t counts() const { return counts_; }
   constexpr std::int64_t capacity_counts() const { return capacity_counts_; }
   // Sets the SoC (rest correction, power-up restore). Clamped to [0, 1].
   constexpr void set_soc(double soc) {
     counts_ = static_cast<std::int64_t>(clamp(soc, 0.0, 1.0) * static_cast<double>(capacity_counts_) + 0.5);
+  }
+  // The same in T (the rest blend runs it every tick of a rest).
+  constexpr void set_soc_scalar(T soc) {
+    counts_ = static_cast<std::int64_t>(clamp(soc, T(0), T(1)) * static_cast<T>(capacity_counts_) + T(0.5));
   }
 
  private:

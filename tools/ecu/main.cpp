@@ -8,7 +8,8 @@
 //   --route CSV   a route profile: lines "distance_m,speed_m_s,grade" (# comments)
 //   --vehicle F   the vehicle's datasheet values (TOML, data/vehicles/; docs/config.md)
 //   --config F    the estimator's settings (TOML, data/config/); without these two, the
-//                 build's own (the defaults). Est_Version carries the hash of what was loaded
+//                 build's own (the constant table generated from the default files). Est_Version
+//                 carries the hash of what was loaded
 //   --json        a summary on stdout at the end
 // Exit codes: tools/common/exit_code.hpp (the README's table).
 #include <CLI/CLI.hpp>
@@ -26,6 +27,7 @@
 #include <string>
 #include <thread>
 
+#include "config/ecu_config.hpp"
 #include "firmware/app/ecu_app.hpp"
 #include "firmware/estimator/config.hpp"
 #include "hal/linux/file_nv_storage.hpp"
@@ -180,15 +182,17 @@ static int run(int argc, char** argv) {  // main, with the exit code before stdo
     return kExitUsage;
   }
 
-  // The vehicle and the estimator's settings: the files given, else the build's own.
-  busrange::VehicleParams vehicle = busrange::kXcelsiorCharge40;
-  busrange::estimator::EstimatorConfig config{};
-  auto config_source = busrange::app::ConfigSource::kBuiltIn;
+  // The vehicle and the estimator's settings: the files given, else the build's own (the
+  // constant table generated from the default files, as on the ECU).
+  busrange::VehicleParams vehicle = busrange::generated::kEcuVehicle;
+  busrange::estimator::EstimatorConfig config = busrange::generated::kEcuConfig;
+  auto config_source = busrange::app::ConfigSource::kGeneratedTable;
   if (!vehicle_path.empty() || !config_path.empty()) {
     std::string error;
     Status s = Status::kOk;
     if (!vehicle_path.empty()) s = busrange::sim::load_vehicle_file(vehicle_path, vehicle, error);
     if (s == Status::kOk && !config_path.empty()) {
+      config = busrange::estimator::EstimatorConfig{};  // a file's missing keys keep the defaults
       s = busrange::sim::load_estimator_config_file(config_path, config, error);
     }
     if (s != Status::kOk) {

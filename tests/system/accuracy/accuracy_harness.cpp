@@ -217,7 +217,7 @@ RunScore run_range_streamed(const RangeRunSpec& spec) {
 }
 
 RunScore replay_log(const std::string& name, const std::string& log_path, const std::string& truth_path,
-                    const std::string& plant_file, bool warm_start, const EstimatorSetup& estimator_setup) {
+                    const std::string& plant_file, const WarmStart* warm, const EstimatorSetup& estimator_setup) {
   const auto wall0 = std::chrono::steady_clock::now();
   const sim::PlantParams plant = load_plant(plant_file);
   const LoadedSetup setup = load_setup(estimator_setup);
@@ -256,12 +256,12 @@ RunScore replay_log(const std::string& name, const std::string& log_path, const 
   app::EcuApp ecu(setup.vehicle, setup.config, replay, nv);
   Scorer scorer(plant.sensors, plant.vehicle.capacity_As());
   const std::int64_t t0 = replay.clock().now_us();
-  if (warm_start) {
-    // The record of a key-off a minute before the log (shorter than a rest): the true SoC.
+  if (warm) {
+    // The record of a key-off warm->off_s before the log, its SoC off the truth by a known amount.
     estimator::PersistentState ps;
-    ps.soc = truth.front().soc;
+    ps.soc = truth.front().soc + warm->soc_offset;
     ps.capacity_As = setup.vehicle.capacity_As();  // the nominal capacity: nothing learnt yet
-    ps.saved_at_us = t0 - 60000000;
+    ps.saved_at_us = t0 - static_cast<std::int64_t>(warm->off_s * 1e6);
     std::array<std::uint8_t, estimator::kNvRecordSize> buf{};
     const Result<std::size_t> n = estimator::encode_nv_record(ps, buf);
     if (!n.ok() || nv.write(Span<const std::uint8_t>(buf.data(), n.value())) != Status::kOk) {

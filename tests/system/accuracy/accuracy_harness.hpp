@@ -141,11 +141,18 @@ LoadedSetup load_setup(const EstimatorSetup& setup);
 // Streams a range run into the app. Throws on setup errors.
 RunScore run_range_streamed(const RangeRunSpec& spec);
 
+// A stored NV record at power-up: never the true SoC, but one off by a known amount, as a
+// real record is after a drift (issue 9: no warm start from the truth).
+struct WarmStart {
+  double soc_offset = 0.02;  // stored SoC = true SoC at the log's start + this
+  double off_s = 60.0;       // key-off before the log: < rest.time_s no OCV snap, >= a snap
+};
+
 // Replays a bundled candump log through the app and scores the SoC against its truth CSV.
-// Cold start: no NV record (the SoC comes from the first voltage). Warm start: the record
-// of a key-off 60 s before the log, holding the true SoC (no OCV snap: shorter than a rest).
+// Cold start (warm == nullptr): no NV record, the SoC comes from the first voltage. Warm
+// start: the record of *warm.
 RunScore replay_log(const std::string& name, const std::string& log_path, const std::string& truth_path,
-                    const std::string& plant_file, bool warm_start, const EstimatorSetup& setup = {});
+                    const std::string& plant_file, const WarmStart* warm, const EstimatorSetup& setup = {});
 
 // Writes the samples (every `every`-th) as CSV, for the figures.
 void write_samples_csv(const RunScore& s, const std::string& path, int every = 10);

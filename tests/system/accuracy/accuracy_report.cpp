@@ -146,9 +146,12 @@ int main(int argc, char** argv) {
     };
     for (const LogSpec& l : bundled_logs()) {
       if (!wanted(l.name)) continue;
-      for (const bool warm : {false, true}) {
+      const WarmStart carried{0.02, 60.0}, rested{0.02, 7200.0};
+      const std::pair<const char*, const WarmStart*> starts[] = {
+          {"_cold", nullptr}, {"_warm_off2pp", &carried}, {"_warm_off2pp_rested", &rested}};
+      for (const auto& [suffix, warm] : starts) {
         RunScore r = replay_log(l.name, l.log, l.truth, l.plant_file, warm);
-        r.name += warm ? "_warm" : "_cold";
+        r.name += suffix;
         if (json) {
           print_json(r, l.plant_file, 1, EstimatorSetup{});
         } else {

@@ -84,13 +84,36 @@ INSTANTIATE_TEST_SUITE_P(PlantVariants, RangeAccuracy, ::testing::ValuesIn(varia
 
 class LogAccuracy : public ::testing::TestWithParam<LogSpec> {};
 
-// The SoC bound with the NV record a bus has in service (key-off a minute before).
-TEST_P(LogAccuracy, SocWarmStart) {
+// A stored SoC 2 pp above the truth (never the truth itself), key-off a minute before: too
+// short a rest for an OCV point, so the record's SoC is carried by the Coulomb count. The
+// error is then the stored offset, within the SoC bound (0.5 pp + sensor drift) of it at
+// every point: the record was used and counting added nothing beyond the drift. (A
+// estimator that ignored the record would be ~0.7 pp off the truth: 1.3 pp off this.)
+TEST_P(LogAccuracy, StoredSocOffByAKnownAmountIsCarried) {
   const LogSpec& l = GetParam();
-  RunScore r = replay_log(l.name, l.log, l.truth, l.plant_file, true);
-  r.name += "_warm";
+  const WarmStart warm{0.02, 60.0};
+  RunScore r = replay_log(l.name, l.log, l.truth, l.plant_file, &warm);
+  r.name += "_warm_off2pp";
   report(r);
-  expect_soc_bound(r);
+  ASSERT_FALSE(r.samples.empty());
+  for (const Sample& s : r.samples) {
+    ASSERT_LE(std::abs(s.soc - s.true_soc - warm.soc_offset), s.allowance)
+        << r.name << " at " << s.t_s << " s: SoC " << s.soc << ", true " << s.true_soc;
+  }
+}
+
+// The same record after a rested key-off (2 h): the first measurement at key-on sets the SoC
+// from OCV, so the 2 pp are corrected at once, down to the cold start's OCV error (the known
+// flat-OCV gap, below) from the first sample on.
+TEST_P(LogAccuracy, StoredSocOffByAKnownAmountIsCorrectedAfterARest) {
+  const LogSpec& l = GetParam();
+  const WarmStart warm{0.02, 7200.0};
+  RunScore r = replay_log(l.name, l.log, l.truth, l.plant_file, &warm);
+  r.name += "_warm_off2pp_rested";
+  report(r);
+  ASSERT_FALSE(r.samples.empty());
+  EXPECT_LT(std::abs(r.samples.front().soc - r.samples.front().true_soc), 0.01) << r.name;
+  EXPECT_LT(r.max_soc_error_pp, 1.0) << r.name;
 }
 
 // Cold start (no record: the SoC from the first pack voltage). The pack meter's 0.05 %
@@ -99,7 +122,7 @@ TEST_P(LogAccuracy, SocWarmStart) {
 // Asserted: the cold start is within the OCV error that the voltage error explains.
 TEST_P(LogAccuracy, SocColdStart) {
   const LogSpec& l = GetParam();
-  RunScore r = replay_log(l.name, l.log, l.truth, l.plant_file, false);
+  RunScore r = replay_log(l.name, l.log, l.truth, l.plant_file, nullptr);
   r.name += "_cold";
   report(r);
   ASSERT_FALSE(r.samples.empty());

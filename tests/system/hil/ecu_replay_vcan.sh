@@ -90,12 +90,12 @@ if [ "$rc" != 0 ]; then
   exit 1
 fi
 
-# Split the bus: input frames (everything that is not Est_*: 0x18FF2n80) and the Est_* frames
+# Split the bus: input frames (everything not sent by the Estimator node, source address 0x80: 0x18FF2n80) and the Est_* frames
 # between 0.5 s after the first input and the last input. The wall time of the truth's t = 0
 # is the first input's receive time minus its log time.
 awk -v in_log="$workdir/in.log" -v est_log="$workdir/est.log" -v epoch_file="$workdir/epoch" -v first_log_t=0.01 '
   { t = substr($1, 2, length($1) - 2) + 0; split($3, p, "#"); id = p[1] }
-  id ~ /^18FF2[0-7]80$/ { est[++ne] = $0; et[ne] = t; next }
+  id ~ /^18FF2[0-9A-F]80$/ { est[++ne] = $0; et[ne] = t; next }
   { if (!ni) first = t; last = t; ni++; print > in_log }
   END {
     printf "%.6f\n", first - first_log_t > epoch_file

@@ -15,12 +15,22 @@ compare with the plant's truth CSV (docs/vbus.md), not with a previous run.
   soc        SocMeasured_pct within --soc-pp of the truth's soc (after the first voltage)
   energy     EnergyConsumed - EnergyRegenerated within --energy-tol of the truth's integral
              of battery_voltage_V x battery_current_A; TripDistance_km against distance_m
+  consumption (from 1 km of true distance) ConsumptionTrip_kWhPerKm within --consumption-tol of
+             the truth's net energy over its distance, ConsumptionRolling_kWhPerKm of the same
+             over the last 20 km of true distance (the estimator's window.length_m)
+  range      (from 2 km) RangeRemaining_km against a recomputation from the truth: the usable
+             energy from the true SoC down to the reserve (capacity x integral of the pack OCV,
+             from the vehicle file, --vehicle) over the truth's consumption over the last 20 km;
+             within --range-tol once the true distance is 5 km or more (window.measured_ramp_m:
+             before that the estimator blends in its model's rate by design), within
+             --range-tol-early before (drive_cbd_seed1 ends at 3.2 km: its model weight is 0.36);
+             RangeLow <= RangeRemaining <= RangeHigh
   faults     (--clean) no stale/range/jump fault of the core inputs (mask bits 0-6) after
              the start and CurrentSource Measured throughout; --stale-tol F allows stale bits
              (and a fallback) in at most F of the Est_Status frames (real-time runs: an input
              that really pauses > 3 cycles, e.g. the player in a VM, is stale); range/jump stay 0
 
-Usage: check_outputs.py --dbc DBC --out OUT.log[.gz] --truth TRUTH.csv [options]
+Usage: check_outputs.py --dbc DBC --out OUT.log[.gz] --truth TRUTH.csv [--vehicle VEHICLE.toml] [options]
 Prints the measured worst errors; exit 1 with the failures listed.
 """
 import argparse
@@ -28,7 +38,9 @@ import bisect
 import csv
 import gzip
 import math
+import os
 import sys
+import tomllib
 
 import canmatrix.formats
 
@@ -74,6 +86,30 @@ def read_truth(path):
     return t, soc, dist, net
 
 
+class Pack:
+    """The usable energy from the vehicle file alone (not the project's code)."""
+
+    def __init__(self, path):
+        with open(path, "rb") as f:
+            v = tomllib.load(f)
+        b = v["battery"]
+        self.soc, self.ocv = b["cell_ocv_vs_soc"]["soc"], b["cell_ocv_vs_soc"]["ocv_V"]
+        self.cells = b["cells_series"]
+        self.capacity_As = b["capacity_Ah"] * 3600.0
+        self.reserve = v["range"]["reserve_soc"]
+
+    def usable_J(self, soc):
+        # Trapezoids on a 400-step grid of the piecewise-linear cell curve.
+        if soc <= self.reserve:
+            return 0.0
+        n, e = 400, 0.0
+        for i in range(n):
+            a = self.reserve + (soc - self.reserve) * i / n
+            b = self.reserve + (soc - self.reserve) * (i + 1) / n
+            e += 0.5 * (interp(self.soc, self.ocv, a) + interp(self.soc, self.ocv, b)) * (b - a)
+        return e * self.cells * self.capacity_As
+
+
 def interp(ts, ys, x):
     i = bisect.bisect_left(ts, x)
     if i <= 0:
@@ -92,6 +128,10 @@ def main():
     ap.add_argument("--soc-pp", type=float, default=1.0)
     ap.add_argument("--energy-tol", type=float, default=0.02, help="relative, plus 0.1 kWh of quantisation")
     ap.add_argument("--distance-tol", type=float, default=0.02, help="relative, plus 0.05 km")
+    ap.add_argument("--vehicle", default=None, help="the vehicle file (default: data/vehicles/xcelsior_charge_ng40.toml)")
+    ap.add_argument("--consumption-tol", type=float, default=0.03, help="relative")
+    ap.add_argument("--range-tol", type=float, default=0.05, help="relative, from 5 km of true distance")
+    ap.add_argument("--range-tol-early", type=float, default=0.25, help="relative, from 2 km to 5 km")
     ap.add_argument("--clean", action="store_true", help="dyno-mode log: no faults of the core inputs")
     ap.add_argument("--stale-tol", type=float, default=None,
                     help="with --clean: share of Est_Status frames allowed to show a stale core input")
@@ -104,8 +144,22 @@ def main():
     est = {f.arbitration_id.id: f for f in db.frames if f.name.startswith("Est_")}
     frames = read_log(a.out)
     truth_t, truth_soc, truth_dist, truth_net = read_truth(a.truth)
+    root = os.path.dirname(os.path.dirname(os.path.abspath(a.dbc)))
+    pack = Pack(a.vehicle or os.path.join(root, "data", "vehicles", "xcelsior_charge_ng40.toml"))
+    window_m = 20000.0
     fail = []
-    worst = {"soc_pp": 0.0, "energy_kWh": 0.0, "distance_km": 0.0, "interval_ms": 0.0}
+    worst = {"soc_pp": 0.0, "energy_kWh": 0.0, "distance_km": 0.0, "interval_ms": 0.0, "consumption": 0.0,
+             "range": 0.0, "range_early": 0.0}
+
+    def truth_rate(rel, whole_trip):
+        """The truth's net energy per metre (J/m) over the trip or the last window_m."""
+        d, e = interp(truth_t, truth_dist, rel), interp(truth_t, truth_net, rel)
+        d0 = 0.0 if whole_trip else max(0.0, d - window_m)
+        e0 = 0.0
+        if d0 > 0.0:
+            i = min(bisect.bisect_left(truth_dist, d0), len(truth_dist) - 1)
+            e0 = truth_net[i]
+        return (e - e0) / (d - d0) if d > d0 else 0.0
 
     def bad(msg):
         if len(fail) < 30:
@@ -174,6 +228,23 @@ def main():
             worst["distance_km"] = max(worst["distance_km"], err)
             if err > 0.05 + a.distance_tol * dist:
                 bad(f"{ts:.6f} TripDistance_km {v['TripDistance_km']:.3f}, truth {dist:.3f}")
+        true_m = interp(truth_t, truth_dist, rel)
+        if f.name == "Est_Consumption" and true_m >= 1000.0:
+            for name, whole in (("ConsumptionTrip_kWhPerKm", True), ("ConsumptionRolling_kWhPerKm", False)):
+                ref = truth_rate(rel, whole) / 3600.0
+                err = abs(v[name] - ref) / ref
+                worst["consumption"] = max(worst["consumption"], err)
+                if err > a.consumption_tol:
+                    bad(f"{ts:.6f} {name} {v[name]:.3f}, truth {ref:.3f} kWh/km")
+        if f.name == "Est_Range" and true_m >= 2000.0:
+            ref = pack.usable_J(interp(truth_t, truth_soc, rel)) / truth_rate(rel, False) / 1000.0
+            err = abs(v["RangeRemaining_km"] - ref) / ref
+            late = true_m >= 5000.0
+            worst["range" if late else "range_early"] = max(worst["range" if late else "range_early"], err)
+            if err > (a.range_tol if late else a.range_tol_early):
+                bad(f"{ts:.6f} RangeRemaining_km {v['RangeRemaining_km']:.1f}, recomputed from the truth {ref:.1f}")
+            if not v["RangeLow_km"] <= v["RangeRemaining_km"] <= v["RangeHigh_km"]:
+                bad(f"{ts:.6f} Est_Range band {v['RangeLow_km']} / {v['RangeHigh_km']} does not hold {v['RangeRemaining_km']}")
         if f.name == "Est_Status" and a.clean and ts - t_first > 5.0:
             core = 0x7F
             status_n += 1
@@ -202,7 +273,8 @@ def main():
             bad(f"{f.name}: {counts[can_id]} frames in {span:.2f} s, {expected:.0f} expected")
     print(f"{a.out}: {len(frames)} frames, {span:.1f} s; worst: SoC {worst['soc_pp']:.3f} pp, net energy "
           f"{worst['energy_kWh']:.3f} kWh, distance {worst['distance_km']:.3f} km, interval "
-          f"{worst['interval_ms']:.2f} ms off the cycle")
+          f"{worst['interval_ms']:.2f} ms off the cycle, consumption {100 * worst['consumption']:.1f} %, range "
+          f"{100 * worst['range_early']:.1f} % (2-5 km) / {100 * worst['range']:.1f} % (from 5 km)")
     if a.timing_tol is not None:
         print("intervals beyond " + f"{a.timing_tol:.0%}: " + ", ".join(
             f"{f.name} {off.get(i, 0)}/{intervals.get(i, 0)} ({counts[i]} frames)" for i, f in est.items()))

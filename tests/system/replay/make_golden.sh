@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Replays the bundled demo logs through busrange-ecu and writes the golden output:
 # for each log, the Est_* signals decoded by `busrange log to-csv --wide`, one row per
-# second (the row of Est_Version, the last frame of the 1 s tick, carries every output
+# second (the row of Est_Diag, the last frame of the 1 s tick, carries every output
 # forward-filled), without AliveCounter and Checksum (checked on the full log instead).
 # Usage: make_golden.sh BUSRANGE BUSRANGE_ECU OUT_DIR WORK_DIR
 # WORK_DIR keeps the full output logs (NAME_est.log.gz) for check_outputs.py.
@@ -22,7 +22,7 @@ for name in dyno_seed1 drive_cbd_seed1; do
       print line
       next
     }
-    $3 == "Est_Version" {
+    $3 == "Est_Diag" {
       line = $1
       for (k = 1; k <= n; ++k) line = line OFS $(keep[k])
       print line

@@ -114,6 +114,48 @@ TEST(EcuApp, OutputsAtTheirCycleTimesWithAliveCounterAndChecksum) {
   EXPECT_NEAR(energy.back().TripDistance_km, 10.0 * 0.99 / 1000.0, 0.05);
 }
 
+// A range the estimator cannot compute (a configuration without a consumption floor: inf)
+// goes out as NotAvailable, never as a valid 0 km, and Est_Diag counts what sanitize caught;
+// Est_Version carries the hash of the configuration, Est_Diag where it came from.
+TEST(EcuApp, ANonFiniteRangeIsNotAvailableAndCountedInEstDiag) {
+  Rig rig;
+  store_soc(rig.nv, 0.8);
+  estimator::EstimatorConfig c;
+  c.window.min_consumption_J_m = 0.0;
+  c.window.default_consumption_J_m = 0.0;
+  EcuApp app(kXcelsiorCharge40, c, rig.ecu_side, rig.nv, ConfigSource::kFile);
+  ASSERT_EQ(app.power_up(rig.now_us), Status::kOk);
+  for (int k = 0; k < 200; ++k) rig.tick(app);
+  const auto ranges = rig.received<bus::Est_Range>();
+  ASSERT_EQ(ranges.size(), 2u);
+  for (const auto& f : rig.out) {
+    if (f.id != bus::Est_Range::kId) continue;
+    bus::Est_Range m{};
+    bus::Est_Range::Validity v{};
+    ASSERT_EQ(bus::decode(Span<const std::uint8_t>(f.data.data(), f.length), m, &v), Status::kOk);
+    EXPECT_EQ(v.RangeRemaining_km, dbc::Validity::kNotAvailable);
+    EXPECT_EQ(v.RangeLow_km, dbc::Validity::kNotAvailable);
+    EXPECT_EQ(v.RangeHigh_km, dbc::Validity::kNotAvailable);
+  }
+  const auto diag = rig.received<bus::Est_Diag>();
+  ASSERT_EQ(diag.size(), 2u);
+  EXPECT_EQ(diag.back().NonFiniteCount, 255u);  // 3 a tick, saturated
+  EXPECT_EQ(diag.back().ConfigSource, 2u);
+  EXPECT_EQ(rig.received<bus::Est_Version>().back().ParamHash,
+            estimator::loaded_hash(kXcelsiorCharge40, dbc_estimator_config(c)));
+  EXPECT_EQ(app.param_hash(), estimator::loaded_hash(kXcelsiorCharge40, dbc_estimator_config(c)));
+  // The built-in defaults: a valid range, nothing caught, source 0, another hash.
+  Rig ok;
+  store_soc(ok.nv, 0.8);
+  EcuApp good(kXcelsiorCharge40, ok.ecu_side, ok.nv);
+  ASSERT_EQ(good.power_up(ok.now_us), Status::kOk);
+  for (int k = 0; k < 200; ++k) ok.tick(good);
+  EXPECT_GT(ok.received<bus::Est_Range>().back().RangeRemaining_km, 100.0f);
+  EXPECT_EQ(ok.received<bus::Est_Diag>().back().NonFiniteCount, 0u);
+  EXPECT_EQ(ok.received<bus::Est_Diag>().back().ConfigSource, 0u);
+  EXPECT_NE(ok.received<bus::Est_Version>().back().ParamHash, app.param_hash());
+}
+
 TEST(EcuApp, StaleSpeedAndLostCurrentShowInTheStatus) {
   Rig rig;
   store_soc(rig.nv, 0.8);

@@ -75,8 +75,33 @@ TEST(Outputs, EstRange) {
   o.range_low_km = 100.0f;   // 1000 = 0x03E8
   o.range_high_km = 150.0f;  // 1500 = 0x05DC
   EXPECT_EQ(payload(make_est_range(o, 3)), (Bytes{0xD2, 0x04, 0xE8, 0x03, 0xDC, 0x05, 0xF3, 0x76}));
+}
+
+// No range is NotAvailable (raw 0xFF00 each), not a valid 0 km: a range the estimator's
+// sanitize caught (range_valid false), and a NaN that reaches the frame anyway.
+TEST(Outputs, EstRangeWithoutARangeSaysNotAvailable) {
+  Outputs o{};
+  o.range_km = 123.4f;
+  o.range_low_km = 100.0f;
+  o.range_high_km = 150.0f;
+  o.range_valid = false;
+  const Bytes not_available{0x00, 0xFF, 0x00, 0xFF, 0x00, 0xFF, 0xF3, 0x82};
+  EXPECT_EQ(payload(make_est_range(o, 3)), not_available);
+  o.range_valid = true;
   o.range_km = o.range_low_km = o.range_high_km = std::nanf("");
-  EXPECT_EQ(payload(make_est_range(o, 3)), (Bytes{0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0xF3, 0x6C}));
+  EXPECT_EQ(payload(make_est_range(o, 3)), not_available);
+}
+
+TEST(Outputs, EstDiagCountsSaturateAndTheSource) {
+  estimator::FaultCounters c{};
+  c.non_finite = 3;
+  c.speed_gaps_bridged = 12;
+  c.speed_gaps_flagged = 300;  // 255
+  // byte 3: ConfigSource 2 in bits 24..25, bits 26..31 unused (1): 0xFE; bytes 4..5 unused
+  EXPECT_EQ(payload(make_est_diag(c, ConfigSource::kFile, 5)), (Bytes{0x03, 0x0C, 0xFF, 0xFE, 0xFF, 0xFF, 0xF5, 0xF1}));
+  expect_header(make_est_diag(c, ConfigSource::kFile, 5), 0x18FF2880u);
+  EXPECT_EQ(payload(make_est_diag(estimator::FaultCounters{}, ConfigSource::kBuiltIn, 0)),
+            (Bytes{0x00, 0x00, 0x00, 0xFC, 0xFF, 0xFF, 0xF0, 0xB8}));
 }
 
 TEST(Outputs, EstRouteWithARoute) {

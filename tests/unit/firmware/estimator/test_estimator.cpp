@@ -195,7 +195,9 @@ TEST(EstimatorRange, BandContainsThePointEstimateThroughAVaryingDrive) {
     bus[Signal::kVehicleSpeed] = phase < 40 ? 12.0 * std::sin(phase / 40.0 * 3.14159) : 0.0;
     bus[Signal::kBatteryCurrent] = phase < 20 ? 250.0 : (phase < 40 ? -120.0 : 12.0);
     bus[Signal::kBatteryVoltage] = 590.0 - 0.3 * bus[Signal::kBatteryCurrent];
-    const auto out = est.step(drv.inputs(bus), static_cast<float>(kDt));
+    est.step(drv.inputs(bus), static_cast<float>(kDt));
+    // Before sanitize (which would force the order): the estimator's own band.
+    const auto& out = est.raw_outputs();
     ASSERT_LE(out.range_low_km, out.range_km) << k;
     ASSERT_GE(out.range_high_km, out.range_km) << k;
     ASSERT_TRUE(std::isfinite(out.range_km));

@@ -1,8 +1,11 @@
-// Faults: each flagged within 4 cycle times of the last good frame, with its own
-// counter; outputs stay finite; the current source falls back in the stated order.
+// Faults (faults.hpp and the estimator's use of it): each flagged within 4 cycle times of the
+// last good frame, with its own counter; outputs finite before sanitize; a non-finite value
+// sanitize catches is counted and marks the range invalid; the current source falls back in
+// the stated order.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "firmware/estimator/estimator.hpp"
 #include "tests/unit/firmware/estimator/synthetic.hpp"
@@ -15,8 +18,8 @@ using test::Driver;
 using test::kDt;
 using test::record_for;
 
-Estimator<double> restored(double soc) {
-  Estimator<double> est(kXcelsiorCharge40, EstimatorConfig{});
+Estimator<double> restored(double soc, const EstimatorConfig& c = {}) {
+  Estimator<double> est(kXcelsiorCharge40, c);
   const auto rec = record_for(soc);
   EXPECT_EQ(est.restore(Span<const std::uint8_t>(rec.data(), rec.size()), 0.0), Status::kOk);
   return est;
@@ -177,7 +180,59 @@ TEST(EstimatorFaults, GarbageInputsGiveFiniteBoundedOutputs) {
     }
     const double dt = k % 7 == 0 ? 1e9 : kDt;
     expect_finite(est.step(in, dt));
+    // Finite before sanitize too: the checks upstream held, sanitize caught nothing.
+    expect_finite(est.raw_outputs());
   }
+  EXPECT_EQ(est.counters().non_finite, 0u);
+}
+
+// A configuration with no consumption floor (min_consumption_J_m 0, default rate 0: no
+// file may say so, first_invalid_config_field() refuses it) divides by zero: the range is
+// inf before sanitize. sanitize() catches it: counted, flagged, the range marked invalid
+// (Est_Range NotAvailable), not sent as a valid 0 km.
+TEST(EstimatorFaults, ANonFiniteRangeIsCaughtCountedAndInvalid) {
+  EstimatorConfig c;
+  c.window.min_consumption_J_m = 0.0;
+  c.window.default_consumption_J_m = 0.0;
+  ASSERT_STREQ(first_invalid_config_field(c), "window.min_consumption_J_m");
+  auto est = restored(0.8, c);
+  Driver<double> drv(c);
+  BusState bus;
+  bus[Signal::kBatteryCurrent] = 20.0;
+  const auto out = drv.run(est, bus, 0.05);  // 5 ticks
+  EXPECT_FALSE(std::isfinite(est.raw_outputs().range_km));
+  EXPECT_FALSE(out.range_valid);
+  EXPECT_NE(out.faults & kFaultNonFinite, 0u);
+  EXPECT_EQ(est.counters().non_finite, 5u * 3u);  // range, low and high, each tick
+  expect_finite(out);
+  // A sound configuration: nothing caught, the range valid.
+  auto good = restored(0.8);
+  Driver<double> drv2;
+  const auto ok = drv2.run(good, bus, 0.05);
+  EXPECT_TRUE(ok.range_valid);
+  EXPECT_EQ(ok.faults & kFaultNonFinite, 0u);
+  EXPECT_EQ(good.counters().non_finite, 0u);
+}
+
+TEST(Sanitize, CountsEachNonFiniteValueAndClampsTheRest) {
+  EstimatorOutputs<float> o;
+  o.soc = 1.5f;  // finite: clamped, not counted
+  o.range_km = 100.0f;
+  o.range_low_km = std::numeric_limits<float>::infinity();
+  o.range_high_km = 120.0f;
+  o.usable_kWh = std::nanf("");
+  EXPECT_EQ(sanitize(o), 2u);
+  EXPECT_EQ(o.soc, 1.0f);
+  EXPECT_EQ(o.usable_kWh, 0.0f);
+  EXPECT_EQ(o.range_low_km, 0.0f);
+  EXPECT_FALSE(o.range_valid);  // a part of the range was not finite
+  EstimatorOutputs<float> fine;
+  fine.range_km = 100.0f;
+  fine.range_low_km = 110.0f;  // out of order: clamped to the range, not counted
+  fine.range_high_km = 120.0f;
+  EXPECT_EQ(sanitize(fine), 0u);
+  EXPECT_TRUE(fine.range_valid);
+  EXPECT_EQ(fine.range_low_km, 100.0f);
 }
 
 TEST(EstimatorFaults, CurrentFallsBackToInvertersThenModel) {

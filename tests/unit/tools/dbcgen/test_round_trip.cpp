@@ -49,7 +49,7 @@ Db<R, Fn> db(Fn fn) {
 
 // Signal counts: grep -c '^ SG_' of each file (Model3CAN.dbc: 3172 less 6 beyond its DLC).
 TEST(DbcRoundTrip, Bus) {
-  expect_round_trips(db<BusReflect>([](auto f) { busrange::dbc::bus::for_each_message(f); }), 66);
+  expect_round_trips(db<BusReflect>([](auto f) { busrange::dbc::bus::for_each_message(f); }), 72);
 }
 TEST(DbcRoundTrip, Features) {
   expect_round_trips(db<featuresReflect>([](auto f) { fx::features::for_each_message(f); }), 19);

@@ -43,6 +43,8 @@ import sys; d = bytes.fromhex(sys.stdin.read().strip()); print(hex((int.from_byt
   --config "$data/config/estimator_default.toml" > files.json || fail "--vehicle/--config with the default files"
 grep -q '"config_source": 2' files.json || fail "--config: config_source is not 2 (file): $(cat files.json)"
 [ "$(json_hash files.json)" = "$(bus_hash files.log)" ] || fail "Est_Version ParamHash $(bus_hash files.log) is not the loaded hash $(json_hash files.json)"
+grep -q '"config_source": 1' built_in.json || fail "no --vehicle/--config: config_source is not 1 (the generated table)"
+[ "$(json_hash built_in.json)" = "$(json_hash files.json)" ] || fail "the generated table's hash $(json_hash built_in.json) is not that of the default files $(json_hash files.json)"
 printf '[thermal]\nheater_W = 4000.0\n' > other.toml
 "$ecu" --replay short.log --json --out other.log --config other.toml > other.json || fail "--config other.toml"
 [ "$(json_hash other.json)" != "$(json_hash files.json)" ] || fail "another configuration, the same hash"

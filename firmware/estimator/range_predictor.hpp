@@ -1,0 +1,249 @@
+// RangePredictor: the remaining range to the reserve SoC and its band, a pure function of
+// its inputs (the trip, the energy window, the model's or route's rate, the SoC, the
+// heater's state) and the configuration (converted once, at construction).
+//
+//  - Rates (J/m): trip and window totals; the base rates without the battery heater; the
+//    window split into distance energy per metre and time energy (aux without the heater)
+//    per second at the trip's mean speed (a layover entering or leaving the window moves
+//    the aux power by its share of the window's time, not of its distance).
+//  - Measured = trip_weight x trip + (1 - trip_weight) x window; it takes over from the model
+//    (the route look-ahead's rate, else the model over the window, else the default) over
+//    measured_ramp_m of trip: blended = w x measured + (1 - w) x model.
+//  - Regen clipped by the BMS charge limit now, expected back linearly to nothing at
+//    regen_clip.free_soc: the energy above goes at blended - clip/2, below at blended - clip.
+//  - Battery heater: while on, its remaining energy heater_W x (heater_off_C - T) / slope is
+//    spent first; its cycles after that at their mean power (duty from the learnt slopes, or
+//    before any cooling, the pack's heat loss while heating heater_W - C x s_on).
+//  - Band: consumption expected x (1 +- u), u = the larger of band.min_rate, |window - trip| /
+//    expected, (1 - w) |model - measured| / expected, clip x band.clip_share / expected (and
+//    band.no_trip_rate before 100 m), plus band.heater_share x the heater's energy / usable;
+//    and the SoC +- its stated uncertainty.
+// All rates are clamped to [window.min_consumption_J_m, window.max_consumption_J_m].
+#pragma once
+
+#include "firmware/estimator/config.hpp"
+#include "firmware/estimator/energy_window.hpp"
+#include "firmware/estimator/pack_energy.hpp"
+#include "firmware/estimator/thermal_observer.hpp"
+#include "firmware/numerics/scalar.hpp"
+
+namespace busrange::estimator {
+
+template <typename T>
+struct RangeInputs {
+  T trip_m = T(0);
+  T trip_J = T(0);         // net battery energy over the trip
+  T trip_heater_J = T(0);  // of which the heater (taken as on)
+  T trip_s = T(0);
+  Segment window{};        // the energy window's sum
+  bool route_valid = false;      // a route pass has a rate for the road ahead
+  T route_distance_m = T(0);
+  T route_consumption_J_m = T(0);
+  T soc = T(0);
+  T soc_uncertainty = T(0);
+  T capacity_As = T(0);
+  HeaterState<T> heater{};
+};
+
+template <typename T>
+struct RangePrediction {
+  T trip_kWh_per_km = T(0);
+  T window_kWh_per_km = T(0);
+  T model_kWh_per_km = T(0);
+  T expected_kWh_per_km = T(0);
+  T regen_clipped_kWh_per_km = T(0);
+  T regen_clip_ratio = T(1);
+  T heater_remaining_kWh = T(0);
+  T heater_cycle_kW = T(0);
+  T usable_kWh = T(0);
+  T range_km = T(0);
+  T range_low_km = T(0);
+  T range_high_km = T(0);
+};
+
+template <typename T>
+class RangePredictor {
+ public:
+  RangePredictor(const VehicleParams& p, const EstimatorConfig& c)
+      : pack_(p),
+        lo_(from(c.window.min_consumption_J_m)),
+        hi_(from(c.window.max_consumption_J_m)),
+        default_rate_(from(c.window.default_consumption_J_m)),
+        inv_ramp_m_(from(c.window.measured_ramp_m > 0.0 ? 1.0 / c.window.measured_ramp_m : 1.0e9)),
+        weight_max_(from(c.window.measured_weight_max)),
+        trip_weight_(from(c.window.trip_weight)),
+        clip_min_regen_J_m_(from(c.regen_clip.min_regen_J_m)),
+        clip_ratio_min_(from(c.regen_clip.ratio_min)),
+        clip_ratio_max_(from(c.regen_clip.ratio_max)),
+        free_soc_(from(c.regen_clip.free_soc)),
+        heater_W_(from(c.thermal.heater_W)),
+        heater_off_C_(from(c.thermal.heater_off_C)),
+        heater_min_rise_C_s_(from(c.thermal.heater_min_rise_C_h / 3600.0)),
+        heat_capacity_J_K_(from(c.thermal.pack_heat_capacity_J_K)),
+        band_min_rate_(from(c.band.min_rate)),
+        band_no_trip_rate_(from(c.band.no_trip_rate)),
+        band_clip_share_(from(c.band.clip_share)),
+        band_heater_share_(from(c.band.heater_share)) {}
+
+  RangePrediction<T> operator()(const RangeInputs<T>& in) const {
+    constexpr T kMinDistance_m = T(100);  // below this a measured rate is noise
+    constexpr T kJ_per_kWh = T(3.6e6f);
+    constexpr T kJm_per_kWh_km = T(3600);
+    const Segment& ws = in.window;
+    const T trip_m = in.trip_m;
+    const T window_m = static_cast<T>(ws.distance_um) * T(1e-6f);
+    const T window_J = static_cast<T>(ws.energy_mJ) * T(1e-3f);
+    const T window_model_J = static_cast<T>(ws.model_energy_mJ) * T(1e-3f);
+    const T window_heater_J = static_cast<T>(ws.heater_mJ) * T(1e-3f);
+    const T window_aux_J = static_cast<T>(ws.aux_mJ) * T(1e-3f);
+    const T window_s = static_cast<T>(ws.time_ms) * T(1e-3f);
+    const bool have_trip = trip_m >= kMinDistance_m;
+    const bool have_window = window_m >= kMinDistance_m;
+    const bool have_time = have_window && window_s > T(1);
+    const T trip_rate_total = have_trip ? clamp(in.trip_J / trip_m) : T(0);
+    const T window_rate_total = have_window ? clamp(window_J / window_m) : T(0);
+    // Base rates: without the battery heater's energy (it is predicted on its own below).
+    const T trip_rate = have_trip ? clamp((in.trip_J - in.trip_heater_J) / trip_m) : T(0);
+    const T v_mean = in.trip_s > T(1) ? numerics::max(trip_m / in.trip_s, T(0.5f)) : T(0.5f);
+    T window_rate = T(0);
+    if (have_time && have_trip) {
+      const T aux_W = numerics::max(window_aux_J - window_heater_J, T(0)) / window_s;
+      window_rate = clamp((window_J - window_aux_J) / window_m + aux_W / v_mean);
+    } else if (have_window) {
+      window_rate = clamp((window_J - window_heater_J) / window_m);
+    }
+
+    // The model's rate for the road ahead: the route look-ahead, else the model over the
+    // window's road, else the configured default.
+    T model_rate = default_rate_;
+    if (in.route_valid && in.route_distance_m > kMinDistance_m) {
+      model_rate = in.route_consumption_J_m;
+    } else if (have_window) {
+      model_rate = window_model_J / window_m;
+    }
+    model_rate = clamp(model_rate);
+
+    // Measured: trip and window; it takes over from the model as the trip grows.
+    T measured = T(0);
+    if (have_trip && have_window) {
+      measured = trip_weight_ * trip_rate + (T(1) - trip_weight_) * window_rate;
+    } else if (have_trip) {
+      measured = trip_rate;
+    }
+    const T w = have_trip ? weight_max_ * numerics::clamp(trip_m * inv_ramp_m_, T(0), T(1)) : T(0);
+    const T blended = clamp(w * measured + (T(1) - w) * model_rate);
+
+    // Regen the BMS charge limit clips now (J/m), expected back as the SoC falls.
+    T clip = T(0);
+    T k = T(1);
+    if (have_window) {
+      const T regen_J = static_cast<T>(ws.regen_mJ) * T(1e-3f);
+      const T m_limit_J = static_cast<T>(ws.model_regen_limit_mJ) * T(1e-3f);
+      const T m_free_J = static_cast<T>(ws.model_regen_free_mJ) * T(1e-3f);
+      if (m_limit_J > clip_min_regen_J_m_ * window_m) {
+        k = numerics::clamp(regen_J / m_limit_J, clip_ratio_min_, clip_ratio_max_);
+      }
+      clip = w * numerics::clamp(k * (m_free_J - m_limit_J) / window_m, T(0), T(0.5f) * blended);
+    }
+    const T soc_now = in.soc;
+    const T usable_J = pack_.usable_J(soc_now, in.capacity_As);
+    const T soc_free = numerics::min(numerics::max(free_soc_, pack_.reserve_soc()), soc_now);
+    const T above_J = pack_.between_J(soc_free, soc_now, in.capacity_As);
+    const T below_J = usable_J - above_J;
+    const auto range_of = [&](T above, T below, T extra) {
+      return above / numerics::max(blended + extra - T(0.5f) * clip, lo_) +
+             below / numerics::max(blended + extra - clip, lo_);
+    };
+
+    // Battery heater: its cycles' mean power (0 until both slopes are known, or before any
+    // cooling the pack's heat loss while heating), as time energy at the trip's mean speed.
+    const HeaterState<T>& h = in.heater;
+    T heater_J = T(0);
+    T cycle_W = T(0);
+    const T rise = h.on && h.rise_prev_C_s > T(0) ? h.rise_prev_C_s : h.rise_C_s;
+    if (rise > T(0) && h.fall_C_s > T(0)) {
+      cycle_W = heater_W_ * h.fall_C_s / (rise + h.fall_C_s);
+    } else if (h.on && rise > T(0) && heat_capacity_J_K_ > T(0)) {
+      cycle_W = numerics::clamp(heater_W_ - heat_capacity_J_K_ * rise, T(0), heater_W_);
+    }
+    const T cycle_rate = have_time ? cycle_W / v_mean : T(0);
+    T range_m = range_of(above_J, below_J, cycle_rate);
+    if (h.on && have_time) {
+      // While on: its remaining energy is spent first (above free_soc, then below); if the
+      // range at the base rate lasts less than the heater's time, it runs over all of it.
+      // The slope: the ring's, at least the previous phase's (a new phase starts cooling).
+      bool finite = false;
+      const T slope = numerics::max(h.slope_C_s, h.rise_prev_C_s);
+      if (slope >= heater_min_rise_C_s_ && slope > T(0)) {
+        const T t_h = numerics::max(heater_off_C_ - h.temp_C, T(0)) / slope;
+        heater_J = heater_W_ * t_h;
+        const T above2 = numerics::max(above_J - heater_J, T(0));
+        const T below2 = numerics::max(below_J - numerics::max(heater_J - above_J, T(0)), T(0));
+        const T r = range_of(above2, below2, cycle_rate);
+        finite = r >= t_h * v_mean;
+        if (finite) range_m = r;
+      }
+      if (!finite) {
+        heater_J = T(0);
+        range_m = range_of(above_J, below_J, heater_W_ / v_mean);
+      }
+    }
+    // The expected rate over the remaining range (= usable / range).
+    const T expected = range_m > T(1) ? clamp(usable_J / range_m) : numerics::max(blended - clip, lo_);
+
+    // Band: consumption spread u and the SoC's stated uncertainty.
+    T u = band_min_rate_;
+    if (have_trip && have_window) u = numerics::max(u, numerics::abs(window_rate - trip_rate) / expected);
+    if (have_trip) u = numerics::max(u, (T(1) - w) * numerics::abs(model_rate - measured) / expected);
+    if (!have_trip) u = numerics::max(u, band_no_trip_rate_);
+    u = numerics::max(u, band_clip_share_ * clip / expected);
+    const T cycle_J = cycle_rate * range_m;
+    if (usable_J > T(1)) u += band_heater_share_ * (heater_J + cycle_J) / usable_J;
+    const T rate_max = numerics::min(expected * (T(1) + u), hi_);
+    const T rate_min = numerics::max(expected * (T(1) - u), lo_);
+    const T du = in.soc_uncertainty;
+
+    RangePrediction<T> o;
+    o.trip_kWh_per_km = have_trip ? trip_rate_total / kJm_per_kWh_km : T(0);
+    o.window_kWh_per_km = have_window ? window_rate_total / kJm_per_kWh_km : T(0);
+    o.model_kWh_per_km = model_rate / kJm_per_kWh_km;
+    o.expected_kWh_per_km = expected / kJm_per_kWh_km;
+    o.regen_clipped_kWh_per_km = clip / kJm_per_kWh_km;
+    o.regen_clip_ratio = k;
+    o.heater_remaining_kWh = heater_J / kJ_per_kWh;
+    o.heater_cycle_kW = cycle_W * T(1e-3f);
+    o.usable_kWh = usable_J / kJ_per_kWh;
+    o.range_km = usable_J / expected * T(1e-3f);
+    o.range_low_km = pack_.usable_J(soc_now - du, in.capacity_As) / rate_max * T(1e-3f);
+    o.range_high_km = pack_.usable_J(soc_now + du, in.capacity_As) / rate_min * T(1e-3f);
+    return o;
+  }
+
+  const PackEnergy<T>& pack() const { return pack_; }
+
+ private:
+  static constexpr T from(double v) { return numerics::from_double<T>(v); }
+  T clamp(T rate) const { return numerics::clamp(rate, lo_, hi_); }
+
+  PackEnergy<T> pack_;
+  T lo_;
+  T hi_;
+  T default_rate_;
+  T inv_ramp_m_;
+  T weight_max_;
+  T trip_weight_;
+  T clip_min_regen_J_m_;
+  T clip_ratio_min_;
+  T clip_ratio_max_;
+  T free_soc_;
+  T heater_W_;
+  T heater_off_C_;
+  T heater_min_rise_C_s_;
+  T heat_capacity_J_K_;
+  T band_min_rate_;
+  T band_no_trip_rate_;
+  T band_clip_share_;
+  T band_heater_share_;
+};
+
+}  // namespace busrange::estimator

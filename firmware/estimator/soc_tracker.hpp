@@ -1,0 +1,187 @@
+// SocTracker: the state of charge.
+//  - Coulomb count: the counted current in an integer counter (numerics::CoulombCounter);
+//    the model's current in a second one from the same start (soc_model).
+//  - Rest blend: rested = |I| < rest.current_A for rest.time_s with measured I and V; then the
+//    SoC is pulled towards OCV^-1(V + R0 I) by a first-order blend (rest.ocv_blend_tau_s): a
+//    tick moves at most dt/(tau+dt) of the error. The OCV table is one 25 degC curve: not used
+//    with a measured pack temperature outside [rest.min_temp_C, rest.max_temp_C].
+//  - Power-up: from the NV record; after a rested key-off (>= rest.time_s), the first tick
+//    with |I| < soc.power_up_current_A sets the SoC from OCV at once (nothing shown yet). No
+//    record: the first measured voltage sets it; one from the (coarse) link voltage is set
+//    again from the first pack-meter sample within soc.init_refine_s while |I| stays below
+//    soc.init_refine_current_A.
+//  - Stated uncertainty: soc.uncertainty_ocv + the current sensor's datasheet drift since
+//    the last OCV point (offset + gain x |I|, integrated, / capacity), forgotten by the blend.
+// Each OCV point (rest start, power-up snap) is returned as an anchor for the capacity
+// learner; set_capacity() rescales the counters when it changes.
+#pragma once
+
+#include <cstdint>
+
+#include "firmware/estimator/config.hpp"
+#include "firmware/estimator/integral.hpp"
+#include "firmware/numerics/coulomb_counter.hpp"
+#include "firmware/numerics/lookup_table.hpp"
+#include "firmware/numerics/scalar.hpp"
+#include "firmware/vehicle/vehicle_params.hpp"
+
+namespace busrange::estimator {
+
+// What the tracker sees in one tick (the estimator picks the sources).
+template <typename T>
+struct SocMeasurement {
+  T current_A = T(0);            // the counted current (battery sensor, inverters or model)
+  bool current_measured = false; // a sensor's, not the model's
+  T ocv_voltage_V = T(0);        // the pack meter's where usable, else the link voltage
+  bool ocv_voltage_measured = false;
+  bool pack_meter_usable = false;
+  bool pack_meter_accepted = false;  // a pack-meter sample arrived this tick
+  T pack_meter_V = T(0);
+  bool temp_ok = true;           // no pack temperature, or inside the OCV table's range
+};
+
+template <typename T>
+class SocTracker {
+ public:
+  using PackOcv = numerics::Table1D<T, kOcvTableCapacity>;
+
+  SocTracker(const VehicleParams& p, const SocConfig& s, const RestConfig& r, const PackOcv& pack_ocv)
+      : pack_ocv_(pack_ocv),
+        r0_ohm_(numerics::from_double<T>(p.r_discharge_ohm)),
+        capacity_As_(numerics::from_double<T>(p.capacity_As())),
+        power_up_current_A_(numerics::from_double<T>(s.power_up_current_A)),
+        init_refine_s_(numerics::from_double<T>(s.init_refine_s)),
+        init_refine_current_A_(numerics::from_double<T>(s.init_refine_current_A)),
+        uncertainty_ocv_(numerics::from_double<T>(s.uncertainty_ocv)),
+        sensor_offset_A_(numerics::from_double<T>(s.current_sensor_offset_A)),
+        sensor_gain_(numerics::from_double<T>(s.current_sensor_gain)),
+        rest_current_A_(numerics::from_double<T>(r.current_A)),
+        rest_time_s_(numerics::from_double<T>(r.time_s)),
+        blend_tau_s_(numerics::from_double<T>(r.ocv_blend_tau_s)),
+        rest_time_d_(r.time_s),
+        soc_(p.capacity_As(), s.initial_soc),
+        model_(p.capacity_As(), s.initial_soc) {}
+
+  // Power-up from the NV record (soc in [0, 1]) after `off_time_s` off.
+  void restore(double soc, T capacity_As, double off_time_s) {
+    capacity_As_ = capacity_As;
+    soc_ = numerics::CoulombCounter<T>::from_scalar(capacity_As, numerics::from_double<T>(soc));
+    model_ = soc_;
+    known_ = true;
+    power_up_snap_ = off_time_s >= rest_time_d_;
+  }
+
+  // The SoC from OCV of V + R0 I (the table's inverse).
+  T ocv_soc(T voltage_V, T current_A) const { return pack_ocv_.inverse(voltage_V + r0_ohm_ * current_A); }
+
+  // Counting, each tick: the first measured voltage, its refinement, the Coulomb count and
+  // the drift; the model's own count.
+  void count(const SocMeasurement<T>& m, T model_current_A, T dt) {
+    if (!known_ && m.ocv_voltage_measured && m.current_measured) {
+      set_from_ocv(ocv_soc(m.ocv_voltage_V, m.current_A), m.pack_meter_usable);
+      known_ = true;
+    } else if (refine_pending_) {
+      since_init_s_ += dt;
+      if (!(since_init_s_ <= init_refine_s_) || !(numerics::abs(m.current_A) < init_refine_current_A_)) {
+        refine_pending_ = false;
+      } else if (m.pack_meter_accepted && m.current_measured) {
+        set_from_ocv(ocv_soc(m.pack_meter_V, m.current_A), true);
+      }
+    }
+    if (known_) {
+      static_cast<void>(soc_.add(m.current_A, dt));  // clamped at 0 and 1: nothing to report
+      drift_As_.add(sensor_offset_A_ + sensor_gain_ * numerics::abs(m.current_A), dt);
+    }
+    static_cast<void>(model_.add(model_current_A, dt));  // clamped at 0 and 1 likewise
+  }
+
+  // The rest correction, each tick after count(). Returns the SoC of an OCV anchor for the
+  // capacity learner (the start of a rest, a power-up snap), else a negative value.
+  T rest(const SocMeasurement<T>& m, T dt) {
+    correcting_ = false;
+    T anchor = T(-1);
+    if (!m.current_measured || !m.ocv_voltage_measured) {
+      rest_s_ = T(0);
+      resting_ = false;
+      return anchor;
+    }
+    const T abs_i = numerics::abs(m.current_A);
+    const T soc_ocv = ocv_soc(m.ocv_voltage_V, m.current_A);
+    if (power_up_snap_) {
+      // The first measurement after a rested key-off: set, do not blend.
+      power_up_snap_ = false;
+      if (abs_i < power_up_current_A_ && m.temp_ok) {
+        set_from_ocv(soc_ocv, m.pack_meter_usable);
+        anchor = soc_ocv;
+        correcting_ = true;
+      }
+    }
+    if (!(abs_i < rest_current_A_)) {
+      rest_s_ = T(0);
+      resting_ = false;
+      return anchor;
+    }
+    rest_s_ = numerics::min(rest_s_ + dt, T(1.0e6f));
+    if (!rested() || !m.temp_ok) return anchor;
+    if (!resting_) {
+      resting_ = true;
+      anchor = soc_ocv;
+    }
+    const T soc = soc_.soc();
+    const T alpha = dt / (blend_tau_s_ + dt);
+    soc_.set_soc_scalar(soc + alpha * (soc_ocv - soc));
+    // The blend forgets the drift at its own rate.
+    drift_As_.add_counts(-static_cast<std::int64_t>(alpha * static_cast<T>(drift_As_.counts())));
+    correcting_ = true;
+    return anchor;
+  }
+
+  // The capacity changed (capacity learner): the counters keep their SoC.
+  void set_capacity(T capacity_As) {
+    capacity_As_ = capacity_As;
+    soc_ = numerics::CoulombCounter<T>::from_scalar(capacity_As, soc_.soc());
+    model_ = numerics::CoulombCounter<T>::from_scalar(capacity_As, model_.soc());
+  }
+
+  bool known() const { return known_; }
+  T soc() const { return soc_.soc(); }
+  T soc_model() const { return model_.soc(); }
+  T uncertainty() const { return uncertainty_ocv_ + drift_As_.value() / capacity_As_; }
+  bool rested() const { return rest_s_ >= rest_time_s_; }
+  bool correcting() const { return correcting_; }
+
+ private:
+  void set_from_ocv(T soc_ocv, bool precise) {
+    soc_.set_soc_scalar(soc_ocv);
+    model_.set_soc_scalar(soc_ocv);
+    drift_As_.reset();
+    refine_pending_ = !precise;
+    since_init_s_ = T(0);
+  }
+
+  PackOcv pack_ocv_;
+  T r0_ohm_;
+  T capacity_As_;
+  T power_up_current_A_;
+  T init_refine_s_;
+  T init_refine_current_A_;
+  T uncertainty_ocv_;
+  T sensor_offset_A_;
+  T sensor_gain_;
+  T rest_current_A_;
+  T rest_time_s_;
+  T blend_tau_s_;
+  double rest_time_d_;  // power-up only
+  numerics::CoulombCounter<T> soc_;
+  numerics::CoulombCounter<T> model_;
+  bool known_ = false;  // false: the first voltage sets it
+  bool power_up_snap_ = false;
+  bool refine_pending_ = false;
+  T since_init_s_ = T(0);
+  Integral<T> drift_As_{numerics::CoulombCounter<T>::kUnit_As};  // current-sensor drift since the OCV
+  T rest_s_ = T(0);
+  bool resting_ = false;
+  bool correcting_ = false;
+};
+
+}  // namespace busrange::estimator

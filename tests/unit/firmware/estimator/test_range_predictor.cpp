@@ -1,0 +1,137 @@
+// RangePredictor: the pure function, by hand, on its own inputs (no estimator around it and
+// no sanitize after it: the band order and finiteness here are the predictor's own).
+#include "firmware/estimator/range_predictor.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+
+namespace busrange::estimator {
+namespace {
+
+const double kCapacityAs = kXcelsiorCharge40.capacity_As();
+
+// Usable energy from the OCV table, by trapezoids on a fine grid (independent of PackEnergy).
+double by_hand_J(double soc_low, double soc_high) {
+  double e = 0;
+  const int n = 20000;
+  for (int i = 0; i < n; ++i) {
+    const double a = soc_low + (soc_high - soc_low) * i / n, b = soc_low + (soc_high - soc_low) * (i + 1) / n;
+    e += 0.5 * (kXcelsiorCharge40.pack_ocv_V(a) + kXcelsiorCharge40.pack_ocv_V(b)) * (b - a);
+  }
+  return e * kCapacityAs;
+}
+
+// A drive of `trip_m` at `rate_J_m`, all in the window, at 10 m/s; the model's rate `model_J_m`.
+RangeInputs<double> drive(double trip_m, double rate_J_m, double model_J_m, double soc = 0.8) {
+  RangeInputs<double> in;
+  in.trip_m = trip_m;
+  in.trip_J = trip_m * rate_J_m;
+  in.trip_s = trip_m / 10.0;
+  in.window.distance_um = static_cast<std::int64_t>(trip_m * 1e6);
+  in.window.energy_mJ = static_cast<std::int64_t>(trip_m * rate_J_m * 1e3);
+  in.window.model_energy_mJ = static_cast<std::int64_t>(trip_m * model_J_m * 1e3);
+  in.window.time_ms = static_cast<std::int64_t>(trip_m / 10.0 * 1e3);
+  in.soc = soc;
+  in.soc_uncertainty = 0.01;
+  in.capacity_As = kCapacityAs;
+  return in;
+}
+
+TEST(RangePredictor, MeasuredRateAfterTheRampByHand) {
+  const EstimatorConfig c;
+  const RangePredictor<double> predict(kXcelsiorCharge40, c);
+  const RangePrediction<double> r = predict(drive(20000.0, 5000.0, 4000.0));
+  const double usable = by_hand_J(0.1, 0.8);
+  EXPECT_NEAR(r.usable_kWh, usable / 3.6e6, 1e-3);
+  EXPECT_NEAR(r.expected_kWh_per_km * 3600.0, 5000.0, 1e-3);  // integer mJ and um in the window
+  EXPECT_NEAR(r.range_km, usable / 5000.0 / 1000.0, 1e-3);
+  // Band: u = 3 % (trip and window agree, the model has no weight), SoC +- 1 %.
+  EXPECT_NEAR(r.range_low_km, by_hand_J(0.1, 0.79) / (5000.0 * 1.03) / 1000.0, 1e-3);
+  EXPECT_NEAR(r.range_high_km, by_hand_J(0.1, 0.81) / (5000.0 * 0.97) / 1000.0, 1e-3);
+}
+
+// 2 km of trip: w = 2 / 5 = 0.4 of the measured 6000 J/m, 0.6 of the model's 4000 J/m.
+TEST(RangePredictor, BlendsTheModelOverTheRamp) {
+  const EstimatorConfig c;
+  const RangePredictor<double> predict(kXcelsiorCharge40, c);
+  const RangePrediction<double> r = predict(drive(2000.0, 6000.0, 4000.0));
+  const double expected = 0.4 * 6000.0 + 0.6 * 4000.0;
+  EXPECT_NEAR(r.expected_kWh_per_km * 3600.0, expected, 1e-3);
+  EXPECT_NEAR(r.model_kWh_per_km * 3600.0, 4000.0, 1e-3);
+  EXPECT_NEAR(r.range_km, by_hand_J(0.1, 0.8) / expected / 1000.0, 1e-3);
+  // u = (1 - w) |model - measured| / expected = 0.6 x 2000 / 4800 = 0.25
+  EXPECT_NEAR(r.range_low_km, by_hand_J(0.1, 0.79) / (expected * 1.25) / 1000.0, 1e-3);
+}
+
+TEST(RangePredictor, BeforeAnyDistanceTheDefaultRateAndAWideBand) {
+  const EstimatorConfig c;
+  const RangePredictor<double> predict(kXcelsiorCharge40, c);
+  const RangePrediction<double> r = predict(drive(0.0, 0.0, 0.0));
+  EXPECT_NEAR(r.expected_kWh_per_km * 3600.0, c.window.default_consumption_J_m, 1e-9);
+  EXPECT_NEAR(r.range_low_km, by_hand_J(0.1, 0.79) / (4320.0 * 1.3) / 1000.0, 1e-3);
+}
+
+// All of the model's regen clipped (limit 0: k = 1): clip = its regen per metre, half of it
+// above free_soc and all of it below come back.
+TEST(RangePredictor, ClippedRegenComesBackBelowTheFreeSoc) {
+  const EstimatorConfig c;
+  const RangePredictor<double> predict(kXcelsiorCharge40, c);
+  RangeInputs<double> in = drive(20000.0, 5000.0, 4000.0, 0.9);
+  in.window.model_regen_free_mJ = static_cast<std::int64_t>(20000.0 * 600.0 * 1e3);  // 600 J/m
+  const RangePrediction<double> r = predict(in);
+  EXPECT_NEAR(r.regen_clipped_kWh_per_km * 3600.0, 600.0, 1e-3);
+  const double f = c.regen_clip.free_soc;
+  const double range_m = by_hand_J(f, 0.9) / (5000.0 - 300.0) + by_hand_J(0.1, f) / (5000.0 - 600.0);
+  EXPECT_NEAR(r.range_km, range_m / 1000.0, 1e-3);
+}
+
+// Whatever the inputs, the predictor's own band holds its range and everything is finite:
+// 20,000 pseudo-random input sets (PCG-style LCG, fixed seed), float.
+TEST(RangePredictor, BandHoldsTheRangeBeforeAnySanitize) {
+  const RangePredictor<float> predict(kXcelsiorCharge40, EstimatorConfig{});
+  std::uint64_t x = 12345;
+  const auto uniform = [&x](double lo, double hi) {
+    x = x * 6364136223846793005ull + 1442695040888963407ull;
+    return lo + (hi - lo) * static_cast<double>(x >> 11) / 9007199254740992.0;
+  };
+  for (int k = 0; k < 20000; ++k) {
+    RangeInputs<float> in;
+    in.trip_m = static_cast<float>(uniform(0, 3e5));
+    in.trip_J = static_cast<float>(in.trip_m * uniform(-2000, 20000));
+    in.trip_heater_J = static_cast<float>(uniform(0, 0.2) * std::fabs(in.trip_J));
+    in.trip_s = static_cast<float>(uniform(0, 4e4));
+    const double wm = uniform(0, 2.1e4);
+    in.window.distance_um = static_cast<std::int64_t>(wm * 1e6);
+    in.window.energy_mJ = static_cast<std::int64_t>(wm * uniform(-2000, 20000) * 1e3);
+    in.window.model_energy_mJ = static_cast<std::int64_t>(wm * uniform(0, 8000) * 1e3);
+    in.window.aux_mJ = static_cast<std::int64_t>(wm * uniform(0, 3000) * 1e3);
+    in.window.heater_mJ = static_cast<std::int64_t>(wm * uniform(0, 500) * 1e3);
+    in.window.regen_mJ = static_cast<std::int64_t>(wm * uniform(0, 1000) * 1e3);
+    in.window.model_regen_limit_mJ = static_cast<std::int64_t>(wm * uniform(0, 1000) * 1e3);
+    in.window.model_regen_free_mJ = in.window.model_regen_limit_mJ + static_cast<std::int64_t>(wm * uniform(0, 1000) * 1e3);
+    in.window.time_ms = static_cast<std::int64_t>(uniform(0, 4e3) * 1e3);
+    in.route_valid = uniform(0, 1) < 0.3;
+    in.route_distance_m = static_cast<float>(uniform(0, 3e4));
+    in.route_consumption_J_m = static_cast<float>(uniform(-1000, 9000));
+    in.soc = static_cast<float>(uniform(-0.05, 1.05));
+    in.soc_uncertainty = static_cast<float>(uniform(0, 0.05));
+    in.capacity_As = static_cast<float>(kCapacityAs * uniform(0.7, 1.05));
+    in.heater.on = uniform(0, 1) < 0.3;
+    in.heater.temp_C = static_cast<float>(uniform(-20, 15));
+    in.heater.slope_C_s = static_cast<float>(uniform(-2e-3, 3e-3));
+    in.heater.rise_C_s = static_cast<float>(uniform(0, 3e-3));
+    in.heater.rise_prev_C_s = uniform(0, 1) < 0.5 ? 0.0f : static_cast<float>(uniform(0, 3e-3));
+    in.heater.fall_C_s = uniform(0, 1) < 0.5 ? 0.0f : static_cast<float>(uniform(0, 1e-3));
+    const RangePrediction<float> r = predict(in);
+    ASSERT_TRUE(std::isfinite(r.range_km) && std::isfinite(r.range_low_km) && std::isfinite(r.range_high_km)) << k;
+    ASSERT_TRUE(std::isfinite(r.expected_kWh_per_km) && std::isfinite(r.usable_kWh)) << k;
+    ASSERT_LE(r.range_low_km, r.range_km * (1 + 1e-6f)) << k;
+    ASSERT_GE(r.range_high_km, r.range_km * (1 - 1e-6f)) << k;
+    ASSERT_GE(r.range_km, 0.0f) << k;
+  }
+}
+
+}  // namespace
+}  // namespace busrange::estimator
