@@ -1,0 +1,3 @@
+add_executable(test_sim_metrics test_metrics.cpp)
+target_link_libraries(test_sim_metrics PRIVATE busrange_sim_metrics busrange_host_warnings GTest::gtest_main)
+gtest_discover_tests(test_sim_metrics)
