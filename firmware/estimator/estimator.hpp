@@ -52,7 +52,7 @@
 
 namespace busrange::estimator {
 
-template <typename T, typename Regen = model::RegenEfficiencyTable<T>>
+template <typename T, typename Regen = model::RegenBlock<T>>
 class Estimator {
  public:
   static constexpr double kMaxDt_s = FaultHandler<T>::kMaxDt_s;

@@ -19,7 +19,7 @@
 // power is positive when it flows from the battery towards the road.
 //
 // Template parameters: the scalar T (double, float; see numerics/scalar.hpp) and the
-// regen block (regen.hpp): the efficiency table now, a network later.
+// regen block: RegenBlock (regen_block.hpp), the efficiency table or a network, chosen at run time.
 #pragma once
 
 #include <cstdint>
@@ -28,7 +28,7 @@
 #include "firmware/model/driveline.hpp"
 #include "firmware/model/electric_machine.hpp"
 #include "firmware/model/model_flags.hpp"
-#include "firmware/model/regen.hpp"
+#include "firmware/model/regen_block.hpp"
 #include "firmware/model/road_load.hpp"
 #include "firmware/numerics/scalar.hpp"
 #include "firmware/vehicle/vehicle_params.hpp"
@@ -42,6 +42,7 @@ struct ModelInputs {
   T grade = T(0);         // rise/run
   T wind_m_s = T(0);      // along the direction of travel
   T aux_power_W = T(0);   // auxiliaries at the DC link
+  T battery_temperature_C = T(25);  // for a regen block that uses it (the network's extended inputs)
 };
 
 template <typename T>
@@ -80,7 +81,7 @@ struct ModelOutputs {
   std::uint16_t flags;
 };
 
-template <typename T, typename Regen = RegenEfficiencyTable<T>>
+template <typename T, typename Regen = RegenBlock<T>>
 class BusModel {
  public:
   explicit BusModel(const VehicleParams& p) : BusModel(p, Regen(p)) {}
@@ -93,52 +94,33 @@ class BusModel {
         inverter_efficiency_(numerics::from_double<T>(p.inverter_efficiency)),
         inv_inverter_efficiency_(numerics::from_double<T>(1.0 / p.inverter_efficiency)) {}
 
-  ModelOutputs<T> step(const ModelInputs<T>& in, T soc) const {
-    ModelOutputs<T> out{};
-    std::uint16_t flags = 0;
-    T v = in.speed_m_s;
-    T a = in.accel_m_s2;
-    T grade = in.grade;
-    T wind = in.wind_m_s;
-    T aux = in.aux_power_W;
-    if (!(v >= T(0))) { v = T(0); flags |= kInputInvalid; }  // negative or NaN
-    if (!(a == a)) { a = T(0); flags |= kInputInvalid; }
-    if (!(grade == grade)) { grade = T(0); flags |= kInputInvalid; }
-    if (!(wind == wind)) { wind = T(0); flags |= kInputInvalid; }
-    if (!(aux >= T(0))) { aux = T(0); flags |= kInputInvalid; }
-    if (!(soc >= T(0) && soc <= T(1))) { soc = numerics::clamp(soc, T(0), T(1)); flags |= kInputInvalid; }
+  // The regen block's inputs for this request, exactly as step() first passes them (before
+  // any charge-limit scaling): what `busrange extract` computes for training, so that the
+  // network sees at run time what it learnt from. `in_regen` is false where the motor
+  // does not brake (traction, standstill); the inputs are then those of no regen.
+  RegenInputs<T> regen_inputs(const ModelInputs<T>& in, T soc, bool* in_regen = nullptr) const {
+    const OperatingPoint op = operating_point(in, soc);
+    if (in_regen != nullptr) *in_regen = op.motor_torque < T(0);
+    return regen_inputs_at(op);
+  }
 
+  ModelOutputs<T> step(const ModelInputs<T>& in, T soc_in) const {
+    ModelOutputs<T> out{};
+    const OperatingPoint op = operating_point(in, soc_in);
+    std::uint16_t flags = op.flags;
+    T a = op.accel;
+    const T v = op.speed;
+    const T aux = op.aux_power_W;
+    const T soc = op.soc;
+    const RoadLoadForces<T>& f = op.forces;
+    const T force_req = op.force_req;
+    const T motor_speed = op.motor_speed;
+    const T wheel_speed = op.wheel_speed;
     const T v_oc = battery_.ocv_V(soc);
     const BatteryLimits<T> lim = battery_.limits_at_ocv(v_oc);
-
-    // Eq. 1-3. A bus at rest that is not pulling away is held by its brakes.
-    RoadLoadForces<T> f = road_.forces(v, a, grade, wind);
-    T force_req = f.total();
-    if (!(v > T(0)) && !(a > T(0))) {
-      force_req = T(0);
-      a = T(0);
-      f = RoadLoadForces<T>{T(0), T(0), T(0), T(0)};
-    }
+    T motor_torque = op.motor_torque;
+    bool limited = op.torque_limited;  // the motor delivers less than the request
     out.requested_wheel_force_N = force_req;
-
-    // Eq. 4-9: the motor's operating point for this force.
-    const T wheel_speed = driveline_.wheel_speed_rad_s(v);
-    const T motor_speed = driveline_.motor_speed_rad_s(wheel_speed);
-    T motor_torque = driveline_.motor_torque_Nm(driveline_.wheel_torque_Nm(force_req));
-
-    // Envelope (Figure 5), both directions.
-    const T torque_max = machine_.max_torque_Nm(motor_speed);
-    if (machine_.over_speed(motor_speed)) flags |= kOverSpeed;
-    bool limited = false;  // the motor delivers less than the request
-    if (motor_torque > torque_max) {
-      motor_torque = torque_max;
-      flags |= kTorqueLimited;
-      limited = true;
-    } else if (motor_torque < -torque_max) {
-      motor_torque = -torque_max;
-      flags |= kTorqueLimited;
-      limited = true;
-    }
 
     // Eq. 10-12 down to the battery, clamped by its limits (eq. 14-16).
     T mech = motor_torque * motor_speed;
@@ -157,8 +139,7 @@ class BusModel {
         limited = true;
       }
     } else {
-      RegenInputs<T> r{motor_torque, motor_speed,
-                       machine_.willans_efficiency(-motor_torque, motor_speed), soc};
+      RegenInputs<T> r = regen_inputs_at(op);
       em = regen_.electric_power_W(r);
       if (!(em <= T(0))) em = T(0);  // a regen block never makes the machine motor
       const T p_batt = em * inverter_efficiency_ + aux;
@@ -232,6 +213,81 @@ class BusModel {
   const Regen& regen() const { return regen_; }
 
  private:
+  // The request after input checks, down to the motor's operating point (eq. 1-9 and the
+  // envelope): shared by step() and regen_inputs().
+  struct OperatingPoint {
+    T speed, accel, aux_power_W, soc, battery_temperature_C;
+    RoadLoadForces<T> forces;
+    T force_req, wheel_speed, motor_speed, motor_torque;
+    bool torque_limited;
+    std::uint16_t flags;
+  };
+
+  OperatingPoint operating_point(const ModelInputs<T>& in, T soc) const {
+    OperatingPoint op{};
+    std::uint16_t flags = 0;
+    T v = in.speed_m_s;
+    T a = in.accel_m_s2;
+    T grade = in.grade;
+    T wind = in.wind_m_s;
+    T aux = in.aux_power_W;
+    T temp = in.battery_temperature_C;
+    if (!(v >= T(0))) { v = T(0); flags |= kInputInvalid; }  // negative or NaN
+    if (!(a == a)) { a = T(0); flags |= kInputInvalid; }
+    if (!(grade == grade)) { grade = T(0); flags |= kInputInvalid; }
+    if (!(wind == wind)) { wind = T(0); flags |= kInputInvalid; }
+    if (!(aux >= T(0))) { aux = T(0); flags |= kInputInvalid; }
+    if (!(temp == temp)) { temp = T(25); flags |= kInputInvalid; }
+    if (!(soc >= T(0) && soc <= T(1))) { soc = numerics::clamp(soc, T(0), T(1)); flags |= kInputInvalid; }
+
+    // Eq. 1-3. A bus at rest that is not pulling away is held by its brakes.
+    RoadLoadForces<T> f = road_.forces(v, a, grade, wind);
+    T force_req = f.total();
+    if (!(v > T(0)) && !(a > T(0))) {
+      force_req = T(0);
+      a = T(0);
+      f = RoadLoadForces<T>{T(0), T(0), T(0), T(0)};
+    }
+
+    // Eq. 4-9: the motor's operating point for this force.
+    const T wheel_speed = driveline_.wheel_speed_rad_s(v);
+    const T motor_speed = driveline_.motor_speed_rad_s(wheel_speed);
+    T motor_torque = driveline_.motor_torque_Nm(driveline_.wheel_torque_Nm(force_req));
+
+    // Envelope (Figure 5), both directions.
+    const T torque_max = machine_.max_torque_Nm(motor_speed);
+    if (machine_.over_speed(motor_speed)) flags |= kOverSpeed;
+    bool limited = false;
+    if (motor_torque > torque_max) {
+      motor_torque = torque_max;
+      flags |= kTorqueLimited;
+      limited = true;
+    } else if (motor_torque < -torque_max) {
+      motor_torque = -torque_max;
+      flags |= kTorqueLimited;
+      limited = true;
+    }
+    op.speed = v;
+    op.accel = a;
+    op.aux_power_W = aux;
+    op.soc = soc;
+    op.battery_temperature_C = temp;
+    op.forces = f;
+    op.force_req = force_req;
+    op.wheel_speed = wheel_speed;
+    op.motor_speed = motor_speed;
+    op.motor_torque = motor_torque;
+    op.torque_limited = limited;
+    op.flags = flags;
+    return op;
+  }
+
+  RegenInputs<T> regen_inputs_at(const OperatingPoint& op) const {
+    const T torque = op.motor_torque < T(0) ? op.motor_torque : T(0);
+    return RegenInputs<T>{torque, op.motor_speed, machine_.willans_efficiency(-torque, op.motor_speed), op.soc,
+                          op.battery_temperature_C};
+  }
+
   RoadLoad<T> road_;
   Driveline<T> driveline_;
   ElectricMachine<T> machine_;

@@ -20,6 +20,7 @@ struct RegenInputs {
   T motor_speed_rad_s;    // > 0
   T willans_efficiency;   // eta_EM of the Willans line at |torque|, speed
   T soc;                  // 0..1
+  T battery_temperature_C = T(25);  // a network with the extended inputs may use it
 };
 
 // The analytical model's regen: P_EM = eta_regen(SoC) * T omega (eq. 10, 11).
