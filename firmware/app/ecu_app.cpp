@@ -97,10 +97,10 @@ EcuApp::EcuApp(const VehicleParams& params, hal::CanBus& can, hal::NvStorage& nv
     : EcuApp(params, estimator::EstimatorConfig{}, can, nv, ConfigSource::kBuiltIn) {}
 
 EcuApp::EcuApp(const VehicleParams& params, const estimator::EstimatorConfig& config, hal::CanBus& can,
-               hal::NvStorage& nv, ConfigSource source)
+               hal::NvStorage& nv, ConfigSource source, model::RegenNetworkRef<Scalar> network)
     : bus_(can),
       nv_(nv),
-      estimator_(params, dbc_estimator_config(config)),
+      estimator_(params, dbc_estimator_config(config), model::RegenBlock<Scalar>(params, network)),
       param_hash_(estimator::loaded_hash(params, dbc_estimator_config(config))),
       config_source_(source) {}
 

@@ -53,9 +53,11 @@ class EcuApp {
   // `params` and the built-in estimator defaults (EstimatorConfig{}).
   EcuApp(const VehicleParams& params, hal::CanBus& bus, hal::NvStorage& nv);
   // `config` as loaded (its cycle times are set from the DBC here). Est_Version carries
-  // loaded_hash(params, that configuration).
+  // loaded_hash(params, that configuration). `network`: the regen block's network (PIML),
+  // which must outlive the app; none (the default) runs the vehicle's table (PBM).
   EcuApp(const VehicleParams& params, const estimator::EstimatorConfig& config, hal::CanBus& bus,
-         hal::NvStorage& nv, ConfigSource source = ConfigSource::kFile);
+         hal::NvStorage& nv, ConfigSource source = ConfigSource::kFile,
+         model::RegenNetworkRef<Scalar> network = {});
 
   // Power-up: restores the stored record (off time from its stamp to `now_us`, the
   // clock must then be the one that stamped it). Returns: kOk; kNotFound (nothing

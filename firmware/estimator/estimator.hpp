@@ -163,12 +163,15 @@ class Estimator {
   model::ModelOutputs<T> run_model(const SpeedTracker<T>& speed) {
     const SignalMonitor<T>& voltage = monitor(Signal::kBatteryVoltage);
     const SignalMonitor<T>& aux = monitor(Signal::kAuxInverterCurrent);
+    const SignalMonitor<T>& temp = monitor(Signal::kBatteryTemperature);
     const T soc = soc_.soc();
     const T v_link = voltage.usable() ? voltage.value() : bus_.battery().ocv_V(soc);
     model::ModelInputs<T> mi;
     mi.speed_m_s = speed.model_speed();
     mi.accel_m_s2 = speed.accel();
     mi.aux_power_W = aux.usable() ? numerics::max(aux.value() * v_link, T(0)) : default_aux_power_W_;
+    // For a network with the extended inputs; 25 degC (the cells' rating point) when unknown.
+    mi.battery_temperature_C = temp.usable() ? temp.value() : T(25);
     aux_power_W_ = mi.aux_power_W;
     return bus_.step(mi, soc);
   }

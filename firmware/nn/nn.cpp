@@ -1,4 +1,4 @@
-// Instantiates every kernel for the two network sizes the project builds, so that the
+// Instantiates every kernel for the network sizes the project builds, so that the
 // host and the ECU build compile every line of mlp.hpp and quantized.hpp under the
 // core's warnings.
 #include <cstdint>
@@ -18,6 +18,15 @@ template class Mlp<float, RegenThesisShape>;
 template class Mlp<double, RegenThesisShape>;
 template class QuantMlp<std::int8_t, RegenThesisShape>;
 template class QuantMlp<std::int16_t, RegenThesisShape>;
+
+template class Mlp<float, RegenCompactExtendedShape>;
+template class Mlp<double, RegenCompactExtendedShape>;
+template class QuantMlp<std::int8_t, RegenCompactExtendedShape>;
+template class QuantMlp<std::int16_t, RegenCompactExtendedShape>;
+template class Mlp<float, RegenThesisExtendedShape>;
+template class Mlp<double, RegenThesisExtendedShape>;
+template class QuantMlp<std::int8_t, RegenThesisExtendedShape>;
+template class QuantMlp<std::int16_t, RegenThesisExtendedShape>;
 
 static_assert(RegenCompactShape::kMacs == 3 * 16 + 16 * 16 + 16 * 1, "compact MAC count");
 static_assert(RegenThesisShape::kMacs == 3 * 100 + 100 * 250 + 250 * 200 + 200 * 100 + 100 * 1, "thesis MAC count");

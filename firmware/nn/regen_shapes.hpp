@@ -5,7 +5,7 @@
 // travel with the weights, and read P_EM (W, <= 0 in regen) from its one output.
 // T_diff is the motor torque (the machine drives the differential directly) and
 // omega_diff the motor speed. A network that also takes SoC and battery temperature
-// (inputs 4 and 5) is another Shape, with kInputs = 4 or 5; the input order below stays.
+// (inputs 4 and 5) is another Shape, with kInputs = 5; the input order below stays.
 #pragma once
 
 #include <cstddef>
@@ -27,5 +27,9 @@ inline constexpr std::size_t kRegenPowerOutput = 0;  // P_EM (W)
 using RegenCompactShape = Shape<3, 16, 16, 1>;
 // The thesis's network (Table 4): fully connected layers [100, 250, 200, 100].
 using RegenThesisShape = Shape<3, 100, 250, 200, 100, 1>;
+// The same with the extended inputs (theta + SoC + battery temperature): the thesis's
+// inputs cannot see the BMS charge limit, which depends on both.
+using RegenCompactExtendedShape = Shape<5, 16, 16, 1>;
+using RegenThesisExtendedShape = Shape<5, 100, 250, 200, 100, 1>;
 
 }  // namespace busrange::nn

@@ -10,14 +10,16 @@ namespace busrange::sim {
 
 template <typename T>
 SimulationSummary simulate(const DriveCycle& cycle, const VehicleParams& vehicle,
-                           const SimulationOptions& options, const TraceSink& sink) {
-  const model::BusModel<T> bus(vehicle);
+                           const SimulationOptions& options, const TraceSink& sink,
+                           const model::RegenBlock<T>* regen) {
+  const model::BusModel<T> bus(vehicle, regen != nullptr ? *regen : model::RegenBlock<T>(vehicle));
   const model::RoadLoad<double> road(vehicle);  // for the trace miss: the cycle's own demand
   numerics::CoulombCounter<T> charge(vehicle.capacity_As(), options.initial_soc);
 
   SimulationSummary s;
   s.cycle = cycle.name();
   s.scalar = sizeof(T) == sizeof(double) ? "double" : "float";
+  s.regen = bus.regen().mode() == model::RegenMode::kNetwork ? "network" : "table";
   s.initial_soc = static_cast<double>(charge.soc());
   s.min_battery_voltage_V = 1e9;
   s.miss.cycle_distance_m = cycle.distance_m();
@@ -89,13 +91,17 @@ SimulationSummary simulate(const DriveCycle& cycle, const VehicleParams& vehicle
   s.steps = steps;
   s.duration_s = static_cast<double>(steps) * dt;
   s.terminal_soc = static_cast<double>(charge.soc());
+  s.regen_envelope_clamps = bus.regen().counters().envelope_clamps;
+  s.regen_non_finite = bus.regen().counters().non_finite;
   if (steps == 0) s.min_battery_voltage_V = 0;
   return s;
 }
 
 template SimulationSummary simulate<double>(const DriveCycle&, const VehicleParams&,
-                                            const SimulationOptions&, const TraceSink&);
+                                            const SimulationOptions&, const TraceSink&,
+                                            const model::RegenBlock<double>*);
 template SimulationSummary simulate<float>(const DriveCycle&, const VehicleParams&,
-                                           const SimulationOptions&, const TraceSink&);
+                                           const SimulationOptions&, const TraceSink&,
+                                           const model::RegenBlock<float>*);
 
 }  // namespace busrange::sim

@@ -14,6 +14,7 @@
 #include <functional>
 #include <string>
 
+#include "firmware/model/regen_block.hpp"
 #include "firmware/vehicle/vehicle_params.hpp"
 #include "sim/cycles/drive_cycle.hpp"
 
@@ -65,6 +66,7 @@ struct TraceMiss {
 struct SimulationSummary {
   std::string cycle;
   std::string scalar;  // "double" or "float"
+  std::string regen;   // "table" (PBM) or "network" (PIML)
   std::uint64_t steps = 0;
   double duration_s = 0;
   double distance_m = 0;
@@ -76,18 +78,24 @@ struct SimulationSummary {
   EnergyTotals_J energy;
   TraceMiss miss;
   std::uint16_t flags_seen = 0;  // OR of model::ModelFlag over the run
+  std::uint32_t regen_envelope_clamps = 0;  // network outputs held to [T omega, 0]
+  std::uint32_t regen_non_finite = 0;       // network outputs NaN or inf (the table used)
 };
 
 using TraceSink = std::function<void(const TraceRow&)>;
 
-// Runs the cycle. T is double or float (the model's scalar). sink may be empty.
+// Runs the cycle. T is double or float (the model's scalar). sink may be empty. The
+// regen block is the vehicle's table (PBM) unless `regen` gives one (a network: PIML).
 template <typename T>
 SimulationSummary simulate(const DriveCycle& cycle, const VehicleParams& vehicle,
-                           const SimulationOptions& options, const TraceSink& sink = {});
+                           const SimulationOptions& options, const TraceSink& sink = {},
+                           const model::RegenBlock<T>* regen = nullptr);
 
 extern template SimulationSummary simulate<double>(const DriveCycle&, const VehicleParams&,
-                                                   const SimulationOptions&, const TraceSink&);
+                                                   const SimulationOptions&, const TraceSink&,
+                                                   const model::RegenBlock<double>*);
 extern template SimulationSummary simulate<float>(const DriveCycle&, const VehicleParams&,
-                                                  const SimulationOptions&, const TraceSink&);
+                                                  const SimulationOptions&, const TraceSink&,
+                                                  const model::RegenBlock<float>*);
 
 }  // namespace busrange::sim

@@ -20,6 +20,7 @@ add_executable(busrange
 target_link_libraries(busrange PRIVATE
   busrange_cli_log          # log
   busrange_sim_simulate     # simulate
+  busrange_nn_file          # simulate --regen piml --weights
   busrange_sim_config       # vehicle, simulate --vehicle
   busrange_vbus_scenarios   # vbus
   CLI11::CLI11 busrange_host_warnings)

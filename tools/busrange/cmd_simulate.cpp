@@ -13,6 +13,7 @@
 #include "sim/config/vehicle_toml.hpp"
 #include "sim/cycles/drive_cycle.hpp"
 #include "sim/simulate/simulator.hpp"
+#include "tools/train/host_regen.hpp"
 
 namespace busrange::cli {
 namespace {
@@ -31,6 +32,9 @@ struct SimulateArgs {
   double wind_m_s = 0.0;
   bool use_float = false;
   bool json = false;
+  std::string regen = "table";
+  std::string weights;
+  std::string kernel;
 };
 
 std::string stem_of(const std::string& path) {
@@ -45,8 +49,12 @@ void print_text(const sim::SimulationSummary& s) {
   const double mi = s.distance_m / kM_per_mi, km = s.distance_m / 1000.0;
   const double cons = e.terminal_consumed / kJ_per_kWh, regen = e.terminal_regenerated / kJ_per_kWh;
   const double net = e.terminal_net() / kJ_per_kWh;
-  std::printf("cycle %s (%s model): %.0f s, %.3f km (%.3f mi)\n", s.cycle.c_str(), s.scalar.c_str(),
-              s.duration_s, km, mi);
+  std::printf("cycle %s (%s model, regen %s): %.0f s, %.3f km (%.3f mi)\n", s.cycle.c_str(), s.scalar.c_str(),
+              s.regen == "network" ? "network (PIML)" : "table (PBM)", s.duration_s, km, mi);
+  if (s.regen == "network") {
+    std::printf("network outputs held to the envelope %u times, non-finite %u times\n", s.regen_envelope_clamps,
+                s.regen_non_finite);
+  }
   std::printf("energy at the battery terminals:\n");
   std::printf("  consumed     %8.3f kWh  %6.3f kWh/mi  %6.3f kWh/km\n", cons, cons / mi, cons / km);
   std::printf("  regenerated  %8.3f kWh  %6.3f kWh/mi  %6.3f kWh/km\n", regen, regen / mi, regen / km);
@@ -72,6 +80,9 @@ void print_json(const sim::SimulationSummary& s, const std::string& trace_path) 
   j.begin()
       .str("cycle", s.cycle)
       .str("scalar", s.scalar)
+      .str("regen", s.regen)
+      .num("regen_envelope_clamps", static_cast<double>(s.regen_envelope_clamps))
+      .num("regen_non_finite", static_cast<double>(s.regen_non_finite))
       .num("steps", static_cast<double>(s.steps))
       .num("duration_s", s.duration_s)
       .num("distance_km", km)
@@ -168,8 +179,24 @@ void run(const SimulateArgs& a) {
   sim::SimulationOptions opt;
   opt.initial_soc = a.initial_soc;
   opt.wind_m_s = a.wind_m_s;
-  const sim::SimulationSummary s = a.use_float ? sim::simulate<float>(cycle, vehicle, opt, sink)
-                                               : sim::simulate<double>(cycle, vehicle, opt, sink);
+  std::unique_ptr<train::HostRegen> network;
+  if (a.regen == "piml") {
+    train::RegenKernel kernel = a.use_float ? train::RegenKernel::kFloat : train::RegenKernel::kDouble;
+    if (!a.kernel.empty() && !train::parse_kernel(a.kernel, kernel)) throw Exit{kExitUsage};  // CLI11 checked it
+    if (const Status s = train::HostRegen::load(a.weights, kernel, network, error); s != Status::kOk) {
+      std::fprintf(stderr, "busrange simulate: %s\n", error.c_str());
+      throw Exit{exit_code_for(s)};
+    }
+  }
+  sim::SimulationSummary s;
+  if (a.use_float) {
+    const model::RegenBlock<float> regen = network ? network->block<float>(vehicle) : model::RegenBlock<float>(vehicle);
+    s = sim::simulate<float>(cycle, vehicle, opt, sink, &regen);
+  } else {
+    const model::RegenBlock<double> regen =
+        network ? network->block<double>(vehicle) : model::RegenBlock<double>(vehicle);
+    s = sim::simulate<double>(cycle, vehicle, opt, sink, &regen);
+  }
   if (trace && std::fflush(trace.get()) != 0) {
     std::fprintf(stderr, "busrange simulate: writing %s failed: %s\n", trace_path.c_str(), std::strerror(errno));
     throw Exit{kExitIo};
@@ -200,8 +227,25 @@ void setup(CLI::App& root) {
   sub->add_option("--trace", args->trace, "Trace CSV to write (default: <cycle>_trace.csv)");
   sub->add_flag("--no-trace", args->no_trace, "Do not write a trace");
   sub->add_flag("--float", args->use_float, "Run the model in float (the ECU's scalar) instead of double");
+  sub->add_option("--regen", args->regen, "Regen block: table (the analytical model, PBM) or piml (a network)")
+      ->check(CLI::IsMember({"table", "piml"}))
+      ->capture_default_str();
+  sub->add_option("--weights", args->weights, "Network weights file (.brnn, from busrange-train) for --regen piml")
+      ->check(CLI::ExistingFile);
+  sub->add_option("--kernel", args->kernel, "Network kernel: double, float, int16, int8 (default: the model's scalar)")
+      ->check(CLI::IsMember({"double", "float", "int16", "int8"}));
   sub->add_flag("--json", args->json, "Print the summary as one JSON object");
-  sub->callback([args] { run(*args); });
+  sub->callback([args] {
+    if (args->regen == "piml" && args->weights.empty()) {
+      std::fprintf(stderr, "busrange simulate: --regen piml needs --weights FILE\n");
+      throw Exit{kExitUsage};
+    }
+    if (args->regen != "piml" && (!args->weights.empty() || !args->kernel.empty())) {
+      std::fprintf(stderr, "busrange simulate: --weights and --kernel apply to --regen piml only\n");
+      throw Exit{kExitUsage};
+    }
+    run(*args);
+  });
 }
 
 BUSRANGE_COMMAND(setup);

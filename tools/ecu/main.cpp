@@ -10,6 +10,8 @@
 //   --config F    the estimator's settings (TOML, data/config/); without these two, the
 //                 build's own (the constant table generated from the default files). Est_Version
 //                 carries the hash of what was loaded
+//   --regen piml --weights F [--kernel K]  the regen block's network (PIML; docs/nn.md)
+//                 instead of the vehicle's efficiency table (PBM)
 //   --json        a summary on stdout at the end
 // Exit codes: tools/common/exit_code.hpp (the README's table).
 #include <CLI/CLI.hpp>
@@ -22,6 +24,7 @@
 #include <cstring>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -39,6 +42,7 @@
 #include "sim/config/vehicle_toml.hpp"
 #include "tools/common/exit_code.hpp"
 #include "tools/common/output_path.hpp"
+#include "tools/train/host_regen.hpp"
 
 namespace {
 
@@ -149,6 +153,7 @@ std::int64_t wall_us() {
 static int run(int argc, char** argv) {  // main, with the exit code before stdout is flushed
   CLI::App cli{"busrange-ecu: the range estimator's 10 ms task on Linux (SocketCAN or a replayed candump log)"};
   std::string can_iface, replay_log, out_log, nv_path, route_path, vehicle_path, config_path;
+  std::string regen = "table", weights_path, kernel_name;
   bool json = false;
   auto* can_opt = cli.add_option("--can", can_iface, "SocketCAN interface (e.g. vcan0); real-time ticks");
   auto* replay_opt = cli.add_option("--replay", replay_log, "candump -L log (.gz ok) replayed in virtual time");
@@ -158,6 +163,13 @@ static int run(int argc, char** argv) {  // main, with the exit code before stdo
   cli.add_option("--route", route_path, "route profile CSV: distance_m,speed_m_s,grade");
   cli.add_option("--vehicle", vehicle_path, "vehicle TOML file (data/vehicles/); default: the build's");
   cli.add_option("--config", config_path, "estimator configuration TOML (data/config/); default: the build's");
+  cli.add_option("--regen", regen, "regen block: table (the vehicle's efficiency table, PBM) or piml (a network)")
+      ->check(CLI::IsMember({"table", "piml"}))
+      ->capture_default_str();
+  auto* weights_opt = cli.add_option("--weights", weights_path, "network weights file (.brnn) for --regen piml");
+  cli.add_option("--kernel", kernel_name, "network kernel: float (default), double, int16, int8")
+      ->check(CLI::IsMember({"double", "float", "int16", "int8"}))
+      ->needs(weights_opt);
   cli.add_flag("--json", json, "print a JSON summary on stdout");
   try {
     cli.parse(argc, argv);
@@ -200,6 +212,24 @@ static int run(int argc, char** argv) {  // main, with the exit code before stdo
       return exit_code_for(s);
     }
     config_source = busrange::app::ConfigSource::kFile;
+  }
+
+  // The regen block's network (PIML), kept alive for the app's life.
+  if ((regen == "piml") != !weights_path.empty()) {
+    std::cerr << "busrange-ecu: --weights FILE goes with --regen piml, and --regen piml needs it\n";
+    return kExitUsage;
+  }
+  std::unique_ptr<busrange::train::HostRegen> network;
+  busrange::model::RegenNetworkRef<busrange::app::Scalar> network_ref{};
+  if (regen == "piml") {
+    busrange::train::RegenKernel kernel = busrange::train::RegenKernel::kFloat;
+    if (!kernel_name.empty()) static_cast<void>(busrange::train::parse_kernel(kernel_name, kernel));  // CLI11 checked
+    std::string error;
+    if (const Status s = busrange::train::HostRegen::load(weights_path, kernel, network, error); s != Status::kOk) {
+      std::cerr << "busrange-ecu: " << error << "\n";  // the loader names the file
+      return exit_code_for(s);
+    }
+    network_ref = network->ref<busrange::app::Scalar>();
   }
 
   busrange::estimator::RouteProfile route;
@@ -254,7 +284,7 @@ static int run(int argc, char** argv) {  // main, with the exit code before stdo
       std::cerr << "busrange-ecu: " << replay.reader().error() << "\n";  // the reader names the file
       return s == Status::kNotFound ? kExitIo : kExitBadInput;
     }
-    busrange::app::EcuApp app(vehicle, config, replay, nv, config_source);
+    busrange::app::EcuApp app(vehicle, config, replay, nv, config_source, network_ref);
     const std::int64_t t0 = replay.clock().now_us();
     std::int64_t t = t0;
     if (!start_app(app, t)) return kExitBadInput;
@@ -282,7 +312,7 @@ static int run(int argc, char** argv) {  // main, with the exit code before stdo
   }
   LogOutputBus to_log(can, writer);
   hal::CanBus& bus = writer.is_open() ? static_cast<hal::CanBus&>(to_log) : can;
-  busrange::app::EcuApp app(vehicle, config, bus, nv, config_source);
+  busrange::app::EcuApp app(vehicle, config, bus, nv, config_source, network_ref);
   if (!start_app(app, wall_us())) return kExitBadInput;
   const auto period = std::chrono::microseconds(busrange::app::kTickPeriod_us);
   auto next = std::chrono::steady_clock::now();

@@ -3,10 +3,12 @@
 # only runs a trained network (busrange simulate, later) links the loader alone.
 
 # Weights file and the firmware kernels over loaded weights (HostNetwork).
+# HostRegen: a weights file as the firmware's regen block (simulate, the estimator).
 add_library(busrange_nn_file STATIC
   weights_file.cpp
-  host_network.cpp)
-target_link_libraries(busrange_nn_file PUBLIC busrange_nn busrange_common PRIVATE busrange_host_warnings)
+  host_network.cpp
+  host_regen.cpp)
+target_link_libraries(busrange_nn_file PUBLIC busrange_nn busrange_firmware busrange_common PRIVATE busrange_host_warnings)
 
 # The trainer (network, Adam, data sets) and the exporter (quantisation, header).
 add_library(busrange_train STATIC

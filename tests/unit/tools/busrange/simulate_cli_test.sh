@@ -43,4 +43,12 @@ printf '[body]\ncurb_mass_kg = -1.0\n' > "$work/bad.toml"
 err=$("$busrange" vehicle check "$work/bad.toml" 2>&1 >/dev/null); code=$?
 [ $code -eq 3 ] || fail "bad vehicle: exit $code, expected 3"
 echo "$err" | grep -q "bad.toml:2:" || fail "bad vehicle: message does not name file:line: $err"
+# --regen piml: needs a weights file, and a file that is not one is malformed input (3).
+"$busrange" simulate --cycle "$data/cycles/advisor/CYC_MANHATTAN.csv" --regen piml --no-trace 2>/dev/null; code=$?
+[ $code -eq 2 ] || fail "--regen piml without --weights: exit $code, expected 2"
+"$busrange" simulate --cycle "$data/cycles/advisor/CYC_MANHATTAN.csv" --weights "$work/bad.csv" --no-trace 2>/dev/null; code=$?
+[ $code -eq 2 ] || fail "--weights without --regen piml: exit $code, expected 2"
+err=$("$busrange" simulate --cycle "$data/cycles/advisor/CYC_MANHATTAN.csv" --regen piml --weights "$work/bad.csv" --no-trace 2>&1 >/dev/null); code=$?
+[ $code -eq 3 ] || fail "--weights of a CSV: exit $code, expected 3"
+echo "$err" | grep -q "bad.csv: not a busrange weights file" || fail "--weights of a CSV: message: $err"
 echo "simulate_cli: ok"
