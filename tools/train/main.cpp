@@ -4,6 +4,7 @@
 //
 //   busrange-train --synthetic 3000 --header regen.hpp --name regen --weights regen.brnn
 //   busrange-train --data theta.csv --thesis --weights thesis.brnn
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -95,6 +96,19 @@ int run(int argc, char** argv) {
   app.add_option("--seed", config.seed, "training seed")->capture_default_str();
   app.add_option("--penalty", config.penalty.weight, "physics penalty weight (0: off)")->capture_default_str();
   app.add_flag("--minmax", minmax, "normalise to [0, 1] (default: zero mean, unit deviation)");
+  std::vector<double> input_means;
+  std::vector<double> output_means;
+  auto* means = app.add_option("--input-means", input_means,
+                               "the thesis's normalisation (eq. 21-22): x / mean per input, given as a list "
+                               "(busrange extract --json prints the analytical model's averages)")
+                    ->delimiter(',')
+                    ->check(CLI::Number);
+  auto* out_means = app.add_option("--output-means", output_means, "with --input-means: y = y_n x mean per output")
+                        ->delimiter(',')
+                        ->check(CLI::Number);
+  means->needs(out_means);
+  out_means->needs(means);
+  means->excludes("--minmax");
   app.add_option("--header", header, "write the generated C++ header here");
   app.add_option("--name", name, "the header's namespace busrange::nn::generated::NAME")->capture_default_str();
   app.add_option("--weights", weights, "write the weights file here");
@@ -129,6 +143,31 @@ int run(int argc, char** argv) {
     return cli::kExitUsage;
   }
   config.normalisation = minmax ? train::NormalisationKind::kMinMax : train::NormalisationKind::kStandardise;
+  if (!input_means.empty()) {
+    if (input_means.size() != all.inputs || output_means.size() != all.outputs) {
+      std::fprintf(stderr, "busrange-train: --input-means has %zu values and --output-means %zu; the data have %zu "
+                   "inputs and %zu outputs\n", input_means.size(), output_means.size(), all.inputs, all.outputs);
+      return cli::kExitUsage;
+    }
+    train::Normalisation& n = config.given_normalisation;
+    for (double m : input_means) {
+      if (!(std::abs(m) > 1e-12) || !std::isfinite(m)) {
+        std::fprintf(stderr, "busrange-train: an input mean of %g cannot scale an input\n", m);
+        return cli::kExitUsage;
+      }
+      n.input_offset.push_back(0.0);
+      n.input_scale.push_back(1.0 / m);
+    }
+    for (double m : output_means) {
+      if (!(std::abs(m) > 1e-12) || !std::isfinite(m)) {
+        std::fprintf(stderr, "busrange-train: an output mean of %g cannot scale an output\n", m);
+        return cli::kExitUsage;
+      }
+      n.output_scale.push_back(m);
+      n.output_offset.push_back(0.0);
+    }
+    config.normalisation = train::NormalisationKind::kGiven;
+  }
   config.progress = quiet ? nullptr : &std::cerr;
 
   const train::DatasetSplit split = train::split_dataset(all, split_seed);
