@@ -16,6 +16,7 @@ add_library(busrange_train STATIC
   network.cpp
   trainer.cpp
   export.cpp
+  regen_table_fit.cpp
   synthetic.cpp)
 target_link_libraries(busrange_train PUBLIC busrange_nn_file busrange_common PRIVATE busrange_host_warnings)
 

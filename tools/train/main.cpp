@@ -18,7 +18,9 @@
 
 #include "tools/common/exit_code.hpp"
 #include "tools/train/dataset.hpp"
+#include "firmware/vehicle/vehicle_params.hpp"
 #include "tools/train/export.hpp"
+#include "tools/train/regen_table_fit.hpp"
 #include "tools/train/synthetic.hpp"
 #include "tools/train/trainer.hpp"
 #include "tools/train/weights_file.hpp"
@@ -45,6 +47,37 @@ std::string join(const std::vector<std::size_t>& v) {
   std::string s;
   for (std::size_t i = 0; i < v.size(); ++i) s += (i ? "," : "") + std::to_string(v[i]);
   return s;
+}
+
+// --fit-regen-table: the table fitted to the training sections, scored on both.
+int print_fitted_table(const train::DatasetSplit& split, const std::vector<double>& soc, const std::vector<double>& prior) {
+  try {
+    const train::RegenTableFit fit = train::fit_regen_table(split.train, soc, prior);
+    const train::RegenTableScore test = train::score_regen_table(split.test, soc, fit.efficiency);
+    const train::RegenTableScore test_prior = train::score_regen_table(split.test, soc, prior);
+    auto list = [](const std::vector<double>& v, const char* format) {
+      std::string out = "[";
+      char buf[32];
+      for (std::size_t k = 0; k < v.size(); ++k) {
+        std::snprintf(buf, sizeof buf, format, v[k]);
+        out += (k ? ", " : "") + std::string(buf);
+      }
+      return out + "]";
+    };
+    std::printf("# regen_efficiency_vs_soc fitted by least squares to %zu training samples (busrange-train "
+                "--fit-regen-table):\n# train RMSE %.0f W (the prior table %.0f W), mean error %+.0f W (%+.0f W); "
+                "test RMSE %.0f W (%.0f W)\n",
+                fit.samples, fit.rmse_W, fit.prior_rmse_W, fit.mean_error_W, fit.prior_mean_error_W, test.rmse_W,
+                test_prior.rmse_W);
+    std::printf("# samples near each breakpoint: %s\n", list(fit.weight, "%.0f").c_str());
+    std::printf("regen_efficiency_vs_soc.soc = %s\n", list(fit.soc, "%g").c_str());
+    std::printf("regen_efficiency_vs_soc.efficiency = %s\n", list(fit.efficiency, "%.4f").c_str());
+    if (fit.clamped > 0) std::fprintf(stderr, "busrange-train: %zu efficiencies held to [0, 1]\n", fit.clamped);
+    return cli::kExitOk;
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "busrange-train: %s\n", e.what());
+    return cli::kExitUsage;
+  }
 }
 
 int run(int argc, char** argv) {
@@ -109,6 +142,18 @@ int run(int argc, char** argv) {
   means->needs(out_means);
   out_means->needs(means);
   means->excludes("--minmax");
+  bool fit_table = false;
+  const auto& built_in = busrange::kXcelsiorCharge40.regen_efficiency_vs_soc;
+  std::vector<double> table_soc(built_in.x.begin(), built_in.x.begin() + static_cast<std::ptrdiff_t>(built_in.size));
+  std::vector<double> table_prior(built_in.y.begin(), built_in.y.begin() + static_cast<std::ptrdiff_t>(built_in.size));
+  app.add_flag("--fit-regen-table", fit_table,
+               "instead of a network, fit the analytical model's regen-efficiency-vs-SoC table (eq. 11) to the "
+               "training sections by least squares; prints the table as vehicle-file lines");
+  app.add_option("--table-soc", table_soc, "--fit-regen-table: the SoC breakpoints (default: the built-in bus's)")
+      ->delimiter(',');
+  app.add_option("--table-prior", table_prior,
+                 "--fit-regen-table: the efficiencies a breakpoint without data keeps (default: the built-in bus's)")
+      ->delimiter(',');
   app.add_option("--header", header, "write the generated C++ header here");
   app.add_option("--name", name, "the header's namespace busrange::nn::generated::NAME")->capture_default_str();
   app.add_option("--weights", weights, "write the weights file here");
@@ -171,6 +216,7 @@ int run(int argc, char** argv) {
   config.progress = quiet ? nullptr : &std::cerr;
 
   const train::DatasetSplit split = train::split_dataset(all, split_seed);
+  if (fit_table) return print_fitted_table(split, table_soc, table_prior);
   std::optional<train::TrainResult> trained;
   train::ExportedNetwork net;
   try {
