@@ -11,14 +11,22 @@ add_library(busrange_cli_log STATIC
   log/log_synth.cpp)
 target_link_libraries(busrange_cli_log PUBLIC busrange_hal_host busrange_dbc_bus PRIVATE busrange_host_warnings)
 
+# busrange extract: the regen network's training set from dyno logs (docs/nn.md), a
+# library so that its tests run the same code.
+add_library(busrange_cli_extract STATIC extract/regen_extract.cpp)
+target_link_libraries(busrange_cli_extract PUBLIC busrange_cli_log busrange_hal_host busrange_firmware
+                      PRIVATE busrange_host_warnings)
+
 add_executable(busrange
   main.cpp
+  cmd_extract.cpp
   cmd_log.cpp
   cmd_simulate.cpp
   cmd_vbus.cpp
   cmd_vehicle.cpp)
 target_link_libraries(busrange PRIVATE
   busrange_cli_log          # log
+  busrange_cli_extract      # extract
   busrange_sim_simulate     # simulate
   busrange_nn_file          # simulate --regen piml --weights
   busrange_sim_config       # vehicle, simulate --vehicle

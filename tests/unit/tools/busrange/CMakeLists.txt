@@ -4,6 +4,8 @@ add_executable(test_log_tool test_log_tool.cpp)
 target_link_libraries(test_log_tool PRIVATE busrange_cli_log GTest::gtest_main busrange_host_warnings)
 gtest_discover_tests(test_log_tool)
 
+add_subdirectory(extract)  # busrange extract's library
+
 add_test(NAME log_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/log_cli_test.sh $<TARGET_FILE:busrange>
          ${CMAKE_CURRENT_BINARY_DIR})
 
@@ -13,6 +15,9 @@ if(BUSRANGE_ORACLE_PYTHON)
            COMMAND ${BUSRANGE_ORACLE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/log_oracle_canmatrix.py
                    $<TARGET_FILE:busrange> ${PROJECT_SOURCE_DIR}/dbc/busrange.dbc ${CMAKE_CURRENT_BINARY_DIR})
 endif()
+
+add_test(NAME extract_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/extract_cli_test.sh
+         $<TARGET_FILE:busrange> ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR})
 
 add_test(NAME simulate_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/simulate_cli_test.sh
          $<TARGET_FILE:busrange> ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR})
