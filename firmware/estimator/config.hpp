@@ -56,7 +56,8 @@ struct CapacityConfig {
 
 // [speed] The speed signal: acceleration filter and the distance over its gaps.
 struct SpeedConfig {
-  double accel_tau_s = 0.5;
+  double accel_window = 7;    // samples of the least-squares slope (odd, 3..15)
+  double accel_gap_s = 0.15;  // a longer interval between speed samples restarts the window
   // A gap of the speed signal up to this long is bridged at the last speed (distance and
   // energy per metre go on); a longer one is flagged and its distance is not counted.
   double bridge_max_s = 10.0;
@@ -160,7 +161,8 @@ constexpr void visit_estimator_config(Config& c, Visitor&& v) {
   v("capacity", "max", c.capacity.max);
   v("capacity", "gain", c.capacity.gain);
   v("capacity", "min_delta_soc", c.capacity.min_delta_soc);
-  v("speed", "accel_tau_s", c.speed.accel_tau_s);
+  v("speed", "accel_window", c.speed.accel_window);
+  v("speed", "accel_gap_s", c.speed.accel_gap_s);
   v("speed", "bridge_max_s", c.speed.bridge_max_s);
   v("window", "length_m", c.window.length_m);
   v("window", "measured_ramp_m", c.window.measured_ramp_m);
@@ -205,7 +207,7 @@ constexpr void visit_estimator_config(Config& c, Visitor&& v) {
 // A field added to a group changes its size: add it to visit_estimator_config() above (and
 // to data/config/estimator_default.toml and docs/config.md), then update these numbers.
 static_assert(sizeof(SocConfig) == 7 * sizeof(double) && sizeof(RestConfig) == 5 * sizeof(double) &&
-                  sizeof(CapacityConfig) == 4 * sizeof(double) && sizeof(SpeedConfig) == 2 * sizeof(double) &&
+                  sizeof(CapacityConfig) == 4 * sizeof(double) && sizeof(SpeedConfig) == 3 * sizeof(double) &&
                   sizeof(WindowConfig) == 7 * sizeof(double) && sizeof(RegenClipConfig) == 5 * sizeof(double) &&
                   sizeof(ThermalConfig) == 8 * sizeof(double) && sizeof(BandConfig) == 4 * sizeof(double) &&
                   sizeof(SignalLimits) == 5 * sizeof(double),
@@ -229,7 +231,11 @@ constexpr const char* first_invalid_config_field(const EstimatorConfig& c) {
   if (!(c.capacity.max >= 1.0 && c.capacity.max < 2.0)) return "capacity.max";
   if (!(c.capacity.gain >= 0.0 && c.capacity.gain <= 1.0)) return "capacity.gain";
   if (!(c.capacity.min_delta_soc > 0.0 && c.capacity.min_delta_soc <= 1.0)) return "capacity.min_delta_soc";
-  if (!(c.speed.accel_tau_s >= 0.0)) return "speed.accel_tau_s";
+  if (!(c.speed.accel_window >= 3.0 && c.speed.accel_window <= 15.0) ||
+      static_cast<int>(c.speed.accel_window) != c.speed.accel_window || static_cast<int>(c.speed.accel_window) % 2 == 0) {
+    return "speed.accel_window";
+  }
+  if (!(c.speed.accel_gap_s > 0.0 && c.speed.accel_gap_s <= 10.0)) return "speed.accel_gap_s";
   if (!(c.speed.bridge_max_s >= 0.0 && c.speed.bridge_max_s <= 3600.0)) return "speed.bridge_max_s";
   if (!(c.window.length_m >= 1000.0 && c.window.length_m <= 1.0e6)) return "window.length_m";
   if (!(c.window.measured_ramp_m >= 0.0)) return "window.measured_ramp_m";

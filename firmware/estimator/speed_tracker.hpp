@@ -1,7 +1,13 @@
 // SpeedTracker: what the estimator takes from the speed signal.
-//  - Acceleration at the signal's own rate: on each accepted sample a_raw = dv / (its
-//    interval), low-passed to first order (speed.accel_tau_s); held between samples, so the
-//    10 ms model never sees a differentiated step. 0 while the signal is not usable.
+//  - The model's speed and acceleration at the signal's own rate, centred: the least-squares
+//    slope through the last speed.accel_window samples (7: 600 ms at 100 ms) and the speed
+//    of the window's middle sample, so the model runs (window - 1) / 2 samples (300 ms)
+//    behind the bus with its speed and acceleration in phase. A causal low-pass lagged the
+//    acceleration behind the speed by ~0.5 s and lost 9 % of the regen energy on the dyno
+//    log; the regen network is trained on this same estimate (busrange extract). Held
+//    between samples; an interval over speed.accel_gap_s restarts the window, and until it
+//    is full the newest speed and the slope of what there is are used.
+//    0 while the signal is not usable.
 //  - The speed for distance: the measured speed while the signal is usable; over a gap (the
 //    signal stale) the last speed, for up to speed.bridge_max_s from the last sample (a
 //    drive-mode log loses 1-8 s of speed now and then: counting none lost 3.4 % of the
@@ -11,6 +17,7 @@
 
 #include "firmware/estimator/config.hpp"
 #include "firmware/estimator/signals.hpp"
+#include "firmware/numerics/sample_window.hpp"
 #include "firmware/numerics/scalar.hpp"
 
 namespace busrange::estimator {
@@ -18,8 +25,12 @@ namespace busrange::estimator {
 template <typename T>
 class SpeedTracker {
  public:
+  static constexpr std::size_t kMaxWindow = 15;
+
   explicit SpeedTracker(const SpeedConfig& c)
-      : accel_tau_s_(numerics::from_double<T>(c.accel_tau_s)), bridge_max_s_(numerics::from_double<T>(c.bridge_max_s)) {}
+      : window_(static_cast<std::size_t>(c.accel_window)),
+        accel_gap_s_(numerics::from_double<T>(c.accel_gap_s)),
+        bridge_max_s_(numerics::from_double<T>(c.bridge_max_s)) {}
 
   struct Gap {
     bool bridged_ended = false;  // a gap ended within the bridge this tick
@@ -31,19 +42,16 @@ class SpeedTracker {
   Gap update(const SignalMonitor<T>& speed, T dt, T max_dt_s) {
     since_speed_s_ = numerics::min(since_speed_s_ + dt, max_dt_s);
     if (speed.accepted()) {
-      if (have_prev_ && since_speed_s_ > T(0)) {
-        const T raw = (speed.value() - prev_) / since_speed_s_;
-        const T alpha = since_speed_s_ / (accel_tau_s_ + since_speed_s_);
-        accel_ += alpha * (raw - accel_);
-      }
-      prev_ = speed.value();
+      if (!have_prev_ || since_speed_s_ > accel_gap_s_) window_.clear();
+      window_.push(speed.value(), since_speed_s_);
+      accel_ = window_.slope();
+      model_speed_ = window_.full() ? window_.middle() : window_.newest();
       since_speed_s_ = T(0);
       have_prev_ = true;
       seen_ = true;
     }
     Gap g;
     if (speed.usable()) {
-      model_speed_ = speed.value();
       distance_speed_ = speed.value();
       if (in_gap_ && !gap_flagged_) g.bridged_ended = true;
       in_gap_ = false;
@@ -67,14 +75,14 @@ class SpeedTracker {
     return g;
   }
   T accel() const { return accel_; }
-  T model_speed() const { return model_speed_; }        // for the model: 0 without a signal
+  T model_speed() const { return model_speed_; }        // for the model: 0 without a signal; centred
   T distance_speed() const { return distance_speed_; }  // for distance: bridged over short gaps
 
  private:
-  T accel_tau_s_;
+  numerics::SampleWindow<T, kMaxWindow> window_;
+  T accel_gap_s_;
   T bridge_max_s_;
   T accel_ = T(0);
-  T prev_ = T(0);
   T since_speed_s_ = T(0);
   bool have_prev_ = false;
   bool seen_ = false;

@@ -10,6 +10,7 @@
 #include <string_view>
 
 #include "firmware/model/regen_block.hpp"
+#include "firmware/numerics/sample_window.hpp"
 #include "hal/log/candump_reader.hpp"
 #include "sim/common/read_text_file.hpp"
 #include "tools/busrange/json_writer.hpp"
@@ -307,23 +308,15 @@ std::vector<double> acceleration_m_s2(const std::vector<SpeedRecord>& speed, Acc
       a[k] = (speed[k + 1].speed_m_s - speed[k - 1].speed_m_s) / dt_s;
       continue;
     }
-    // Least-squares slope over the window, times relative to t_k (the samples' own times).
-    const std::size_t m = 2 * half + 1;
-    double t[7], v[7], t_mean = 0, v_mean = 0;
-    for (std::size_t j = 0; j < m; ++j) {
-      t[j] = static_cast<double>(speed[k - half + j].time_us - speed[k].time_us) * 1e-6;
-      v[j] = speed[k - half + j].speed_m_s;
-      t_mean += t[j];
-      v_mean += v[j];
+    // The least-squares slope over the window, centred on k: the estimator's own class
+    // (firmware/numerics/sample_window.hpp) fed the same samples, so that the network's
+    // training inputs are what the estimator computes at run time.
+    numerics::SampleWindow<double, 7> window(2 * half + 1);
+    for (std::size_t j = k - half; j <= k + half; ++j) {
+      const double dt_s = j == k - half ? 0.0 : static_cast<double>(speed[j].time_us - speed[j - 1].time_us) * 1e-6;
+      window.push(speed[j].speed_m_s, dt_s);
     }
-    t_mean /= static_cast<double>(m);
-    v_mean /= static_cast<double>(m);
-    double sxy = 0, sxx = 0;
-    for (std::size_t j = 0; j < m; ++j) {
-      sxy += (t[j] - t_mean) * (v[j] - v_mean);
-      sxx += (t[j] - t_mean) * (t[j] - t_mean);
-    }
-    a[k] = sxy / sxx;
+    a[k] = window.slope();
   }
   return a;
 }
