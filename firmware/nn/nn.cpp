@@ -3,6 +3,7 @@
 // core's warnings.
 #include <cstdint>
 
+#include "firmware/nn/bundled_regen.hpp"
 #include "firmware/nn/mlp.hpp"
 #include "firmware/nn/quantized.hpp"
 #include "firmware/nn/regen_shapes.hpp"
@@ -27,6 +28,9 @@ template class Mlp<float, RegenThesisExtendedShape>;
 template class Mlp<double, RegenThesisExtendedShape>;
 template class QuantMlp<std::int8_t, RegenThesisExtendedShape>;
 template class QuantMlp<std::int16_t, RegenThesisExtendedShape>;
+
+// The bundled network's integers are within the rule (checked at compile time).
+static_assert(valid(bundled::kInt16) && valid(bundled::kInt8), "the bundled network's quantised weights");
 
 static_assert(RegenCompactShape::kMacs == 3 * 16 + 16 * 16 + 16 * 1, "compact MAC count");
 static_assert(RegenThesisShape::kMacs == 3 * 100 + 100 * 250 + 250 * 200 + 200 * 100 + 100 * 1, "thesis MAC count");

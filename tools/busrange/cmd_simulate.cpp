@@ -180,21 +180,30 @@ void run(const SimulateArgs& a) {
   opt.initial_soc = a.initial_soc;
   opt.wind_m_s = a.wind_m_s;
   std::unique_ptr<train::HostRegen> network;
+  train::RegenKernel bundled_kernel = train::RegenKernel::kFloat;
   if (a.regen == "piml") {
     train::RegenKernel kernel = a.use_float ? train::RegenKernel::kFloat : train::RegenKernel::kDouble;
     if (!a.kernel.empty() && !train::parse_kernel(a.kernel, kernel)) throw Exit{kExitUsage};  // CLI11 checked it
-    if (const Status s = train::HostRegen::load(a.weights, kernel, network, error); s != Status::kOk) {
-      std::fprintf(stderr, "busrange simulate: %s\n", error.c_str());
-      throw Exit{exit_code_for(s)};
+    if (!a.weights.empty()) {
+      if (const Status s = train::HostRegen::load(a.weights, kernel, network, error); s != Status::kOk) {
+        std::fprintf(stderr, "busrange simulate: %s\n", error.c_str());
+        throw Exit{exit_code_for(s)};
+      }
     }
+    bundled_kernel = kernel;
   }
+  const bool piml = a.regen == "piml";
   sim::SimulationSummary s;
   if (a.use_float) {
-    const model::RegenBlock<float> regen = network ? network->block<float>(vehicle) : model::RegenBlock<float>(vehicle);
+    const model::RegenNetworkRef<float> ref =
+        !piml ? model::RegenNetworkRef<float>{} : network ? network->ref<float>() : train::bundled_regen_ref<float>(bundled_kernel);
+    const model::RegenBlock<float> regen(vehicle, ref);
     s = sim::simulate<float>(cycle, vehicle, opt, sink, &regen);
   } else {
-    const model::RegenBlock<double> regen =
-        network ? network->block<double>(vehicle) : model::RegenBlock<double>(vehicle);
+    const model::RegenNetworkRef<double> ref = !piml    ? model::RegenNetworkRef<double>{}
+                                               : network ? network->ref<double>()
+                                                         : train::bundled_regen_ref<double>(bundled_kernel);
+    const model::RegenBlock<double> regen(vehicle, ref);
     s = sim::simulate<double>(cycle, vehicle, opt, sink, &regen);
   }
   if (trace && std::fflush(trace.get()) != 0) {
@@ -230,16 +239,12 @@ void setup(CLI::App& root) {
   sub->add_option("--regen", args->regen, "Regen block: table (the analytical model, PBM) or piml (a network)")
       ->check(CLI::IsMember({"table", "piml"}))
       ->capture_default_str();
-  sub->add_option("--weights", args->weights, "Network weights file (.brnn, from busrange-train) for --regen piml")
+  sub->add_option("--weights", args->weights, "Network weights file (.brnn, from busrange-train) for --regen piml (default: the bundled network, built in)")
       ->check(CLI::ExistingFile);
   sub->add_option("--kernel", args->kernel, "Network kernel: double, float, int16, int8 (default: the model's scalar)")
       ->check(CLI::IsMember({"double", "float", "int16", "int8"}));
   sub->add_flag("--json", args->json, "Print the summary as one JSON object");
   sub->callback([args] {
-    if (args->regen == "piml" && args->weights.empty()) {
-      std::fprintf(stderr, "busrange simulate: --regen piml needs --weights FILE\n");
-      throw Exit{kExitUsage};
-    }
     if (args->regen != "piml" && (!args->weights.empty() || !args->kernel.empty())) {
       std::fprintf(stderr, "busrange simulate: --weights and --kernel apply to --regen piml only\n");
       throw Exit{kExitUsage};

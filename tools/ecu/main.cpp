@@ -10,8 +10,8 @@
 //   --config F    the estimator's settings (TOML, data/config/); without these two, the
 //                 build's own (the constant table generated from the default files). Est_Version
 //                 carries the hash of what was loaded
-//   --regen piml --weights F [--kernel K]  the regen block's network (PIML; docs/nn.md)
-//                 instead of the vehicle's efficiency table (PBM)
+//   --regen piml [--weights F] [--kernel K]  the regen block's network (PIML; docs/nn.md;
+//                 default the bundled one) instead of the vehicle's efficiency table (PBM)
 //   --json        a summary on stdout at the end
 // Exit codes: tools/common/exit_code.hpp (the README's table).
 #include <CLI/CLI.hpp>
@@ -166,10 +166,10 @@ static int run(int argc, char** argv) {  // main, with the exit code before stdo
   cli.add_option("--regen", regen, "regen block: table (the vehicle's efficiency table, PBM) or piml (a network)")
       ->check(CLI::IsMember({"table", "piml"}))
       ->capture_default_str();
-  auto* weights_opt = cli.add_option("--weights", weights_path, "network weights file (.brnn) for --regen piml");
+  cli.add_option("--weights", weights_path,
+                 "network weights file (.brnn) for --regen piml (default: the bundled network, built in)");
   cli.add_option("--kernel", kernel_name, "network kernel: float (default), double, int16, int8")
-      ->check(CLI::IsMember({"double", "float", "int16", "int8"}))
-      ->needs(weights_opt);
+      ->check(CLI::IsMember({"double", "float", "int16", "int8"}));
   cli.add_flag("--json", json, "print a JSON summary on stdout");
   try {
     cli.parse(argc, argv);
@@ -214,9 +214,10 @@ static int run(int argc, char** argv) {  // main, with the exit code before stdo
     config_source = busrange::app::ConfigSource::kFile;
   }
 
-  // The regen block's network (PIML), kept alive for the app's life.
-  if ((regen == "piml") != !weights_path.empty()) {
-    std::cerr << "busrange-ecu: --weights FILE goes with --regen piml, and --regen piml needs it\n";
+  // The regen block's network (PIML): a weights file (kept alive for the app's life) or the
+  // bundled one built in.
+  if (regen != "piml" && (!weights_path.empty() || !kernel_name.empty())) {
+    std::cerr << "busrange-ecu: --weights and --kernel go with --regen piml\n";
     return kExitUsage;
   }
   std::unique_ptr<busrange::train::HostRegen> network;
@@ -224,12 +225,16 @@ static int run(int argc, char** argv) {  // main, with the exit code before stdo
   if (regen == "piml") {
     busrange::train::RegenKernel kernel = busrange::train::RegenKernel::kFloat;
     if (!kernel_name.empty()) static_cast<void>(busrange::train::parse_kernel(kernel_name, kernel));  // CLI11 checked
-    std::string error;
-    if (const Status s = busrange::train::HostRegen::load(weights_path, kernel, network, error); s != Status::kOk) {
-      std::cerr << "busrange-ecu: " << error << "\n";  // the loader names the file
-      return exit_code_for(s);
+    if (weights_path.empty()) {
+      network_ref = busrange::train::bundled_regen_ref<busrange::app::Scalar>(kernel);
+    } else {
+      std::string error;
+      if (const Status s = busrange::train::HostRegen::load(weights_path, kernel, network, error); s != Status::kOk) {
+        std::cerr << "busrange-ecu: " << error << "\n";  // the loader names the file
+        return exit_code_for(s);
+      }
+      network_ref = network->ref<busrange::app::Scalar>();
     }
-    network_ref = network->ref<busrange::app::Scalar>();
   }
 
   busrange::estimator::RouteProfile route;

@@ -33,6 +33,7 @@ using HostShapes = std::tuple<nn::RegenCompactShape, nn::RegenThesisShape, nn::R
 template <typename S>
 class HostNetwork {
  public:
+  using Shape = S;
   static bool matches(const ExportedNetwork& e) {
     if (e.sizes.size() != S::kSizeCount) return false;
     for (std::size_t i = 0; i < S::kSizeCount; ++i) {

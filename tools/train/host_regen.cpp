@@ -2,6 +2,8 @@
 
 #include <utility>
 
+#include "firmware/nn/bundled_regen.hpp"
+
 namespace busrange::train {
 
 const char* kernel_name(RegenKernel k) {
@@ -56,6 +58,23 @@ std::unique_ptr<HostRegen> HostRegen::from(ExportedNetwork network, RegenKernel 
   if (make_host_network(std::move(network), "network", loaded, error) != Status::kOk) return nullptr;
   return std::unique_ptr<HostRegen>(new HostRegen(std::move(*loaded), kernel));
 }
+
+namespace {
+template <typename T>
+model::RegenNetworkRef<T> bundled_ref(RegenKernel kernel) {
+  switch (kernel) {
+    case RegenKernel::kInt16: return model::regen_network_ref<T>(nn::kBundledRegenInt16);
+    case RegenKernel::kInt8: return model::regen_network_ref<T>(nn::kBundledRegenInt8);
+    case RegenKernel::kDouble:
+    case RegenKernel::kFloat: break;
+  }
+  return model::regen_network_ref<T>(nn::kBundledRegenFloat);
+}
+}  // namespace
+
+model::RegenNetworkRef<double> bundled_regen_ref_double(RegenKernel kernel) { return bundled_ref<double>(kernel); }
+model::RegenNetworkRef<float> bundled_regen_ref_float(RegenKernel kernel) { return bundled_ref<float>(kernel); }
+const char* bundled_regen_name() { return "the bundled 5-16-16-1 network (data/nn/regen_compact_extended.brnn)"; }
 
 std::string HostRegen::sizes() const { return shape_name(loaded_->exported().sizes); }
 

@@ -27,6 +27,21 @@ enum class RegenKernel : std::uint8_t { kDouble, kFloat, kInt16, kInt8 };
 const char* kernel_name(RegenKernel k);
 bool parse_kernel(const std::string& name, RegenKernel& out);
 
+// The bundled bus's network built into the program (firmware/nn/bundled_regen.hpp), in the
+// float, int16 or int8 kernel (kDouble gives float: the header has the ECU's kernels).
+model::RegenNetworkRef<double> bundled_regen_ref_double(RegenKernel kernel);
+model::RegenNetworkRef<float> bundled_regen_ref_float(RegenKernel kernel);
+template <typename T>
+model::RegenNetworkRef<T> bundled_regen_ref(RegenKernel kernel) {
+  if constexpr (std::is_same_v<T, double>) {
+    return bundled_regen_ref_double(kernel);
+  } else {
+    return bundled_regen_ref_float(kernel);
+  }
+}
+// "the bundled 5-16-16-1 network (data/nn/regen_compact_extended.brnn)"
+const char* bundled_regen_name();
+
 class HostRegen {
  public:
   HostRegen(const HostRegen&) = delete;

@@ -43,9 +43,19 @@ printf '[body]\ncurb_mass_kg = -1.0\n' > "$work/bad.toml"
 err=$("$busrange" vehicle check "$work/bad.toml" 2>&1 >/dev/null); code=$?
 [ $code -eq 3 ] || fail "bad vehicle: exit $code, expected 3"
 echo "$err" | grep -q "bad.toml:2:" || fail "bad vehicle: message does not name file:line: $err"
-# --regen piml: needs a weights file, and a file that is not one is malformed input (3).
-"$busrange" simulate --cycle "$data/cycles/advisor/CYC_MANHATTAN.csv" --regen piml --no-trace 2>/dev/null; code=$?
-[ $code -eq 2 ] || fail "--regen piml without --weights: exit $code, expected 2"
+# --regen piml: the bundled network by default, or a weights file (one that is not one is
+# malformed input, 3); the network regenerates other energy than the table.
+table=$("$busrange" simulate --cycle "$data/cycles/advisor/CYC_MANHATTAN.csv" --no-trace --json) || fail "table run"
+piml=$("$busrange" simulate --cycle "$data/cycles/advisor/CYC_MANHATTAN.csv" --regen piml --no-trace --json) || fail "piml run"
+echo "$piml" | grep -q '"regen":"network"' || fail "--regen piml did not run the network: $piml"
+echo "$table" | grep -q '"regen":"table"' || fail "the default is not the table: $table"
+r_table=$(echo "$table" | sed 's/.*"regenerated_kWh":\([0-9.e-]*\).*/\1/')
+r_piml=$(echo "$piml" | sed 's/.*"regenerated_kWh":\([0-9.e-]*\).*/\1/')
+[ "$r_table" != "$r_piml" ] || fail "PIML and PBM regenerate the same energy ($r_table kWh)"
+# In float (the ECU's kernel) the weights file and the built-in network give the same bits.
+a=$("$busrange" simulate --cycle "$data/cycles/advisor/CYC_MANHATTAN.csv" --float --regen piml --no-trace --json)
+b=$("$busrange" simulate --cycle "$data/cycles/advisor/CYC_MANHATTAN.csv" --float --regen piml --weights "$data/nn/regen_compact_extended.brnn" --no-trace --json)
+[ "$a" = "$b" ] || fail "the bundled weights file is not the built-in network"
 "$busrange" simulate --cycle "$data/cycles/advisor/CYC_MANHATTAN.csv" --weights "$work/bad.csv" --no-trace 2>/dev/null; code=$?
 [ $code -eq 2 ] || fail "--weights without --regen piml: exit $code, expected 2"
 err=$("$busrange" simulate --cycle "$data/cycles/advisor/CYC_MANHATTAN.csv" --regen piml --weights "$work/bad.csv" --no-trace 2>&1 >/dev/null); code=$?
