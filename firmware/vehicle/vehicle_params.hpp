@@ -52,10 +52,13 @@ struct VehicleParams {
   double willans_efficiency = 0.95;      // e: the slope of the Willans line
   double willans_loss_torque_Nm = 8.0;   // T_loss: speed-proportional spinning loss
   // Regen efficiency vs SoC (eq. 11, eta_EM,regen): the thesis uses a table "derived
-  // experimentally" without giving it. Chosen: 0.88 where the pack takes charge freely,
-  // falling to 0 at full charge, where the BMS allows no regen.
+  // experimentally" without giving it. Fitted by least squares (busrange-train
+  // --fit-regen-table) to the same dyno and drive logs as the regen network
+  // (tools/train-regen.sh, data/nn/training.txt), so that PBM against PIML is fair; flat
+  // below 0.85, where the pack takes charge freely; 0 at full charge (the prior before the
+  // fit: 0.88, 0.80 at 0.90, 0.50 at 0.95).
   numerics::Table1D<double, kRegenTableCapacity> regen_efficiency_vs_soc{
-      {0.0, 0.85, 0.90, 0.95, 1.0}, {0.88, 0.88, 0.80, 0.50, 0.0}, 5};
+      {0.85, 0.90, 0.95, 1.0}, {0.7760, 0.8711, 0.6881, 0.0}, 4};
 
   // --- Inverter (eq. 12) -----------------------------------------------------------
   double inverter_efficiency = 0.95;     // thesis: eta_M-Inv = 0.95

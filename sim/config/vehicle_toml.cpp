@@ -42,7 +42,7 @@ constexpr std::pair<std::string_view, std::string_view> kFieldComments[] = {
     {"motor_max_speed_rad_s", "not given; ~4200 rpm, 70 mph at the 5.68:1 axle"},
     {"willans_efficiency", "not given; Willans slope e, 92-94 % at rated load (thesis Figure 4 shape)"},
     {"willans_loss_torque_Nm", "not given; Willans T_loss, speed-proportional spinning loss"},
-    {"regen_efficiency_vs_soc", "eq. 11, table not given: 0.88 where the pack takes charge freely, 0 at full charge"},
+    {"regen_efficiency_vs_soc", "eq. 11, table not given: fitted by least squares to the regen network's training set (tools/train-regen.sh, data/nn/training.txt); flat below 0.85, where the pack takes charge freely; 0 at full charge"},
     {"inverter_efficiency", "thesis: eta_M-Inv = 0.95"},
     {"capacity_Ah", "Table 2: C_nom, from dyno data"},
     {"r_discharge_ohm", "Table 2: R0, pack level (fitted on pack data)"},

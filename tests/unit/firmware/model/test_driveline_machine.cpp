@@ -9,7 +9,14 @@ using busrange::VehicleParams;
 using namespace busrange::model;
 
 namespace {
-const VehicleParams kBus{};
+// The bundled bus with the hand-checked regen table these numbers were worked with (the
+// bundled table is fitted to data: tools/train-regen.sh).
+VehicleParams with_hand_table() {
+  VehicleParams p{};
+  p.regen_efficiency_vs_soc = {{0.0, 0.85, 0.90, 0.95, 1.0}, {0.88, 0.88, 0.80, 0.50, 0.0}, 5};
+  return p;
+}
+const VehicleParams kBus = with_hand_table();
 }
 
 TEST(Driveline, WheelRadiiAndSpeeds) {

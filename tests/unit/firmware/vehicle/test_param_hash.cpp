@@ -13,13 +13,13 @@ namespace {
 //   python3 -c "import struct as s;d=lambda*v:b''.join(s.pack('<d',x)for x in v);
 //   t=lambda a,b:s.pack('<I',len(a))+d(*a)+d(*b);h=2166136261
 //   b=d(13086,0,5727,.1,1.225,.65,7.72,.008,9.80665,.4929,.98,.95,.176,.97,1400,160e3,440,.95,8)
-//   +t([0,.85,.9,.95,1],[.88,.88,.8,.5,0])+d(.95,841.13,1.5e-3,1.5e-3)+s.pack('<ii',141,168)
+//   +t([.85,.9,.95,1],[.776,.8711,.6881,0])+d(.95,841.13,1.5e-3,1.5e-3)+s.pack('<ii',141,168)
 //   +t([k/20 for k in range(21)],[2.5,3.1246,3.3139,3.4397,3.4866,3.5304,3.5835,3.6242,
 //   3.6632,3.7059,3.7491,3.7932,3.8376,3.8847,3.9393,3.9851,4.0342,4.0717,4.0867,4.1102,
 //   4.1867])+d(700,450,2.8,4.2,5000,.1)
 //   for c in b:h=(h^c)*16777619%2**32
-//   print(hex(h),len(b))"          -> 0x26d14fba 664
-static_assert(param_hash(kXcelsiorCharge40) == 0x26d14fbau, "the hash is constexpr and matches Python");
+//   print(hex(h),len(b))"          -> 0x623b3bb2 648
+static_assert(param_hash(kXcelsiorCharge40) == 0x623b3bb2u, "the hash is constexpr and matches Python");
 
 TEST(ParamHash, Fnv1aMatchesThePublishedTestVectors) {
   detail::Fnv1a32 empty;
@@ -62,7 +62,7 @@ TEST(ParamHash, CountsTableSizeButNotUnusedBreakpoints) {
   VehicleParams p = kXcelsiorCharge40;
   p.cell_ocv_vs_soc.x[25] = 7.0;  // beyond size: not a parameter
   EXPECT_EQ(param_hash(p), param_hash(kXcelsiorCharge40));
-  p.regen_efficiency_vs_soc.size = 4;
+  p.regen_efficiency_vs_soc.size = 3;
   EXPECT_NE(param_hash(p), param_hash(kXcelsiorCharge40));
 }
 

@@ -49,7 +49,7 @@ TEST(VehicleToml, TheBundledDefaultFileIsExactlyTheDefaultBus) {
   expect_same(p, kXcelsiorCharge40);
   EXPECT_EQ(p.cell_ocv_vs_soc.size, 21u);
   EXPECT_EQ(p.cell_ocv_vs_soc.y[20], 4.1867);
-  EXPECT_EQ(p.regen_efficiency_vs_soc.x[1], 0.85);
+  EXPECT_EQ(p.regen_efficiency_vs_soc.x[1], 0.9);
 }
 
 TEST(VehicleToml, TheBundledFileIsWhatTheWriterWrites) {

@@ -89,6 +89,10 @@ TEST(PlantBms, ChargeLimitFallsWithSocAndCold) {
 double model_regen_per_m(const DriveCycle& c, double soc) {
   VehicleParams v = kXcelsiorCharge40;
   v.aux_power_W = 5000;
+  // The analytical model with the thesis-style prior table (0.88 where the pack takes charge
+  // freely): the plant is built to regenerate 40-70 % of that (the bundled table is fitted
+  // to the plant's logs since, tools/train-regen.sh).
+  v.regen_efficiency_vs_soc = {{0.0, 0.85, 0.90, 0.95, 1.0}, {0.88, 0.88, 0.80, 0.50, 0.0}, 5};
   SimulationOptions o;
   o.initial_soc = soc;
   const SimulationSummary s = simulate<double>(c, v, o);

@@ -261,8 +261,9 @@ TEST(ExtractHandLog, TargetIsInverterPowerOverEfficiency) {
     EXPECT_NEAR(s.p_em_W, -50.0 * 600.0 / 0.95, 1e-6);
     EXPECT_NEAR(s.motor_current_A, -50.0, 1e-9);
     EXPECT_NEAR(s.dc_voltage_V, 600.0, 1e-9);
-    // The table's P_EM at theta: eta_regen(SoC 0.5) = 0.88 of T omega.
-    EXPECT_NEAR(s.pbm_p_em_W, 0.88 * s.theta[0] * s.theta[1], 1e-6);
+    // The table's P_EM at theta: eta_regen(SoC 0.5) = 0.776 of T omega (the bundled table is
+    // flat below 0.85).
+    EXPECT_NEAR(s.pbm_p_em_W, 0.776 * s.theta[0] * s.theta[1], 1e-6);
   }
   // Another inverter efficiency moves the target by its ratio.
   o.vehicle.inverter_efficiency = 0.8;
