@@ -17,8 +17,15 @@ add_library(busrange_cli_extract STATIC extract/regen_extract.cpp)
 target_link_libraries(busrange_cli_extract PUBLIC busrange_cli_log busrange_hal_host busrange_firmware
                       PRIVATE busrange_host_warnings)
 
+# busrange evaluate: a log replayed through the firmware app, as the metrics see it (PBM
+# against PIML), a library so that the PIML tests run the same code.
+add_library(busrange_cli_evaluate STATIC evaluate/log_evaluation.cpp)
+target_link_libraries(busrange_cli_evaluate PUBLIC busrange_app busrange_hal_host busrange_sim_metrics
+                      busrange_cli_extract PRIVATE busrange_host_warnings)
+
 add_executable(busrange
   main.cpp
+  cmd_evaluate.cpp
   cmd_extract.cpp
   cmd_log.cpp
   cmd_simulate.cpp
@@ -27,6 +34,7 @@ add_executable(busrange
 target_link_libraries(busrange PRIVATE
   busrange_cli_log          # log
   busrange_cli_extract      # extract
+  busrange_cli_evaluate     # evaluate
   busrange_sim_simulate     # simulate
   busrange_nn_file          # simulate --regen piml --weights
   busrange_sim_config       # vehicle, simulate --vehicle

@@ -1,4 +1,4 @@
-// A minimal JSON object writer for --json summaries (flat or nested objects of
+// A minimal JSON object writer for --json summaries (nested objects and arrays of
 // numbers, strings and booleans). Numbers are written with 10 significant digits;
 // non-finite numbers become null, so the output always parses.
 #pragma once
@@ -54,6 +54,23 @@ class JsonWriter {
   JsonWriter& boolean(const char* key, bool v) {
     comma_and_key(key);
     out_ += v ? "true" : "false";
+    return *this;
+  }
+  JsonWriter& begin_array(const char* key = nullptr) {
+    comma_and_key(key);
+    out_ += '[';
+    first_ = true;
+    return *this;
+  }
+  JsonWriter& end_array() {
+    out_ += ']';
+    first_ = false;
+    return *this;
+  }
+  // A value already written as JSON (another writer's text()).
+  JsonWriter& raw(const char* key, const std::string& json) {
+    comma_and_key(key);
+    out_ += json;
     return *this;
   }
   const std::string& text() const { return out_; }

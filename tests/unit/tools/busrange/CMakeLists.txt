@@ -21,3 +21,6 @@ add_test(NAME extract_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/extract_cli_t
 
 add_test(NAME simulate_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/simulate_cli_test.sh
          $<TARGET_FILE:busrange> ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR})
+
+add_test(NAME evaluate_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/evaluate_cli_test.sh
+         $<TARGET_FILE:busrange> ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/evaluate_cli)

@@ -1,0 +1,129 @@
+#include "tools/busrange/evaluate/log_evaluation.hpp"
+
+#include <cmath>
+
+#include "hal/replay/replay_can_bus.hpp"
+#include "hal/nv_storage.hpp"
+
+namespace busrange::cli {
+namespace {
+
+// Nothing stored, nothing kept: each evaluation starts as a first power-up.
+class NoNvStorage final : public hal::NvStorage {
+ private:
+  Status do_read(Span<std::uint8_t>, std::size_t& n) override {
+    n = 0;
+    return Status::kNotFound;
+  }
+  Status do_write(Span<const std::uint8_t>) override { return Status::kOk; }
+};
+
+// A truth column at `t_s` (its own clock), linear between rows; false outside its rows.
+bool truth_at(const extract::Truth& truth, const std::vector<double>& column, double t_s, std::size_t& row,
+              double& value) {
+  const std::vector<double>& t = truth.time_s;
+  if (t.empty() || t_s < t.front() - 0.5 || t_s > t.back() + 0.5) return false;
+  while (row + 1 < t.size() && t[row + 1] <= t_s) ++row;
+  if (row + 1 >= t.size() || t_s <= t[row]) {
+    value = column[row];
+    return true;
+  }
+  const double w = (t_s - t[row]) / (t[row + 1] - t[row]);
+  value = column[row] + w * (column[row + 1] - column[row]);
+  return true;
+}
+
+constexpr double kTruthSpeedMaxRms_m_s = 1.0;  // a truth whose speed differs more is not the log's
+
+}  // namespace
+
+Status evaluate_log(const std::string& log_path, const extract::Truth* truth, const EvaluationSetup& setup,
+                    LogEvaluation& out, std::string& error) {
+  out = LogEvaluation{};
+  hal::ReplayCanBus replay;
+  if (const Status s = replay.open(log_path); s != Status::kOk) {
+    error = replay.reader().error();
+    return s == Status::kInvalidArgument ? Status::kParseError : s;
+  }
+  NoNvStorage nv;
+  app::EcuApp ecu(setup.vehicle, setup.config, replay, nv, app::ConfigSource::kFile, setup.network);
+  const std::int64_t t0 = replay.clock().now_us();
+  static_cast<void>(ecu.power_up(t0));  // nothing stored: kNotFound, a first start
+  out.from_truth = truth != nullptr;
+  out.capacity_As = setup.vehicle.capacity_As();
+
+  std::size_t truth_row = 0;
+  double speed_sq_sum = 0;
+  std::size_t speed_points = 0;
+  bool started = false;
+  double model_soc = 0;
+  std::int64_t last_us = t0;
+  for (std::int64_t t = t0;; t += app::kTickPeriod_us) {
+    replay.advance_to(t);
+    const Status tick = ecu.tick(t);
+    const double t_s = static_cast<double>(t - t0) * 1e-6;
+    const double dt = static_cast<double>(t - last_us) * 1e-6;
+    last_us = t;
+    if (tick == Status::kEndOfStream) break;
+    if (t_s + 1e-9 < setup.settle_s) continue;
+
+    const auto& est = ecu.estimator();
+    const auto& o = est.outputs();
+    // The truth's time_s counts from the run's start, which is the log's first frame.
+    double true_soc = 0;
+    const double truth_t = truth != nullptr ? t_s + truth->time_s.front() : 0.0;
+    std::size_t row_before = truth_row;
+    const bool have_truth = truth != nullptr && truth_at(*truth, truth->soc, truth_t, truth_row, true_soc);
+    if (truth != nullptr && !have_truth) {
+      error = truth->path + ": ends at " + std::to_string(truth->time_s.back()) + " s, before " + log_path +
+              " does (" + std::to_string(t_s) + " s): not this log's truth";
+      return Status::kParseError;
+    }
+    double true_speed = 0;
+    if (have_truth && !truth->speed_m_s.empty() && truth_at(*truth, truth->speed_m_s, truth_t, row_before, true_speed) &&
+        est.monitor(estimator::Signal::kVehicleSpeed).usable()) {
+      const double d = true_speed - static_cast<double>(est.monitor(estimator::Signal::kVehicleSpeed).value());
+      speed_sq_sum += d * d;
+      ++speed_points;
+    }
+    if (!started) {
+      model_soc = have_truth ? true_soc : static_cast<double>(o.soc);
+      out.initial_reference_soc = model_soc;
+      started = true;
+    } else {
+      model_soc -= static_cast<double>(o.model_current_A) * dt / out.capacity_As;
+    }
+    if (o.current_source == estimator::CurrentSource::kModel) {
+      ++out.ticks_without_measured_current;
+      continue;
+    }
+    sim::metrics::RunSample s;
+    s.time_s = t_s;
+    s.speed_m_s = static_cast<double>(est.monitor(estimator::Signal::kVehicleSpeed).value());
+    s.battery_current_A = static_cast<double>(o.battery_current_A);
+    s.predicted_current_A = static_cast<double>(o.model_current_A);
+    s.battery_voltage_V = static_cast<double>(o.battery_voltage_V);
+    s.motor_current_A = static_cast<double>(est.monitor(estimator::Signal::kMotorInverterCurrent).value());
+    s.motor_voltage_V = s.battery_voltage_V;  // one DC link (eq. 17)
+    s.predicted_soc = model_soc;
+    if (have_truth) s.true_soc = true_soc;
+    out.samples.push_back(s);
+  }
+  if (!replay.reader().error().empty()) {
+    error = replay.reader().error();
+    return Status::kParseError;
+  }
+  if (speed_points > 0 && std::sqrt(speed_sq_sum / static_cast<double>(speed_points)) > kTruthSpeedMaxRms_m_s) {
+    error = truth->path + ": its speed_m_s differs from the VehicleSpeed of " + log_path + " by " +
+            std::to_string(std::sqrt(speed_sq_sum / static_cast<double>(speed_points))) +
+            " m/s rms: not the truth of this log (--truth files go in the order of the --log files)";
+    return Status::kParseError;
+  }
+  const auto& counters = ecu.estimator().bus().regen().counters();
+  out.regen_envelope_clamps = counters.envelope_clamps;
+  out.regen_non_finite = counters.non_finite;
+  out.regen_saturations = counters.saturations;
+  return Status::kOk;
+}
+
+}  // namespace busrange::cli

@@ -1,0 +1,50 @@
+// A log replayed through the firmware app, tick by tick, as the metrics see it
+// (sim/metrics, docs/metrics.md): the measured signals the app decoded, the current its
+// model predicted with the regen block given (the table: PBM, or a network: PIML), and
+// the model's SoC from the reference's initial SoC.
+//
+// The model's SoC is its predicted current counted from the reference's initial SoC
+// against the vehicle's nominal capacity (docs/metrics.md: every model SoC starts from the
+// reference's), not the estimator's blended SoC. The reference is the truth where one is
+// given, else the estimator's first SoC from OCV.
+//
+// Host only: used by the PBM-against-PIML tests and `busrange evaluate`.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "firmware/app/ecu_app.hpp"
+#include "firmware/common/status.hpp"
+#include "firmware/estimator/config.hpp"
+#include "firmware/model/regen_block.hpp"
+#include "firmware/vehicle/vehicle_params.hpp"
+#include "sim/metrics/metrics.hpp"
+#include "tools/busrange/extract/regen_extract.hpp"
+
+namespace busrange::cli {
+
+struct EvaluationSetup {
+  VehicleParams vehicle = kXcelsiorCharge40;
+  estimator::EstimatorConfig config{};
+  model::RegenNetworkRef<app::Scalar> network{};  // none: the vehicle's table (PBM)
+  double settle_s = 1.0;  // ticks before this are not scored: the first voltage sets the SoC
+};
+
+struct LogEvaluation {
+  std::vector<sim::metrics::RunSample> samples;  // one per 10 ms tick from settle_s on
+  bool from_truth = false;
+  double initial_reference_soc = 0;  // where the model's SoC starts
+  double capacity_As = 0;            // what it counts against (the vehicle's nominal)
+  std::uint32_t regen_envelope_clamps = 0, regen_non_finite = 0, regen_saturations = 0;
+  std::uint64_t ticks_without_measured_current = 0;  // the app fell back to its model: not scored
+};
+
+// Replays `log_path` (candump -L, .gz ok) in virtual time. `truth` may be null.
+// Returns: kOk; kNotFound, kIoError (the log cannot be read); kParseError (a malformed
+// log, or the truth does not cover it; `error` names the file).
+Status evaluate_log(const std::string& log_path, const extract::Truth* truth, const EvaluationSetup& setup,
+                    LogEvaluation& out, std::string& error);
+
+}  // namespace busrange::cli
