@@ -172,6 +172,9 @@ class Estimator {
     mi.aux_power_W = aux.usable() ? numerics::max(aux.value() * v_link, T(0)) : default_aux_power_W_;
     // For a network with the extended inputs; 25 degC (the cells' rating point) when unknown.
     mi.battery_temperature_C = temp.usable() ? temp.value() : T(25);
+    // The BMS's charge limit while it is fresh: the model's regen stops where the bus's does.
+    const bool limit_known = have_charge_limit_ && charge_limit_age_s_ <= charge_limit_timeout_s_;
+    mi.charge_limit_A = limit_known ? charge_limit_A_ : T(-1);
     aux_power_W_ = mi.aux_power_W;
     return bus_.step(mi, soc);
   }
@@ -242,8 +245,9 @@ class Estimator {
     if (limit_known && current_measured) {
       d.regen_mJ = e_mJ < 0 ? -e_mJ : 0;
       if (mo.regen_efficiency > T(0.01f) && m.volts > T(1)) {
-        // The model's net charge current at full regen efficiency, clipped both ways.
-        const T p_full = mo.inverter_power_W * (regen_eff_ref_ / mo.regen_efficiency) + mo.aux_power_W;
+        // The model's net charge current at full regen efficiency, before any charge limit
+        // (the BMS's cuts the model's own current too), then clipped both ways.
+        const T p_full = mo.inverter_power_unlimited_W * (regen_eff_ref_ / mo.regen_efficiency) + mo.aux_power_W;
         const T charge_A = numerics::max(-p_full / m.volts, T(0));
         const T k_J = m.volts * dt * T(1000);
         d.model_regen_limit_mJ = Integral<T>::to_counts(numerics::min(charge_A, charge_limit_A_) * k_J);

@@ -100,6 +100,16 @@ class Battery {
     return lim;
   }
 
+  // Tightens the charge side of `lim` to a charge current limit (a BMS's, measured), if it is
+  // the lower one.
+  void apply_charge_limit(T charge_limit_A, T v_oc, BatteryLimits<T>& lim) const {
+    const T p_min = -charge_limit_A * (v_oc + r_charge_ohm_ * charge_limit_A);
+    if (p_min > lim.min_power_W) {
+      lim.min_power_W = p_min;
+      lim.charge_flags = kChargeLimited;
+    }
+  }
+
   // The operating point for a terminal power at this SoC; P is clamped to the limits.
   BatteryOperatingPoint<T> solve(T power_W, T soc) const {
     const T v_oc = ocv_V(soc);

@@ -43,6 +43,10 @@ struct ModelInputs {
   T wind_m_s = T(0);      // along the direction of travel
   T aux_power_W = T(0);   // auxiliaries at the DC link
   T battery_temperature_C = T(25);  // for a regen block that uses it (the network's extended inputs)
+  // The BMS's charge current limit now (its BMS_Limits frame), where one is known; < 0: none,
+  // the vehicle's datasheet limit alone. Regen beyond it goes to the friction brakes, as on
+  // the bus: in the cold or near full charge the BMS takes less than the machine can give.
+  T charge_limit_A = T(-1);
 };
 
 template <typename T>
@@ -60,6 +64,7 @@ struct ModelOutputs {
   T mech_power_W;             // T_m omega_m at the motor shaft
   T em_power_W;               // P_EM, electric side of the machine (eq. 10)
   T inverter_power_W;         // DC side of the motor inverter (eq. 12)
+  T inverter_power_unlimited_W;  // the same before the battery's charge limit cut regen
   T aux_power_W;
   T battery_power_W;          // at the terminals
   // Battery (eq. 13-17)
@@ -117,7 +122,8 @@ class BusModel {
     const T motor_speed = op.motor_speed;
     const T wheel_speed = op.wheel_speed;
     const T v_oc = battery_.ocv_V(soc);
-    const BatteryLimits<T> lim = battery_.limits_at_ocv(v_oc);
+    BatteryLimits<T> lim = battery_.limits_at_ocv(v_oc);
+    if (in.charge_limit_A >= T(0)) battery_.apply_charge_limit(in.charge_limit_A, v_oc, lim);
     T motor_torque = op.motor_torque;
     bool limited = op.torque_limited;  // the motor delivers less than the request
     out.requested_wheel_force_N = force_req;
@@ -125,6 +131,7 @@ class BusModel {
     // Eq. 10-12 down to the battery, clamped by its limits (eq. 14-16).
     T mech = motor_torque * motor_speed;
     T em = T(0);
+    T em_unlimited = T(0);  // regen before the charge limit (traction: unused)
     T regen_eff = T(0);
     if (motor_torque >= T(0)) {
       em = machine_.traction_power_W(motor_torque, motor_speed);
@@ -142,6 +149,7 @@ class BusModel {
       RegenInputs<T> r = regen_inputs_at(op);
       em = regen_.electric_power_W(r);
       if (!(em <= T(0))) em = T(0);  // a regen block never makes the machine motor
+      em_unlimited = em;
       const T p_batt = em * inverter_efficiency_ + aux;
       if (p_batt < lim.min_power_W && em < T(0)) {
         // Scale the regen torque back to what the charge limit takes; the rest brakes
@@ -185,6 +193,7 @@ class BusModel {
     out.mech_power_W = mech;
     out.em_power_W = em;
     out.inverter_power_W = inverter;
+    out.inverter_power_unlimited_W = em_unlimited < T(0) ? em_unlimited * inverter_efficiency_ : inverter;
     out.aux_power_W = aux;
     out.battery_power_W = bat.power_W;
     out.battery_current_A = bat.current_A;

@@ -152,3 +152,18 @@ TEST(BusModel, FloatAgreesWithDouble) {
     }
   }
 }
+
+TEST(BusModel, TheBmsChargeLimitCutsRegen) {
+  const BusModel<double> model(kBus);
+  ModelInputs<double> in{10.0, -1.5, 0.0, 0.0, 3000.0};
+  const auto free = model.step(in, 0.5);
+  ASSERT_LT(free.battery_current_A, -100.0);  // hard braking: well over 100 A of charge
+  in.charge_limit_A = 60.0;                   // the BMS takes 60 A (a cold pack)
+  const auto cut = model.step(in, 0.5);
+  EXPECT_NEAR(cut.battery_current_A, -60.0, 1e-6);
+  EXPECT_TRUE(cut.flags & kChargeLimited);
+  EXPECT_TRUE(cut.flags & kFrictionBraking);
+  EXPECT_DOUBLE_EQ(cut.accel_m_s2, -1.5);  // the deceleration is still met, by the brakes
+  in.charge_limit_A = 5000.0;               // a limit above the datasheet's changes nothing
+  EXPECT_DOUBLE_EQ(model.step(in, 0.5).battery_current_A, free.battery_current_A);
+}
