@@ -1,7 +1,7 @@
 // The bundled bus's regen network (PIML), built into every program: the compact network
-// with the extended inputs (theta + SoC + battery temperature), trained by
+// over theta + SoC (4-16-16-1; docs/nn.md says why not battery temperature), trained by
 // tools/train-regen.sh on the virtual bus's default plant (data/nn/training.txt says on
-// what). The same weights are in data/nn/regen_compact_extended.brnn for --weights; a
+// what). The same weights are in data/nn/regen_compact_soc.brnn for --weights; a
 // test checks that the two give the same outputs bit for bit.
 #pragma once
 
@@ -9,11 +9,11 @@
 
 #include "firmware/nn/mlp.hpp"
 #include "firmware/nn/quantized.hpp"
-#include "firmware/nn/weights/regen_compact_extended.hpp"
+#include "firmware/nn/weights/regen_compact_soc.hpp"
 
 namespace busrange::nn {
 
-namespace bundled = generated::regen_compact_extended;
+namespace bundled = generated::regen_compact_soc;
 using BundledRegenShape = bundled::NetShape;
 
 inline constexpr Mlp<float, BundledRegenShape> kBundledRegenFloat{bundled::kFloat};

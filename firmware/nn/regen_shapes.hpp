@@ -30,6 +30,9 @@ using RegenThesisShape = Shape<3, 100, 250, 200, 100, 1>;
 // The same with the extended inputs (theta + SoC + battery temperature): the thesis's
 // inputs cannot see the BMS charge limit, which depends on both.
 using RegenCompactExtendedShape = Shape<5, 16, 16, 1>;
+// theta + SoC: the bundled network (docs/nn.md: a temperature input needs training data
+// that vary the temperature; the BMS's measured charge limit carries it in the model).
+using RegenCompactSocShape = Shape<4, 16, 16, 1>;
 using RegenThesisExtendedShape = Shape<5, 100, 250, 200, 100, 1>;
 
 }  // namespace busrange::nn

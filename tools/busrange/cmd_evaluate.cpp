@@ -175,7 +175,7 @@ void run(const EvaluateArgs& a) {
   JsonWriter j;
   j.begin().str("vehicle", a.vehicle.empty() ? "built-in" : a.vehicle);
   j.str("weights", a.weights.empty() ? train::bundled_regen_name() : a.weights)
-      .str("network", loaded ? loaded->sizes() : "5-16-16-1")
+      .str("network", loaded ? loaded->sizes() : "4-16-16-1")
       .str("kernel", a.kernel);
   j.begin_array("logs");
   for (std::size_t i = 0; i < a.logs.size(); ++i) {

@@ -56,7 +56,9 @@ void run(const ExtractArgs& a) {
       fail(exit_code_for(s), error);
     }
   }
-  o.inputs = a.inputs == "thesis" ? extract::InputSet::kThesis : extract::InputSet::kExtended;
+  o.inputs = a.inputs == "thesis" ? extract::InputSet::kThesis
+             : a.inputs == "soc"  ? extract::InputSet::kSoc
+                                  : extract::InputSet::kExtended;
   o.accel_filter = a.accel_filter == "central3" ? extract::AccelFilter::kCentral3
                    : a.accel_filter == "slope5" ? extract::AccelFilter::kSlope5
                                                 : extract::AccelFilter::kSlope7;
@@ -116,8 +118,8 @@ void setup(CLI::App& root) {
                   "count from the OCV)");
   sub->add_option("--vehicle", a->vehicle,
                   "Vehicle TOML file (default: the built-in bus, data/vehicles/xcelsior_charge_ng40.toml)");
-  sub->add_option("--inputs", a->inputs, "Network inputs: thesis (T, omega, eta_EM) or extended (+ SoC, battery temperature)")
-      ->check(CLI::IsMember({"thesis", "extended"}))
+  sub->add_option("--inputs", a->inputs, "Network inputs: thesis (T, omega, eta_EM), soc (+ SoC) or extended (+ SoC, battery temperature)")
+      ->check(CLI::IsMember({"thesis", "soc", "extended"}))
       ->capture_default_str();
   sub->add_option("--decel-threshold", a->decel_threshold, "Eq. 20: a deceleration is a <= this, m/s^2")
       ->check(finite_in(-10.0, 0.0))

@@ -27,8 +27,8 @@
 namespace busrange::train {
 
 // The network sizes the host programs are built for: adding one here is all it takes.
-using HostShapes = std::tuple<nn::RegenCompactShape, nn::RegenThesisShape, nn::RegenCompactExtendedShape,
-                              nn::RegenThesisExtendedShape>;
+using HostShapes = std::tuple<nn::RegenCompactShape, nn::RegenThesisShape, nn::RegenCompactSocShape,
+                              nn::RegenCompactExtendedShape, nn::RegenThesisExtendedShape>;
 
 template <typename S>
 class HostNetwork {
@@ -131,7 +131,7 @@ class LoadedNetwork {
   Variant v_;
 };
 
-// "3-16-16-1, 3-100-250-200-100-1, 5-16-16-1 and 5-100-250-200-100-1"
+// "3-16-16-1, 3-100-250-200-100-1, 4-16-16-1, 5-16-16-1 and 5-100-250-200-100-1"
 std::string host_shape_names();
 
 // Wraps `e` in the HostNetwork of its size. Returns: kOk; kParseError if this program

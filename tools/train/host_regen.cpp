@@ -74,7 +74,7 @@ model::RegenNetworkRef<T> bundled_ref(RegenKernel kernel) {
 
 model::RegenNetworkRef<double> bundled_regen_ref_double(RegenKernel kernel) { return bundled_ref<double>(kernel); }
 model::RegenNetworkRef<float> bundled_regen_ref_float(RegenKernel kernel) { return bundled_ref<float>(kernel); }
-const char* bundled_regen_name() { return "the bundled 5-16-16-1 network (data/nn/regen_compact_extended.brnn)"; }
+const char* bundled_regen_name() { return "the bundled 4-16-16-1 network (data/nn/regen_compact_soc.brnn)"; }
 
 std::string HostRegen::sizes() const { return shape_name(loaded_->exported().sizes); }
 

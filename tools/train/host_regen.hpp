@@ -39,7 +39,7 @@ model::RegenNetworkRef<T> bundled_regen_ref(RegenKernel kernel) {
     return bundled_regen_ref_float(kernel);
   }
 }
-// "the bundled 5-16-16-1 network (data/nn/regen_compact_extended.brnn)"
+// "the bundled 4-16-16-1 network (data/nn/regen_compact_soc.brnn)"
 const char* bundled_regen_name();
 
 class HostRegen {
@@ -70,7 +70,7 @@ class HostRegen {
   RegenKernel kernel() const { return kernel_; }
   std::size_t inputs() const { return loaded_->exported().sizes.front(); }
   const ExportedNetwork& exported() const { return loaded_->exported(); }
-  std::string sizes() const;  // "5-16-16-1"
+  std::string sizes() const;  // "4-16-16-1"
 
  private:
   HostRegen(LoadedNetwork loaded, RegenKernel kernel);

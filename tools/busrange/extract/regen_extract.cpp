@@ -155,7 +155,9 @@ Means finish(Means m, InputSet inputs) {
 
 }  // namespace
 
-const char* to_string(InputSet s) { return s == InputSet::kThesis ? "thesis" : "extended"; }
+const char* to_string(InputSet s) {
+  return s == InputSet::kThesis ? "thesis" : s == InputSet::kSoc ? "soc" : "extended";
+}
 const char* to_string(AccelFilter f) {
   return f == AccelFilter::kSlope7 ? "slope7" : f == AccelFilter::kSlope5 ? "slope5" : "central3";
 }
@@ -491,6 +493,9 @@ Status select_samples(const DecodedLog& log, const Truth* truth, const ExtractOp
     s.p_em_W = p_dc / o.vehicle.inverter_efficiency;
     if (o.inputs == InputSet::kThesis) {
       const auto x = model::regen_features<double, 3>(ri);
+      std::copy(x.begin(), x.end(), s.theta.begin());
+    } else if (o.inputs == InputSet::kSoc) {
+      const auto x = model::regen_features<double, 4>(ri);
       std::copy(x.begin(), x.end(), s.theta.begin());
     } else {
       const auto x = model::regen_features<double, 5>(ri);

@@ -31,11 +31,11 @@
 
 namespace busrange::extract {
 
-// The network's inputs: the thesis's three, or those and SoC and battery temperature
-// (nn::RegenInput's order; the model's regen_features<double, N>).
-enum class InputSet : std::uint8_t { kThesis, kExtended };
+// The network's inputs: the thesis's three; those and SoC (the bundled network's); or
+// those, SoC and battery temperature (nn::RegenInput's order; regen_features<double, N>).
+enum class InputSet : std::uint8_t { kThesis, kSoc, kExtended };
 inline constexpr std::size_t kMaxInputs = 5;
-constexpr std::size_t input_count(InputSet s) { return s == InputSet::kThesis ? 3 : 5; }
+constexpr std::size_t input_count(InputSet s) { return s == InputSet::kThesis ? 3 : s == InputSet::kSoc ? 4 : 5; }
 const char* to_string(InputSet s);
 // The CSV header busrange-train --data reads: the inputs, then p_em_W (no newline).
 std::string csv_header(InputSet s);

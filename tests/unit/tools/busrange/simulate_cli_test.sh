@@ -54,7 +54,7 @@ r_piml=$(echo "$piml" | sed 's/.*"regenerated_kWh":\([0-9.e-]*\).*/\1/')
 [ "$r_table" != "$r_piml" ] || fail "PIML and PBM regenerate the same energy ($r_table kWh)"
 # In float (the ECU's kernel) the weights file and the built-in network give the same bits.
 a=$("$busrange" simulate --cycle "$data/cycles/advisor/CYC_MANHATTAN.csv" --float --regen piml --no-trace --json)
-b=$("$busrange" simulate --cycle "$data/cycles/advisor/CYC_MANHATTAN.csv" --float --regen piml --weights "$data/nn/regen_compact_extended.brnn" --no-trace --json)
+b=$("$busrange" simulate --cycle "$data/cycles/advisor/CYC_MANHATTAN.csv" --float --regen piml --weights "$data/nn/regen_compact_soc.brnn" --no-trace --json)
 [ "$a" = "$b" ] || fail "the bundled weights file is not the built-in network"
 "$busrange" simulate --cycle "$data/cycles/advisor/CYC_MANHATTAN.csv" --weights "$work/bad.csv" --no-trace 2>/dev/null; code=$?
 [ $code -eq 2 ] || fail "--weights without --regen piml: exit $code, expected 2"

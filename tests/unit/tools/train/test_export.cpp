@@ -346,7 +346,7 @@ TEST_F(WeightsFileRejects, ASizeThisProgramDoesNotHave) {
   const ExportedNetwork e = export_network(train(split.train, split.test, c), split.train);
   EXPECT_EQ(load(encode_weights(e), "small.brnn"), Status::kParseError);
   EXPECT_NE(error_.find("layer sizes 3-8-1 are not built into this program (it has 3-16-16-1, "
-                        "3-100-250-200-100-1, 5-16-16-1 and 5-100-250-200-100-1)"),
+                        "3-100-250-200-100-1, 4-16-16-1, 5-16-16-1 and 5-100-250-200-100-1)"),
             std::string::npos)
       << error_;
   // The file itself is fine: the size-independent reader takes it.
