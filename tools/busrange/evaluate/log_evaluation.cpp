@@ -111,6 +111,17 @@ Status evaluate_log(const std::string& log_path, const extract::Truth* truth, co
   }
   if (!replay.reader().error().empty()) {
     error = replay.reader().error();
+    return Status::kIoError;  // a read error or a corrupt or truncated gzip stream
+  }
+  // Malformed lines were reported (file:line) as they were skipped; a log that had any, or
+  // no frame at all, is not scored as if it were whole.
+  const auto& read = replay.reader().counters();
+  if (read.malformed > 0) {
+    error = log_path + ": " + std::to_string(read.malformed) + " malformed line(s) (reported above)";
+    return Status::kParseError;
+  }
+  if (read.frames == 0) {
+    error = log_path + ": no CAN frames";
     return Status::kParseError;
   }
   if (speed_points > 0 && std::sqrt(speed_sq_sum / static_cast<double>(speed_points)) > kTruthSpeedMaxRms_m_s) {

@@ -42,8 +42,9 @@ struct LogEvaluation {
 };
 
 // Replays `log_path` (candump -L, .gz ok) in virtual time. `truth` may be null.
-// Returns: kOk; kNotFound, kIoError (the log cannot be read); kParseError (a malformed
-// log, or the truth does not cover it; `error` names the file).
+// Returns: kOk; kNotFound, kIoError (the log cannot be read, a corrupt or truncated gzip);
+// kParseError (malformed lines, no frame at all, or a truth that is not this log's; `error`
+// names the file).
 Status evaluate_log(const std::string& log_path, const extract::Truth* truth, const EvaluationSetup& setup,
                     LogEvaluation& out, std::string& error);
 

@@ -38,4 +38,12 @@ echo "$err" | grep -q "not this log's truth\|not the truth of this log" || fail 
 "$busrange" evaluate --log "$data/logs/dyno_seed1.log.gz" --truth "$data/logs/dyno_seed1_truth.csv" \
   --truth "$data/logs/dyno_seed1_truth.csv" --quiet 2>/dev/null; code=$?
 [ $code -eq 2 ] || fail "two truths for one log: exit $code, expected 2"
+# A log with a malformed line or no frame at all is malformed input (3), never scored as n/a.
+printf 'garbage\n' > "$work/garbage.log"
+"$busrange" evaluate --log "$work/garbage.log" --quiet > /dev/null 2>&1; code=$?
+[ $code -eq 3 ] || fail "garbage log: exit $code, expected 3"
+: > "$work/empty.log"
+err=$("$busrange" evaluate --log "$work/empty.log" --quiet 2>&1 >/dev/null); code=$?
+[ $code -eq 3 ] || fail "empty log: exit $code, expected 3"
+echo "$err" | grep -q "no CAN frames" || fail "empty log: message: $err"
 echo "evaluate_cli: ok"
