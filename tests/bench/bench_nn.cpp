@@ -13,6 +13,7 @@
 #include "firmware/nn/quantized.hpp"
 #include "nn/bench_compact.hpp"
 #include "nn/bench_thesis.hpp"
+#include "firmware/nn/weights/regen_compact_soc.hpp"
 #include "tools/train/synthetic.hpp"
 
 namespace {
@@ -33,9 +34,29 @@ const std::vector<std::array<float, 3>>& inputs() {
   return x;
 }
 
+// The same points with a SoC (0.50-0.95) for the bundled network (theta + SoC).
+const std::vector<std::array<float, 4>>& inputs_with_soc() {
+  static const std::vector<std::array<float, 4>> x = [] {
+    std::vector<std::array<float, 4>> v;
+    std::size_t k = 0;
+    for (const auto& t : inputs()) v.push_back({t[0], t[1], t[2], 0.5f + 0.05f * static_cast<float>(k++ % 10)});
+    return v;
+  }();
+  return x;
+}
+
+template <std::size_t N>
+const std::vector<std::array<float, N>>& inputs_of_width() {
+  if constexpr (N == 3) {
+    return inputs();
+  } else {
+    return inputs_with_soc();
+  }
+}
+
 template <typename Net>
 void run(benchmark::State& state, const Net& net, std::size_t macs, std::size_t flash, std::size_t scratch) {
-  const auto& x = inputs();
+  const auto& x = inputs_of_width<Net::NetShape::kInputs>();
   std::size_t k = 0;
   for (auto _ : state) {
     auto y = net.predict(x[k]);
@@ -82,6 +103,7 @@ struct Bench {
   };
 BUSRANGE_BENCH_GEN(Compact, nn::generated::bench_compact)
 BUSRANGE_BENCH_GEN(Thesis, nn::generated::bench_thesis)
+BUSRANGE_BENCH_GEN(Bundled, nn::generated::regen_compact_soc)
 #undef BUSRANGE_BENCH_GEN
 
 void BM_CompactFloat(benchmark::State& s) { Bench<Compact>::float_net(s); }
@@ -90,6 +112,9 @@ void BM_CompactInt8(benchmark::State& s) { Bench<Compact>::int8_net(s); }
 void BM_ThesisFloat(benchmark::State& s) { Bench<Thesis>::float_net(s); }
 void BM_ThesisInt16(benchmark::State& s) { Bench<Thesis>::int16_net(s); }
 void BM_ThesisInt8(benchmark::State& s) { Bench<Thesis>::int8_net(s); }
+void BM_BundledFloat(benchmark::State& s) { Bench<Bundled>::float_net(s); }
+void BM_BundledInt16(benchmark::State& s) { Bench<Bundled>::int16_net(s); }
+void BM_BundledInt8(benchmark::State& s) { Bench<Bundled>::int8_net(s); }
 
 }  // namespace
 
@@ -99,4 +124,7 @@ BENCHMARK(BM_CompactInt8);
 BENCHMARK(BM_ThesisFloat);
 BENCHMARK(BM_ThesisInt16);
 BENCHMARK(BM_ThesisInt8);
+BENCHMARK(BM_BundledFloat);
+BENCHMARK(BM_BundledInt16);
+BENCHMARK(BM_BundledInt8);
 BENCHMARK_MAIN();
