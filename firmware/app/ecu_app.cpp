@@ -137,7 +137,9 @@ void EcuApp::drain(std::int64_t now_us, bool& end_of_stream) {
   for (std::size_t i = 0; i < kMaxFramesPerTick; ++i) {
     hal::CanFrame f;
     const Status s = bus_.try_receive(f);
-    if (s == Status::kEndOfStream) end_of_stream = true;
+    // A receive failure ends the stream too: a replayed log that cannot be read further (a
+    // truncated or corrupt gzip) has no more frames, and its ticks must not run on empty.
+    if (s == Status::kEndOfStream || s == Status::kIoError) end_of_stream = true;
     if (s == Status::kBusError) {
       ++counters_.decode_errors;
       continue;

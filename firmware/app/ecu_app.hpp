@@ -64,7 +64,9 @@ class EcuApp {
   // stored); kParseError (record unusable); kIoError. Every result leaves a working app.
   Status power_up(std::int64_t now_us);
 
-  // One tick at `now_us`. Returns: kOk; kEndOfStream (a replayed log has ended).
+  // One tick at `now_us`. Returns: kOk; kEndOfStream (the bus's stream has ended: a replayed
+  // log at its end, or the bus's receive failed with kIoError, e.g. a truncated gzip log; the
+  // replay bus's reader().error() then says why).
   Status tick(std::int64_t now_us);
 
   // Writes the record; a failure is counted in counters().nv_errors. Returns: kOk;

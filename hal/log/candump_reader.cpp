@@ -14,6 +14,13 @@ namespace busrange::hal {
 namespace {
 // Large reads amortise the system calls and zlib's per-call cost.
 constexpr std::size_t kBufferSize = 1u << 20;
+
+// zlib's message without its "<fd:N>: " prefix (gzdopen names the file by its descriptor).
+const char* zlib_message(const char* message) {
+  if (std::strncmp(message, "<fd:", 4) != 0) return message;
+  const char* rest = std::strstr(message, ": ");
+  return rest != nullptr ? rest + 2 : message;
+}
 }  // namespace
 
 // zlib's gz* functions read gzip by its magic bytes and pass other files through.
@@ -84,7 +91,7 @@ bool CandumpReader::refill() {
   if (n < 0) {
     int code = 0;
     const char* message = gzerror(source_->file, &code);
-    error_ = path_ + ": " + (code == Z_ERRNO ? std::strerror(errno) : message);
+    error_ = where() + (code == Z_ERRNO ? std::strerror(errno) : zlib_message(message));
     eof_ = true;
     return false;
   }
@@ -93,12 +100,15 @@ bool CandumpReader::refill() {
     int code = 0;
     const char* message = gzerror(source_->file, &code);
     // A gzip log cut short (the logger was killed) ends in Z_BUF_ERROR.
-    if (code != Z_OK) error_ = path_ + ": " + message;
+    if (code != Z_OK) error_ = where() + zlib_message(message) + " (the file is truncated or corrupt)";
     return false;
   }
   end_ += static_cast<std::size_t>(n);
   return true;
 }
+
+// "path:line: " of the line being read (the one after the last complete line).
+std::string CandumpReader::where() const { return path_ + ":" + std::to_string(counters_.lines + 1) + ": "; }
 
 void CandumpReader::report(const char* reason) {
   ++counters_.malformed;

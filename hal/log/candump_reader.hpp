@@ -50,13 +50,16 @@ class CandumpReader {
   void set_diagnostics(Diagnostics diagnostics) { diagnostics_ = std::move(diagnostics); }
   const Counters& counters() const { return counters_; }
   const std::string& path() const { return path_; }
-  const std::string& error() const { return error_; }  // why the last kIoError/kNotFound
+  // Why the last kIoError/kNotFound: "path: reason" (open), "path:line: reason" (a read error:
+  // the line it cut short).
+  const std::string& error() const { return error_; }
   bool compressed() const { return compressed_; }
 
  private:
   struct Source;
   bool refill();  // false at end of input or on error (error_ set)
   void report(const char* reason);
+  std::string where() const;
 
   std::unique_ptr<Source> source_;
   std::unique_ptr<char[]> buffer_;

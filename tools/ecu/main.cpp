@@ -287,7 +287,7 @@ static int run(int argc, char** argv) {  // main, with the exit code before stdo
     const Status s = replay.open(replay_log, options);
     if (s != Status::kOk) {
       std::cerr << "busrange-ecu: " << replay.reader().error() << "\n";  // the reader names the file
-      return s == Status::kNotFound ? kExitIo : kExitBadInput;
+      return exit_code_for(s);  // kNotFound, kIoError: 4
     }
     busrange::app::EcuApp app(vehicle, config, replay, nv, config_source, network_ref);
     const std::int64_t t0 = replay.clock().now_us();
@@ -299,9 +299,12 @@ static int run(int argc, char** argv) {  // main, with the exit code before stdo
       t += busrange::app::kTickPeriod_us;
     }
     if (!replay.reader().error().empty()) {
-      std::cerr << "busrange-ecu: " << replay.reader().error() << "\n";  // the reader names the file
-      finish(app, t);
-      return kExitBadInput;
+      // A read error (a truncated or corrupt gzip) ended the replay: what was written so far
+      // is flushed and closed, and the exit code is the I/O error's.
+      std::cerr << "busrange-ecu: " << replay.reader().error() << "\n";  // the reader names file and line
+      summary.virtual_s = static_cast<double>(t - t0) * 1e-6;
+      static_cast<void>(finish(app, t));  // kExitIo at most, which this is already
+      return kExitIo;
     }
     summary.virtual_s = static_cast<double>(t - t0) * 1e-6;
     return finish(app, t);

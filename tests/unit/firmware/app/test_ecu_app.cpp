@@ -251,5 +251,33 @@ TEST(EcuApp, WrongLengthAndUnknownFramesAreCounted) {
   EXPECT_EQ(app.counters().frames_unknown, 1u);
 }
 
+// A bus whose receive fails (a replayed log that cannot be read further: a truncated gzip).
+class FailingBus final : public hal::CanBus {
+ public:
+  int frames_before_error = 3;
+
+ private:
+  Status do_send(const hal::CanFrame&) override { return Status::kOk; }
+  Status do_receive(hal::CanFrame& f, std::uint32_t) override {
+    if (frames_before_error == 0) return Status::kIoError;
+    --frames_before_error;
+    f = hal::CanFrame{};
+    f.id = 0x123;
+    f.length = 8;
+    return Status::kOk;
+  }
+  Status do_set_filters(Span<const hal::CanFilter>) override { return Status::kOk; }
+};
+
+TEST(EcuApp, AReceiveErrorEndsTheStream) {
+  FailingBus can;
+  hal::MemoryNvStorage<64> nv;
+  EcuApp app(kXcelsiorCharge40, can, nv);
+  // The frames before the error are taken, then the tick says the stream has ended.
+  EXPECT_EQ(app.tick(1'700'000'000'000'000), Status::kEndOfStream);
+  EXPECT_EQ(app.counters().frames_received, 3u);
+  EXPECT_EQ(app.tick(1'700'000'000'010'000), Status::kEndOfStream);
+}
+
 }  // namespace
 }  // namespace busrange::app

@@ -131,9 +131,14 @@ TEST(CandumpReader, TruncatedGzipIsAnIoErrorAfterTheGoodFrames) {
   Status end;
   const auto frames = ReadAll(reader, &end);
   EXPECT_EQ(end, Status::kIoError);
-  EXPECT_FALSE(reader.error().empty());
   EXPECT_GT(frames.size(), 0u);
   EXPECT_LT(frames.size(), 20000u);
+  // The error names the file and the line it cut short (the last one read).
+  EXPECT_EQ(reader.error().rfind(path + ":" + std::to_string(reader.counters().lines) + ": ", 0), 0u)
+      << reader.error();
+  CanFrame after;
+  EXPECT_EQ(reader.next(after), Status::kIoError) << "the error stays";
+  EXPECT_EQ(reader.error().find("<fd:"), std::string::npos) << reader.error();
   std::remove(path.c_str());
 }
 
