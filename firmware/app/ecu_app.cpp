@@ -168,9 +168,10 @@ Status EcuApp::tick(std::int64_t now_us) {
   bool end_of_stream = false;
   drain(now_us, end_of_stream);
 
-  // dt < 0 (the clock went back) is the estimator's to flag.
+  // dt < 0 (the clock went back) and dt > kMaxTickGap_us (a gap) are the estimator's to count
+  // and flag, once: the tick time is re-anchored here, so the ticks after are ordinary ones.
   const std::int64_t dt_us = have_tick_ ? now_us - last_tick_us_ : 0;
-  if (!have_tick_ || dt_us >= 0) last_tick_us_ = now_us;
+  last_tick_us_ = now_us;
   have_tick_ = true;
   status_faults_ |= estimator_.step(inputs_, static_cast<Scalar>(static_cast<double>(dt_us) * 1e-6)).faults;
   ++counters_.ticks;

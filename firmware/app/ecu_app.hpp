@@ -28,6 +28,12 @@ using AppEstimator = estimator::Estimator<Scalar>;
 
 inline constexpr std::size_t kMaxFramesPerTick = 256;
 inline constexpr std::int64_t kTickPeriod_us = 10000;
+// A tick more than this after the last is a gap, counted and flagged by the estimator
+// (FaultCounters::time_gaps, kFaultTimeBackwards); a replay jumps over it
+// (hal::ReplayOptions::max_gap_us) instead of ticking through it.
+inline constexpr std::int64_t kMaxTickGap_us = 60'000'000;
+static_assert(kMaxTickGap_us == static_cast<std::int64_t>(estimator::FaultHandler<Scalar>::kMaxTimeGap_s * 1e6),
+              "one gap limit for the app and the estimator");
 
 // `base` (the defaults, a loaded file or the generated table) with each signal's cycle time
 // set from the DBC (the DBC is the one source of cycle times; a file cannot set them).

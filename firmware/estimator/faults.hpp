@@ -22,7 +22,7 @@ namespace busrange::estimator {
 
 // Faults beyond the per-signal bits (fault_bit(signal, fault), bits 0..23).
 enum EstimatorFault : std::uint32_t {
-  kFaultTimeBackwards = 1u << 24,
+  kFaultTimeBackwards = 1u << 24,    // the tick time went back or jumped ahead (a gap, kMaxTimeGap_s)
   kFaultOverrun = 1u << 25,          // set by the task (note_overrun)
   kFaultCurrentFallback = 1u << 26,  // battery current lost: inverters or model in use
   kFaultNvInvalid = 1u << 27,        // the stored record was unusable (set by restore)
@@ -33,6 +33,7 @@ enum EstimatorFault : std::uint32_t {
 struct FaultCounters {
   std::array<std::array<std::uint32_t, kSignalFaultCount>, kSignalCount> signal{};
   std::uint32_t time_backwards = 0;
+  std::uint32_t time_gaps = 0;           // ticks more than kMaxTimeGap_s after the last (kFaultTimeBackwards)
   std::uint32_t overrun = 0;
   std::uint32_t current_fallback = 0;    // times the source left the battery current
   std::uint32_t non_finite = 0;          // NaN/inf outputs caught by sanitize()
@@ -44,13 +45,18 @@ template <typename T>
 class FaultHandler {
  public:
   static constexpr double kMaxDt_s = 1.0;  // a longer gap is not integrated beyond this
+  // A tick more than this after the last is a gap in time (a replayed log's gap, a clock
+  // jump), not a late tick: counted (time_gaps) and flagged as a timing fault
+  // (kFaultTimeBackwards, the Est_Status FaultTimeBackwards bit). The replay loop jumps over
+  // such a gap to the log's next frame (hal::ReplayOptions::max_gap_us, the same 60 s).
+  static constexpr double kMaxTimeGap_s = 60.0;
 
   explicit FaultHandler(const FaultConfig& c) {
     for (std::size_t i = 0; i < kSignalCount; ++i) monitors_[i] = SignalMonitor<T>(c.signals[i]);
   }
 
-  // Starts a tick: dt (< 0 or NaN is time going backwards: 0 is integrated; capped at
-  // kMaxDt_s) and every signal's checks. Returns the dt to integrate.
+  // Starts a tick: dt (< 0 or NaN is time going backwards: 0 is integrated; more than
+  // kMaxTimeGap_s is a gap; capped at kMaxDt_s) and every signal's checks. Returns the dt to integrate.
   T begin_tick(const EstimatorInputs<T>& in, T dt_s) {
     faults_ = sticky_;
     T dt = dt_s;
@@ -58,6 +64,9 @@ class FaultHandler {
       ++counters_.time_backwards;
       faults_ |= kFaultTimeBackwards;
       dt = T(0);
+    } else if (dt > T(kMaxTimeGap_s)) {
+      ++counters_.time_gaps;
+      faults_ |= kFaultTimeBackwards;
     }
     dt = numerics::min(dt, T(kMaxDt_s));
     if (overrun_pending_) {

@@ -35,6 +35,20 @@ void ReplayCanBus::advance_to(std::int64_t now_us) {
   }
 }
 
+std::int64_t ReplayCanBus::next_tick_us(std::int64_t planned_us) {
+  if (next_status_ != Status::kOk) return planned_us;
+  const std::int64_t next_us = next_.timestamp_us;
+  const bool gap = next_us - planned_us > options_.max_gap_us;
+  const bool back = next_is_from_before(clock_.now_us);
+  if (!gap && !back) return planned_us;
+  if (gap) ++gaps_;
+  if (back) ++steps_back_;
+  clock_.now_us = next_us;
+  pace_origin_virtual_us_ = next_us;
+  pace_origin_real_ = std::chrono::steady_clock::now();
+  return next_us;
+}
+
 void ReplayCanBus::pace_to(std::int64_t virtual_us) {
   if (options_.speed <= 0.0) return;
   const double real_us = static_cast<double>(virtual_us - pace_origin_virtual_us_) / options_.speed;
@@ -51,7 +65,7 @@ Status ReplayCanBus::do_receive(CanFrame& frame, std::uint32_t timeout_us) {
     }
     // Logs are not always in time order (merged captures): a frame from the past is
     // delivered now, time does not go back.
-    if (next_.timestamp_us > deadline_us) {
+    if (next_.timestamp_us > deadline_us || next_is_from_before(clock_.now_us)) {
       advance_to(deadline_us);
       return timeout_us == 0 ? Status::kWouldBlock : Status::kTimeout;
     }

@@ -127,7 +127,7 @@ void print_json(const busrange::app::EcuApp& app, const Summary& s) {
       " \"range_km\": %.2f, \"range_low_km\": %.2f, \"range_high_km\": %.2f,"
       " \"route_valid\": %s, \"route_end_soc\": %.4f, \"route_can_complete\": %s,\n"
       " \"faults\": %u, \"stale_count\": %llu, \"range_count\": %llu, \"jump_count\": %llu,"
-      " \"time_backwards_count\": %u, \"overrun_count\": %u, \"fallback_count\": %u,\n"
+      " \"time_backwards_count\": %u, \"time_gap_count\": %u, \"overrun_count\": %u, \"fallback_count\": %u,\n"
       " \"param_hash\": \"0x%08x\", \"config_source\": %u}\n",
       s.mode.c_str(), static_cast<unsigned long long>(c.ticks), s.virtual_s, s.wall_s, s.max_tick_us,
       static_cast<unsigned long long>(c.frames_received), static_cast<unsigned long long>(c.frames_unknown),
@@ -139,7 +139,7 @@ void print_json(const busrange::app::EcuApp& app, const Summary& s) {
       static_cast<double>(o.range_km), static_cast<double>(o.range_low_km), static_cast<double>(o.range_high_km),
       o.route_valid ? "true" : "false", static_cast<double>(o.route_end_soc),
       o.route_can_complete ? "true" : "false", o.faults, static_cast<unsigned long long>(stale),
-      static_cast<unsigned long long>(range), static_cast<unsigned long long>(jump), f.time_backwards, f.overrun,
+      static_cast<unsigned long long>(range), static_cast<unsigned long long>(jump), f.time_backwards, f.time_gaps, f.overrun,
       f.current_fallback, static_cast<unsigned>(app.param_hash()), static_cast<unsigned>(app.config_source()));
 }
 
@@ -284,6 +284,8 @@ static int run(int argc, char** argv) {  // main, with the exit code before stdo
     hal::ReplayCanBus replay;
     hal::ReplayOptions options;
     if (writer.is_open()) options.transmit_log = &writer;
+    options.max_gap_us = busrange::app::kMaxTickGap_us;
+    options.max_reorder_us = hal::ReplayOptions::kDefaultMaxReorder_us;  // ticks from next_tick_us()
     const Status s = replay.open(replay_log, options);
     if (s != Status::kOk) {
       std::cerr << "busrange-ecu: " << replay.reader().error() << "\n";  // the reader names the file
@@ -296,7 +298,9 @@ static int run(int argc, char** argv) {  // main, with the exit code before stdo
     while (!g_stop) {
       replay.advance_to(t);
       if (app.tick(t) == Status::kEndOfStream) break;
-      t += busrange::app::kTickPeriod_us;
+      // A gap in the log (more than 60 s) or its time going back: the next tick is at the
+      // log's next frame, never filled tick by tick (counted and flagged by the estimator).
+      t = replay.next_tick_us(t + busrange::app::kTickPeriod_us);
     }
     if (!replay.reader().error().empty()) {
       // A read error (a truncated or corrupt gzip) ended the replay: what was written so far

@@ -141,6 +141,27 @@ TEST(EstimatorFaults, ImplausibleJumpIsRejectedThenANewLevelAccepted) {
   EXPECT_EQ(est.counters().signal[index(Signal::kVehicleSpeed)][2], 2u);
 }
 
+TEST(EstimatorFaults, ATimeGapIsCountedAndFlaggedAndIntegratedAsOneSecondAtMost) {
+  auto est = restored(0.8);
+  Driver<double> drv;
+  BusState bus;
+  bus[Signal::kBatteryCurrent] = 300.0;
+  auto out = drv.run(est, bus, 1.0);
+  out = est.step(drv.inputs(bus), FaultHandler<double>::kMaxTimeGap_s);  // at the limit: no gap
+  EXPECT_EQ(out.faults & kFaultTimeBackwards, 0u);
+  EXPECT_EQ(est.counters().time_gaps, 0u);
+  const double consumed = out.consumed_kWh;
+  out = est.step(drv.inputs(bus), 86400.0);  // a day
+  EXPECT_NE(out.faults & kFaultTimeBackwards, 0u);
+  EXPECT_EQ(est.counters().time_gaps, 1u);
+  EXPECT_EQ(est.counters().time_backwards, 0u);
+  // 300 A at about 600 V for 1 s (kMaxDt_s) is 0.05 kWh; for a day it would be 4300 kWh.
+  EXPECT_LT(out.consumed_kWh - consumed, 0.1);
+  out = est.step(drv.inputs(bus), kDt);
+  EXPECT_EQ(out.faults & kFaultTimeBackwards, 0u);
+  EXPECT_EQ(est.counters().time_gaps, 1u);
+}
+
 TEST(EstimatorFaults, TimeGoingBackwardsIntegratesNothing) {
   auto est = restored(0.8);
   Driver<double> drv;

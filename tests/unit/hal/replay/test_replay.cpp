@@ -117,5 +117,63 @@ TEST(ReplayErrors, MissingLogAndBadOptions) {
   EXPECT_EQ(bus.open(TempPath("missing.log"), options), Status::kInvalidArgument);
 }
 
+// A gap longer than max_gap_us: the next tick is at the next frame, not 1e14 ticks later.
+// The log's time going back (with max_reorder_us): the frame is held until the tick goes back.
+TEST(ReplayTicks, AGapAndTimeGoingBackReanchorTheTick) {
+  const std::string path = TempPath("gap.log");
+  std::ofstream(path) << "(1700000000.000000) can0 100#01\n"
+                         "(1700000000.005000) can0 100#02\n"
+                         "(999999999999.000000) can0 100#03\n"
+                         "(1700000000.500000) can0 100#04\n"
+                         "(1700000000.550000) can0 100#05\n";
+  ReplayCanBus bus;
+  ReplayOptions options;
+  options.max_reorder_us = ReplayOptions::kDefaultMaxReorder_us;
+  ASSERT_EQ(bus.open(path, options), Status::kOk);
+  std::int64_t t = bus.clock().now_us();
+  CanFrame f;
+  ASSERT_EQ(bus.try_receive(f), Status::kOk);
+  EXPECT_EQ(bus.try_receive(f), Status::kWouldBlock);
+  t = bus.next_tick_us(t + 10'000);  // the next frame is due within the limit: as planned
+  EXPECT_EQ(t, 1'700'000'000'010'000);
+  bus.advance_to(t);
+  ASSERT_EQ(bus.try_receive(f), Status::kOk);
+  EXPECT_EQ(f.data[0], 0x02);
+  EXPECT_EQ(bus.try_receive(f), Status::kWouldBlock);
+  t = bus.next_tick_us(t + 10'000);  // a gap of 1e12 s: the tick jumps to the frame
+  EXPECT_EQ(t, 999'999'999'999'000'000);
+  EXPECT_EQ(bus.clock().now_us(), t);
+  EXPECT_EQ(bus.gaps(), 1u);
+  bus.advance_to(t);
+  ASSERT_EQ(bus.try_receive(f), Status::kOk);
+  EXPECT_EQ(f.data[0], 0x03);
+  // The next frame is from a day... long ago: held, not delivered in this tick.
+  EXPECT_EQ(bus.try_receive(f), Status::kWouldBlock);
+  t = bus.next_tick_us(t + 10'000);
+  EXPECT_EQ(t, 1'700'000'000'500'000);
+  EXPECT_EQ(bus.clock().now_us(), t);
+  EXPECT_EQ(bus.steps_back(), 1u);
+  ASSERT_EQ(bus.try_receive(f), Status::kOk);
+  EXPECT_EQ(f.data[0], 0x04);
+  EXPECT_EQ(bus.try_receive(f), Status::kWouldBlock);  // 0x05 is 50 ms later: ticked to
+  EXPECT_EQ(bus.next_tick_us(t + 10'000), t + 10'000);
+  EXPECT_EQ(bus.gaps(), 1u);
+  EXPECT_EQ(bus.steps_back(), 1u);
+  std::remove(path.c_str());
+}
+
+TEST(ReplayTicks, WithoutMaxReorderAFrameFromThePastIsDeliveredAtOnce) {
+  const std::string path = TempPath("back.log");
+  std::ofstream(path) << "(1000.000000) can0 100#01\n(900.000000) can0 100#02\n";
+  ReplayCanBus bus;
+  ASSERT_EQ(bus.open(path), Status::kOk);
+  CanFrame f;
+  ASSERT_EQ(bus.try_receive(f), Status::kOk);
+  ASSERT_EQ(bus.try_receive(f), Status::kOk);
+  EXPECT_EQ(f.data[0], 0x02);
+  EXPECT_EQ(bus.clock().now_us(), 1'000'000'000);  // time does not go back
+  std::remove(path.c_str());
+}
+
 }  // namespace
 }  // namespace busrange::hal
