@@ -134,18 +134,40 @@ Status EcuApp::save(std::int64_t now_us) {
 
 void EcuApp::drain(std::int64_t now_us, bool& end_of_stream) {
   RxHandler handler{*this};
-  for (std::size_t i = 0; i < kMaxFramesPerTick; ++i) {
+  std::size_t taken = 0;
+  bool dropped = false;
+  for (;;) {
     hal::CanFrame f;
-    const Status s = bus_.try_receive(f);
-    // A receive failure ends the stream too: a replayed log that cannot be read further (a
-    // truncated or corrupt gzip) has no more frames, and its ticks must not run on empty.
-    if (s == Status::kEndOfStream || s == Status::kIoError) end_of_stream = true;
-    if (s == Status::kBusError) {
-      ++counters_.decode_errors;
-      continue;
+    if (have_pending_) {  // held over from the last tick: taken first
+      f = pending_;
+      have_pending_ = false;
+    } else {
+      const Status s = bus_.try_receive(f);
+      // A receive failure ends the stream too: a replayed log that cannot be read further (a
+      // truncated or corrupt gzip) has no more frames, and its ticks must not run on empty.
+      if (s == Status::kEndOfStream || s == Status::kIoError) end_of_stream = true;
+      if (s == Status::kBusError) {
+        ++counters_.decode_errors;
+        continue;
+      }
+      if (s != Status::kOk) break;
+      ++counters_.frames_received;
+      if (taken == kMaxFramesPerTick) {
+        // Over the tick's budget. A frame of this tick's period is dropped, not left for the
+        // next tick (which would put every later frame late, stretching the log's time); one
+        // stamped before it (the bus's time went back, or frames queued during a stall) is
+        // held for the next tick and ends this one.
+        if (f.timestamp_us > 0 && f.timestamp_us <= now_us - kTickPeriod_us) {
+          pending_ = f;
+          have_pending_ = true;
+          break;
+        }
+        ++counters_.frames_dropped;
+        dropped = true;
+        continue;
+      }
     }
-    if (s != Status::kOk) return;
-    ++counters_.frames_received;
+    ++taken;
     // The signal's age starts at the frame's timestamp (stale: 3 cycles from there): the
     // frame waited for this tick, at most one period. Unstamped frames (timestamp <= 0),
     // frames from the future and a receive clock off the tick clock's: 0, resp. one period.
@@ -159,6 +181,8 @@ void EcuApp::drain(std::int64_t now_us, bool& end_of_stream) {
       ++counters_.decode_errors;
     }
   }
+  // Input the tick could not take is an overrun of the tick (kFaultOverrun, TickOverrunCount).
+  if (dropped) estimator_.note_overrun();
 }
 
 Status EcuApp::tick(std::int64_t now_us) {

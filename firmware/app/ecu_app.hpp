@@ -1,5 +1,9 @@
 // EcuApp: the 10 ms task, thin. Per tick:
-//  1. drain the CanBus's received frames (at most kMaxFramesPerTick);
+//  1. drain the CanBus's received frames: the first kMaxFramesPerTick are decoded, the rest
+//     of this tick's period are received and dropped (counted in frames_dropped; the tick
+//     counts as an overrun: kFaultOverrun, Est_Status TickOverrunCount), never left for the
+//     next tick; over the budget, a frame stamped before this tick's period (the bus's time
+//     went back) is held for the next tick and ends the drain;
 //  2. decode them with the generated DBC code (dbc/busrange.dbc): dispatch_to_Estimator calls
 //     the message's handler on_<Message> (named in its DBC comment), which puts the values
 //     into the signal store: value in SI units, fresh since the last tick, the decoder's
@@ -43,6 +47,7 @@ struct AppCounters {
   std::uint64_t ticks = 0;
   std::uint64_t frames_received = 0;
   std::uint64_t frames_unknown = 0;   // ids this ECU does not receive (other nodes' traffic)
+  std::uint64_t frames_dropped = 0;   // of frames_received, those over a tick's kMaxFramesPerTick
   std::uint32_t decode_errors = 0;    // wrong length, error frames
   std::uint64_t frames_sent = 0;
   std::uint32_t send_errors = 0;
@@ -109,6 +114,8 @@ class EcuApp {
   bool have_tick_ = false;
   std::uint8_t key_state_ = 0xFF;  // not yet received
   std::uint32_t status_faults_ = 0;  // faults of every tick since the last Est_Status
+  hal::CanFrame pending_{};          // received over the budget, stamped before the tick: held
+  bool have_pending_ = false;
 };
 
 }  // namespace busrange::app

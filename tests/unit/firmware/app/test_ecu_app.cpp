@@ -251,6 +251,53 @@ TEST(EcuApp, WrongLengthAndUnknownFramesAreCounted) {
   EXPECT_EQ(app.counters().frames_unknown, 1u);
 }
 
+TEST(EcuApp, FramesOverTheTickBudgetAreDroppedAndCountedNotLeftForTheNextTick) {
+  Rig rig;
+  EcuApp app(kXcelsiorCharge40, rig.ecu_side, rig.nv);
+  EXPECT_EQ(app.power_up(rig.now_us), Status::kNotFound);
+  rig.tick(app);  // 4 inputs
+  const std::uint64_t before = app.counters().frames_received;
+  EXPECT_EQ(app.counters().frames_dropped, 0u);
+  EXPECT_EQ(app.estimator().counters().overrun, 0u);
+  hal::CanFrame other;
+  other.id = 0x123;
+  other.length = 8;
+  for (std::size_t i = 0; i < kMaxFramesPerTick + 44; ++i) ASSERT_EQ(rig.test_side.send(other), Status::kOk);
+  rig.tick(app);  // + 2 inputs (current, voltage): 302 frames, 256 taken
+  EXPECT_EQ(app.counters().frames_received - before, kMaxFramesPerTick + 46);
+  EXPECT_EQ(app.counters().frames_dropped, 46u);
+  EXPECT_EQ(app.counters().frames_unknown, kMaxFramesPerTick);  // the inputs came last: dropped
+  EXPECT_EQ(app.estimator().counters().overrun, 1u);
+  EXPECT_NE(app.estimator().outputs().faults & estimator::kFaultOverrun, 0u);
+  rig.tick(app);  // nothing left over: only this tick's 2 inputs
+  EXPECT_EQ(app.counters().frames_received - before, kMaxFramesPerTick + 48);
+  EXPECT_EQ(app.counters().frames_dropped, 46u);
+  EXPECT_EQ(app.estimator().outputs().faults & estimator::kFaultOverrun, 0u);
+  for (int i = 0; i < 10; ++i) rig.tick(app);
+  const auto status = rig.received<bus::Est_Status>();
+  ASSERT_FALSE(status.empty());
+  EXPECT_EQ(status.back().TickOverrunCount, 1u);
+}
+
+TEST(EcuApp, OverTheBudgetAFrameFromBeforeTheTickIsHeldForTheNext) {
+  Rig rig;
+  rig.send_current = false;
+  EcuApp app(kXcelsiorCharge40, rig.ecu_side, rig.nv);
+  hal::CanFrame other;
+  other.id = 0x123;
+  other.length = 8;
+  for (std::size_t i = 0; i < kMaxFramesPerTick; ++i) ASSERT_EQ(rig.test_side.send(other), Status::kOk);
+  other.timestamp_us = rig.now_us - 1'000'000;  // the bus's time went back a second
+  ASSERT_EQ(rig.test_side.send(other), Status::kOk);
+  ASSERT_EQ(rig.test_side.send(other), Status::kOk);
+  rig.tick(app);
+  EXPECT_EQ(app.counters().frames_unknown, kMaxFramesPerTick);
+  EXPECT_EQ(app.counters().frames_dropped, 0u);
+  rig.tick(app);  // the held frame first, then the rest
+  EXPECT_EQ(app.counters().frames_unknown, kMaxFramesPerTick + 2);
+  EXPECT_EQ(app.counters().frames_dropped, 0u);
+}
+
 // A bus whose receive fails (a replayed log that cannot be read further: a truncated gzip).
 class FailingBus final : public hal::CanBus {
  public:
