@@ -46,4 +46,8 @@ printf 'garbage\n' > "$work/garbage.log"
 err=$("$busrange" evaluate --log "$work/empty.log" --quiet 2>&1 >/dev/null); code=$?
 [ $code -eq 3 ] || fail "empty log: exit $code, expected 3"
 echo "$err" | grep -q "no CAN frames" || fail "empty log: message: $err"
+# A truncated gzip ends the replay with an I/O error (4) under a time limit: it never hangs.
+head -c 20000 "$data/logs/dyno_seed1.log.gz" > "$work/truncated.log.gz"
+timeout 60 "$busrange" evaluate --log "$work/truncated.log.gz" --quiet > /dev/null 2>&1; code=$?
+[ $code -eq 4 ] || fail "truncated gzip: exit $code, expected 4 (124: it hung)"
 echo "evaluate_cli: ok"
