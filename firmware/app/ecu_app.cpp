@@ -147,11 +147,23 @@ void EcuApp::drain(std::int64_t now_us, bool& end_of_stream) {
       // truncated or corrupt gzip) has no more frames, and its ticks must not run on empty.
       if (s == Status::kEndOfStream || s == Status::kIoError) end_of_stream = true;
       if (s == Status::kBusError) {
+        ++counters_.frames_error;
         ++counters_.decode_errors;
         continue;
       }
       if (s != Status::kOk) break;
       ++counters_.frames_received;
+      // A remote frame (a request, no data: its length is the requested DLC) and an error
+      // frame delivered as data are never decoded: a signal sent only as RTR stays absent.
+      if (f.remote) {
+        ++counters_.frames_remote;
+        continue;
+      }
+      if (f.error) {
+        ++counters_.frames_error;
+        ++counters_.decode_errors;
+        continue;
+      }
       if (taken == kMaxFramesPerTick) {
         // Over the tick's budget. A frame of this tick's period is dropped, not left for the
         // next tick (which would put every later frame late, stretching the log's time); one

@@ -48,6 +48,8 @@ struct AppCounters {
   std::uint64_t frames_received = 0;
   std::uint64_t frames_unknown = 0;   // ids this ECU does not receive (other nodes' traffic)
   std::uint64_t frames_dropped = 0;   // of frames_received, those over a tick's kMaxFramesPerTick
+  std::uint64_t frames_remote = 0;    // of frames_received, remote (RTR) frames: never decoded
+  std::uint64_t frames_error = 0;     // error frames (kBusError): never decoded, also in decode_errors
   std::uint32_t decode_errors = 0;    // wrong length, error frames
   std::uint64_t frames_sent = 0;
   std::uint32_t send_errors = 0;

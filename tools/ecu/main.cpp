@@ -119,7 +119,7 @@ void print_json(const busrange::app::EcuApp& app, const Summary& s) {
   }
   std::printf(
       "{\"mode\": \"%s\", \"ticks\": %llu, \"virtual_s\": %.3f, \"wall_s\": %.3f, \"max_tick_us\": %.1f,\n"
-      " \"frames_received\": %llu, \"frames_unknown\": %llu, \"frames_dropped\": %llu, \"decode_errors\": %u, \"frames_sent\": %llu,"
+      " \"frames_received\": %llu, \"frames_unknown\": %llu, \"frames_dropped\": %llu, \"frames_remote\": %llu, \"frames_error\": %llu, \"decode_errors\": %u, \"frames_sent\": %llu,"
       " \"send_errors\": %u, \"nv_writes\": %u, \"nv_errors\": %u,\n"
       " \"soc\": %.6f, \"soc_model\": %.6f, \"soh\": %.4f, \"current_source\": \"%s\",\n"
       " \"consumed_kWh\": %.3f, \"regenerated_kWh\": %.3f, \"distance_km\": %.3f, \"trip_kWh_per_km\": %.4f,"
@@ -131,7 +131,8 @@ void print_json(const busrange::app::EcuApp& app, const Summary& s) {
       " \"param_hash\": \"0x%08x\", \"config_source\": %u}\n",
       s.mode.c_str(), static_cast<unsigned long long>(c.ticks), s.virtual_s, s.wall_s, s.max_tick_us,
       static_cast<unsigned long long>(c.frames_received), static_cast<unsigned long long>(c.frames_unknown),
-      static_cast<unsigned long long>(c.frames_dropped), c.decode_errors, static_cast<unsigned long long>(c.frames_sent), c.send_errors, c.nv_writes, c.nv_errors,
+      static_cast<unsigned long long>(c.frames_dropped), static_cast<unsigned long long>(c.frames_remote),
+      static_cast<unsigned long long>(c.frames_error), c.decode_errors, static_cast<unsigned long long>(c.frames_sent), c.send_errors, c.nv_writes, c.nv_errors,
       static_cast<double>(o.soc), static_cast<double>(o.soc_model), static_cast<double>(o.soh),
       busrange::estimator::to_string(o.current_source), static_cast<double>(o.consumed_kWh),
       static_cast<double>(o.regenerated_kWh), static_cast<double>(o.distance_km),

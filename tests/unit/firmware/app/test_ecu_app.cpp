@@ -298,6 +298,41 @@ TEST(EcuApp, OverTheBudgetAFrameFromBeforeTheTickIsHeldForTheNext) {
   EXPECT_EQ(app.counters().frames_dropped, 0u);
 }
 
+// A remote frame (candump ID#R8: the requested DLC, no data) is no sample: a speed sent only
+// as RTR goes stale as if absent, instead of reading as a valid 0 km/h.
+TEST(EcuApp, RemoteAndErrorFramesAreCountedNeverDecoded) {
+  Rig rig;
+  store_soc(rig.nv, 0.8);
+  EcuApp app(kXcelsiorCharge40, rig.ecu_side, rig.nv);
+  ASSERT_EQ(app.power_up(rig.now_us), Status::kOk);
+  for (int k = 0; k < 100; ++k) rig.tick(app);
+  EXPECT_FALSE(app.estimator().monitor(estimator::Signal::kVehicleSpeed).stale());
+  rig.send_speed = false;
+  for (int k = 0; k < 50; ++k) {
+    if (k % 10 == 0) {
+      hal::CanFrame rtr = frame_of(bus::VehicleSpeed{});
+      rtr.remote = true;
+      rtr.data = {};
+      ASSERT_EQ(rig.test_side.send(rtr), Status::kOk);
+    }
+    rig.tick(app);
+  }
+  EXPECT_EQ(app.counters().frames_remote, 5u);
+  EXPECT_EQ(app.counters().decode_errors, 0u);
+  EXPECT_TRUE(app.estimator().monitor(estimator::Signal::kVehicleSpeed).stale());
+  EXPECT_NE(app.estimator().outputs().faults & estimator::fault_bit(estimator::Signal::kVehicleSpeed,
+                                                                     estimator::SignalFault::kStale),
+            0u);
+  hal::CanFrame err;
+  err.error = true;
+  err.id = hal::can_error::kBusOff;
+  err.length = 8;
+  ASSERT_EQ(rig.ecu_side.inject_received(err), Status::kOk);
+  rig.tick(app);
+  EXPECT_EQ(app.counters().frames_error, 1u);
+  EXPECT_EQ(app.counters().decode_errors, 1u);
+}
+
 // A bus whose receive fails (a replayed log that cannot be read further: a truncated gzip).
 class FailingBus final : public hal::CanBus {
  public:
