@@ -141,6 +141,14 @@ Status CandumpReader::next(CanFrame& frame, std::string_view& interface) {
       continue;
     } else if (begin_ == end_) {
       return error_.empty() ? Status::kEndOfStream : Status::kIoError;
+    } else if (!error_.empty()) {
+      // The last line was cut short by the read error (a truncated gzip): no frame, and no
+      // "malformed" report either (a cut "123#DEADBEEF" could parse as 123#DEAD); error()
+      // names this line.
+      begin_ = end_;
+      if (!skipping_long_line_) ++counters_.lines;
+      skipping_long_line_ = false;
+      return Status::kIoError;
     } else {
       line = std::string_view(base + begin_, end_ - begin_);  // last line, no '\n'
       begin_ = end_;

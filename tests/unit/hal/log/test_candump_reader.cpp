@@ -133,6 +133,11 @@ TEST(CandumpReader, TruncatedGzipIsAnIoErrorAfterTheGoodFrames) {
   EXPECT_EQ(end, Status::kIoError);
   EXPECT_GT(frames.size(), 0u);
   EXPECT_LT(frames.size(), 20000u);
+  // Every frame is whole: the line the error cut short gives none (123#DEAD from 123#DEADBEEF)
+  // and is not reported as malformed.
+  for (const CanFrame& f : frames) ASSERT_EQ(f.length, 4u);
+  EXPECT_EQ(reader.counters().malformed, 0u);
+  EXPECT_EQ(reader.counters().lines, frames.size() + 1);
   // The error names the file and the line it cut short (the last one read).
   EXPECT_EQ(reader.error().rfind(path + ":" + std::to_string(reader.counters().lines) + ": ", 0), 0u)
       << reader.error();
