@@ -41,7 +41,9 @@ Status evaluate_log(const std::string& log_path, const extract::Truth* truth, co
                     LogEvaluation& out, std::string& error) {
   out = LogEvaluation{};
   hal::ReplayCanBus replay;
-  if (const Status s = replay.open(log_path); s != Status::kOk) {
+  hal::ReplayOptions options;
+  options.max_reorder_us = hal::ReplayOptions::kDefaultMaxReorder_us;  // ticks from next_tick_us(), as busrange-ecu
+  if (const Status s = replay.open(log_path, options); s != Status::kOk) {
     error = replay.reader().error();
     return s == Status::kInvalidArgument ? Status::kParseError : s;
   }
@@ -58,7 +60,8 @@ Status evaluate_log(const std::string& log_path, const extract::Truth* truth, co
   bool started = false;
   double model_soc = 0;
   std::int64_t last_us = t0;
-  for (std::int64_t t = t0;; t += app::kTickPeriod_us) {
+  // Tick times from the log: a gap is jumped, never filled tick by tick (docs/hal.md).
+  for (std::int64_t t = t0;; t = replay.next_tick_us(t + app::kTickPeriod_us)) {
     replay.advance_to(t);
     const Status tick = ecu.tick(t);
     const double t_s = static_cast<double>(t - t0) * 1e-6;

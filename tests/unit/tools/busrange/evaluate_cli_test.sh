@@ -50,4 +50,9 @@ echo "$err" | grep -q "no CAN frames" || fail "empty log: message: $err"
 head -c 20000 "$data/logs/dyno_seed1.log.gz" > "$work/truncated.log.gz"
 timeout 60 "$busrange" evaluate --log "$work/truncated.log.gz" --quiet > /dev/null 2>&1; code=$?
 [ $code -eq 4 ] || fail "truncated gzip: exit $code, expected 4 (124: it hung)"
+# A gap of 1e9 s in the log is jumped, not ticked through (it would be 1e11 ticks).
+zcat "$data/logs/dyno_seed1.log.gz" | head -2000 > "$work/gap.log"
+zcat "$data/logs/dyno_seed1.log.gz" | sed -n 2001,4000p | sed 's/^(17/(27/' >> "$work/gap.log"
+timeout 60 "$busrange" evaluate --log "$work/gap.log" --quiet > /dev/null 2>&1; code=$?
+[ $code -eq 0 ] || fail "a log with a 1e9 s gap: exit $code, expected 0 (124: it ticked through the gap)"
 echo "evaluate_cli: ok"
