@@ -154,7 +154,7 @@ void run(const SimulateArgs& a) {
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> trace(nullptr, &std::fclose);
   if (!a.no_trace) {
     trace_path = a.trace.empty() ? stem_of(a.cycle) + "_trace.csv" : a.trace;
-    if (std::string why; !output_path_is_safe(trace_path, {a.cycle, a.vehicle}, why)) {
+    if (std::string why; !output_path_is_safe(trace_path, {a.cycle, a.vehicle, a.weights}, why)) {
       std::fprintf(stderr, "busrange simulate: %s\n", why.c_str());
       throw Exit{kExitIo};
     }

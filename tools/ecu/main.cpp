@@ -185,7 +185,8 @@ static int run(int argc, char** argv) {  // main, with the exit code before stdo
   // The outputs never destroy an input (the NV store is written with a rename, which would
   // also replace a device node by a regular file).
   for (const std::string& output : {out_log, nv_path}) {
-    if (std::string why; !output_path_is_safe(output, {replay_log, route_path}, why)) {
+    if (std::string why;
+        !output_path_is_safe(output, {replay_log, route_path, weights_path, vehicle_path, config_path}, why)) {
       std::cerr << "busrange-ecu: " << why << "\n";
       return kExitIo;
     }

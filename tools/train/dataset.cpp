@@ -1,5 +1,7 @@
 #include "tools/train/dataset.hpp"
 
+#include <cmath>
+
 #include <cstdlib>
 #include <cstring>
 #include <numeric>
@@ -99,8 +101,9 @@ Status read_dataset_csv(const std::string& path, std::size_t outputs, Dataset& o
     for (;;) {
       char* end = nullptr;
       const double v = std::strtod(p, &end);
-      if (end == p || !(v == v)) {
-        error = path + ":" + std::to_string(line_no) + ": column " + std::to_string(row.size() + 1) + " is not a number";
+      if (end == p || !std::isfinite(v)) {
+        error = path + ":" + std::to_string(line_no) + ": column " + std::to_string(row.size() + 1) +
+                " is not a finite number";
         return Status::kParseError;
       }
       row.push_back(v);

@@ -17,6 +17,7 @@
 #include <CLI/CLI.hpp>
 
 #include "tools/common/exit_code.hpp"
+#include "tools/common/output_path.hpp"
 #include "tools/train/dataset.hpp"
 #include "firmware/vehicle/vehicle_params.hpp"
 #include "tools/train/export.hpp"
@@ -163,6 +164,28 @@ int run(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? cli::kExitOk : cli::kExitUsage;
+  }
+
+  // Outputs never destroy an input nor each other (tools/common/output_path.hpp).
+  for (const std::string* out : {&header, &weights, &reference}) {
+    if (std::string why; !cli::output_path_is_safe(*out, {data}, why)) {
+      std::fprintf(stderr, "busrange-train: %s\n", why.c_str());
+      return cli::kExitIo;
+    }
+  }
+  if ((!header.empty() && (header == weights || header == reference)) || (!weights.empty() && weights == reference)) {
+    std::fprintf(stderr, "busrange-train: --header, --weights and --reference must be different files\n");
+    return cli::kExitUsage;
+  }
+  if (fit_table && (!header.empty() || !weights.empty() || !reference.empty())) {
+    std::fprintf(stderr, "busrange-train: --fit-regen-table writes no network: drop --header, --weights, --reference\n");
+    return cli::kExitUsage;
+  }
+  for (double e : table_prior) {
+    if (!(e >= 0.0 && e <= 1.0)) {
+      std::fprintf(stderr, "busrange-train: --table-prior: an efficiency must be within [0, 1], not %g\n", e);
+      return cli::kExitUsage;
+    }
   }
 
   train::Dataset all;
