@@ -6,6 +6,7 @@
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <type_traits>
 
 namespace busrange::train {
@@ -145,9 +146,10 @@ std::size_t payload_bytes(const std::vector<std::size_t>& sizes) {
   return n;
 }
 
+// Finite, and within float's range: the ECU and the float kernel run the weights in float.
 bool all_finite(const std::vector<double>& v) {
   for (double x : v) {
-    if (!std::isfinite(x)) return false;
+    if (!(std::abs(x) <= static_cast<double>(std::numeric_limits<float>::max()))) return false;
   }
   return true;
 }
@@ -277,11 +279,11 @@ Status decode_weights(const std::uint8_t* data, std::size_t size, const std::str
   if (!(e.leaky_slope >= 0.0 && e.leaky_slope < 1.0)) return fail("leaky slope outside [0, 1)");
   if (!all_finite(e.input_offset) || !all_finite(e.input_scale) || !all_finite(e.output_scale) ||
       !all_finite(e.output_offset)) {
-    return fail("a normalisation constant is not finite");
+    return fail("a normalisation constant is not finite (or beyond a float's range)");
   }
   for (std::size_t l = 0; l < layers; ++l) {
     if (!all_finite(e.weights[l]) || !all_finite(e.biases[l])) {
-      return fail("layer " + std::to_string(l) + ": a weight or bias is not finite");
+      return fail("layer " + std::to_string(l) + ": a weight or bias is not finite (or beyond a float's range)");
     }
   }
   if (std::string what = check_quantised(e.int8, "int8"); !what.empty()) return fail(what);

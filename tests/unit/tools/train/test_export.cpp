@@ -378,6 +378,15 @@ TEST_F(WeightsFileRejects, ANonFiniteWeight) {
   EXPECT_NE(error_.find("layer 2: a weight or bias is not finite"), std::string::npos) << error_;
 }
 
+TEST_F(WeightsFileRejects, AWeightBeyondAFloat) {
+  // Finite in the file's f64, infinite in the float kernel (the ECU's).
+  ExportedNetwork e = compact_quick().net;
+  e.weights[0][0] = 1e300;
+  EXPECT_EQ(load(encode_weights(e), "huge.brnn"), Status::kParseError);
+  EXPECT_NE(error_.find("layer 0: a weight or bias is not finite (or beyond a float's range)"), std::string::npos)
+      << error_;
+}
+
 TEST_F(WeightsFileRejects, AnInt8WeightOfMinusQmaxMinusOne) {
   ExportedNetwork e = compact_quick().net;
   e.int8.weights[0][0] = -128;
