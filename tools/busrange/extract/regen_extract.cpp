@@ -591,7 +591,12 @@ std::string summary_json(const std::vector<LogResult>& logs, const ExtractOption
         .num("malformed_lines", static_cast<double>(l.malformed_lines))
         .num("skipped_frames", static_cast<double>(l.skipped_frames));
     counts_json(w, l.counts);
-    w.num("measured_mean_p_em_W", m.p_em_W).num("pbm_mean_p_em_W", m.pbm_p_em_W).end();
+    if (m.samples > 0) {
+      w.num("measured_mean_p_em_W", m.p_em_W).num("pbm_mean_p_em_W", m.pbm_p_em_W);
+    } else {
+      w.begin("n_a").str("means", "no sample kept").end();  // never null (README)
+    }
+    w.end();
     j += (i ? "," : "") + w.text();
     total.add(l.counts);
   }
@@ -600,15 +605,19 @@ std::string summary_json(const std::vector<LogResult>& logs, const ExtractOption
   tail.begin("total");
   counts_json(tail, total);
   tail.end();
-  tail.begin("theta_bar");
-  for (std::size_t i = 0; i < input_count(o.inputs); ++i) tail.num(kInputColumns[i], m.theta[i]);
+  if (m.samples > 0) {
+    tail.begin("theta_bar");
+    for (std::size_t i = 0; i < input_count(o.inputs); ++i) tail.num(kInputColumns[i], m.theta[i]);
+    tail.end();
+    tail.num("soc_mean", m.soc)
+        .num("battery_temp_mean_C", m.battery_temp_C)
+        .num("measured_mean_p_em_W", m.p_em_W)
+        .num("pbm_mean_p_em_W", m.pbm_p_em_W);
+    if (m.pbm_p_em_W != 0.0) tail.num("measured_over_pbm", m.p_em_W / m.pbm_p_em_W);
+  } else {
+    tail.begin("n_a").str("means", "no sample kept").end();  // never null (README)
+  }
   tail.end();
-  tail.num("soc_mean", m.soc)
-      .num("battery_temp_mean_C", m.battery_temp_C)
-      .num("measured_mean_p_em_W", m.p_em_W)
-      .num("pbm_mean_p_em_W", m.pbm_p_em_W)
-      .num("measured_over_pbm", m.p_em_W / m.pbm_p_em_W)
-      .end();
   // tail.text() is `"total":{...},...}`: the writer's first key has no comma before it.
   return j + "]," + tail.text();
 }
