@@ -302,4 +302,4 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) { return run(argc, argv); }
+int main(int argc, char** argv) { return busrange::cli::with_stdout_flushed(run(argc, argv)); }

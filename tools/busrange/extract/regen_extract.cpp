@@ -417,6 +417,13 @@ Status select_samples(const DecodedLog& log, const Truth* truth, const ExtractOp
     const auto truth_time = [&](std::int64_t t_us) {
       return static_cast<double>(t_us - log.first_us) * 1e-6 + truth->time_s.front();
     };
+    if (!log.speed.empty() && truth_time(log.speed.back().time_us) > truth->time_s.back() + kTruthMargin_s) {
+      char buf[96];
+      std::snprintf(buf, sizeof buf, ": ends at %.2f s, the log's speed goes on to %.2f s", truth->time_s.back(),
+                    truth_time(log.speed.back().time_us));
+      error = truth->path + buf + ": not the whole truth of " + log.path;
+      return Status::kParseError;
+    }
     double sq = 0;
     std::size_t compared = 0;
     for (std::size_t k = 0; k < log.speed.size(); ++k) {
