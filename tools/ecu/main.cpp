@@ -111,6 +111,7 @@ void print_json(const busrange::app::EcuApp& app, const Summary& s) {
   const auto& o = app.estimator().outputs();
   const auto& c = app.counters();
   const auto& f = app.estimator().counters();
+  const auto& regen = app.estimator().bus().regen();  // which block, and what it could not trust
   std::uint64_t stale = 0, range = 0, jump = 0;
   for (const auto& per : f.signal) {
     stale += per[0];
@@ -128,7 +129,8 @@ void print_json(const busrange::app::EcuApp& app, const Summary& s) {
       " \"route_valid\": %s, \"route_end_soc\": %.4f, \"route_can_complete\": %s,\n"
       " \"faults\": %u, \"stale_count\": %llu, \"range_count\": %llu, \"jump_count\": %llu,"
       " \"time_backwards_count\": %u, \"time_gap_count\": %u, \"overrun_count\": %u, \"fallback_count\": %u,\n"
-      " \"param_hash\": \"0x%08x\", \"config_source\": %u}\n",
+      " \"param_hash\": \"0x%08x\", \"config_source\": %u,\n"
+      " \"regen\": \"%s\", \"regen_envelope_clamps\": %u, \"regen_non_finite\": %u, \"regen_saturations\": %u}\n",
       s.mode.c_str(), static_cast<unsigned long long>(c.ticks), s.virtual_s, s.wall_s, s.max_tick_us,
       static_cast<unsigned long long>(c.frames_received), static_cast<unsigned long long>(c.frames_unknown),
       static_cast<unsigned long long>(c.frames_dropped), static_cast<unsigned long long>(c.frames_remote),
@@ -141,7 +143,9 @@ void print_json(const busrange::app::EcuApp& app, const Summary& s) {
       o.route_valid ? "true" : "false", static_cast<double>(o.route_end_soc),
       o.route_can_complete ? "true" : "false", o.faults, static_cast<unsigned long long>(stale),
       static_cast<unsigned long long>(range), static_cast<unsigned long long>(jump), f.time_backwards, f.time_gaps, f.overrun,
-      f.current_fallback, static_cast<unsigned>(app.param_hash()), static_cast<unsigned>(app.config_source()));
+      f.current_fallback, static_cast<unsigned>(app.param_hash()), static_cast<unsigned>(app.config_source()),
+      regen.mode() == busrange::model::RegenMode::kNetwork ? "network" : "table", regen.counters().envelope_clamps,
+      regen.counters().non_finite, regen.counters().saturations);
 }
 
 std::int64_t wall_us() {
