@@ -173,8 +173,7 @@ class Estimator {
     // For a network with the extended inputs; 25 degC (the cells' rating point) when unknown.
     mi.battery_temperature_C = temp.usable() ? temp.value() : T(25);
     // The BMS's charge limit while it is fresh: the model's regen stops where the bus's does.
-    const bool limit_known = have_charge_limit_ && charge_limit_age_s_ <= charge_limit_timeout_s_;
-    mi.charge_limit_A = limit_known ? charge_limit_A_ : T(-1);
+    mi.charge_limit_A = charge_limit_known() ? charge_limit_A_ : T(-1);
     aux_power_W_ = mi.aux_power_W;
     return bus_.step(mi, soc);
   }
@@ -215,6 +214,8 @@ class Estimator {
     if (anchor >= T(0) && capacity_.at_anchor(anchor)) soc_.set_capacity(capacity_.capacity_As());
   }
 
+  bool charge_limit_known() const { return have_charge_limit_ && charge_limit_age_s_ <= charge_limit_timeout_s_; }
+
   // The BMS charge limit, while fresh (age from the frame's timestamp).
   void update_charge_limit(const SignalSample<T>& cl, T dt) {
     charge_limit_age_s_ = numerics::min(charge_limit_age_s_ + dt, T(1.0e6f));
@@ -241,8 +242,7 @@ class Estimator {
     d.energy_mJ = e_mJ;
     d.model_energy_mJ = model_energy_.add(mo.battery_power_W, dt);
     d.distance_um = distance_.add(distance_speed, dt);
-    const bool limit_known = have_charge_limit_ && charge_limit_age_s_ <= charge_limit_timeout_s_;
-    if (limit_known && current_measured) {
+    if (charge_limit_known() && current_measured) {
       d.regen_mJ = e_mJ < 0 ? -e_mJ : 0;
       if (mo.regen_efficiency > T(0.01f) && m.volts > T(1)) {
         // The model's net charge current at full regen efficiency, before any charge limit

@@ -171,7 +171,7 @@ class RangePredictor {
     if (h.on && have_time) {
       // While on: its remaining energy is spent first (above free_soc, then below); if the
       // range at the base rate lasts less than the heater's time, it runs over all of it.
-      // The slope: the ring's, at least the previous phase's (a new phase starts cooling).
+      // The slope: the ring's, at least the previous phase's (a phase just begun starts cooling).
       bool finite = false;
       const T slope = numerics::max(h.slope_C_s, h.rise_prev_C_s);
       if (slope >= heater_min_rise_C_s_ && slope > T(0)) {

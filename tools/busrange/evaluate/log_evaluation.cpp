@@ -8,31 +8,8 @@
 namespace busrange::cli {
 namespace {
 
-// Nothing stored, nothing kept: each evaluation starts as a first power-up.
-class NoNvStorage final : public hal::NvStorage {
- private:
-  Status do_read(Span<std::uint8_t>, std::size_t& n) override {
-    n = 0;
-    return Status::kNotFound;
-  }
-  Status do_write(Span<const std::uint8_t>) override { return Status::kOk; }
-};
-
-// A truth column at `t_s` (its own clock), linear between rows; false outside its rows.
-bool truth_at(const extract::Truth& truth, const std::vector<double>& column, double t_s, std::size_t& row,
-              double& value) {
-  const std::vector<double>& t = truth.time_s;
-  if (t.empty() || t_s < t.front() - 0.5 || t_s > t.back() + 0.5) return false;
-  while (row + 1 < t.size() && t[row + 1] <= t_s) ++row;
-  if (row + 1 >= t.size() || t_s <= t[row]) {
-    value = column[row];
-    return true;
-  }
-  const double w = (t_s - t[row]) / (t[row + 1] - t[row]);
-  value = column[row] + w * (column[row + 1] - column[row]);
-  return true;
-}
-
+// The truth's SoC and speed are held this far past its first and last rows.
+constexpr double kTruthMargin_s = 0.5;
 constexpr double kTruthSpeedMaxRms_m_s = 1.0;  // a truth whose speed differs more is not the log's
 
 }  // namespace
@@ -47,14 +24,13 @@ Status evaluate_log(const std::string& log_path, const extract::Truth* truth, co
     error = replay.reader().error();
     return s == Status::kInvalidArgument ? Status::kParseError : s;
   }
-  NoNvStorage nv;
+  hal::MemoryNvStorage<estimator::kNvRecordSize> nv;  // empty: each evaluation is a first power-up
   app::EcuApp ecu(setup.vehicle, setup.config, replay, nv, app::ConfigSource::kFile, setup.network);
   const std::int64_t t0 = replay.clock().now_us();
   static_cast<void>(ecu.power_up(t0));  // nothing stored: kNotFound, a first start
   out.from_truth = truth != nullptr;
   out.capacity_As = setup.vehicle.capacity_As();
 
-  std::size_t truth_row = 0;
   double speed_sq_sum = 0;
   std::size_t speed_points = 0;
   bool started = false;
@@ -73,17 +49,19 @@ Status evaluate_log(const std::string& log_path, const extract::Truth* truth, co
     const auto& est = ecu.estimator();
     const auto& o = est.outputs();
     // The truth's time_s counts from the run's start, which is the log's first frame.
-    double true_soc = 0;
     const double truth_t = truth != nullptr ? t_s + truth->time_s.front() : 0.0;
-    std::size_t row_before = truth_row;
-    const bool have_truth = truth != nullptr && truth_at(*truth, truth->soc, truth_t, truth_row, true_soc);
+    const double true_soc =
+        truth != nullptr ? extract::interpolate(truth->time_s, truth->soc, truth_t, kTruthMargin_s) : 0.0;
+    const bool have_truth = truth != nullptr && std::isfinite(true_soc);
     if (truth != nullptr && !have_truth) {
       error = truth->path + ": ends at " + std::to_string(truth->time_s.back()) + " s, before " + log_path +
               " does (" + std::to_string(t_s) + " s): not this log's truth";
       return Status::kParseError;
     }
-    double true_speed = 0;
-    if (have_truth && !truth->speed_m_s.empty() && truth_at(*truth, truth->speed_m_s, truth_t, row_before, true_speed) &&
+    const double true_speed = have_truth && !truth->speed_m_s.empty()
+                                  ? extract::interpolate(truth->time_s, truth->speed_m_s, truth_t, kTruthMargin_s)
+                                  : 0.0;
+    if (have_truth && !truth->speed_m_s.empty() && std::isfinite(true_speed) &&
         est.monitor(estimator::Signal::kVehicleSpeed).usable()) {
       const double d = true_speed - static_cast<double>(est.monitor(estimator::Signal::kVehicleSpeed).value());
       speed_sq_sum += d * d;

@@ -80,8 +80,8 @@ std::int64_t max_age_us(const logtool::MessageDesc* m) {
 
 bool finite(double v) { return std::isfinite(v); }
 
-// Linear interpolation of y(x) at xq for increasing x; NaN outside [x0 - margin, xn + margin],
-// the end values held within the margin.
+}  // namespace
+
 double interpolate(const std::vector<double>& x, const std::vector<double>& y, double xq, double margin) {
   if (x.empty() || !(xq >= x.front() - margin && xq <= x.back() + margin)) return kNaN;
   if (xq <= x.front()) return y.front();
@@ -91,6 +91,8 @@ double interpolate(const std::vector<double>& x, const std::vector<double>& y, d
   const double f = (xq - x[lo]) / (x[hi] - x[lo]);
   return y[lo] + f * (y[hi] - y[lo]);
 }
+
+namespace {
 
 std::vector<std::string_view> split_fields(std::string_view line) {
   std::vector<std::string_view> fields;

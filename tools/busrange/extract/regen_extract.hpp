@@ -137,6 +137,10 @@ struct Truth {
 // field that is no number, time not increasing, SoC outside [0, 1], no rows).
 Status read_truth_csv(const std::string& path, Truth& out, std::string& error);
 
+// Linear interpolation of y(x) at xq for increasing x (a truth column at a time); NaN outside
+// [x0 - margin, xn + margin], the end values held within the margin.
+double interpolate(const std::vector<double>& x, const std::vector<double>& y, double xq, double margin);
+
 enum class SocSource : std::uint8_t { kTruth, kCoulomb };
 
 // A kept sample: what the model was given, theta as it passed it, and the target.
