@@ -1,5 +1,5 @@
 # ECU start-up for the emulated Cortex-M4F (QEMU mps2-an386): vector table, reset
-# handler, linker script with ECU-like sizes, and semihosting for test images only.
+# handler, linker script with ECU-like sizes, and semihosting for the emulation images only.
 add_library(busrange_target_startup STATIC startup_m4.cpp semihosting.cpp)
 target_link_libraries(busrange_target_startup PUBLIC busrange_common PRIVATE busrange_core_flags)
 
@@ -9,9 +9,14 @@ set(BUSRANGE_LINKER_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld CACHE INTER
 set(BUSRANGE_NO_HEAP_WRAPS malloc free calloc realloc _malloc_r _free_r _calloc_r _realloc_r
     _sbrk _sbrk_r _Znwj _Znaj _ZnwjRKSt9nothrow_t _ZnajRKSt9nothrow_t _ZdlPv _ZdaPv _ZdlPvj _ZdaPvj
     __cxa_allocate_exception __cxa_throw)
-set(BUSRANGE_TARGET_LINK_OPTIONS -T${BUSRANGE_LINKER_SCRIPT} -nostartfiles -Wl,--gc-sections
-    -Wl,--print-memory-usage CACHE INTERNAL "")
+set(no_heap_options -nostartfiles -Wl,--gc-sections -Wl,--print-memory-usage)
 foreach(sym ${BUSRANGE_NO_HEAP_WRAPS})
-  list(APPEND BUSRANGE_TARGET_LINK_OPTIONS -Wl,--wrap=${sym})
+  list(APPEND no_heap_options -Wl,--wrap=${sym})
 endforeach()
-set(BUSRANGE_TARGET_LINK_OPTIONS ${BUSRANGE_TARGET_LINK_OPTIONS} CACHE INTERNAL "")
+set(BUSRANGE_TARGET_LINK_OPTIONS -T${BUSRANGE_LINKER_SCRIPT} ${no_heap_options} CACHE INTERNAL "")
+
+# The ECU HAL backend for emulation: a candump log replayed through semihosting in virtual
+# time, the outputs written back (docs/firmware.md, The emulated ECU).
+add_library(busrange_target_replay STATIC semihost_replay_bus.cpp route_csv.cpp)
+target_link_libraries(busrange_target_replay PUBLIC busrange_hal busrange_firmware busrange_target_startup
+                      PRIVATE busrange_core_flags)

@@ -4,7 +4,8 @@
 //   (1436509052.249713) can0 123#R  / 123#R5     remote frame, optional requested length
 //   (1436509052.249713) can0 123##1112233        CAN FD: flags nibble (1 BRS, 2 ESI, 4 FDF)
 //   (1436509052.249713) can0 20000080#0000...    error frame: CAN_ERR_FLAG in the id
-// Host-only. Parsing is hand-written (no sscanf, no allocation): the reader's hot path.
+// Parsing is hand-written (no sscanf, no allocation): the reader's hot path. Heap-free: it also
+// builds for the ECU (the emulated ECU's replay backend, firmware/target/semihost_replay_bus).
 #pragma once
 
 #include <cstddef>
