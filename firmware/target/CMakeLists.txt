@@ -1,9 +1,11 @@
 # ECU start-up for the emulated Cortex-M4F (QEMU mps2-an386): vector table, reset
-# handler, linker script with ECU-like sizes, and semihosting for the emulation images only.
+# handler (stack painting), linker scripts with ECU-like sizes, and semihosting for the
+# emulation images only.
 add_library(busrange_target_startup STATIC startup_m4.cpp semihosting.cpp)
 target_link_libraries(busrange_target_startup PUBLIC busrange_common PRIVATE busrange_core_flags)
 
 set(BUSRANGE_LINKER_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld CACHE INTERNAL "")
+set(BUSRANGE_APP_LINKER_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/ecu_app_m4f.ld CACHE INTERNAL "")
 # Any use of the heap or of exceptions fails the link: the wrapped symbols are never
 # defined (notes: keeping the heap out).
 set(BUSRANGE_NO_HEAP_WRAPS malloc free calloc realloc _malloc_r _free_r _calloc_r _realloc_r
@@ -14,9 +16,17 @@ foreach(sym ${BUSRANGE_NO_HEAP_WRAPS})
   list(APPEND no_heap_options -Wl,--wrap=${sym})
 endforeach()
 set(BUSRANGE_TARGET_LINK_OPTIONS -T${BUSRANGE_LINKER_SCRIPT} ${no_heap_options} CACHE INTERNAL "")
+set(BUSRANGE_APP_LINK_OPTIONS -T${BUSRANGE_APP_LINKER_SCRIPT} ${no_heap_options} CACHE INTERNAL "")
 
 # The ECU HAL backend for emulation: a candump log replayed through semihosting in virtual
 # time, the outputs written back (docs/firmware.md, The emulated ECU).
 add_library(busrange_target_replay STATIC semihost_replay_bus.cpp route_csv.cpp)
 target_link_libraries(busrange_target_replay PUBLIC busrange_hal busrange_firmware busrange_target_startup
                       PRIVATE busrange_core_flags)
+
+# The application image: EcuApp + estimator + bus model with the bundled network + the
+# generated DBC code + the generated settings table, on the replay backend.
+add_executable(ecu_app_m4f.elf ecu_replay_main.cpp)
+target_link_libraries(ecu_app_m4f.elf PRIVATE busrange_app busrange_nn busrange_target_replay busrange_core_flags)
+target_link_options(ecu_app_m4f.elf PRIVATE ${BUSRANGE_APP_LINK_OPTIONS})
+set_target_properties(ecu_app_m4f.elf PROPERTIES LINK_DEPENDS ${BUSRANGE_APP_LINKER_SCRIPT})

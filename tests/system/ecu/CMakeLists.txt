@@ -26,4 +26,17 @@ else()
   add_test(NAME ecu_nn_bit_exact
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/compare_host_ecu.sh $<TARGET_FILE:nn_selftest> ${BUSRANGE_ECU_NN_IMAGE})
   set_tests_properties(ecu_nn_bit_exact PROPERTIES LABELS ecu SKIP_RETURN_CODE 77)
+  # The whole firmware on the emulated ECU (issue 12): ecu_app_m4f.elf of the arm-m4f preset
+  # replays both demo logs with a route under qemu; busrange-ecu --regen piml does the same on
+  # the host (both built with -ffp-contract=off, the top-level CMakeLists.txt).
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  set(BUSRANGE_ECU_ARM_BUILD ${PROJECT_SOURCE_DIR}/build/arm-m4f)
+  set(BUSRANGE_ECU_APP_IMAGE ${BUSRANGE_ECU_ARM_BUILD}/firmware/target/ecu_app_m4f.elf)
+  set(ecu_app_test ${CMAKE_CURRENT_SOURCE_DIR}/ecu_app_test.py)
+  set(demo_route ${CMAKE_CURRENT_SOURCE_DIR}/demo_route.csv)
+  set(demo_logs ${PROJECT_SOURCE_DIR}/data/logs/dyno_seed1.log.gz ${PROJECT_SOURCE_DIR}/data/logs/drive_cbd_seed1.log.gz)
+  add_test(NAME ecu_app_replay_bit_exact
+           COMMAND Python3::Interpreter ${ecu_app_test} replay $<TARGET_FILE:busrange-ecu> ${BUSRANGE_ECU_APP_IMAGE}
+                   ${demo_route} ${demo_logs})
+  set_tests_properties(ecu_app_replay_bit_exact PROPERTIES LABELS ecu SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()

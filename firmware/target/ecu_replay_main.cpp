@@ -1,0 +1,271 @@
+// ecu_app_m4f: the whole firmware on the emulated Cortex-M4F (QEMU mps2-an386): app::EcuApp
+// with the float estimator, the bus model with the bundled regen network (PIML), the generated
+// DBC code and the build's constant table of settings, on SemihostReplayBus. The loop is
+// busrange-ecu --replay's, so with the same log, route and `--regen piml` the output frames
+// are the same bit for bit:
+//
+//   qemu-system-arm -M mps2-an386 ... -semihosting-config enable=on,target=native,chardev=sh0,
+//     arg=ecu_app_m4f,arg=--replay,arg=LOG,arg=--out,arg=OUT[,arg=--route,arg=CSV] -kernel ecu_app_m4f.elf
+//
+// LOG is a plain candump log (no gzip). Exit codes as busrange-ecu's: 0 ok, 2 usage, 3 bad
+// route, 4 I/O. At the end it prints the instructions per tick (under -icount: SysTick counts
+// executed instructions; each tick's count goes to TICKS if given: --ticks TICKS, uint32 LE)
+// and the stack's high-water mark (stack painting, firmware/target/startup_m4.cpp).
+#include <cstdint>
+
+#include "config/ecu_config.hpp"
+#include "firmware/app/ecu_app.hpp"
+#include "firmware/nn/bundled_regen.hpp"
+#include "firmware/target/route_csv.hpp"
+#include "firmware/target/semihost_replay_bus.hpp"
+#include "firmware/target/semihosting.hpp"
+#include "firmware/target/stack_paint.hpp"
+#include "firmware/target/text_line.hpp"
+
+namespace {
+
+using busrange::Status;
+namespace target = busrange::target;
+namespace app = busrange::app;
+
+constexpr int kExitOk = 0, kExitUsage = 2, kExitBadInput = 3, kExitIo = 4;
+
+class NoNvStorage final : public busrange::hal::NvStorage {  // busrange-ecu without --nv
+ public:
+  static void operator delete(void*) {}  // as SemihostReplayBus's: never on the heap
+
+ private:
+  Status do_read(busrange::Span<std::uint8_t>, std::size_t&) override { return Status::kNotFound; }
+  Status do_write(busrange::Span<const std::uint8_t>) override { return Status::kOk; }
+};
+
+struct Args {
+  const char* replay = nullptr;
+  const char* out = "";
+  const char* route = nullptr;
+  const char* ticks = nullptr;
+  bool count = false;
+};
+
+char g_command_line[384];
+
+// "prog --replay LOG --out OUT ..." split in place at blanks.
+bool parse_args(Args& a) {
+  if (!target::semihost_command_line(g_command_line, sizeof g_command_line)) return false;
+  const char* words[16] = {};
+  int n = 0;
+  for (char* p = g_command_line; *p != '\0' && n < 16;) {
+    while (*p == ' ') *p++ = '\0';
+    if (*p == '\0') break;
+    words[n++] = p;
+    while (*p != '\0' && *p != ' ') ++p;
+  }
+  const auto is = [](const char* w, const char* s) {
+    while (*w != '\0' && *w == *s) ++w, ++s;
+    return *w == *s;
+  };
+  for (int i = 1; i < n; i += 2) {
+    if (is(words[i], "--count")) {
+      a.count = true;
+      --i;
+      continue;
+    }
+    if (i + 1 == n) return false;
+    if (is(words[i], "--replay")) a.replay = words[i + 1];
+    else if (is(words[i], "--out")) a.out = words[i + 1];
+    else if (is(words[i], "--route")) a.route = words[i + 1];
+    else if (is(words[i], "--ticks")) a.ticks = words[i + 1];
+    else return false;
+  }
+  return a.replay != nullptr;
+}
+
+int load_route(const char* path, busrange::estimator::RouteProfile& route) {
+  const int h = target::semihost_open(path, target::kOpenReadBinary);
+  if (h < 0) {
+    target::Line().text("ecu_app_m4f: ").text(path).text(": cannot open").write();
+    return kExitIo;
+  }
+  char buffer[128];
+  char line[160];
+  std::size_t n = 0;
+  std::uint32_t number = 0;
+  bool too_long = false;
+  int rc = kExitOk;
+  // One line of the file, as busrange-ecu's std::getline loop sees it.
+  const auto take_line = [&]() {
+    ++number;
+    const Status s = too_long ? Status::kParseError : target::add_route_line(line, n, number, route);
+    if (s != Status::kOk) {
+      target::Line().text(path).text(":").decimal(number).text(": ").text(busrange::to_string(s)).write();
+      rc = kExitBadInput;
+    }
+    n = 0;
+    too_long = false;
+  };
+  for (int got = 0; rc == kExitOk;) {
+    got = target::semihost_read(h, buffer, sizeof buffer);
+    if (got < 0) rc = kExitIo;
+    if (got <= 0) break;
+    for (int i = 0; i < got && rc == kExitOk; ++i) {
+      if (buffer[i] == '\n') {
+        take_line();
+      } else if (n < sizeof line) {
+        line[n++] = buffer[i];
+      } else {
+        too_long = true;
+      }
+    }
+  }
+  if (rc == kExitOk && (n > 0 || too_long)) take_line();  // the last line, without its '\n'
+  static_cast<void>(target::semihost_close(h));
+  return rc;
+}
+
+// The route file into the estimator; the profile (3 KB of doubles) lives in this frame only.
+__attribute__((noinline)) int set_route(const char* path, app::EcuApp& ecu) {
+  busrange::estimator::RouteProfile route;
+  if (const int rc = load_route(path, route); rc != kExitOk) return rc;
+  if (route.size >= 2 && ecu.estimator().set_route(route) != Status::kOk) {
+    target::Line().text(path).text(": route refused by the estimator").write();
+    return kExitBadInput;
+  }
+  return kExitOk;
+}
+
+// Per-tick instruction counts through SysTick under -icount (0 without it).
+volatile std::uint32_t* const kSysTick = reinterpret_cast<volatile std::uint32_t*>(0xE000E010u);
+constexpr std::uint32_t kSysTickMask = 0x00FFFFFFu;
+std::uint32_t systick_now() { return kSysTick[2]; }
+
+__attribute__((noinline)) void empty_call() { asm volatile("" ::: "memory"); }
+__attribute__((noinline)) void nops_call() { asm volatile(".rept 1000\n nop\n .endr" ::: "memory"); }
+
+struct TickCounter {
+  std::uint32_t overhead = 0;
+  std::uint32_t per_1000 = 0;  // SysTick ticks per 1000 instructions; 0: not under -icount
+  std::uint64_t sum = 0;
+  std::uint32_t max = 0;
+  std::uint32_t count = 0;
+  int file = -1;
+  std::uint32_t buffer[32] = {};
+  std::uint32_t buffered = 0;
+
+  void calibrate() {
+    kSysTick[1] = kSysTickMask;
+    kSysTick[2] = 0u;
+    kSysTick[0] = 5u;  // enable, processor clock, no interrupt
+    std::uint32_t e_min = 0xFFFFFFFFu, n_min = 0xFFFFFFFFu;
+    for (int i = 0; i < 16; ++i) {
+      std::uint32_t t0 = systick_now();
+      empty_call();
+      const std::uint32_t e = (t0 - systick_now()) & kSysTickMask;
+      t0 = systick_now();
+      nops_call();
+      const std::uint32_t n = (t0 - systick_now()) & kSysTickMask;
+      e_min = e < e_min ? e : e_min;
+      n_min = n < n_min ? n : n_min;
+    }
+    overhead = e_min;
+    per_1000 = n_min - e_min;
+  }
+  void add(std::uint32_t ticks) {
+    if (per_1000 == 0u) return;
+    const std::uint32_t net = ticks > overhead ? ticks - overhead : 0u;
+    const auto instructions = static_cast<std::uint32_t>((std::uint64_t{net} * 1000u + per_1000 / 2u) / per_1000);
+    sum += instructions;
+    max = instructions > max ? instructions : max;
+    ++count;
+    if (file >= 0) {
+      buffer[buffered++] = instructions;
+      if (buffered == 32u) flush();
+    }
+  }
+  void flush() {
+    if (file >= 0 && buffered > 0u) static_cast<void>(target::semihost_write_file(file, buffer, 4u * buffered));
+    buffered = 0;
+  }
+};
+
+TickCounter g_counter;
+
+int run() {
+  Args args;
+  if (!parse_args(args)) {
+    target::Line().text("usage: ecu_app_m4f --replay LOG [--out OUT] [--route CSV] [--count [--ticks FILE]]").write();
+    return kExitUsage;
+  }
+  // The objects live in this frame (no static destructors to register): their size is in the
+  // stack's high-water mark.
+  NoNvStorage nv;
+  target::SemihostReplayBus bus;
+  if (args.count) {
+    g_counter.calibrate();
+    // -icount shift=10: 25.6 SysTick ticks an instruction. Without -icount SysTick follows
+    // the host's clock and counts nothing useful.
+    if (g_counter.per_1000 < 10000u) {
+      target::Line().text("--count: SysTick does not count instructions; run under qemu -icount shift=10").write();
+      return 1;
+    }
+    if (args.ticks != nullptr) g_counter.file = target::semihost_open(args.ticks, target::kOpenWriteBinary);
+  }
+
+  if (const Status s = bus.open(args.replay, args.out); s != Status::kOk) {
+    target::Line().text("ecu_app_m4f: ").text(args.replay).text(": ").text(busrange::to_string(s)).write();
+    return kExitIo;
+  }
+  // The bundled network in float, as busrange-ecu --regen piml (the generated table's settings).
+  app::EcuApp ecu(busrange::generated::kEcuVehicle, busrange::generated::kEcuConfig, bus, nv,
+                  app::ConfigSource::kGeneratedTable, busrange::model::regen_network_ref<app::Scalar>(busrange::nn::kBundledRegenFloat));
+  std::int64_t t = bus.now_us();
+  static_cast<void>(ecu.power_up(t));  // kNotFound: no NV store, a first start
+  if (args.route != nullptr) {
+    if (const int rc = set_route(args.route, ecu); rc != kExitOk) return rc;
+  }
+  const target::StackReport start_up = target::stack_report();
+  target::stack_repaint();
+  for (;;) {
+    bus.advance_to(t);
+    bus.prefetch(t);  // the log's text into the RX queue: not the ECU's work
+    const std::uint32_t t0 = systick_now();
+    const Status s = ecu.tick(t);
+    const std::uint32_t t1 = systick_now();
+    if (args.count) g_counter.add((t0 - t1) & kSysTickMask);
+    if (bus.flush() != Status::kOk) {
+      target::Line().text("ecu_app_m4f: cannot write ").text(args.out).write();
+      return kExitIo;
+    }
+    if (s == Status::kEndOfStream) break;
+    t = bus.next_tick_us(t + app::kTickPeriod_us);
+  }
+  static_cast<void>(ecu.save(t));
+  g_counter.flush();
+  if (g_counter.file >= 0) static_cast<void>(target::semihost_close(g_counter.file));
+  const Status closed = bus.close();
+
+  const auto& c = bus.counters();
+  target::Line()
+      .text("ticks ").decimal(static_cast<std::uint32_t>(ecu.counters().ticks))
+      .text(" frames ").decimal(c.frames).text(" malformed ").decimal(c.malformed)
+      .text(" sent ").decimal(c.sent).text(" inline_parses ").decimal(c.inline_parses)
+      .text(" inline_flushes ").decimal(c.inline_flushes).write();
+  if (args.count && g_counter.count != 0u) {
+    target::Line()
+        .text("instructions per tick: mean ").decimal(static_cast<std::uint32_t>(g_counter.sum / g_counter.count))
+        .text(" max ").decimal(g_counter.max)
+        .text(" (icount ").decimal(g_counter.per_1000).text(" ticks per 1000 instructions)").write();
+  }
+  const target::StackReport st = target::stack_report();
+  target::Line()
+      .text("stack high-water ").decimal(st.used_bytes > start_up.used_bytes ? st.used_bytes : start_up.used_bytes)
+      .text(" of ").decimal(st.size_bytes)
+      .text(" B (start-up ").decimal(start_up.used_bytes).text(", ticks ").decimal(st.used_bytes)
+      .text("); static RAM ").decimal(st.static_ram_bytes).text(" B")
+      .text(st.overflowed || start_up.overflowed ? " OVERFLOW" : "").write();
+  if (bus.read_failed()) return kExitIo;
+  return closed == Status::kOk ? kExitOk : kExitIo;
+}
+
+}  // namespace
+
+extern "C" int ecu_main() { return run(); }
