@@ -20,9 +20,11 @@ add_library(busrange_vbus_sensors STATIC sensors/sensor_bus.cpp)
 target_link_libraries(busrange_vbus_sensors PUBLIC busrange_vbus_plant busrange_dbc_bus busrange_hal
                       PRIVATE busrange_host_warnings)
 
-# The scenarios: dyno, drive, range and charge runs, written as candump logs and truth CSV.
+# The scenarios: dyno, drive, range, charge and service runs, written as candump logs and truth CSV.
 add_library(busrange_vbus_scenarios STATIC
   scenarios/mission.cpp
-  scenarios/scenarios.cpp)
+  scenarios/recorder.cpp
+  scenarios/scenarios.cpp
+  scenarios/service.cpp)
 target_link_libraries(busrange_vbus_scenarios PUBLIC busrange_vbus_sensors busrange_sim_cycles busrange_hal_host
                       PRIVATE busrange_host_warnings)

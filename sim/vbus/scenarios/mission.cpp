@@ -30,6 +30,10 @@ Mission::Mission(const DriveCycle& cycle, VirtualBus& bus, const MissionOptions&
   driver_.max_accel_m_s2 = p.driver_max_accel_m_s2;
   driver_.max_decel_m_s2 = p.brakes.max_decel_m_s2;
   ctx_.passengers = static_cast<int>(std::lround(p.vehicle.payload_kg / p.passenger_kg));
+  if (options.initial_passengers >= 0) {
+    ctx_.passengers = options.initial_passengers;
+    bus_.set_payload_kg(ctx_.passengers * p.passenger_kg);
+  }
 }
 
 void Mission::at_door_opening() {

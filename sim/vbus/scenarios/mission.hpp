@@ -25,7 +25,12 @@ struct MissionOptions {
   double min_stop_s = 5.0;
   bool passengers = true;     // board/alight at stops; else the payload stays
   std::uint64_t seed = 1;
+  int initial_passengers = -1;  // on board at the start (the bus's payload is set to them); < 0: payload_kg's
 };
+
+// Where a service run (service.hpp) is: driving, at the terminus, key-off at the depot,
+// on the depot charger, or the rest of the night. Written as 0..4 in the truth CSV.
+enum class ServicePhase { kDuty, kLayover, kDepotRest, kCharging, kNightRest };
 
 // Where the mission is, for the route messages and the truth.
 struct MissionContext {
@@ -34,6 +39,11 @@ struct MissionContext {
   bool layover = false;
   int passengers = 0;
   double cycle_speed_m_s = 0; // the driver's target
+  // Service runs (service.hpp); the other scenarios leave the defaults.
+  int day = 0;                          // 0-based duty day
+  ServicePhase phase = ServicePhase::kDuty;
+  std::uint16_t route_id = 0;           // the route driven (the truth, announced or not); 0 at the depot
+  bool ecu_powered = true;              // key on, or charging with ecu_awake_while_charging
 };
 
 struct Stop {

@@ -5,14 +5,17 @@
 //  - drive:  laps of a drive cycle with stops, passengers and layovers at the terminus;
 //  - range:  laps until the true SoC reaches VehicleParams::reserve_soc; the truth CSV
 //            carries the true remaining range at every row (a second, identical pass);
-//  - charge: a depot charging session framed by key-off / key-on.
-// Failures throw ScenarioError (the message names the file).
+//  - charge: a depot charging session framed by key-off / key-on;
+//  - service: duty days with depot charges between them (service.hpp).
+// Failures throw ScenarioError (the message names the file); options a scenario cannot
+// run with throw ScenarioUsageError (a ScenarioError).
 #pragma once
 
 #include <cstdint>
 #include <functional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "sim/cycles/drive_cycle.hpp"
 #include "sim/vbus/plant/plant_params.hpp"
@@ -24,6 +27,9 @@ namespace busrange::sim {
 
 struct ScenarioError : std::runtime_error {
   using std::runtime_error::runtime_error;
+};
+struct ScenarioUsageError : ScenarioError {
+  using ScenarioError::ScenarioError;
 };
 
 struct ScenarioConfig {
@@ -45,6 +51,22 @@ struct ScenarioConfig {
   std::function<void(const PlantState&, const MissionContext&, double remaining_range_m)> on_step;
 };
 
+// One day of a service run (run_service): its duty, then the depot charge (none on the last day).
+struct ServiceDay {
+  int day = 0;
+  double key_on_s = 0, key_off_s = 0;  // plant time of the day's key-on and of the key-off at the depot
+  double distance_m = 0;               // driven this day
+  int laps = 0;                        // completed laps (all legs)
+  double soc_at_key_on = 0, soc_at_key_off = 0;
+  bool reached_reserve = false;        // last_day_to_reserve: the day ended at the reserve
+  double charge_start_s = -1, charge_end_s = -1;  // the charger connected / disconnected (-1: no charge)
+  double charger_kWh = 0;              // DC energy the charger delivered
+  double charge_Ah = 0;                // net charge into the pack while connected (true)
+  double soc_after_charge = -1;        // -1: no charge (the last day)
+  std::string charge_end;              // "soc" (charge_to_soc), "bms_limit" (BMS charge limit 0),
+                                       // "next_key_on" (cut short by the next day), "" (no charge)
+};
+
 struct ScenarioResult {
   std::string scenario;
   double duration_s = 0;
@@ -60,6 +82,7 @@ struct ScenarioResult {
   std::uint64_t frames = 0;
   std::uint64_t frames_dropped = 0;
   std::uint64_t truth_rows = 0;
+  std::vector<ServiceDay> days;  // service only
 };
 
 // Coast-downs from these speeds (km/h) until 1100 s: the dyno day's speed trace.

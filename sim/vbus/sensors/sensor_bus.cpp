@@ -33,19 +33,20 @@ SensorBus::SensorBus(const SensorParams& p, LogMode mode, std::uint64_t seed, do
     sources_[i].latency_s = drive ? rng_.uniform(0, p.drive.max_latency_ms * 1e-3) : 0.0;
   }
   history_.resize(static_cast<std::size_t>(p.drive.max_latency_ms * 1e-3 / step_s) + 2);
+  key_history_.resize(history_.size(), KeyState::kOff);
   heap_.reserve(512);
 }
 
-const PlantState& SensorBus::delayed(double latency_s) const {
+std::size_t SensorBus::delayed(double latency_s) const {
   auto back = static_cast<std::uint64_t>(latency_s / step_s_ + 0.5);
   back = std::min<std::uint64_t>({back, steps_ - 1, history_.size() - 1});
-  return history_[(steps_ - 1 - back) % history_.size()];
+  return static_cast<std::size_t>((steps_ - 1 - back) % history_.size());
 }
 
-bool SensorBus::transmits(int source, const PlantState& now) const {
+bool SensorBus::transmits(int source, const PlantState& now, KeyState key) const {
   if (source == kBody) return true;  // the telematics gateway reports the key state always
   if (now.key_on) return true;
-  const bool charging = now.charger_current_A > 0;
+  const bool charging = now.charger_current_A > 0 || key == KeyState::kCharging;
   return charging && (source == kBattCurrent || source == kPackMeter || source == kLimits || source == kTemperature);
 }
 
@@ -67,8 +68,13 @@ void SensorBus::emit(const Msg& msg, int order, double t_s) {
   });
 }
 
-void SensorBus::sample(const PlantState& truth, const RouteInfo& route) {
+static_assert(static_cast<int>(KeyState::kRun) == static_cast<int>(bus::Body_Status::KeyStateValues::kRun) &&
+                  static_cast<int>(KeyState::kCharging) == static_cast<int>(bus::Body_Status::KeyStateValues::kCharging),
+              "KeyState follows the DBC's VAL_ table");
+
+void SensorBus::sample(const PlantState& truth, const RouteInfo& route, KeyState key) {
   history_[steps_ % history_.size()] = truth;
+  key_history_[steps_ % history_.size()] = key;
   ++steps_;
   now_s_ = truth.time_s;
   const bool drive = mode_ == LogMode::kDrive;
@@ -80,7 +86,7 @@ void SensorBus::sample(const PlantState& truth, const RouteInfo& route) {
     // Next time: on the grid (dyno) or a wandering period (drive).
     const double period = drive ? kPeriod_s[i] * (1.0 + imp.rate_spread * (rng_.uniform() - 0.5)) : kPeriod_s[i];
     src.next_due_s = drive ? std::max(src.next_due_s + period, now_s_ + 0.5 * step_s_) : src.next_due_s + period;
-    if (!transmits(i, truth)) continue;
+    if (!transmits(i, truth, key)) continue;
     if (drive) {
       if (now_s_ < src.gap_until_s || rng_.chance(imp.drop_probability)) {
         ++dropped_;
@@ -92,7 +98,8 @@ void SensorBus::sample(const PlantState& truth, const RouteInfo& route) {
         continue;
       }
     }
-    const PlantState& s = delayed(src.latency_s);
+    const std::size_t at = delayed(src.latency_s);
+    const PlantState& s = history_[at];
     switch (i) {
       case kBattCurrent: {
         bus::BMS_BattCurrent m{};
@@ -149,7 +156,7 @@ void SensorBus::sample(const PlantState& truth, const RouteInfo& route) {
       }
       case kBody: {
         bus::Body_Status m{};
-        m.KeyState = static_cast<std::uint8_t>(s.key_on ? 2 : 0);  // 2 Run, 0 Off
+        m.KeyState = static_cast<std::uint8_t>(key_history_[at]);  // 2 Run, 0 Off, 4 Charging
         m.AmbientTemp_degC = static_cast<float>(reading(p_.ambient_temp, s.ambient_C));
         emit(m, order, now_s_);
         break;

@@ -5,7 +5,7 @@
 // Messages (docs/can.md): BMS_BattCurrent, TractionInverter_Current, AuxInverter_Current,
 // DcDc_Voltage (10 ms); VehicleSpeed, BMS_Limits, Body_Status (100 ms); PackMeter_Measure,
 // BMS_Temperature, Route_Command (1 s). With the key off only Body_Status is sent, and
-// on the depot charger the BMS and the pack meter too.
+// on the depot charger (charging current, or KeyState Charging) the BMS and the pack meter too.
 //
 // Two modes:
 //  - dyno: every frame on time (frames of one tick 250 us apart, in DBC order), clean;
@@ -27,6 +27,9 @@ namespace busrange::sim {
 
 enum class LogMode { kDyno, kDrive };
 
+// Body_Status.KeyState as the body controller reports it (dbc/busrange.dbc VAL_).
+enum class KeyState : std::uint8_t { kOff = 0, kAccessory = 1, kRun = 2, kStart = 3, kCharging = 4 };
+
 struct RouteInfo {
   std::uint16_t route_id = 0;
   double distance_to_go_m = 0;
@@ -40,8 +43,13 @@ class SensorBus {
   // step_s: the plant step (truth comes every step); epoch_us: the log time of t = 0.
   SensorBus(const SensorParams& p, LogMode mode, std::uint64_t seed, double step_s, std::int64_t epoch_us);
 
-  // After each plant step, with its truth.
-  void sample(const PlantState& truth, const RouteInfo& route);
+  // After each plant step, with its truth; Body_Status reports Run with the key on, else Off.
+  void sample(const PlantState& truth, const RouteInfo& route) {
+    sample(truth, route, truth.key_on ? KeyState::kRun : KeyState::kOff);
+  }
+  // The same with the key state given (Charging: on the depot charger with the ECU awake;
+  // the BMS and the pack meter transmit for as long as it is reported).
+  void sample(const PlantState& truth, const RouteInfo& route, KeyState key);
   // Passes the frames that can no longer be overtaken (or all) to sink, in time order.
   template <typename Sink>
   void drain(bool all, Sink&& sink);
@@ -64,8 +72,8 @@ class SensorBus {
   };
   template <typename Msg>
   void emit(const Msg& msg, int order, double t_s);
-  bool transmits(int source, const PlantState& now) const;
-  const PlantState& delayed(double latency_s) const;
+  bool transmits(int source, const PlantState& now, KeyState key) const;
+  std::size_t delayed(double latency_s) const;  // index into history_ of the state latency_s ago
 
   SensorParams p_;
   LogMode mode_;
@@ -74,6 +82,7 @@ class SensorBus {
   std::int64_t epoch_us_;
   Source sources_[kSources];
   std::vector<PlantState> history_;  // ring of recent truth, for late-sampling sources
+  std::vector<KeyState> key_history_;  // the key state reported with each
   std::uint64_t steps_ = 0;
   std::vector<Pending> heap_;        // min-heap on (timestamp, seq)
   std::uint64_t seq_ = 0;
