@@ -185,7 +185,7 @@ void EcuApp::drain(std::int64_t now_us, bool& end_of_stream) {
     // frames from the future and a receive clock off the tick clock's: 0, resp. one period.
     std::int64_t age_us = f.timestamp_us > 0 ? now_us - f.timestamp_us : 0;
     age_us = age_us < 0 ? 0 : (age_us > kTickPeriod_us ? kTickPeriod_us : age_us);
-    const float age_s = static_cast<float>(static_cast<double>(age_us) * 1e-6);
+    const float age_s = seconds_from_us(age_us);
     const Status d = bus::dispatch_to_Estimator(f.id, f.extended, f.data.data(), f.length, handler, age_s);
     if (d == Status::kUnknownId) {
       ++counters_.frames_unknown;
@@ -209,7 +209,7 @@ Status EcuApp::tick(std::int64_t now_us) {
   const std::int64_t dt_us = have_tick_ ? now_us - last_tick_us_ : 0;
   last_tick_us_ = now_us;
   have_tick_ = true;
-  status_faults_ |= estimator_.step(inputs_, static_cast<Scalar>(static_cast<double>(dt_us) * 1e-6)).faults;
+  status_faults_ |= estimator_.step(inputs_, seconds_from_us(dt_us)).faults;
   ++counters_.ticks;
   send_outputs(now_us);
   if (key_on(key_before) && key_state_ != 0xFF && !key_on(key_state_)) {

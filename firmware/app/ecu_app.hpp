@@ -39,6 +39,20 @@ inline constexpr std::int64_t kMaxTickGap_us = 60'000'000;
 static_assert(kMaxTickGap_us == static_cast<std::int64_t>(estimator::FaultHandler<Scalar>::kMaxTimeGap_s * 1e6),
               "one gap limit for the app and the estimator");
 
+// Microseconds to seconds in float, without double: the ECU's FPU is single precision, and a
+// double here linked soft-float helpers into every tick (the frame age, the tick's dt). For
+// |us| <= 2^24 (16.7 s: every frame age, every ordinary tick) the integer converts exactly and
+// us / 1e6f is one correctly rounded division: the same float as the expression it replaced,
+// (float)((double)us * 1e-6) (test_app checks every one of those values). Beyond, whole
+// seconds and the rest are converted apart; the estimator only compares such a dt with 0 and
+// its 60 s gap limit and caps it at 1 s, and those comparisons come out as before (checked
+// over +-2^27 us around them).
+constexpr float seconds_from_us(std::int64_t us) {
+  constexpr std::int64_t kExact = std::int64_t{1} << 24;
+  if (us >= -kExact && us <= kExact) return static_cast<float>(static_cast<std::int32_t>(us)) / 1e6f;
+  return static_cast<float>(us / 1'000'000) + static_cast<float>(static_cast<std::int32_t>(us % 1'000'000)) / 1e6f;
+}
+
 // `base` (the defaults, a loaded file or the generated table) with each signal's cycle time
 // set from the DBC (the DBC is the one source of cycle times; a file cannot set them).
 estimator::EstimatorConfig dbc_estimator_config(estimator::EstimatorConfig base = {});

@@ -1,7 +1,7 @@
 # ECU start-up for the emulated Cortex-M4F (QEMU mps2-an386): vector table, reset
 # handler (stack painting), linker scripts with ECU-like sizes, and semihosting for the
 # emulation images only.
-add_library(busrange_target_startup STATIC startup_m4.cpp semihosting.cpp)
+add_library(busrange_target_startup STATIC startup_m4.cpp semihosting.cpp float_int64.cpp)
 target_link_libraries(busrange_target_startup PUBLIC busrange_common PRIVATE busrange_core_flags)
 
 set(BUSRANGE_LINKER_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld CACHE INTERNAL "")

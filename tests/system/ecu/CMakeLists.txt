@@ -12,6 +12,16 @@ if(CMAKE_CROSSCOMPILING)
   target_compile_definitions(nn_measure.elf PRIVATE BUSRANGE_NN_SELFTEST_MEASURE)
   target_link_libraries(nn_measure.elf PRIVATE busrange_nn busrange_target_startup busrange_core_flags)
   target_link_options(nn_measure.elf PRIVATE ${BUSRANGE_TARGET_LINK_OPTIONS})
+  # Deliberate heap / exception uses linked like the application image: each must fail to link
+  # (ecu_app_heap_trap builds them on purpose; not part of `all`).
+  set(number 0)
+  foreach(violation new malloc exception)
+    math(EXPR number "${number} + 1")
+    add_executable(heap_violation_${violation}.elf EXCLUDE_FROM_ALL heap_violation.cpp)
+    target_compile_definitions(heap_violation_${violation}.elf PRIVATE BUSRANGE_HEAP_VIOLATION=${number})
+    target_link_libraries(heap_violation_${violation}.elf PRIVATE busrange_app busrange_nn busrange_target_replay)
+    target_link_options(heap_violation_${violation}.elf PRIVATE ${BUSRANGE_APP_LINK_OPTIONS})
+  endforeach()
 else()
   add_executable(model_selftest model_selftest.cpp)
   target_link_libraries(model_selftest PRIVATE busrange_firmware)
@@ -39,4 +49,11 @@ else()
            COMMAND Python3::Interpreter ${ecu_app_test} replay $<TARGET_FILE:busrange-ecu> ${BUSRANGE_ECU_APP_IMAGE}
                    ${demo_route} ${demo_logs})
   set_tests_properties(ecu_app_replay_bit_exact PROPERTIES LABELS ecu SKIP_RETURN_CODE 77 TIMEOUT 300)
+  # No heap: the deliberate heap, malloc and exception uses fail to link (and the image links).
+  add_test(NAME ecu_app_heap_trap COMMAND Python3::Interpreter ${ecu_app_test} heaptrap ${BUSRANGE_ECU_ARM_BUILD})
+  set_tests_properties(ecu_app_heap_trap PROPERTIES LABELS ecu SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL ON)
+  # No soft double on the tick: no __aeabi_d* helper reachable from EcuApp::tick (the call graph of
+  # the image's disassembly); the ones left (initialisation, NV record) are listed.
+  add_test(NAME ecu_app_no_double_on_tick COMMAND Python3::Interpreter ${ecu_app_test} doubles ${BUSRANGE_ECU_APP_IMAGE})
+  set_tests_properties(ecu_app_no_double_on_tick PROPERTIES LABELS ecu SKIP_RETURN_CODE 77)
 endif()

@@ -213,7 +213,8 @@ def cmd_doubles(image):
             continue
         for h in calls:
             if helper.match(h):
-                callers.setdefault(h, set()).add(re.sub(r"\(.*", "", nice.get(f, f)))
+                name = nice.get(f, f).replace("(anonymous namespace)::", "")
+                callers.setdefault(h, set()).add(re.sub(r"\(.*", "", name))
     if helpers:
         print(f"KNOWN GAP (not asserted): {len(helpers)} __aeabi_d* helpers in the image, called from outside the tick:")
         for h in sorted(callers):
@@ -230,11 +231,15 @@ def cmd_heaptrap(arm_build):
         r = subprocess.run(["cmake", "--build", arm_build, "--target", target], capture_output=True, text=True)
         print(f"{target}: {'links' if r.returncode == 0 else 'FAILED TO LINK'}")
         ok &= r.returncode == 0
-    for target, symbol in [("heap_violation_new.elf", "__wrap__Znwj"), ("heap_violation_malloc.elf", "__wrap_malloc"),
-                           ("heap_violation_exception.elf", "__wrap___cxa_allocate_exception")]:
+    # The newlib-nano multilib's libstdc++ throws through abort() (its signal table is malloc'd):
+    # the exception variant is refused at _malloc_r, or at __cxa_* with a libstdc++ that throws.
+    for target, symbols in [("heap_violation_new.elf", ["__wrap__Znwj"]), ("heap_violation_malloc.elf", ["__wrap_malloc"]),
+                            ("heap_violation_exception.elf", ["__wrap___cxa_allocate_exception", "__wrap___cxa_throw",
+                                                              "__wrap__malloc_r"])]:
         r = subprocess.run(["cmake", "--build", arm_build, "--target", target], capture_output=True, text=True)
-        trapped = r.returncode != 0 and f"undefined reference to `{symbol}'" in r.stdout + r.stderr
-        print(f"{target}: {'link refused (' + symbol + ')' if trapped else 'NOT REFUSED'}")
+        found = [s for s in symbols if f"undefined reference to `{s}'" in r.stdout + r.stderr]
+        trapped = r.returncode != 0 and bool(found)
+        print(f"{target}: {'link refused (' + found[0] + ')' if trapped else 'NOT REFUSED'}")
         if not trapped:
             print(r.stdout[-2000:] + r.stderr[-2000:])
         ok &= trapped

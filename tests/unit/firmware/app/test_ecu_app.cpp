@@ -2,6 +2,7 @@
 // in, the Est_* frames come out at their cycle times with alive counter and checksum.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <vector>
 
 #include "dbc/busrange_dbc_bus.hpp"
@@ -363,3 +364,30 @@ TEST(EcuApp, AReceiveErrorEndsTheStream) {
 
 }  // namespace
 }  // namespace busrange::app
+
+// The tick's microseconds-to-seconds in float (issue 12: no double on the ECU's tick) gives the
+// float of the double expression it replaced for every |us| <= 2^24, and beyond keeps what the
+// estimator looks at: the sign, the 60 s gap limit and the 1 s cap.
+TEST(EcuApp, SecondsFromMicrosecondsIsTheDoubleExpressionsFloat) {
+  const auto old_way = [](std::int64_t us) { return static_cast<float>(static_cast<double>(us) * 1e-6); };
+  constexpr std::int64_t kExact = std::int64_t{1} << 24;
+  std::int64_t differ = 0;
+  for (std::int64_t us = -kExact; us <= kExact; ++us) {
+    if (busrange::app::seconds_from_us(us) != old_way(us)) ++differ;
+  }
+  EXPECT_EQ(differ, 0);
+  const auto gap_s = static_cast<float>(busrange::estimator::FaultHandler<float>::kMaxTimeGap_s);  // as it compares
+  // Beyond 2^24: a negative dt is only "< 0" to the estimator; a positive one is compared with the
+  // gap limit and capped at 1 s.
+  std::int64_t predicates_differ = 0;
+  for (std::int64_t us = kExact + 1; us <= (std::int64_t{1} << 27); ++us) {
+    const float a = busrange::app::seconds_from_us(us);
+    const float b = old_way(us);
+    if ((a > gap_s) != (b > gap_s) || std::min(a, 1.0f) != std::min(b, 1.0f)) ++predicates_differ;
+    if (!(busrange::app::seconds_from_us(-us) < 0.0f)) ++predicates_differ;
+  }
+  EXPECT_EQ(predicates_differ, 0);
+  EXPECT_EQ(busrange::app::seconds_from_us(busrange::app::kMaxTickGap_us), gap_s);
+  EXPECT_EQ(busrange::app::seconds_from_us(busrange::app::kMaxTickGap_us + 2), old_way(busrange::app::kMaxTickGap_us + 2));
+  EXPECT_GT(busrange::app::seconds_from_us(busrange::app::kMaxTickGap_us + 2), gap_s);
+}
