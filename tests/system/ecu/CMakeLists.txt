@@ -56,4 +56,9 @@ else()
   # the image's disassembly); the ones left (initialisation, NV record) are listed.
   add_test(NAME ecu_app_no_double_on_tick COMMAND Python3::Interpreter ${ecu_app_test} doubles ${BUSRANGE_ECU_APP_IMAGE})
   set_tests_properties(ecu_app_no_double_on_tick PROPERTIES LABELS ecu SKIP_RETURN_CODE 77)
+  # Budgets: flash <= 64 KiB, RAM <= 16 KiB with the stack's high-water mark (painted), both logs
+  # with the route under qemu -icount; instructions per tick reported (docs/figures.md).
+  add_test(NAME ecu_app_budgets
+           COMMAND Python3::Interpreter ${ecu_app_test} budgets ${BUSRANGE_ECU_APP_IMAGE} ${demo_route} ${demo_logs})
+  set_tests_properties(ecu_app_budgets PROPERTIES LABELS ecu SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()
