@@ -33,12 +33,7 @@ void Recorder::step_held(const PlantState& s, const MissionContext& m, const Rou
   if (steps <= 1) {
     sensors_.sample(s, route, key);
   } else {
-    held_ = s;
-    for (int j = 1; j < steps; ++j) {
-      held_.time_s = t_before_s + j * c_.step_s;
-      sensors_.sample(held_, route, key);
-    }
-    sensors_.sample(s, route, key);
+    sensors_.sample_held(s, route, key, steps, t_before_s);
   }
   record(s, m, -1, std::max(1, steps));
 }

@@ -44,7 +44,6 @@ class Recorder {
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> truth_;
   std::uint64_t steps_ = 0;  // in c.step_s
   std::uint64_t steps_per_hour_;
-  PlantState held_;
   ScenarioResult result_;
 };
 

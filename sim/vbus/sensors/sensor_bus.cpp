@@ -77,6 +77,25 @@ void SensorBus::sample(const PlantState& truth, const RouteInfo& route, KeyState
   key_history_[steps_ % history_.size()] = key;
   ++steps_;
   now_s_ = truth.time_s;
+  run_sources(truth, route, key);
+}
+
+void SensorBus::sample_held(const PlantState& truth, const RouteInfo& route, KeyState key, int steps,
+                            double t_before_s) {
+  const std::size_t ring = history_.size();
+  for (int j = 1; j <= steps; ++j) {
+    // The ring holds the held state once it has gone round (emit takes its time from now_s_).
+    if (static_cast<std::size_t>(j) <= ring) {
+      history_[steps_ % ring] = truth;
+      key_history_[steps_ % ring] = key;
+    }
+    ++steps_;
+    now_s_ = j == steps ? truth.time_s : t_before_s + j * step_s_;
+    if (now_s_ + 1e-9 >= next_due_s_) run_sources(truth, route, key);  // else no source is due
+  }
+}
+
+void SensorBus::run_sources(const PlantState& truth, const RouteInfo& route, KeyState key) {
   const bool drive = mode_ == LogMode::kDrive;
   const DriveImpairments& imp = p_.drive;
   int order = 0;
@@ -175,6 +194,8 @@ void SensorBus::sample(const PlantState& truth, const RouteInfo& route, KeyState
     ++sent_[i];
     ++order;
   }
+  next_due_s_ = sources_[0].next_due_s;
+  for (const Source& src : sources_) next_due_s_ = std::min(next_due_s_, src.next_due_s);
 }
 
 }  // namespace busrange::sim

@@ -50,6 +50,9 @@ class SensorBus {
   // The same with the key state given (Charging: on the depot charger with the ECU awake;
   // the BMS and the pack meter transmit for as long as it is reported).
   void sample(const PlantState& truth, const RouteInfo& route, KeyState key);
+  // A state held over `steps` plant steps (a coarse plant step from t_before_s to truth.time_s):
+  // the same frames as sample() at each step_s with the state held, and fast where nothing is due.
+  void sample_held(const PlantState& truth, const RouteInfo& route, KeyState key, int steps, double t_before_s);
   // Passes the frames that can no longer be overtaken (or all) to sink, in time order.
   template <typename Sink>
   void drain(bool all, Sink&& sink);
@@ -72,6 +75,7 @@ class SensorBus {
   };
   template <typename Msg>
   void emit(const Msg& msg, int order, double t_s);
+  void run_sources(const PlantState& truth, const RouteInfo& route, KeyState key);  // at now_s_
   bool transmits(int source, const PlantState& now, KeyState key) const;
   std::size_t delayed(double latency_s) const;  // index into history_ of the state latency_s ago
 
@@ -87,6 +91,7 @@ class SensorBus {
   std::vector<Pending> heap_;        // min-heap on (timestamp, seq)
   std::uint64_t seq_ = 0;
   double now_s_ = 0;
+  double next_due_s_ = 0;            // the earliest source's next_due_s
   std::uint64_t sent_[kSources] = {};
   std::uint64_t dropped_ = 0;
   std::uint64_t saturations_ = 0;
