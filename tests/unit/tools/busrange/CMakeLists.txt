@@ -24,3 +24,7 @@ add_test(NAME simulate_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/simulate_cli
 
 add_test(NAME evaluate_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/evaluate_cli_test.sh
          $<TARGET_FILE:busrange> ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/evaluate_cli)
+
+add_test(NAME vbus_service_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/vbus_service_cli_test.sh
+         $<TARGET_FILE:busrange> $<TARGET_FILE:busrange-ecu> ${PROJECT_SOURCE_DIR}/data
+         ${CMAKE_CURRENT_BINARY_DIR}/vbus_service_cli)

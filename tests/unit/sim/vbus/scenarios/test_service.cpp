@@ -3,6 +3,7 @@
 // through the coarse night steps), the energy balance with the charger, route changes, the
 // reserve day, the truth columns and the options it refuses.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -326,6 +327,36 @@ TEST(ServiceScenario, SameSeedSameBytes) {
   EXPECT_GT(a.size(), 1000000u);
   EXPECT_TRUE(a == b);
   EXPECT_FALSE(a == other);
+}
+
+}  // namespace
+}  // namespace busrange::sim
+
+namespace busrange::sim {
+namespace {
+
+// The wall time of three service days streamed through hooks that only count (the firmware-free
+// cost the accuracy harness adds its ECU to): 12 laps of CYC_OCC a day, coarse rest steps and not.
+// By hand: test_vbus --gtest_also_run_disabled_tests --gtest_filter='*ThreeDayWallTime*' (docs/vbus.md).
+TEST(ServiceScenario, DISABLED_ThreeDayWallTime) {
+  const DriveCycle occ = test::load_cycle("CYC_OCC");
+  for (const double rest_step_s : {1.0, 0.01}) {
+    ScenarioConfig c;
+    c.initial_soc = 0.95;
+    std::uint64_t frames = 0, steps = 0;
+    c.on_frame = [&frames](const hal::CanFrame&) { ++frames; };
+    c.on_step = [&steps](const PlantState&, const MissionContext&, double) { ++steps; };
+    ServiceOptions o;
+    o.day_legs = {{RouteLeg{&occ, 12, 42}}};
+    o.rest_step_s = rest_step_s;
+    const auto t0 = std::chrono::steady_clock::now();
+    const ScenarioResult r = run_service(c, o);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("3 days, OCC x 12 a day, rest_step_s %.2f: %.1f h simulated, %.1f km, %llu frames, %llu steps, %.2f s wall\n",
+                rest_step_s, r.duration_s / 3600, r.distance_m * 1e-3, static_cast<unsigned long long>(frames),
+                static_cast<unsigned long long>(steps), wall);
+    EXPECT_EQ(frames, r.frames);
+  }
 }
 
 }  // namespace
