@@ -17,6 +17,8 @@ constexpr bool ok(dbc::Validity v) { return v == dbc::Validity::kValid; }
 
 // Key states of Body_Status (docs/can.md): 2 Run, 3 Start.
 constexpr bool key_on(std::uint8_t k) { return k == 2 || k == 3; }
+// Awake: the key on, or the depot charger connected (KeyState 4 "Charging": the charge is counted).
+constexpr bool awake(std::uint8_t k) { return key_on(k) || k == 4; }
 
 }  // namespace
 
@@ -212,7 +214,12 @@ Status EcuApp::tick(std::int64_t now_us) {
   status_faults_ |= estimator_.step(inputs_, seconds_from_us(dt_us)).faults;
   ++counters_.ticks;
   send_outputs(now_us);
-  if (key_on(key_before) && key_state_ != 0xFF && !key_on(key_state_)) {
+  // The end of driving (Run/Start to anything else, the charger included) folds the day's
+  // consumption into the learnt one; it and the end of a charge save the record.
+  const bool drive_ended = key_on(key_before) && key_state_ != 0xFF && !key_on(key_state_);
+  const bool charge_ended = key_before == 4 && key_state_ != 0xFF && !awake(key_state_);
+  if (drive_ended) estimator_.end_of_drive();
+  if (drive_ended || charge_ended) {
     // The power is about to go: no retry. save() counts the failure in nv_errors; the key-off
     // count is kept apart because this Status reaches no caller.
     if (save(now_us) != Status::kOk) ++counters_.key_off_save_errors;

@@ -11,8 +11,10 @@
 //  3. step the estimator (float, the ECU's scalar);
 //  4. send the Est_* messages at their DBC cycle times, each made by its make_est_*
 //     (outputs.hpp: AliveCounter +1 mod 16 per message, Checksum CRC-8 SAE J1850).
-// Key-off (Body_Status.KeyState falls from Run/Start to Off/Accessory) writes the SoC
-// record to NvStorage; so does save() (periodic or at shutdown, by the caller).
+// Key-off (Body_Status.KeyState falls from Run/Start to Off, Accessory or Charging) ends the
+// day's driving (the estimator folds its consumption per SoC band) and writes the record to
+// NvStorage; so does the end of a depot charge (Charging to Off) and save() (periodic or at
+// shutdown, by the caller).
 // Core code: no heap, no exceptions; the caller owns the bus, the storage and the clock.
 #pragma once
 

@@ -1,9 +1,21 @@
-// CapacityLearner: the pack's usable capacity from the charge counted between two OCV
-// points (rests). At each anchor (the start of a rest, or a power-up OCV snap) with a
-// previous one, capacity_measured = dQ / dSoC_ocv, if |dSoC| >= capacity.min_delta_soc;
-// the estimate moves capacity.gain of the way to it, both bounded to [capacity.min,
-// capacity.max] x nominal. Saved in the NV record with its open anchor. (The resistance
-// and everything else learnt in service: issue 9, part 2.)
+// CapacityLearner: the pack's usable capacity (its state of health) from the charge counted
+// between two OCV points, each measurement weighted by its uncertainty: a scalar Kalman
+// filter on the capacity, relative to nominal.
+//
+// OCV points (anchors): the start of a rest, and the snap at power-up after a rested key-off
+// (the morning key-on after the night; the start of a depot charge when the ECU wakes for
+// it, so the charge session itself is counted). Between two of them:
+//   measured = dQ / dSoC,   dQ the counted charge (discharge > 0), dSoC = SoC_a - SoC_b.
+// It is kept only if |dSoC| >= capacity.min_delta_soc, dQ has dSoC's sign, and it lies in
+// [capacity.min, capacity.max] x nominal: a charge the ECU did not see (the pack charged
+// while it was off) makes the signs differ or the ratio absurd, and the window is dropped,
+// never clamped into the estimate.
+//   R = (sigma_a^2 + sigma_b^2) / dSoC^2 + (drift / dQ)^2   (relative variance)
+// with sigma_a, sigma_b the OCV points' SoC errors (the voltage error over the OCV slope
+// there, from SocTracker) and drift the current sensor's datasheet error over the window.
+//   K = P / (P + R);  C += K (measured - C);  P = (1 - K) P + capacity.ageing_sigma^2
+// P starts at capacity.prior_sigma^2 (a bus of unknown age). Saved in the NV record with
+// its variance and the open window.
 #pragma once
 
 #include <cstdint>
@@ -15,59 +27,111 @@
 
 namespace busrange::estimator {
 
+// An OCV point: its SoC and that SoC's standard error (soc < 0: none).
+template <typename T>
+struct OcvAnchor {
+  T soc = T(-1);
+  T sigma = T(0);
+  bool valid() const { return soc >= T(0); }
+};
+
 template <typename T>
 class CapacityLearner {
  public:
-  CapacityLearner(double nominal_As, const CapacityConfig& c)
+  CapacityLearner(double nominal_As, const CapacityConfig& c, const SocConfig& s)
       : nominal_As_(numerics::from_double<T>(nominal_As)),
-        lo_(numerics::from_double<T>(c.min * nominal_As)),
-        hi_(numerics::from_double<T>(c.max * nominal_As)),
-        gain_(numerics::from_double<T>(c.gain)),
+        lo_(numerics::from_double<T>(c.min)),
+        hi_(numerics::from_double<T>(c.max)),
         min_delta_soc_(numerics::from_double<T>(c.min_delta_soc)),
-        capacity_As_(nominal_As_) {}
+        ageing_var_(numerics::from_double<T>(c.ageing_sigma * c.ageing_sigma)),
+        sensor_offset_A_(numerics::from_double<T>(s.current_sensor_offset_A)),
+        sensor_gain_(numerics::from_double<T>(s.current_sensor_gain)),
+        relative_(T(1)),
+        variance_(numerics::from_double<T>(c.prior_sigma * c.prior_sigma)) {}
 
-  // From the NV record: the capacity (clamped to its bounds) and the open measurement.
-  void restore(T capacity_As, std::int64_t charge_since_anchor_uAs, T anchor_soc) {
-    capacity_As_ = numerics::clamp(capacity_As, lo_, hi_);
+  // From the NV record: the capacity (clamped to its bounds), its variance and the open window.
+  void restore(T capacity_As, T variance, std::int64_t charge_since_anchor_uAs, std::int64_t drift_uAs,
+               OcvAnchor<T> anchor) {
+    relative_ = numerics::clamp(capacity_As / nominal_As_, lo_, hi_);
+    if (variance > T(0) && variance < T(1)) variance_ = variance;
     charge_.reset();
     charge_.add_counts(charge_since_anchor_uAs);
-    anchor_soc_ = anchor_soc;
+    drift_.reset();
+    drift_.add_counts(drift_uAs < 0 ? 0 : drift_uAs);
+    anchor_ = anchor;
   }
 
   // The counted current (discharge > 0), every tick once the SoC is known.
-  void add_charge(T current_A, T dt) { charge_.add(current_A, dt); }
+  void add_charge(T current_A, T dt) {
+    charge_.add(current_A, dt);
+    drift_.add(sensor_offset_A_ + sensor_gain_ * numerics::abs(current_A), dt);
+  }
 
   // An OCV point. Returns true if the capacity changed (the SoC counters follow it).
-  bool at_anchor(T soc_ocv) {
+  bool at_anchor(OcvAnchor<T> b) {
     bool changed = false;
-    if (anchor_soc_ >= T(0)) {
-      const T dsoc = anchor_soc_ - soc_ocv;  // > 0 after a discharge
-      const T dq_As = static_cast<T>(charge_.counts()) * charge_.unit();
-      if (numerics::abs(dsoc) >= min_delta_soc_) {
-        const T measured = numerics::clamp(dq_As / dsoc, lo_, hi_);
-        capacity_As_ = numerics::clamp(capacity_As_ + gain_ * (measured - capacity_As_), lo_, hi_);
-        changed = true;
+    if (anchor_.valid() && b.valid()) {
+      const T dsoc = anchor_.soc - b.soc;  // > 0 after a discharge
+      const T dq = static_cast<T>(charge_.counts()) * charge_.unit() / nominal_As_;  // x nominal
+      const T drift = drift_.value() / nominal_As_;
+      const bool same_sign = (dsoc > T(0)) == (dq > T(0));
+      if (numerics::abs(dsoc) >= min_delta_soc_ && same_sign && numerics::abs(dq) > T(0)) {
+        const T measured = dq / dsoc;
+        if (measured >= lo_ && measured <= hi_) {
+          const T r = (anchor_.sigma * anchor_.sigma + b.sigma * b.sigma) / (dsoc * dsoc) +
+                      (drift * drift) / (dq * dq);
+          const T k = variance_ / (variance_ + r);
+          relative_ = numerics::clamp(relative_ + k * (measured - relative_), lo_, hi_);
+          variance_ = (T(1) - k) * variance_ + ageing_var_;
+          changed = true;
+          ++updates_;
+        } else {
+          ++rejected_;
+        }
+      } else if (numerics::abs(dsoc) >= min_delta_soc_) {
+        ++rejected_;  // a swing with the wrong sign: charge the ECU did not count
       }
     }
-    anchor_soc_ = soc_ocv;
+    anchor_ = b;
     charge_.reset();
+    drift_.reset();
     return changed;
   }
 
-  T capacity_As() const { return capacity_As_; }
-  T soh() const { return capacity_As_ / nominal_As_; }
+  // The open window is broken (a charge while the ECU was off): the next anchor starts a new one.
+  void drop_window() {
+    anchor_ = OcvAnchor<T>{};
+    charge_.reset();
+    drift_.reset();
+  }
+
+  T capacity_As() const { return relative_ * nominal_As_; }
+  T soh() const { return relative_; }
+  T variance() const { return variance_; }  // relative^2
+  T sigma() const { return numerics::sqrt(variance_); }
+  // The charge counted since the anchor, x nominal (discharge > 0), and its drift (same unit).
+  T charge_since_anchor() const { return static_cast<T>(charge_.counts()) * charge_.unit() / nominal_As_; }
   std::int64_t charge_since_anchor_counts() const { return charge_.counts(); }
-  T anchor_soc() const { return anchor_soc_; }
+  std::int64_t drift_counts() const { return drift_.counts(); }
+  const OcvAnchor<T>& anchor() const { return anchor_; }
+  std::uint32_t updates() const { return updates_; }
+  std::uint32_t rejected() const { return rejected_; }
 
  private:
   T nominal_As_;
   T lo_;
   T hi_;
-  T gain_;
   T min_delta_soc_;
-  T capacity_As_;
+  T ageing_var_;
+  T sensor_offset_A_;
+  T sensor_gain_;
+  T relative_;   // capacity / nominal
+  T variance_;   // of relative_
   Integral<T> charge_{numerics::CoulombCounter<T>::kUnit_As};  // since the anchor
-  T anchor_soc_ = T(-1);                                       // < 0: none yet
+  Integral<T> drift_{numerics::CoulombCounter<T>::kUnit_As};   // the sensor's error bound, same window
+  OcvAnchor<T> anchor_{};
+  std::uint32_t updates_ = 0;
+  std::uint32_t rejected_ = 0;
 };
 
 }  // namespace busrange::estimator

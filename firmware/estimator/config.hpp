@@ -35,6 +35,11 @@ struct SocConfig {
   double uncertainty_ocv = 0.005;
   double current_sensor_offset_A = 0.3;
   double current_sensor_gain = 0.005;
+  // The voltage errors of an OCV point (1 sigma): over the OCV slope there, its SoC error
+  // (the weight of a capacity measurement, the blend at a power-up snap).
+  double ocv_sigma_V = 0.5;        // pack meter: 0.05 % of 575 V + its digits + relaxation left
+  double link_ocv_sigma_V = 3.0;   // the DC-DC's link divider (0.2 % + 0.5 V offset class)
+  double off_current_A = 0.5;      // not counted while off: self-discharge and the BMS's own draw
 };
 
 // [rest] The rest correction: the SoC pulled towards the OCV after a rest.
@@ -46,11 +51,12 @@ struct RestConfig {
   double max_temp_C = 45.0;
 };
 
-// [capacity] The capacity learner (at rests, from charge over OCV SoC).
+// [capacity] The capacity learner: charge over OCV SoC between OCV points, weighted.
 struct CapacityConfig {
   double min = 0.70;  // x nominal
   double max = 1.05;
-  double gain = 0.3;
+  double prior_sigma = 0.10;    // an unknown pack: 1 sigma of capacity / nominal
+  double ageing_sigma = 0.002;  // added per measurement: the pack keeps ageing
   double min_delta_soc = 0.2;
 };
 
@@ -117,6 +123,15 @@ struct FaultConfig {
   }};
 };
 
+// [service] What is learnt over service days (service_memory.hpp): consumption per SoC band.
+struct ServiceConfig {
+  double min_band_m = 2000.0;  // a band driven less than this today teaches nothing
+  double learn_rate = 0.5;     // a day moves a band half of the way (two days of memory)
+  double min_J_m = 1080.0;     // 0.3 kWh/km .. 5 kWh/km, as [window]
+  double max_J_m = 18000.0;
+  double ramp_m = 5000.0;      // today's ratio to the learnt days takes over over this distance
+};
+
 // [route] The route predictor's time slicing.
 struct RouteConfig {
   double step_m = 20.0;
@@ -133,6 +148,7 @@ struct EstimatorConfig {
   ThermalConfig thermal;
   BandConfig band;
   FaultConfig faults;
+  ServiceConfig service;
   RouteConfig route;
 };
 
@@ -152,6 +168,9 @@ constexpr void visit_estimator_config(Config& c, Visitor&& v) {
   v("soc", "uncertainty_ocv", c.soc.uncertainty_ocv);
   v("soc", "current_sensor_offset_A", c.soc.current_sensor_offset_A);
   v("soc", "current_sensor_gain", c.soc.current_sensor_gain);
+  v("soc", "ocv_sigma_V", c.soc.ocv_sigma_V);
+  v("soc", "link_ocv_sigma_V", c.soc.link_ocv_sigma_V);
+  v("soc", "off_current_A", c.soc.off_current_A);
   v("rest", "current_A", c.rest.current_A);
   v("rest", "time_s", c.rest.time_s);
   v("rest", "ocv_blend_tau_s", c.rest.ocv_blend_tau_s);
@@ -159,7 +178,8 @@ constexpr void visit_estimator_config(Config& c, Visitor&& v) {
   v("rest", "max_temp_C", c.rest.max_temp_C);
   v("capacity", "min", c.capacity.min);
   v("capacity", "max", c.capacity.max);
-  v("capacity", "gain", c.capacity.gain);
+  v("capacity", "prior_sigma", c.capacity.prior_sigma);
+  v("capacity", "ageing_sigma", c.capacity.ageing_sigma);
   v("capacity", "min_delta_soc", c.capacity.min_delta_soc);
   v("speed", "accel_window", c.speed.accel_window);
   v("speed", "accel_gap_s", c.speed.accel_gap_s);
@@ -200,17 +220,22 @@ constexpr void visit_estimator_config(Config& c, Visitor&& v) {
     v(kGroups[i], "max_jump", c.faults.signals[i].max_jump);
     v(kGroups[i], "optional", c.faults.signals[i].optional);
   }
+  v("service", "min_band_m", c.service.min_band_m);
+  v("service", "learn_rate", c.service.learn_rate);
+  v("service", "min_J_m", c.service.min_J_m);
+  v("service", "max_J_m", c.service.max_J_m);
+  v("service", "ramp_m", c.service.ramp_m);
   v("route", "step_m", c.route.step_m);
   v("route", "quota", c.route.quota);
 }
 
 // A field added to a group changes its size: add it to visit_estimator_config() above (and
 // to data/config/estimator_default.toml and docs/config.md), then update these numbers.
-static_assert(sizeof(SocConfig) == 7 * sizeof(double) && sizeof(RestConfig) == 5 * sizeof(double) &&
-                  sizeof(CapacityConfig) == 4 * sizeof(double) && sizeof(SpeedConfig) == 3 * sizeof(double) &&
+static_assert(sizeof(SocConfig) == 10 * sizeof(double) && sizeof(RestConfig) == 5 * sizeof(double) &&
+                  sizeof(CapacityConfig) == 5 * sizeof(double) && sizeof(SpeedConfig) == 3 * sizeof(double) &&
                   sizeof(WindowConfig) == 7 * sizeof(double) && sizeof(RegenClipConfig) == 5 * sizeof(double) &&
                   sizeof(ThermalConfig) == 8 * sizeof(double) && sizeof(BandConfig) == 4 * sizeof(double) &&
-                  sizeof(SignalLimits) == 5 * sizeof(double),
+                  sizeof(SignalLimits) == 5 * sizeof(double) && sizeof(ServiceConfig) == 5 * sizeof(double),
               "EstimatorConfig changed: update visit_estimator_config()");
 
 // Checks what a configuration file could get wrong. Returns "group.key" of the first bad
@@ -223,13 +248,17 @@ constexpr const char* first_invalid_config_field(const EstimatorConfig& c) {
   if (!(c.soc.uncertainty_ocv >= 0.0 && c.soc.uncertainty_ocv < 1.0)) return "soc.uncertainty_ocv";
   if (!(c.soc.current_sensor_offset_A >= 0.0)) return "soc.current_sensor_offset_A";
   if (!(c.soc.current_sensor_gain >= 0.0 && c.soc.current_sensor_gain < 1.0)) return "soc.current_sensor_gain";
+  if (!(c.soc.ocv_sigma_V > 0.0 && c.soc.ocv_sigma_V < 100.0)) return "soc.ocv_sigma_V";
+  if (!(c.soc.link_ocv_sigma_V > 0.0 && c.soc.link_ocv_sigma_V < 100.0)) return "soc.link_ocv_sigma_V";
+  if (!(c.soc.off_current_A >= 0.0 && c.soc.off_current_A < 100.0)) return "soc.off_current_A";
   if (!(c.rest.current_A > 0.0)) return "rest.current_A";
   if (!(c.rest.time_s > 0.0)) return "rest.time_s";
   if (!(c.rest.ocv_blend_tau_s >= 0.0)) return "rest.ocv_blend_tau_s";
   if (!(c.rest.max_temp_C > c.rest.min_temp_C)) return "rest.max_temp_C";
   if (!(c.capacity.min > 0.0 && c.capacity.min <= 1.0)) return "capacity.min";
   if (!(c.capacity.max >= 1.0 && c.capacity.max < 2.0)) return "capacity.max";
-  if (!(c.capacity.gain >= 0.0 && c.capacity.gain <= 1.0)) return "capacity.gain";
+  if (!(c.capacity.prior_sigma > 0.0 && c.capacity.prior_sigma <= 0.5)) return "capacity.prior_sigma";
+  if (!(c.capacity.ageing_sigma >= 0.0 && c.capacity.ageing_sigma <= 0.1)) return "capacity.ageing_sigma";
   if (!(c.capacity.min_delta_soc > 0.0 && c.capacity.min_delta_soc <= 1.0)) return "capacity.min_delta_soc";
   if (!(c.speed.accel_window >= 3.0 && c.speed.accel_window <= 15.0) ||
       static_cast<int>(c.speed.accel_window) != c.speed.accel_window || static_cast<int>(c.speed.accel_window) % 2 == 0) {
@@ -268,6 +297,11 @@ constexpr const char* first_invalid_config_field(const EstimatorConfig& c) {
     if (!(s.max > s.min)) return "faults.max";
     if (!(s.max_jump >= 0.0)) return "faults.max_jump";
   }
+  if (!(c.service.min_band_m >= 0.0 && c.service.min_band_m <= 1.0e6)) return "service.min_band_m";
+  if (!(c.service.learn_rate > 0.0 && c.service.learn_rate <= 1.0)) return "service.learn_rate";
+  if (!(c.service.min_J_m > 0.0)) return "service.min_J_m";
+  if (!(c.service.max_J_m > c.service.min_J_m && c.service.max_J_m <= 65535.0)) return "service.max_J_m";
+  if (!(c.service.ramp_m >= 0.0)) return "service.ramp_m";
   if (!(c.route.step_m > 0.0)) return "route.step_m";
   if (!(c.route.quota >= 1 && c.route.quota <= 10000)) return "route.quota";
   return nullptr;

@@ -6,7 +6,8 @@
 //   faults.hpp            FaultHandler: signal checks, time, overrun, fallback; sanitize()
 //   speed_tracker.hpp     SpeedTracker: acceleration; distance speed bridged over short gaps
 //   soc_tracker.hpp       SocTracker: Coulomb count, rest blend, power-up, stated uncertainty
-//   capacity_learner.hpp  CapacityLearner: capacity from charge between OCV points
+//   capacity_learner.hpp  CapacityLearner: capacity from charge between OCV points, weighted
+//   service_memory.hpp    ServiceMemory: consumption per SoC band, learnt over service days
 //   thermal_observer.hpp  ThermalObserver: the battery heater from the pack temperature
 //   energy_window.hpp     EnergyWindow: the last window.length_m of energy (Segment += / -=)
 //   range_predictor.hpp   RangePredictor: range and band, a pure function of its inputs
@@ -22,9 +23,9 @@
 //  4. the current source: battery sensor, else motor + aux inverter currents (eq. 17), else
 //     the model; voltage: measured, else the model's;
 //  5. SoC and capacity: count, then the rest correction, whose OCV points anchor the
-//     capacity learner;
+//     capacity learner (a power-up OCV that contradicts the count drops its window);
 //  6. the BMS charge limit and the heater;
-//  7. the tick's energy into the trip integrals and the window;
+//  7. the tick's energy into the trip integrals, the window and today's SoC bands;
 //  8. the route look-ahead's time slice;
 //  9. the outputs, the range prediction, sanitize().
 #pragma once
@@ -43,6 +44,7 @@
 #include "firmware/estimator/nv_record.hpp"
 #include "firmware/estimator/range_predictor.hpp"
 #include "firmware/estimator/route_predictor.hpp"
+#include "firmware/estimator/service_memory.hpp"
 #include "firmware/estimator/signals.hpp"
 #include "firmware/estimator/soc_tracker.hpp"
 #include "firmware/estimator/speed_tracker.hpp"
@@ -64,7 +66,8 @@ class Estimator {
         speed_(c.speed),
         range_(p, c),
         soc_(p, c.soc, c.rest, range_.pack().ocv()),
-        capacity_(p.capacity_As(), c.capacity),
+        capacity_(p.capacity_As(), c.capacity, c.soc),
+        memory_(c.service),
         thermal_(c.thermal),
         window_(c.window),
         route_(c.route),
@@ -90,9 +93,11 @@ class Estimator {
       return Status::kParseError;
     }
     const PersistentState& s = r.value();
-    capacity_.restore(numerics::from_double<T>(s.capacity_As), s.charge_since_anchor_uAs,
-                      numerics::from_double<T>(s.anchor_soc));
-    soc_.restore(s.soc, capacity_.capacity_As(), off_time_s);
+    const OcvAnchor<T> anchor{numerics::from_double<T>(s.anchor_soc), numerics::from_double<T>(s.anchor_sigma)};
+    capacity_.restore(numerics::from_double<T>(s.capacity_As), numerics::from_double<T>(s.capacity_variance),
+                      s.charge_since_anchor_uAs, s.capacity_drift_uAs, anchor);
+    soc_.restore(s.soc, numerics::from_double<T>(s.soc_sigma), s.soc_drift_uAs, capacity_.capacity_As(), off_time_s);
+    memory_.restore(s.learnt);
     return Status::kOk;
   }
   // What to store; `now_us` is stamped into the record.
@@ -101,10 +106,20 @@ class Estimator {
     s.soc = static_cast<double>(soc_.soc());
     s.capacity_As = static_cast<double>(capacity_.capacity_As());
     s.charge_since_anchor_uAs = capacity_.charge_since_anchor_counts();
-    s.anchor_soc = static_cast<double>(capacity_.anchor_soc());
+    s.anchor_soc = capacity_.anchor().valid() ? static_cast<double>(capacity_.anchor().soc) : -1.0;
+    s.anchor_sigma = static_cast<double>(capacity_.anchor().sigma);
     s.saved_at_us = now_us;
+    s.capacity_variance = static_cast<double>(capacity_.variance());
+    s.soc_drift_uAs = soc_.drift_counts();
+    s.soc_sigma = static_cast<double>(soc_.point_sigma());
+    s.capacity_drift_uAs = capacity_.drift_counts();
+    s.learnt = memory_.learnt();
     return s;
   }
+
+  // The end of a service day's driving (key-off): today's consumption per SoC band is
+  // folded into what was learnt (ServiceMemory), before the record is saved.
+  void end_of_drive() { memory_.fold(); }
 
   // Replaces the route profile. Returns: kOk; kInvalidArgument (fewer than two points).
   Status set_route(const RouteProfile& profile) { return route_.set_profile(profile); }
@@ -137,6 +152,8 @@ class Estimator {
   const SignalMonitor<T>& monitor(Signal s) const { return faults_.monitor(s); }
   const model::BusModel<T, Regen>& bus() const { return bus_; }
   T capacity_As() const { return capacity_.capacity_As(); }
+  const CapacityLearner<T>& capacity() const { return capacity_; }
+  const ServiceMemory<T>& memory() const { return memory_; }
 
   // Battery energy from `soc_low` to `soc_high` at OCV (J): capacity x the integral of
   // the pack OCV over SoC (exact for the piecewise-linear table).
@@ -208,10 +225,16 @@ class Estimator {
   }
 
   void track_soc(const Measured& m, const model::ModelOutputs<T>& mo, T dt) {
-    soc_.count(m.soc, mo.battery_current_A, dt);
+    const OcvAnchor<T> first = soc_.count(m.soc, mo.battery_current_A, dt);
     if (soc_.known()) capacity_.add_charge(m.current_A, dt);
-    const T anchor = soc_.rest(m.soc, dt);
-    if (anchor >= T(0) && capacity_.at_anchor(anchor)) soc_.set_capacity(capacity_.capacity_As());
+    // The count's SoC error: its last OCV point's, the sensor's drift since, and the
+    // capacity's error over what was counted since.
+    const T counted = numerics::abs(capacity_.charge_since_anchor()) / capacity_.soh();
+    const T count_sigma = soc_.point_sigma() + soc_.drift() + capacity_.sigma() / capacity_.soh() * counted;
+    const typename SocTracker<T>::RestResult r = soc_.rest(m.soc, dt, count_sigma);
+    if (r.count_broken) capacity_.drop_window();  // charged while off: the window is not whole
+    const OcvAnchor<T> anchor = first.valid() ? first : r.anchor;
+    if (anchor.valid() && capacity_.at_anchor(anchor)) soc_.set_capacity(capacity_.capacity_As());
   }
 
   bool charge_limit_known() const { return have_charge_limit_ && charge_limit_age_s_ <= charge_limit_timeout_s_; }
@@ -242,6 +265,7 @@ class Estimator {
     d.energy_mJ = e_mJ;
     d.model_energy_mJ = model_energy_.add(mo.battery_power_W, dt);
     d.distance_um = distance_.add(distance_speed, dt);
+    memory_.add(soc_.soc(), e_mJ, d.distance_um);
     if (charge_limit_known() && current_measured) {
       d.regen_mJ = e_mJ < 0 ? -e_mJ : 0;
       if (mo.regen_efficiency > T(0.01f) && m.volts > T(1)) {
@@ -297,6 +321,13 @@ class Estimator {
     ri.soc_uncertainty = o.soc_uncertainty;
     ri.capacity_As = capacity_.capacity_As();
     ri.heater = thermal_.state();
+    if (memory_.have_learnt()) {
+      const typename ServiceMemory<T>::Ratio today = memory_.today_ratio();
+      ri.learnt_valid = true;
+      ri.learnt_range_m = memory_.range_m(o.soc, range_.pack(), capacity_.capacity_As(), T(1));
+      ri.learnt_ratio = today.ratio;
+      ri.learnt_ratio_m = today.distance_m;
+    }
     const RangePrediction<T> r = range_(ri);
     o.trip_kWh_per_km = r.trip_kWh_per_km;
     o.window_kWh_per_km = r.window_kWh_per_km;
@@ -312,6 +343,7 @@ class Estimator {
     o.range_low_km = r.range_low_km;
     o.range_high_km = r.range_high_km;
     o.range_valid = true;
+    o.range_basis = static_cast<std::uint8_t>(r.basis);
     const SignalMonitor<T>& to_go = monitor(Signal::kRouteDistanceToGo);
     o.route_valid = route.valid && to_go.usable() && to_go.value() > T(0);  // 0 m: no route
     o.route_end_soc = route.end_soc;
@@ -326,6 +358,7 @@ class Estimator {
   RangePredictor<T> range_;
   SocTracker<T> soc_;
   CapacityLearner<T> capacity_;
+  ServiceMemory<T> memory_;
   ThermalObserver<T> thermal_;
   EnergyWindow window_;
   RoutePredictor<T, Regen> route_;

@@ -64,6 +64,7 @@ struct EstimatorOutputs {
   T range_low_km = T(0);      // band: consumption + spread, SoC - uncertainty
   T range_high_km = T(0);     // consumption - spread, SoC + uncertainty
   bool range_valid = true;    // false: a non-finite range was caught (sent as NotAvailable)
+  std::uint8_t range_basis = 0;  // RangeBasis (range_predictor.hpp): default, window, route, learnt
   // Route (RoutePredictor)
   bool route_valid = false;
   bool route_can_complete = false;

@@ -1,17 +1,28 @@
 // The estimator's non-volatile record: what must survive a key-off (SoC, the capacity
-// estimate and its open measurement). A fixed little-endian layout with a magic, a
-// version and a CRC-32, so a blank, torn or older record is recognised and not used.
+// estimate with its variance and open measurement, the consumption learnt per SoC band). A
+// fixed little-endian layout with a magic, a version and a CRC-32, so a blank or torn record
+// is recognised and not used; a version-1 record (before the learning in service) is read
+// for what it has.
 //
 //   offset size  field
 //   0      4     magic "BRNV"
-//   4      2     version (kNvVersion)
+//   4      2     version (kNvVersion = 2)
 //   6      2     payload length (kNvPayloadSize)
 //   8      8     soc, 1e-9 units (int64)
 //   16     8     capacity, uA*s (int64)
 //   24     8     charge counted since the capacity anchor, uA*s (int64, signed)
 //   32     8     anchor SoC from OCV, 1e-9 units (int64; < 0: no anchor)
 //   40     8     saved at, microseconds of the app's clock (int64)
-//   48     4     CRC-32 (IEEE 802.3, reflected, init and final xor 0xFFFFFFFF) of bytes 0..47
+//   48     8     capacity variance, (capacity / nominal)^2 in 1e-12 units (int64; 0: the prior)
+//   56     8     anchor SoC error (1 sigma), 1e-9 units (int64)
+//   64     8     SoC drift bound since the last OCV point, uA*s (int64)
+//   72     8     current-sensor drift over the capacity window, uA*s (int64)
+//   80     20    learnt consumption, J/m per SoC band of 0.1 (10 x uint16; 0: not learnt)
+//   100    10    days learnt per band (10 x uint8)
+//   110    2     reserved, 0
+//   112    8     the SoC's last OCV point error (1 sigma), 1e-9 units (int64)
+//   120    4     CRC-32 (IEEE 802.3, reflected, init and final xor 0xFFFFFFFF) of bytes 0..119
+// Version 1 ended at offset 48 with its CRC (52 bytes).
 #pragma once
 
 #include <cstddef>
@@ -19,12 +30,17 @@
 
 #include "firmware/common/span.hpp"
 #include "firmware/common/status.hpp"
+#include "firmware/estimator/service_memory.hpp"
 
 namespace busrange::estimator {
 
-inline constexpr std::uint16_t kNvVersion = 1;
-inline constexpr std::size_t kNvPayloadSize = 40;
+inline constexpr std::uint16_t kNvVersion = 2;
+inline constexpr std::size_t kNvPayloadSize = 112;
 inline constexpr std::size_t kNvRecordSize = 8 + kNvPayloadSize + 4;
+inline constexpr std::size_t kNvRecordSizeV1 = 52;
+// The storage a record needs (hal::MemoryNvStorage<kNvStorageSize> in tests and tools).
+inline constexpr std::size_t kNvStorageSize = 128;
+static_assert(kNvRecordSize <= kNvStorageSize, "the record outgrew its storage");
 
 struct PersistentState {
   double soc = 0.0;                    // 0..1
@@ -32,6 +48,12 @@ struct PersistentState {
   std::int64_t charge_since_anchor_uAs = 0;
   double anchor_soc = -1.0;            // < 0: no anchor yet
   std::int64_t saved_at_us = 0;
+  double capacity_variance = 0.0;      // relative^2; 0: unknown (the prior)
+  double anchor_sigma = 0.0;
+  std::int64_t soc_drift_uAs = 0;
+  std::int64_t capacity_drift_uAs = 0;
+  LearntConsumption learnt{};
+  double soc_sigma = 0.05;             // of the SoC's last OCV point; 5 pp: not known
 };
 
 constexpr std::uint32_t crc32(const std::uint8_t* data, std::size_t len) {
@@ -71,19 +93,33 @@ inline Result<std::size_t> encode_nv_record(const PersistentState& s, Span<std::
   put(p + 24, static_cast<std::uint64_t>(s.charge_since_anchor_uAs), 8);
   put(p + 32, static_cast<std::uint64_t>(s.anchor_soc < 0 ? -1 : to_fixed(s.anchor_soc, 1e9)), 8);
   put(p + 40, static_cast<std::uint64_t>(s.saved_at_us), 8);
-  put(p + 48, crc32(p, 48), 4);
+  put(p + 48, static_cast<std::uint64_t>(to_fixed(s.capacity_variance, 1e12)), 8);
+  put(p + 56, static_cast<std::uint64_t>(to_fixed(s.anchor_sigma, 1e9)), 8);
+  put(p + 64, static_cast<std::uint64_t>(s.soc_drift_uAs), 8);
+  put(p + 72, static_cast<std::uint64_t>(s.capacity_drift_uAs), 8);
+  for (std::size_t b = 0; b < kSocBands; ++b) {
+    put(p + 80 + 2 * b, s.learnt.J_m[b], 2);
+    p[100 + b] = s.learnt.days[b];
+  }
+  p[110] = 0;
+  p[111] = 0;
+  put(p + 112, static_cast<std::uint64_t>(to_fixed(s.soc_sigma, 1e9)), 8);
+  put(p + 120, crc32(p, 120), 4);
   return kNvRecordSize;
 }
 
-// Reads a record. Returns: the state; kParseError (wrong magic, version, length or CRC,
-// or a value out of its range: the record is not used).
+// Reads a record (version 2, or a version-1 record for its SoC, capacity and window).
+// Returns: the state; kParseError (wrong magic, version, length or CRC, or a value out of
+// its range: the record is not used).
 inline Result<PersistentState> decode_nv_record(Span<const std::uint8_t> in) {
   using namespace nv_detail;
   const std::uint8_t* p = in.data();
-  if (in.size() != kNvRecordSize || p[0] != 'B' || p[1] != 'R' || p[2] != 'N' || p[3] != 'V' ||
-      get(p + 4, 2) != kNvVersion || get(p + 6, 2) != kNvPayloadSize || get(p + 48, 4) != crc32(p, 48)) {
-    return Status::kParseError;
-  }
+  if (in.size() < 8 || p[0] != 'B' || p[1] != 'R' || p[2] != 'N' || p[3] != 'V') return Status::kParseError;
+  const std::uint64_t version = get(p + 4, 2);
+  const bool v1 = version == 1 && in.size() == kNvRecordSizeV1 && get(p + 6, 2) == 40 && get(p + 48, 4) == crc32(p, 48);
+  const bool v2 = version == kNvVersion && in.size() == kNvRecordSize && get(p + 6, 2) == kNvPayloadSize &&
+                  get(p + 120, 4) == crc32(p, 120);
+  if (!v1 && !v2) return Status::kParseError;
   PersistentState s;
   const auto i64 = [&](std::size_t off) { return static_cast<std::int64_t>(get(p + off, 8)); };
   s.soc = static_cast<double>(i64(8)) * 1e-9;
@@ -91,7 +127,22 @@ inline Result<PersistentState> decode_nv_record(Span<const std::uint8_t> in) {
   s.charge_since_anchor_uAs = i64(24);
   s.anchor_soc = i64(32) < 0 ? -1.0 : static_cast<double>(i64(32)) * 1e-9;
   s.saved_at_us = i64(40);
-  if (!(s.soc >= 0.0 && s.soc <= 1.0) || !(s.capacity_As > 0.0) || s.anchor_soc > 1.0) {
+  if (v2) {
+    s.capacity_variance = static_cast<double>(i64(48)) * 1e-12;
+    s.anchor_sigma = static_cast<double>(i64(56)) * 1e-9;
+    s.soc_drift_uAs = i64(64);
+    s.capacity_drift_uAs = i64(72);
+    for (std::size_t b = 0; b < kSocBands; ++b) {
+      s.learnt.J_m[b] = static_cast<std::uint16_t>(get(p + 80 + 2 * b, 2));
+      s.learnt.days[b] = p[100 + b];
+    }
+    s.soc_sigma = static_cast<double>(i64(112)) * 1e-9;
+  } else {
+    s.anchor_sigma = 0.01;  // version 1 kept no error: an OCV point's typical one
+  }
+  if (!(s.soc >= 0.0 && s.soc <= 1.0) || !(s.capacity_As > 0.0) || s.anchor_soc > 1.0 ||
+      !(s.capacity_variance >= 0.0 && s.capacity_variance < 1.0) || !(s.anchor_sigma >= 0.0 && s.anchor_sigma < 1.0) ||
+      s.soc_drift_uAs < 0 || s.capacity_drift_uAs < 0 || !(s.soc_sigma >= 0.0 && s.soc_sigma <= 1.0)) {
     return Status::kParseError;
   }
   return s;

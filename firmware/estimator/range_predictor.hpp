@@ -18,8 +18,16 @@
 //    expected, (1 - w) |model - measured| / expected, clip x band.clip_share / expected (and
 //    band.no_trip_rate before 100 m), plus band.heater_share x the heater's energy / usable;
 //    and the SoC +- its stated uncertainty.
+//  - Learnt in service (ServiceMemory): once a day has been learnt, the range is the learnt
+//    SoC bands' distance from the SoC to the reserve, divided by today's ratio to the learnt
+//    days (trusted over service.ramp_m of today's driving): the look-back over days, which
+//    knows the BMS clip, the heater and the route as they were. Band: u at least
+//    band.min_rate, half today's deviation from the learnt days, and (1 - w) x 10 % while
+//    today's ratio is young. basis says which prediction is used.
 // All rates are clamped to [window.min_consumption_J_m, window.max_consumption_J_m].
 #pragma once
+
+#include <cstdint>
 
 #include "firmware/estimator/config.hpp"
 #include "firmware/estimator/energy_window.hpp"
@@ -28,6 +36,19 @@
 #include "firmware/numerics/scalar.hpp"
 
 namespace busrange::estimator {
+
+// Which prediction the range comes from (Est_Diag RangeBasis).
+enum class RangeBasis : std::uint8_t { kDefault = 0, kWindow, kRoute, kLearnt };
+
+constexpr const char* to_string(RangeBasis b) {
+  switch (b) {
+    case RangeBasis::kDefault: return "default";
+    case RangeBasis::kWindow: return "window";
+    case RangeBasis::kRoute: return "route";
+    case RangeBasis::kLearnt: return "learnt";
+  }
+  return "unknown";
+}
 
 template <typename T>
 struct RangeInputs {
@@ -43,6 +64,10 @@ struct RangeInputs {
   T soc_uncertainty = T(0);
   T capacity_As = T(0);
   HeaterState<T> heater{};
+  bool learnt_valid = false;     // ServiceMemory has a learnt day
+  T learnt_range_m = T(0);       // its bands' distance to the reserve at ratio 1
+  T learnt_ratio = T(1);         // today / learnt, over today's bands
+  T learnt_ratio_m = T(0);       // the distance that ratio rests on
 };
 
 template <typename T>
@@ -59,6 +84,7 @@ struct RangePrediction {
   T range_km = T(0);
   T range_low_km = T(0);
   T range_high_km = T(0);
+  RangeBasis basis = RangeBasis::kDefault;
 };
 
 template <typename T>
@@ -80,6 +106,7 @@ class RangePredictor {
         heater_off_C_(from(c.thermal.heater_off_C)),
         heater_min_rise_C_s_(from(c.thermal.heater_min_rise_C_h / 3600.0)),
         heat_capacity_J_K_(from(c.thermal.pack_heat_capacity_J_K)),
+        inv_service_ramp_m_(from(c.service.ramp_m > 0.0 ? 1.0 / c.service.ramp_m : 1.0e9)),
         band_min_rate_(from(c.band.min_rate)),
         band_no_trip_rate_(from(c.band.no_trip_rate)),
         band_clip_share_(from(c.band.clip_share)),
@@ -188,16 +215,34 @@ class RangePredictor {
         range_m = range_of(above_J, below_J, heater_W_ / v_mean);
       }
     }
+    RangeBasis basis = in.route_valid && in.route_distance_m > kMinDistance_m ? RangeBasis::kRoute
+                       : have_trip                                            ? RangeBasis::kWindow
+                                                                              : RangeBasis::kDefault;
+    // Learnt in service: the learnt bands, scaled by today's ratio to them.
+    T learnt_u = T(0);
+    if (in.learnt_valid && in.learnt_range_m > T(0)) {
+      const T wl = numerics::clamp(in.learnt_ratio_m * inv_service_ramp_m_, T(0), T(1));
+      const T ratio = numerics::clamp(in.learnt_ratio, T(0.5f), T(2));
+      range_m = in.learnt_range_m / (T(1) + wl * (ratio - T(1)));
+      heater_J = T(0);  // the learnt days hold the heater as it ran
+      cycle_W = T(0);
+      learnt_u = numerics::max(T(0.5f) * numerics::abs(ratio - T(1)), (T(1) - wl) * T(0.1f));
+      basis = RangeBasis::kLearnt;
+    }
     // The expected rate over the remaining range (= usable / range).
     const T expected = range_m > T(1) ? clamp(usable_J / range_m) : numerics::max(blended - clip, lo_);
 
     // Band: consumption spread u and the SoC's stated uncertainty.
     T u = band_min_rate_;
-    if (have_trip && have_window) u = numerics::max(u, numerics::abs(window_rate - trip_rate) / expected);
-    if (have_trip) u = numerics::max(u, (T(1) - w) * numerics::abs(model_rate - measured) / expected);
-    if (!have_trip) u = numerics::max(u, band_no_trip_rate_);
-    u = numerics::max(u, band_clip_share_ * clip / expected);
-    const T cycle_J = cycle_rate * range_m;
+    if (basis == RangeBasis::kLearnt) {
+      u = numerics::max(u, learnt_u);
+    } else {
+      if (have_trip && have_window) u = numerics::max(u, numerics::abs(window_rate - trip_rate) / expected);
+      if (have_trip) u = numerics::max(u, (T(1) - w) * numerics::abs(model_rate - measured) / expected);
+      if (!have_trip) u = numerics::max(u, band_no_trip_rate_);
+      u = numerics::max(u, band_clip_share_ * clip / expected);
+    }
+    const T cycle_J = basis == RangeBasis::kLearnt ? T(0) : cycle_rate * range_m;
     if (usable_J > T(1)) u += band_heater_share_ * (heater_J + cycle_J) / usable_J;
     const T rate_max = numerics::min(expected * (T(1) + u), hi_);
     const T rate_min = numerics::max(expected * (T(1) - u), lo_);
@@ -216,6 +261,7 @@ class RangePredictor {
     o.range_km = usable_J / expected * T(1e-3f);
     o.range_low_km = pack_.usable_J(soc_now - du, in.capacity_As) / rate_max * T(1e-3f);
     o.range_high_km = pack_.usable_J(soc_now + du, in.capacity_As) / rate_min * T(1e-3f);
+    o.basis = basis;
     return o;
   }
 
@@ -240,6 +286,7 @@ class RangePredictor {
   T heater_off_C_;
   T heater_min_rise_C_s_;
   T heat_capacity_J_K_;
+  T inv_service_ramp_m_;
   T band_min_rate_;
   T band_no_trip_rate_;
   T band_clip_share_;

@@ -6,18 +6,26 @@
 //    tick moves at most dt/(tau+dt) of the error. The OCV table is one 25 degC curve: not used
 //    with a measured pack temperature outside [rest.min_temp_C, rest.max_temp_C].
 //  - Power-up: from the NV record; after a rested key-off (>= rest.time_s), the first tick
-//    with |I| < soc.power_up_current_A sets the SoC from OCV at once (nothing shown yet). No
-//    record: the first measured voltage sets it; one from the (coarse) link voltage is set
-//    again from the first pack-meter sample within soc.init_refine_s while |I| stays below
-//    soc.init_refine_current_A.
+//    with |I| < soc.power_up_current_A is an OCV point. The record's count and the OCV are
+//    blended by their variances (the count's: the sensor drift and the capacity's error over
+//    the SoC counted since the last OCV point; the OCV's: the voltage error over the OCV
+//    slope, soc.ocv_sigma_V): on the flat top of the OCV curve a good count is kept, after
+//    a long count the OCV wins. An OCV more than 3 sigma from the count says the pack was
+//    charged (or drained) while the ECU was off: the OCV is taken and the count reported
+//    broken (the capacity learner drops its window). No record: the first measured voltage
+//    sets the SoC (an OCV point if |I| < soc.power_up_current_A); one from the (coarse) link
+//    voltage is set again from the first pack-meter sample within soc.init_refine_s while
+//    |I| stays below soc.init_refine_current_A.
 //  - Stated uncertainty: soc.uncertainty_ocv + the current sensor's datasheet drift since
-//    the last OCV point (offset + gain x |I|, integrated, / capacity), forgotten by the blend.
-// Each OCV point (rest start, power-up snap) is returned as an anchor for the capacity
-// learner; set_capacity() rescales the counters when it changes.
+//    the last OCV point (and soc.off_current_A over the time off, never counted) (offset + gain x |I|, integrated, / capacity), forgotten by the blend.
+// Each OCV point (rest start, power-up snap, a first voltage at rest) is returned as an
+// anchor for the capacity learner, with its own SoC error; set_capacity() rescales the
+// counters when the capacity changes.
 #pragma once
 
 #include <cstdint>
 
+#include "firmware/estimator/capacity_learner.hpp"
 #include "firmware/estimator/config.hpp"
 #include "firmware/estimator/integral.hpp"
 #include "firmware/numerics/coulomb_counter.hpp"
@@ -53,6 +61,9 @@ class SocTracker {
         init_refine_s_(numerics::from_double<T>(s.init_refine_s)),
         init_refine_current_A_(numerics::from_double<T>(s.init_refine_current_A)),
         uncertainty_ocv_(numerics::from_double<T>(s.uncertainty_ocv)),
+        ocv_sigma_V_(numerics::from_double<T>(s.ocv_sigma_V)),
+        link_ocv_sigma_V_(numerics::from_double<T>(s.link_ocv_sigma_V)),
+        off_current_A_(numerics::from_double<T>(s.off_current_A)),
         sensor_offset_A_(numerics::from_double<T>(s.current_sensor_offset_A)),
         sensor_gain_(numerics::from_double<T>(s.current_sensor_gain)),
         rest_current_A_(numerics::from_double<T>(r.current_A)),
@@ -62,13 +73,27 @@ class SocTracker {
         soc_(p.capacity_As(), s.initial_soc),
         model_(p.capacity_As(), s.initial_soc) {}
 
-  // Power-up from the NV record (soc in [0, 1]) after `off_time_s` off.
-  void restore(double soc, T capacity_As, double off_time_s) {
+  // Power-up from the NV record (soc in [0, 1], the error of its last OCV point, its drift
+  // bound in uAs since) after `off_time_s` off.
+  void restore(double soc, T point_sigma, std::int64_t drift_uAs, T capacity_As, double off_time_s) {
+    point_sigma_ = point_sigma;
     capacity_As_ = capacity_As;
     soc_ = numerics::CoulombCounter<T>::from_scalar(capacity_As, numerics::from_double<T>(soc));
     model_ = soc_;
     known_ = true;
+    drift_As_.reset();
+    drift_As_.add_counts(drift_uAs > 0 ? drift_uAs : 0);
+    drift_As_.add(off_current_A_, numerics::from_double<T>(off_time_s > 0.0 && off_time_s < 1.0e8 ? off_time_s : 0.0));
     power_up_snap_ = off_time_s >= rest_time_d_;
+  }
+
+  // The SoC error (1 sigma) of an OCV point at `soc`: the voltage error over the OCV slope.
+  T ocv_sigma(T soc, bool pack_meter) const {
+    constexpr T kHalf = T(0.025f);
+    const T a = numerics::clamp(soc - kHalf, T(0), T(1));
+    const T b = numerics::clamp(soc + kHalf, T(0), T(1));
+    const T slope_V = b > a ? (pack_ocv_(b) - pack_ocv_(a)) / (b - a) : T(0);  // V per unit SoC
+    return (pack_meter ? ocv_sigma_V_ : link_ocv_sigma_V_) / numerics::max(slope_V, T(1));
   }
 
   // The SoC from OCV of V + R0 I (the table's inverse).
@@ -76,16 +101,23 @@ class SocTracker {
 
   // Counting, each tick: the first measured voltage, its refinement, the Coulomb count and
   // the drift; the model's own count.
-  void count(const SocMeasurement<T>& m, T model_current_A, T dt) {
+  // Returns the OCV point of a first voltage at rest (else an invalid anchor).
+  OcvAnchor<T> count(const SocMeasurement<T>& m, T model_current_A, T dt) {
+    OcvAnchor<T> anchor{};
     if (!known_ && m.ocv_voltage_measured && m.current_measured) {
-      set_from_ocv(ocv_soc(m.ocv_voltage_V, m.current_A), m.pack_meter_usable);
+      const T soc_ocv = ocv_soc(m.ocv_voltage_V, m.current_A);
+      set_from_ocv(soc_ocv, m.pack_meter_usable, ocv_sigma(soc_ocv, m.pack_meter_usable));
       known_ = true;
+      if (numerics::abs(m.current_A) < power_up_current_A_ && m.temp_ok) {
+        anchor = {soc_ocv, ocv_sigma(soc_ocv, m.pack_meter_usable)};
+      }
     } else if (refine_pending_) {
       since_init_s_ += dt;
       if (!(since_init_s_ <= init_refine_s_) || !(numerics::abs(m.current_A) < init_refine_current_A_)) {
         refine_pending_ = false;
       } else if (m.pack_meter_accepted && m.current_measured) {
-        set_from_ocv(ocv_soc(m.pack_meter_V, m.current_A), true);
+        const T soc_ocv = ocv_soc(m.pack_meter_V, m.current_A);
+        set_from_ocv(soc_ocv, true, ocv_sigma(soc_ocv, true));
       }
     }
     if (known_) {
@@ -93,47 +125,64 @@ class SocTracker {
       drift_As_.add(sensor_offset_A_ + sensor_gain_ * numerics::abs(m.current_A), dt);
     }
     static_cast<void>(model_.add(model_current_A, dt));  // clamped at 0 and 1 likewise
+    return anchor;
   }
 
-  // The rest correction, each tick after count(). Returns the SoC of an OCV anchor for the
-  // capacity learner (the start of a rest, a power-up snap), else a negative value.
-  T rest(const SocMeasurement<T>& m, T dt) {
+  struct RestResult {
+    OcvAnchor<T> anchor;        // an OCV point for the capacity learner, if any
+    bool count_broken = false;  // the power-up OCV contradicts the count: charge not seen
+  };
+
+  // The rest correction, each tick after count(). count_sigma: the count's SoC error now
+  // (1 sigma; the estimator's, with the capacity's share).
+  RestResult rest(const SocMeasurement<T>& m, T dt, T count_sigma) {
     correcting_ = false;
-    T anchor = T(-1);
+    RestResult r;
     if (!m.current_measured || !m.ocv_voltage_measured) {
       rest_s_ = T(0);
       resting_ = false;
-      return anchor;
+      return r;
     }
     const T abs_i = numerics::abs(m.current_A);
     const T soc_ocv = ocv_soc(m.ocv_voltage_V, m.current_A);
+    const T sigma_ocv = ocv_sigma(soc_ocv, m.pack_meter_usable);
     if (power_up_snap_) {
-      // The first measurement after a rested key-off: set, do not blend.
+      // The first measurement after a rested key-off: count and OCV by their variances.
       power_up_snap_ = false;
       if (abs_i < power_up_current_A_ && m.temp_ok) {
-        set_from_ocv(soc_ocv, m.pack_meter_usable);
-        anchor = soc_ocv;
+        const T d = soc_ocv - soc_.soc();
+        const T var_c = count_sigma * count_sigma;
+        const T var_o = sigma_ocv * sigma_ocv;
+        if (d * d > T(9) * (var_c + var_o)) {
+          set_from_ocv(soc_ocv, m.pack_meter_usable, sigma_ocv);
+          r.count_broken = true;
+        } else {
+          set_from_ocv(soc_.soc() + var_c / (var_c + var_o) * d, m.pack_meter_usable,
+                       numerics::sqrt(var_c * var_o / (var_c + var_o)));
+        }
+        r.anchor = {soc_ocv, sigma_ocv};
         correcting_ = true;
       }
     }
     if (!(abs_i < rest_current_A_)) {
       rest_s_ = T(0);
       resting_ = false;
-      return anchor;
+      return r;
     }
     rest_s_ = numerics::min(rest_s_ + dt, T(1.0e6f));
-    if (!rested() || !m.temp_ok) return anchor;
+    if (!rested() || !m.temp_ok) return r;
     if (!resting_) {
       resting_ = true;
-      anchor = soc_ocv;
+      r.anchor = {soc_ocv, sigma_ocv};
     }
     const T soc = soc_.soc();
     const T alpha = dt / (blend_tau_s_ + dt);
     soc_.set_soc_scalar(soc + alpha * (soc_ocv - soc));
+    point_sigma_ += alpha * (sigma_ocv - point_sigma_);
     // The blend forgets the drift at its own rate.
     drift_As_.add_counts(-static_cast<std::int64_t>(alpha * static_cast<T>(drift_As_.counts())));
     correcting_ = true;
-    return anchor;
+    return r;
   }
 
   // The capacity changed (capacity learner): the counters keep their SoC.
@@ -147,11 +196,17 @@ class SocTracker {
   T soc() const { return soc_.soc(); }
   T soc_model() const { return model_.soc(); }
   T uncertainty() const { return uncertainty_ocv_ + drift_As_.value() / capacity_As_; }
+  // The current sensor's drift bound since the last OCV point (SoC fraction, and uAs).
+  T drift() const { return drift_As_.value() / capacity_As_; }
+  // The SoC error (1 sigma) of the last OCV point (or of the blend at a snap).
+  T point_sigma() const { return point_sigma_; }
+  std::int64_t drift_counts() const { return drift_As_.counts(); }
   bool rested() const { return rest_s_ >= rest_time_s_; }
   bool correcting() const { return correcting_; }
 
  private:
-  void set_from_ocv(T soc_ocv, bool precise) {
+  void set_from_ocv(T soc_ocv, bool precise, T sigma) {
+    point_sigma_ = sigma;
     soc_.set_soc_scalar(soc_ocv);
     model_.set_soc_scalar(soc_ocv);
     drift_As_.reset();
@@ -166,6 +221,9 @@ class SocTracker {
   T init_refine_s_;
   T init_refine_current_A_;
   T uncertainty_ocv_;
+  T ocv_sigma_V_;
+  T link_ocv_sigma_V_;
+  T off_current_A_;
   T sensor_offset_A_;
   T sensor_gain_;
   T rest_current_A_;
@@ -178,6 +236,7 @@ class SocTracker {
   bool power_up_snap_ = false;
   bool refine_pending_ = false;
   T since_init_s_ = T(0);
+  T point_sigma_ = T(0.05f);  // nothing known yet: 5 pp
   Integral<T> drift_As_{numerics::CoulombCounter<T>::kUnit_As};  // current-sensor drift since the OCV
   T rest_s_ = T(0);
   bool resting_ = false;

@@ -33,7 +33,7 @@ void send(hal::CanBus& b, const M& m) {
 void BM_AppTick(benchmark::State& state) {
   hal::LoopbackCanBus<512> ecu_side, node_side;
   ecu_side.connect_to(node_side);
-  hal::MemoryNvStorage<64> nv;
+  hal::MemoryNvStorage<estimator::kNvStorageSize> nv;
   app::EcuApp app(kXcelsiorCharge40, ecu_side, nv);
   std::int64_t now = 1'700'000'000'000'000;
   static_cast<void>(app.power_up(now));  // an empty NV store: kNotFound, a first start
@@ -94,7 +94,7 @@ void BM_ReplayFile(benchmark::State& state) {
       state.SkipWithError(("cannot open " + kLog).c_str());
       return;
     }
-    hal::MemoryNvStorage<64> nv;
+    hal::MemoryNvStorage<estimator::kNvStorageSize> nv;
     app::EcuApp app(kXcelsiorCharge40, replay, nv);
     const std::int64_t t0 = replay.clock().now_us();
     std::int64_t t = t0;
@@ -121,7 +121,7 @@ void BM_ReplayMemory(benchmark::State& state) {
   for (auto _ : state) {
     replaytest::VectorBus can(log.frames);
     can.keep_sent = false;
-    hal::MemoryNvStorage<64> nv;
+    hal::MemoryNvStorage<estimator::kNvStorageSize> nv;
     app::EcuApp app(kXcelsiorCharge40, can, nv);
     std::int64_t t = log.t0_us;
     can.set_now(t);

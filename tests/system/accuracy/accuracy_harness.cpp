@@ -178,7 +178,7 @@ RunScore run_range_streamed(const RangeRunSpec& spec) {
   c.epoch_us = kEpoch_us;
 
   StreamBus can;
-  hal::MemoryNvStorage<64> nv;
+  hal::MemoryNvStorage<estimator::kNvStorageSize> nv;
   const LoadedSetup setup = load_setup(spec.estimator);  // never the plant's parameters
   app::EcuApp ecu(setup.vehicle, setup.config, can, nv);
   Scorer scorer(c.plant.sensors, c.plant.vehicle.capacity_As());
@@ -252,7 +252,7 @@ RunScore replay_log(const std::string& name, const std::string& log_path, const 
 
   hal::ReplayCanBus replay;
   if (replay.open(log_path) != Status::kOk) throw std::runtime_error(log_path + ": " + replay.reader().error());
-  hal::MemoryNvStorage<64> nv;
+  hal::MemoryNvStorage<estimator::kNvStorageSize> nv;
   app::EcuApp ecu(setup.vehicle, setup.config, replay, nv);
   Scorer scorer(plant.sensors, plant.vehicle.capacity_As());
   const std::int64_t t0 = replay.clock().now_us();

@@ -171,7 +171,7 @@ struct RunOptions {
 inline Replay run(const Log& log, const RunOptions& opt = {}) {
   Replay r;
   VectorBus can(log.frames);
-  hal::MemoryNvStorage<64> no_nv;
+  hal::MemoryNvStorage<estimator::kNvStorageSize> no_nv;
   hal::NvStorage& nv = opt.nv != nullptr ? *opt.nv : no_nv;
   app::EcuApp app(kXcelsiorCharge40, can, nv);
   std::int64_t t = opt.start_us != 0 ? opt.start_us : log.t0_us;

@@ -70,7 +70,7 @@ TEST(ReplayPowerCycle, KeyOffSavesAndKeyOnAfterARestCorrectsByOcv) {
   const double off_s = static_cast<double>(s.key_on_us - s.key_off_us) * 1e-6;
   ASSERT_GT(off_s, 600.0);  // longer than rest_time_s
 
-  hal::MemoryNvStorage<64> nv;
+  hal::MemoryNvStorage<estimator::kNvStorageSize> nv;
   RunOptions before;
   before.nv = &nv;
   before.save_at_end = false;  // the record must come from the key-off
@@ -102,7 +102,7 @@ TEST(ReplayPowerCycle, KeyOffSavesAndKeyOnAfterARestCorrectsByOcv) {
 TEST(ReplayPowerCycle, KeyOnBeforeTheRestTimeKeepsTheStoredSoc) {
   const Session& s = session();
   ASSERT_FALSE(s.log.frames.empty()) << kLog;
-  hal::MemoryNvStorage<64> nv;
+  hal::MemoryNvStorage<estimator::kNvStorageSize> nv;
   RunOptions before;
   before.nv = &nv;
   before.save_at_end = false;

@@ -37,7 +37,7 @@ TEST(AppNoHeap, TicksOnALoopbackWireAllocateNothing) {
   auto* ecu_side = new hal::LoopbackCanBus<512>();
   auto* node_side = new hal::LoopbackCanBus<512>();
   ecu_side->connect_to(*node_side);
-  auto* nv = new hal::MemoryNvStorage<64>();
+  auto* nv = new hal::MemoryNvStorage<estimator::kNvStorageSize>();
   auto* app = new EcuApp(kXcelsiorCharge40, *ecu_side, *nv);
   std::int64_t now = 1'700'000'000'000'000;
   EXPECT_EQ(app->power_up(now), Status::kNotFound);  // an empty NV store
@@ -96,7 +96,7 @@ TEST(AppNoHeap, TicksOnAReplayedLogAllocateNothing) {
   ASSERT_GT(log.frames.size(), 100000u);
   auto* can = new VectorBus(log.frames);
   can->keep_sent = false;
-  auto* nv = new hal::MemoryNvStorage<64>();
+  auto* nv = new hal::MemoryNvStorage<estimator::kNvStorageSize>();
   auto* app = new EcuApp(kXcelsiorCharge40, *can, *nv);
   std::int64_t t = log.t0_us;
   can->set_now(t);

@@ -2,6 +2,8 @@
 // in, the Est_* frames come out at their cycle times with alive counter and checksum.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <algorithm>
 #include <vector>
 
@@ -28,7 +30,7 @@ hal::CanFrame frame_of(const M& m) {
 struct Rig {
   hal::LoopbackCanBus<512> ecu_side;
   hal::LoopbackCanBus<8192> test_side;
-  hal::MemoryNvStorage<64> nv;
+  hal::MemoryNvStorage<estimator::kNvStorageSize> nv;
   std::int64_t now_us = 1'700'000'000'000'000;
   std::int64_t tick_count = 0;
   // What the simulated nodes send
@@ -217,7 +219,7 @@ TEST(EcuApp, KeyOffWritesTheRecordAndKeyOnRestoresIt) {
     EXPECT_EQ(app.counters().nv_writes, 1u);
     soc_at_key_off = static_cast<double>(app.estimator().outputs().soc);
   }
-  std::array<std::uint8_t, 64> buf{};
+  std::array<std::uint8_t, estimator::kNvStorageSize> buf{};
   std::size_t n = 0;
   ASSERT_EQ(rig.nv.read(Span<std::uint8_t>(buf.data(), buf.size()), n), Status::kOk);
   const auto rec = estimator::decode_nv_record(Span<const std::uint8_t>(buf.data(), n));
@@ -225,7 +227,9 @@ TEST(EcuApp, KeyOffWritesTheRecordAndKeyOnRestoresIt) {
   // Saved at the key-off tick; 19 more ticks at 100 A followed (19 As = 6.3e-6 of SoC).
   EXPECT_NEAR(rec.value().soc, soc_at_key_off + 19.0 / kXcelsiorCharge40.capacity_As(), 1e-6);
   EXPECT_LT(rec.value().soc, 0.6);
-  // Key-on 8 h later: the pack rested, its voltage says 0.55.
+  // Key-on 8 h later: the pack rested, its voltage says 0.55. From the link voltage alone
+  // (sigma 3 V, 3.3 pp here) the OCV and the record's count are blended by their variances:
+  // the SoC moves most of the way to the OCV, and no further.
   rig.now_us += 8LL * 3600 * 1'000'000;
   rig.current_A = 10.0f;
   rig.voltage_V = static_cast<float>(kXcelsiorCharge40.pack_ocv_V(0.55) - 10.0 * 1.5e-3);
@@ -233,7 +237,9 @@ TEST(EcuApp, KeyOffWritesTheRecordAndKeyOnRestoresIt) {
   EcuApp app(kXcelsiorCharge40, rig.ecu_side, rig.nv);
   ASSERT_EQ(app.power_up(rig.now_us), Status::kOk);
   rig.tick(app);
-  EXPECT_NEAR(app.estimator().outputs().soc, 0.55, 1e-4);
+  const double soc = app.estimator().outputs().soc;
+  EXPECT_LT(std::abs(soc - 0.55), 0.5 * std::abs(rec.value().soc - 0.55)) << soc;
+  EXPECT_GT(soc, 0.55);
 }
 
 TEST(EcuApp, WrongLengthAndUnknownFramesAreCounted) {
@@ -354,7 +360,7 @@ class FailingBus final : public hal::CanBus {
 
 TEST(EcuApp, AReceiveErrorEndsTheStream) {
   FailingBus can;
-  hal::MemoryNvStorage<64> nv;
+  hal::MemoryNvStorage<estimator::kNvStorageSize> nv;
   EcuApp app(kXcelsiorCharge40, can, nv);
   // The frames before the error are taken, then the tick says the stream has ended.
   EXPECT_EQ(app.tick(1'700'000'000'000'000), Status::kEndOfStream);

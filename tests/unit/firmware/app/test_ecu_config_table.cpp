@@ -68,7 +68,7 @@ TEST(EcuConfigTable, ATableFromOtherFilesEqualsThemToo) {
 // The ECU's constructor runs the table, and Est_Version carries its hash.
 TEST(EcuConfigTable, TheEcuAppRunsItAndSendsItsHash) {
   hal::LoopbackCanBus<64> bus;
-  hal::MemoryNvStorage<64> nv;
+  hal::MemoryNvStorage<estimator::kNvStorageSize> nv;
   const EcuApp app(bus, nv);
   EXPECT_EQ(app.config_source(), ConfigSource::kGeneratedTable);
   EXPECT_EQ(app.param_hash(),

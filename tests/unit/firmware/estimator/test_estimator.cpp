@@ -94,7 +94,7 @@ TEST(EstimatorSoc, WithoutAStoredRecordTheFirstVoltageGivesTheSoc) {
 }
 
 // A pack whose true capacity is 90 % of nominal: rest at 0.9, drive down to 0.5, rest,
-// charge back to 0.9, rest, ... The voltage follows the true SoC.
+// charge back to 0.9, rest, ... The voltage (link and pack meter) follows the true SoC.
 TEST(EstimatorCapacity, RecoversAKnownCapacity) {
   EstimatorConfig c;
   c.rest.time_s = 60.0;  // short rests keep the test fast; the logic is the same
@@ -110,6 +110,7 @@ TEST(EstimatorCapacity, RecoversAKnownCapacity) {
       true_soc -= current * dt / true_As;
       bus[Signal::kBatteryCurrent] = current;
       bus[Signal::kBatteryVoltage] = pack_ocv(true_soc) - current * 1.5e-3;
+      bus[Signal::kPackVoltage] = bus[Signal::kBatteryVoltage];
       est.step(drv.inputs(bus), dt);
     }
   };

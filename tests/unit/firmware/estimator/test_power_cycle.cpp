@@ -2,6 +2,8 @@
 // and corrects it from OCV. And the record's format: versioned, CRC-checked.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "firmware/estimator/estimator.hpp"
 #include "hal/nv_storage.hpp"
 #include "tests/unit/firmware/estimator/synthetic.hpp"
@@ -51,7 +53,7 @@ std::array<std::uint8_t, kNvRecordSize> key_off(const Estimator<double>& est, ha
 }
 
 Status key_on(Estimator<double>& est, hal::NvStorage& nv, double off_s) {
-  std::array<std::uint8_t, 64> buf{};
+  std::array<std::uint8_t, kNvStorageSize> buf{};
   std::size_t n = 0;
   const Status s = nv.read(Span<std::uint8_t>(buf.data(), buf.size()), n);
   if (s != Status::kOk) return s;
@@ -59,7 +61,7 @@ Status key_on(Estimator<double>& est, hal::NvStorage& nv, double off_s) {
 }
 
 TEST(PowerCycle, RestoresTheStoredSocAndCorrectsItByOcvAfterARest) {
-  hal::MemoryNvStorage<64> nv;
+  hal::MemoryNvStorage<estimator::kNvStorageSize> nv;
   const EstimatorConfig c;
   Driver<double> drv(c);
   BusState bus;
@@ -73,24 +75,29 @@ TEST(PowerCycle, RestoresTheStoredSocAndCorrectsItByOcvAfterARest) {
     EXPECT_NEAR(soc, 0.70 - 180000.0 / kXcelsiorCharge40.capacity_As(), 1e-9);
     key_off(day, nv);
   }
-  // Overnight the pack settles at an OCV that says 0.62 (the count drifted by 2 pp).
+  // Overnight the pack settles at an OCV that says 0.62 (the count drifted by 2 pp). On the
+  // steep middle of the curve the pack meter's OCV (sigma 0.5 pp) outweighs a count aged by
+  // a day's capacity error and a night off (sigma ~1 pp): most of the 2 pp are corrected.
   bus[Signal::kBatteryCurrent] = 12.0;  // aux already on at key-on
   bus[Signal::kBatteryVoltage] = pack_ocv(0.62) - 12.0 * 1.5e-3;
+  bus[Signal::kPackVoltage] = bus[Signal::kBatteryVoltage];
+  const double counted = 0.70 - 180000.0 / kXcelsiorCharge40.capacity_As();
   {
     Estimator<double> morning(kXcelsiorCharge40, c);
     ASSERT_EQ(key_on(morning, nv, 8 * 3600.0), Status::kOk);
-    EXPECT_NEAR(Driver<double>(c).run(morning, bus, 0.01).soc, 0.62, 1e-5);
+    const double soc = Driver<double>(c).run(morning, bus, 0.01).soc;
+    EXPECT_LT(std::abs(soc - 0.62), 0.3 * (counted - 0.62)) << soc;
   }
   // A short stop (2 min off) keeps the stored SoC: the pack has not rested.
   {
     Estimator<double> quick(kXcelsiorCharge40, c);
     ASSERT_EQ(key_on(quick, nv, 120.0), Status::kOk);
-    EXPECT_NEAR(Driver<double>(c).run(quick, bus, 0.01).soc, 0.70 - 180000.0 / kXcelsiorCharge40.capacity_As(), 1e-6);
+    EXPECT_NEAR(Driver<double>(c).run(quick, bus, 0.01).soc, counted, 1e-6);
   }
 }
 
 TEST(PowerCycle, ACorruptRecordIsFlaggedAndTheVoltageUsed) {
-  hal::MemoryNvStorage<64> nv;
+  hal::MemoryNvStorage<estimator::kNvStorageSize> nv;
   std::array<std::uint8_t, kNvRecordSize> junk{};
   ASSERT_EQ(nv.write(Span<const std::uint8_t>(junk.data(), junk.size())), Status::kOk);
   Estimator<double> est(kXcelsiorCharge40, EstimatorConfig{});

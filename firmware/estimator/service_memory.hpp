@@ -1,0 +1,142 @@
+// ServiceMemory: what this bus consumed per metre in each SoC band on the days before,
+// learnt in service and kept in the NV record; and what it consumes today, in the same bands.
+//
+// A band is 0.1 of SoC. Each tick's net battery energy and distance go into today's band of
+// the SoC. At key-off (fold()), every band driven for at least service.min_band_m today
+// moves service.learn_rate of the way to today's rate (the first day: all of it); today
+// starts again. The bands carry the route, the load, the weather and how the BMS clipped
+// regen near full (the top bands) as they were: on the next day the range is the learnt
+// bands' energy from the SoC down to the reserve, scaled by today / learnt over the bands
+// driven so far (a heavier or colder day). A band never driven takes its nearest learnt
+// neighbour's rate (below first: the range runs down).
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+#include "firmware/estimator/config.hpp"
+#include "firmware/estimator/pack_energy.hpp"
+#include "firmware/numerics/scalar.hpp"
+
+namespace busrange::estimator {
+
+inline constexpr std::size_t kSocBands = 10;
+
+// The learnt part, as the NV record keeps it: J/m per band (0: never learnt) and days seen.
+struct LearntConsumption {
+  std::array<std::uint16_t, kSocBands> J_m{};
+  std::array<std::uint8_t, kSocBands> days{};
+};
+
+template <typename T>
+class ServiceMemory {
+ public:
+  explicit ServiceMemory(const ServiceConfig& c)
+      : min_band_um_(static_cast<std::int64_t>(c.min_band_m * 1e6)),
+        learn_rate_(numerics::from_double<T>(c.learn_rate)),
+        lo_J_m_(numerics::from_double<T>(c.min_J_m)),
+        hi_J_m_(numerics::from_double<T>(c.max_J_m)) {}
+
+  void restore(const LearntConsumption& l) {
+    learnt_ = l;
+    for (std::size_t b = 0; b < kSocBands; ++b) {
+      if (learnt_.J_m[b] == 0) learnt_.days[b] = 0;
+    }
+  }
+  const LearntConsumption& learnt() const { return learnt_; }
+
+  // One tick: its net battery energy (mJ) and distance (um) at this SoC.
+  void add(T soc, std::int64_t energy_mJ, std::int64_t distance_um) {
+    const std::size_t b = band_of(soc);
+    today_mJ_[b] += energy_mJ;
+    today_um_[b] += distance_um;
+  }
+
+  // Key-off: today's bands into the learnt ones (integer J/m; the ECU does this once a day).
+  void fold() {
+    for (std::size_t b = 0; b < kSocBands; ++b) {
+      if (today_um_[b] >= min_band_um_ && today_um_[b] > 0) {
+        const T rate = numerics::clamp(
+            static_cast<T>(today_mJ_[b]) * T(1000) / static_cast<T>(today_um_[b]), lo_J_m_, hi_J_m_);  // J/m
+        const T old = static_cast<T>(learnt_.J_m[b]);
+        const T next = learnt_.days[b] == 0 ? rate : old + learn_rate_ * (rate - old);
+        learnt_.J_m[b] = static_cast<std::uint16_t>(numerics::clamp(next + T(0.5f), T(1), T(65535)));
+        if (learnt_.days[b] < 255) ++learnt_.days[b];
+      }
+      today_mJ_[b] = 0;
+      today_um_[b] = 0;
+    }
+  }
+
+  bool have_learnt() const {
+    for (std::uint16_t r : learnt_.J_m) {
+      if (r != 0) return true;
+    }
+    return false;
+  }
+
+  // Today over the learnt days, in the bands driven today: sum(today's energy) / sum(learnt
+  // rate x today's distance); 1 with nothing to compare. distance_m: what it rests on.
+  struct Ratio {
+    T ratio = T(1);
+    T distance_m = T(0);
+  };
+  Ratio today_ratio() const {
+    T e_J = T(0), expected_J = T(0), d_m = T(0);
+    for (std::size_t b = 0; b < kSocBands; ++b) {
+      if (today_um_[b] <= 0) continue;
+      const T m = static_cast<T>(today_um_[b]) * T(1e-6f);
+      e_J += static_cast<T>(today_mJ_[b]) * T(1e-3f);
+      expected_J += learnt_J_m(b) * m;
+      d_m += m;
+    }
+    Ratio r;
+    if (expected_J > T(0) && e_J > T(0)) {
+      r.ratio = e_J / expected_J;
+      r.distance_m = d_m;
+    }
+    return r;
+  }
+
+  // The distance (m) the learnt bands give from `soc` down to the reserve, each band's
+  // energy at its rate x scale.
+  T range_m(T soc, const PackEnergy<T>& pack, T capacity_As, T scale) const {
+    const T reserve = pack.reserve_soc();
+    T range = T(0);
+    for (std::size_t b = 0; b < kSocBands; ++b) {
+      const T lo = numerics::max(static_cast<T>(b) * T(0.1f), reserve);
+      const T hi = numerics::min(static_cast<T>(b + 1) * T(0.1f), soc);
+      if (!(hi > lo)) continue;
+      const T rate = numerics::max(learnt_J_m(b) * scale, lo_J_m_);
+      range += pack.between_J(lo, hi, capacity_As) / rate;
+    }
+    return range;
+  }
+
+  // The band's learnt rate, else the nearest learnt band's (below first); 0 if none.
+  T learnt_J_m(std::size_t b) const {
+    if (learnt_.J_m[b] != 0) return static_cast<T>(learnt_.J_m[b]);
+    for (std::size_t k = 1; k < kSocBands; ++k) {
+      if (b >= k && learnt_.J_m[b - k] != 0) return static_cast<T>(learnt_.J_m[b - k]);
+      if (b + k < kSocBands && learnt_.J_m[b + k] != 0) return static_cast<T>(learnt_.J_m[b + k]);
+    }
+    return T(0);
+  }
+
+ private:
+  static std::size_t band_of(T soc) {
+    const T s = numerics::clamp(soc, T(0), T(0.999f));
+    return static_cast<std::size_t>(s * T(10));
+  }
+
+  std::int64_t min_band_um_;
+  T learn_rate_;
+  T lo_J_m_;
+  T hi_J_m_;
+  LearntConsumption learnt_{};
+  std::array<std::int64_t, kSocBands> today_mJ_{};
+  std::array<std::int64_t, kSocBands> today_um_{};
+};
+
+}  // namespace busrange::estimator
