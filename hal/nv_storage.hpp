@@ -1,6 +1,7 @@
 // NvStorage: one small blob that survives power cycles (the firmware keeps its SoC and
 // counters there). Heap-free: builds for the ECU. Backends: MemoryNvStorage (here, for
-// tests), FileNvStorage (hal/linux, a file written atomically).
+// tests), DualSlotNvStorage (hal/nv: two alternating slots on an NvArea, power-fail safe;
+// busrange-ecu --nv puts it on a FileNvArea).
 #pragma once
 
 #include <cstddef>
@@ -17,8 +18,9 @@ class NvStorage {
   virtual ~NvStorage() = default;
 
   // Reads the stored blob into `buffer`; its size goes to `length`.
-  // Returns: kOk; kNotFound (nothing stored yet); kBufferTooSmall (blob larger than
-  // `buffer`, nothing copied); kIoError.
+  // Returns: kOk; kNotFound (nothing stored yet); kParseError (something was stored and none
+  // of it is readable, DualSlotNvStorage); kBufferTooSmall (blob larger than `buffer`, nothing
+  // copied); kIoError.
   Status read(Span<std::uint8_t> buffer, std::size_t& length) { return do_read(buffer, length); }
 
   // Replaces the stored blob; after a power loss either the old or the replacement is found.

@@ -12,6 +12,7 @@
 // executed instructions; each tick's count goes to TICKS if given: --ticks TICKS, uint32 LE)
 // and the stack's high-water mark (stack painting, firmware/target/startup_m4.cpp).
 #include <cstdint>
+#include <cstring>
 
 #include "config/ecu_config.hpp"
 #include "firmware/app/ecu_app.hpp"
@@ -21,6 +22,7 @@
 #include "firmware/target/semihosting.hpp"
 #include "firmware/target/stack_paint.hpp"
 #include "firmware/target/text_line.hpp"
+#include "hal/nv/dual_slot_nv_storage.hpp"
 
 namespace {
 
@@ -30,13 +32,25 @@ namespace app = busrange::app;
 
 constexpr int kExitOk = 0, kExitUsage = 2, kExitBadInput = 3, kExitIo = 4;
 
-class NoNvStorage final : public busrange::hal::NvStorage {  // busrange-ecu without --nv
+// The NV store: the power-fail-safe DualSlotNvStorage, as on a real ECU, over an area that stands
+// for its data flash: it reads as erased and keeps nothing it is given (the image has no flash
+// driver, and a RAM copy would cost 280 B of the 16 KiB that a real ECU keeps in flash). So every
+// run is a first start (busrange-ecu without --nv), and key-off saves run the slots' code on the
+// target: the heap trap and the no-double check cover it.
+class UnkeptNvArea final : public busrange::hal::NvArea {
  public:
   static void operator delete(void*) {}  // as SemihostReplayBus's: never on the heap
+  std::size_t size() const override {
+    return busrange::hal::DualSlotNvStorage::area_size_for(busrange::estimator::kNvRecordSize);
+  }
 
  private:
-  Status do_read(busrange::Span<std::uint8_t>, std::size_t&) override { return Status::kNotFound; }
-  Status do_write(busrange::Span<const std::uint8_t>) override { return Status::kOk; }
+  Status do_read(std::size_t, busrange::Span<std::uint8_t> out) override {
+    if (!out.empty()) std::memset(out.data(), busrange::hal::kNvErased, out.size());
+    return Status::kOk;
+  }
+  Status do_erase(std::size_t, std::size_t) override { return Status::kOk; }
+  Status do_write(std::size_t, busrange::Span<const std::uint8_t>) override { return Status::kOk; }
 };
 
 struct Args {
@@ -197,7 +211,8 @@ int run() {
   }
   // The objects live in this frame (no static destructors to register): their size is in the
   // stack's high-water mark.
-  NoNvStorage nv;
+  UnkeptNvArea nv_area;
+  busrange::hal::DualSlotNvStorage nv(nv_area, busrange::estimator::kNvRecordSize);
   target::SemihostReplayBus bus;
   if (args.count) {
     g_counter.calibrate();
@@ -218,7 +233,7 @@ int run() {
   app::EcuApp ecu(busrange::generated::kEcuVehicle, busrange::generated::kEcuConfig, bus, nv,
                   app::ConfigSource::kGeneratedTable, busrange::model::regen_network_ref<app::Scalar>(busrange::nn::kBundledRegenFloat));
   std::int64_t t = bus.now_us();
-  static_cast<void>(ecu.power_up(t));  // kNotFound: no NV store, a first start
+  static_cast<void>(ecu.power_up(t));  // kNotFound: a blank NV area, a first start
   if (args.route != nullptr) {
     if (const int rc = set_route(args.route, ecu); rc != kExitOk) return rc;
   }

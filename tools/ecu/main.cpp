@@ -4,7 +4,7 @@
 //                 fast as possible
 //   --out LOG     write the output frames to a candump log instead of the bus
 //   --nv FILE     the non-volatile store (SoC record); read at start, written at key-off,
-//                 every minute and at exit
+//                 every minute and at exit; two alternating slots in FILE (power-fail safe)
 //   --route CSV   a route profile: lines "distance_m,speed_m_s,grade" (# comments)
 //   --vehicle F   the vehicle's datasheet values (TOML, data/vehicles/; docs/config.md)
 //   --config F    the estimator's settings (TOML, data/config/); without these two, the
@@ -33,7 +33,8 @@
 #include "config/ecu_config.hpp"
 #include "firmware/app/ecu_app.hpp"
 #include "firmware/estimator/config.hpp"
-#include "hal/linux/file_nv_storage.hpp"
+#include "hal/linux/file_nv_area.hpp"
+#include "hal/nv/dual_slot_nv_storage.hpp"
 #include "hal/linux/socketcan_bus.hpp"
 #include "hal/log/candump_writer.hpp"
 #include "hal/nv_storage.hpp"
@@ -247,10 +248,15 @@ static int run(int argc, char** argv) {  // main, with the exit code before stdo
   if (!route_path.empty()) {
     if (const int rc = load_route(route_path, route); rc != kExitOk) return rc;
   }
-  std::optional<hal::FileNvStorage> file_nv;
+  // --nv: two alternating slots in one file, each in its own 4 KiB page (power-fail safe).
+  std::optional<hal::FileNvArea> file_nv;
+  std::optional<hal::DualSlotNvStorage> slot_nv;
   NoNvStorage no_nv;
-  if (!nv_path.empty()) file_nv.emplace(nv_path, 256);
-  hal::NvStorage& nv = file_nv ? static_cast<hal::NvStorage&>(*file_nv) : no_nv;
+  if (!nv_path.empty()) {
+    file_nv.emplace(nv_path, 2 * hal::kFileNvSlotStride);
+    slot_nv.emplace(*file_nv, 256);
+  }
+  hal::NvStorage& nv = slot_nv ? static_cast<hal::NvStorage&>(*slot_nv) : no_nv;
 
   hal::CandumpWriter writer;
   if (!out_log.empty()) {

@@ -6,7 +6,8 @@ qemu-system-arm -M mps2-an386 against busrange-ecu on the host.
   budgets  IMAGE ROUTE LOG...           flash <= 64 KiB, RAM (static + stack high-water) <= 16 KiB;
                                         instructions per tick (qemu -icount) reported, against the issue's
                                         targets as a known gap
-  doubles  IMAGE                        no __aeabi_d* helper reachable from the tick; the ones left in the
+  doubles  IMAGE                        no __aeabi_d* helper reachable from the tick nor from the NV
+                                        store's slots (DualSlotNvStorage); the ones left in the
                                         image (initialisation, NV record) listed as a known gap
   heaptrap ARM_BUILD_DIR                the deliberate heap / exception uses fail to link, the image links
 
@@ -207,6 +208,22 @@ def cmd_doubles(image):
             f = parent[f]
             chain.append(nice.get(f, f)[:90])
         print("TICK REACHES " + " <- ".join(chain))
+    # The NV store's slots (hal/nv, issue 15) must be integer-only wherever they are called from.
+    nv_roots = [f for f in graph if re.search(r"DualSlotNvStorage::", nice.get(f, f))]
+    nv_seen, todo = set(nv_roots), list(nv_roots)
+    while todo:
+        f = todo.pop()
+        for g in graph.get(f, ()):
+            if g not in nv_seen:
+                nv_seen.add(g)
+                todo.append(g)
+    nv_reached = [h for h in helpers if h in nv_seen]
+    print(f"DualSlotNvStorage functions: {len(nv_roots)}; reachable from them: {len(nv_seen)}; "
+          f"__aeabi_d* among them: {len(nv_reached)}")
+    if not nv_roots:
+        print("FAIL: DualSlotNvStorage is not in the image")
+    for h in nv_reached:
+        print("NV STORE REACHES " + h)
     callers = {}
     for f, calls in graph.items():
         if helper.match(f):
@@ -219,7 +236,7 @@ def cmd_doubles(image):
         print(f"KNOWN GAP (not asserted): {len(helpers)} __aeabi_d* helpers in the image, called from outside the tick:")
         for h in sorted(callers):
             print(f"  {h}: " + "; ".join(sorted(callers[h])))
-    return 1 if reached else 0
+    return 1 if reached or nv_reached or not nv_roots else 0
 
 
 def cmd_heaptrap(arm_build):

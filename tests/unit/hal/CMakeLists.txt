@@ -3,7 +3,7 @@
 # kernel has no CAN); tests/system/hil runs them on vcan inside a VM.
 find_package(ZLIB REQUIRED)  # the tests write gzip logs themselves
 add_executable(test_hal loopback/test_loopback.cpp log/test_candump_format.cpp log/test_candump_reader.cpp
-  replay/test_replay.cpp)
+  replay/test_replay.cpp nv/test_dual_slot_nv_storage.cpp linux/test_file_nv_area.cpp)
 target_link_libraries(test_hal PRIVATE busrange_hal_host ZLIB::ZLIB GTest::gtest_main busrange_host_warnings)
 gtest_discover_tests(test_hal)
 
