@@ -103,47 +103,101 @@ struct VehicleParams {
 // The default bus (thesis Table 2).
 inline constexpr VehicleParams kXcelsiorCharge40{};
 
-// Checks what a vehicle file could get wrong. Returns the name of the first bad field,
-// or nullptr if all are plausible.
-constexpr const char* first_invalid_field(const VehicleParams& p) {
-  if (!(p.curb_mass_kg > 0.0)) return "curb_mass_kg";
-  if (!(p.max_payload_kg >= 0.0)) return "max_payload_kg";
-  if (!(p.payload_kg >= 0.0 && p.payload_kg <= p.max_payload_kg)) return "payload_kg";
-  if (!(p.rotating_mass_fraction >= 0.0 && p.rotating_mass_fraction < 1.0)) return "rotating_mass_fraction";
-  if (!(p.air_density_kg_m3 > 0.0)) return "air_density_kg_m3";
-  if (!(p.drag_coefficient >= 0.0)) return "drag_coefficient";
-  if (!(p.frontal_area_m2 >= 0.0)) return "frontal_area_m2";
-  if (!(p.rolling_resistance >= 0.0 && p.rolling_resistance < 0.1)) return "rolling_resistance";
-  if (!(p.gravity_m_s2 > 0.0)) return "gravity_m_s2";
-  if (!(p.tire_radius_m > 0.0)) return "tire_radius_m";
-  if (!(p.loaded_radius_factor > 0.5 && p.loaded_radius_factor <= 1.0)) return "loaded_radius_factor";
-  if (!(p.effective_radius_factor > 0.5 && p.effective_radius_factor <= 1.0)) return "effective_radius_factor";
-  if (!(p.final_drive_ratio > 0.0)) return "final_drive_ratio";
-  if (!(p.final_drive_efficiency > 0.0 && p.final_drive_efficiency <= 1.0)) return "final_drive_efficiency";
-  if (!(p.motor_max_torque_Nm > 0.0)) return "motor_max_torque_Nm";
-  if (!(p.motor_max_power_W > 0.0)) return "motor_max_power_W";
-  if (!(p.motor_max_speed_rad_s > 0.0)) return "motor_max_speed_rad_s";
-  if (!(p.willans_efficiency > 0.0 && p.willans_efficiency <= 1.0)) return "willans_efficiency";
-  if (!(p.willans_loss_torque_Nm >= 0.0)) return "willans_loss_torque_Nm";
-  if (!p.regen_efficiency_vs_soc.x_increasing()) return "regen_efficiency_vs_soc";
-  for (std::size_t i = 0; i < p.regen_efficiency_vs_soc.size; ++i) {
-    const double e = p.regen_efficiency_vs_soc.y[i];
-    if (!(e >= 0.0 && e <= 1.0)) return "regen_efficiency_vs_soc";
+// Checks what a vehicle file could get wrong: every value finite (each comparison below is
+// false for NaN) and within what any road bus can have, from a minibus to a loaded 25 m
+// bi-articulated one, so that a slip of units or exponent (1e30 kg, a negative capacity,
+// no cells) is refused with the key's line, never simulated (issue 15). Each bound says why.
+struct InvalidField {
+  const char* field = nullptr;  // nullptr: all plausible
+  const char* rule = nullptr;   // the bound and its physical reason
+};
+
+namespace vehicle_detail {
+constexpr bool within(double v, double lo, double hi) { return v >= lo && v <= hi; }
+template <typename Table>
+constexpr bool axis_within(const Table& t, bool y, double lo, double hi) {
+  for (std::size_t i = 0; i < t.size; ++i) {
+    if (!within(y ? t.y[i] : t.x[i], lo, hi)) return false;
   }
-  if (!(p.inverter_efficiency > 0.0 && p.inverter_efficiency <= 1.0)) return "inverter_efficiency";
-  if (!(p.capacity_Ah > 0.0)) return "capacity_Ah";
-  if (!(p.r_discharge_ohm >= 0.0)) return "r_discharge_ohm";
-  if (!(p.r_charge_ohm >= 0.0)) return "r_charge_ohm";
-  if (!(p.cells_series > 0)) return "cells_series";
-  if (!(p.cells_parallel > 0)) return "cells_parallel";
-  if (!p.cell_ocv_vs_soc.x_increasing() || !p.cell_ocv_vs_soc.y_increasing()) return "cell_ocv_vs_soc";
-  if (!(p.max_discharge_current_A > 0.0)) return "max_discharge_current_A";
-  if (!(p.max_charge_current_A >= 0.0)) return "max_charge_current_A";
-  if (!(p.min_cell_voltage_V > 0.0 && p.min_cell_voltage_V < p.max_cell_voltage_V)) return "min_cell_voltage_V";
-  if (!(p.aux_power_W >= 0.0)) return "aux_power_W";
-  if (!(p.reserve_soc >= 0.0 && p.reserve_soc < 1.0)) return "reserve_soc";
-  return nullptr;
+  return true;
 }
+}  // namespace vehicle_detail
+
+constexpr InvalidField check_vehicle_params(const VehicleParams& p) {
+  using vehicle_detail::axis_within;
+  using vehicle_detail::within;
+  if (!within(p.curb_mass_kg, 1000.0, 60000.0))
+    return {"curb_mass_kg", "within 1,000..60,000 kg (a minibus is over 2 t, a bi-articulated bus about 30 t empty)"};
+  if (!within(p.max_payload_kg, 0.0, 30000.0))
+    return {"max_payload_kg", "within 0..30,000 kg (250 passengers of 68 kg, the most a 25 m bus carries, are 17 t)"};
+  if (!within(p.payload_kg, 0.0, p.max_payload_kg)) return {"payload_kg", "within 0..max_payload_kg"};
+  if (!(p.rotating_mass_fraction >= 0.0 && p.rotating_mass_fraction < 0.5))
+    return {"rotating_mass_fraction", "within 0..0.5 (wheels, axles and motor add 5-15 % of a bus's mass)"};
+  if (!within(p.air_density_kg_m3, 0.5, 2.0))
+    return {"air_density_kg_m3", "within 0.5..2.0 kg/m3 (0.7 at 5,000 m, 1.5 at -40 degC at sea level)"};
+  if (!within(p.drag_coefficient, 0.1, 2.0))
+    return {"drag_coefficient", "within 0.1..2.0 (a streamlined car 0.2, a bus 0.6-0.8, a flat plate 1.2-2)"};
+  if (!within(p.frontal_area_m2, 1.0, 20.0))
+    return {"frontal_area_m2", "within 1..20 m2 (a double-decker is 2.55 m x 4.4 m = 11 m2)"};
+  if (!(p.rolling_resistance >= 0.0 && p.rolling_resistance < 0.1))
+    return {"rolling_resistance", "within 0..0.1 (truck tyres on asphalt 0.004-0.012; 0.1 is sand)"};
+  if (!within(p.gravity_m_s2, 9.7, 10.0))
+    return {"gravity_m_s2", "within 9.7..10 m/s2 (9.78 at the equator, 9.83 at the poles, 10 rounded)"};
+  if (!within(p.tire_radius_m, 0.2, 1.0))
+    return {"tire_radius_m", "within 0.2..1.0 m (22.5 in bus tyres are about 0.5 m; a metre is a mining truck's)"};
+  if (!(p.loaded_radius_factor > 0.5 && p.loaded_radius_factor <= 1.0))
+    return {"loaded_radius_factor", "within 0.5..1 (a loaded tyre is a few percent smaller, never larger)"};
+  if (!(p.effective_radius_factor > 0.5 && p.effective_radius_factor <= 1.0))
+    return {"effective_radius_factor", "within 0.5..1 (the rolling radius is a few percent under the free one)"};
+  if (!(p.final_drive_ratio > 0.01 && p.final_drive_ratio <= 1.0))
+    return {"final_drive_ratio", "within 0.01..1 (wheel / motor speed: a reduction, 1 for a hub motor)"};
+  if (!(p.final_drive_efficiency > 0.5 && p.final_drive_efficiency <= 1.0))
+    return {"final_drive_efficiency", "within 0.5..1 (axles are 0.95-0.98 efficient)"};
+  if (!(p.motor_max_torque_Nm > 0.0 && p.motor_max_torque_Nm <= 20000.0))
+    return {"motor_max_torque_Nm", "within 0..20,000 Nm (direct-drive bus motors give 2,000-4,000 Nm)"};
+  if (!(p.motor_max_power_W > 0.0 && p.motor_max_power_W <= 2e6))
+    return {"motor_max_power_W", "within 0..2 MW (bus and truck motors are 100-500 kW; 2 MW is a locomotive's)"};
+  if (!(p.motor_max_speed_rad_s > 0.0 && p.motor_max_speed_rad_s <= 2100.0))
+    return {"motor_max_speed_rad_s", "within 0..2,100 rad/s (traction motors turn at most 15,000-20,000 rpm)"};
+  if (!(p.willans_efficiency > 0.5 && p.willans_efficiency <= 1.0))
+    return {"willans_efficiency", "within 0.5..1 (traction motors are 90-97 % efficient at load)"};
+  if (!(p.willans_loss_torque_Nm >= 0.0 && p.willans_loss_torque_Nm < p.motor_max_torque_Nm))
+    return {"willans_loss_torque_Nm", "within 0..motor_max_torque_Nm (a loss over the rated torque could never turn)"};
+  if (!p.regen_efficiency_vs_soc.x_increasing() || !axis_within(p.regen_efficiency_vs_soc, false, 0.0, 1.0) ||
+      !axis_within(p.regen_efficiency_vs_soc, true, 0.0, 1.0))
+    return {"regen_efficiency_vs_soc", "soc increasing within 0..1, efficiency within 0..1"};
+  if (!(p.inverter_efficiency > 0.5 && p.inverter_efficiency <= 1.0))
+    return {"inverter_efficiency", "within 0.5..1 (traction inverters are 95-99 % efficient)"};
+  if (!(p.capacity_Ah > 0.0 && p.capacity_Ah <= 10000.0))
+    return {"capacity_Ah", "within 0..10,000 Ah (a 1 MWh pack at 600 V is 1,700 Ah)"};
+  if (!within(p.r_discharge_ohm, 0.0, 1.0))
+    return {"r_discharge_ohm", "within 0..1 Ohm (a pack's R0 is milliohms; 1 Ohm at 500 A would drop 500 V)"};
+  if (!within(p.r_charge_ohm, 0.0, 1.0))
+    return {"r_charge_ohm", "within 0..1 Ohm (a pack's R0 is milliohms; 1 Ohm at 500 A would drop 500 V)"};
+  if (!(p.cells_series >= 1 && p.cells_series <= 600))
+    return {"cells_series", "within 1..600 (600 cells of 2.5 V are 1,500 V DC, the top of low voltage)"};
+  if (!(p.cells_parallel >= 1 && p.cells_parallel <= 2000))
+    return {"cells_parallel", "within 1..2,000 (a 10,000 Ah pack of 5 Ah cells)"};
+  if (!p.cell_ocv_vs_soc.x_increasing() || !p.cell_ocv_vs_soc.y_increasing() ||
+      !axis_within(p.cell_ocv_vs_soc, false, 0.0, 1.0) || !axis_within(p.cell_ocv_vs_soc, true, 1.0, 5.0))
+    return {"cell_ocv_vs_soc", "soc and ocv_V strictly increasing, soc within 0..1, ocv_V within 1..5 V (lithium cells: "
+                               "1.5 V for titanate at empty, 4.4 V the highest charge voltage)"};
+  if (!(p.max_discharge_current_A > 0.0 && p.max_discharge_current_A <= 10000.0))
+    return {"max_discharge_current_A", "within 0..10,000 A (2 MW at 200 V)"};
+  if (!within(p.max_charge_current_A, 0.0, 10000.0))
+    return {"max_charge_current_A", "within 0..10,000 A (a 1 MW pantograph charger at 600 V gives 1,700 A)"};
+  if (!(p.max_cell_voltage_V > 1.0 && p.max_cell_voltage_V <= 5.0))
+    return {"max_cell_voltage_V", "within 1..5 V (no lithium cell charges above 4.5 V)"};
+  if (!(p.min_cell_voltage_V > 0.0 && p.min_cell_voltage_V < p.max_cell_voltage_V))
+    return {"min_cell_voltage_V", "within 0..max_cell_voltage_V"};
+  if (!within(p.aux_power_W, 0.0, 100e3))
+    return {"aux_power_W", "within 0..100 kW (a bus's HVAC at full heat or cooling is 20-40 kW)"};
+  if (!(p.reserve_soc >= 0.0 && p.reserve_soc < 1.0)) return {"reserve_soc", "within 0..1"};
+  return {};
+}
+
+// The name of the first implausible field, or nullptr (check_vehicle_params says why).
+constexpr const char* first_invalid_field(const VehicleParams& p) { return check_vehicle_params(p).field; }
 
 static_assert(first_invalid_field(kXcelsiorCharge40) == nullptr, "the default bus must be valid");
 

@@ -81,13 +81,17 @@ struct Overrides {
   const toml::table& root;
   const std::string& source;
   std::string error;
-  std::map<std::string, toml::source_region, std::less<>> set_at;  // field -> its key in the file
+  struct SetAt {
+    toml::source_region at;
+    std::string key;  // section.name
+  };
+  std::map<std::string, SetAt, std::less<>> set_at;  // field -> its key in the file
 
   const toml::node* find(const char* section, const char* name) {
     if (!error.empty()) return nullptr;
     const toml::table* table = root[section].as_table();
     const toml::node* node = table ? table->get(name) : nullptr;
-    if (node) set_at[name] = node->source();
+    if (node) set_at[name] = SetAt{node->source(), std::string(section) + "." + name};
     return node;
   }
   bool fail(const toml::source_region& at, const std::string& what) {
@@ -218,13 +222,13 @@ bool parse_vehicle_toml(const std::string& text, const std::string& source_name,
     error = overrides.error;
     return false;
   }
-  if (const char* bad = first_invalid_field(params)) {
+  if (const InvalidField bad = check_vehicle_params(params); bad.field != nullptr) {
     // A field can be invalid through another one (min_cell_voltage_V vs the maximum),
     // so the file may not name it: then there is no line to point at.
-    const auto at = overrides.set_at.find(bad);
-    const std::string where =
-        at == overrides.set_at.end() ? source_name : location(source_name, at->second);
-    error = where + ": invalid value of " + bad + " (the range checks are first_invalid_field() in " +
+    const auto at = overrides.set_at.find(bad.field);
+    const std::string where = at == overrides.set_at.end() ? source_name : location(source_name, at->second.at);
+    const std::string key = at == overrides.set_at.end() ? bad.field : at->second.key;
+    error = where + ": " + key + " is implausible: " + bad.rule + " (check_vehicle_params() in " +
             "firmware/vehicle/vehicle_params.hpp)";
     return false;
   }

@@ -23,7 +23,7 @@ namespace busrange::sim {
 
 // Loads a vehicle file. Returns: kOk; kNotFound or kIoError (the file cannot be read);
 // kParseError (its content). On failure leaves `out` unchanged and sets `error` to "path:line:col: what" (TOML syntax errors, unknown sections or keys, wrong
-// types, tables too long or of unequal length, and values first_invalid_field()
+// types, tables too long or of unequal length, and values check_vehicle_params()
 // rejects, located at the key that set them) or "path: what" if there is no place.
 Status load_vehicle_file(const std::string& path, VehicleParams& out, std::string& error);
 

@@ -5,6 +5,8 @@
 // file ([plant] schema, plant_toml.hpp) overrides any of them.
 #pragma once
 
+#include <string>
+
 #include "firmware/vehicle/vehicle_params.hpp"
 #include "sim/vbus/plant/curve.hpp"
 #include "sim/vbus/sensors/sensor_params.hpp"
@@ -114,7 +116,12 @@ struct PlantParams {
   SensorParams sensors;                // what the CAN side measures (sim/vbus/sensors)
 };
 
-// Returns the name of the first implausible field, or nullptr.
-const char* first_invalid_plant_field(const PlantParams& p);
+// The first implausible value: its key as in a plant file ("plant.pack.heater_W"; a vehicle
+// field by its name) and the bound with its physical reason; an empty key: all plausible.
+struct PlantFieldError {
+  std::string key;
+  const char* rule = nullptr;
+};
+PlantFieldError check_plant_params(const PlantParams& p);
 
 }  // namespace busrange::sim

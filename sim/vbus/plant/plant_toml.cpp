@@ -2,6 +2,8 @@
 
 #include <toml++/toml.h>
 
+#include <cmath>
+#include <map>
 #include <sstream>
 #include <string_view>
 #include <vector>
@@ -133,17 +135,22 @@ bool read_array(const toml::node* n, std::vector<double>& out) {
 
 // Applies one [plant] or [plant.<section>] table.
 bool apply_table(const toml::table& t, std::string_view section, Fields& f, const std::string& source,
-                 std::string& error) {
+                 std::string& error, std::map<std::string, std::string>& set_at) {
   for (const auto& [key_node, node] : t) {
     const std::string_view key = key_node.str();
     const std::string name = (section == "plant" ? "plant." : "plant." + std::string(section) + ".") + std::string(key);
     if (section == "plant" && node.is_table()) continue;  // a subsection, applied by the caller
+    set_at[name] = where(source, node);
     bool known = false;
     for (auto& d : f.doubles) {
       if (d.section != section || d.key != key) continue;
       const auto v = node.value<double>();
       if (!v || node.is_boolean()) {
         error = where(source, node) + name + " must be a number";
+        return false;
+      }
+      if (!std::isfinite(*v)) {
+        error = where(source, node) + name + " must be a finite number";
         return false;
       }
       *d.value = *v;
@@ -166,6 +173,14 @@ bool apply_table(const toml::table& t, std::string_view section, Fields& f, cons
       if (!ct || !read_array(ct->get("x"), curve.x) || !read_array(ct->get("y"), curve.y) || ct->size() != 2) {
         error = where(source, node) + name + " must be a table { x = [numbers], y = [numbers] }";
         return false;
+      }
+      for (const std::vector<double>* axis : {&curve.x, &curve.y}) {
+        for (double v : *axis) {
+          if (!std::isfinite(v)) {
+            error = where(source, node) + name + ": every point must be a finite number";
+            return false;
+          }
+        }
       }
       if (!curve.valid()) {
         error = where(source, node) + name + ": x and y need the same length (>= 2) and x must be strictly increasing";
@@ -206,8 +221,9 @@ bool parse_plant_toml(const std::string& text, const std::string& source_name, c
     return false;
   }
   Fields f = fields_of(p);
+  std::map<std::string, std::string> set_at;  // key -> "file:line:column: " where the file sets it
   if (const toml::table* plant = doc["plant"].as_table()) {
-    if (!apply_table(*plant, "plant", f, source_name, error)) return false;
+    if (!apply_table(*plant, "plant", f, source_name, error, set_at)) return false;
     for (const auto& [key_node, node] : *plant) {
       if (!node.is_table()) continue;
       const std::string_view section = key_node.str();
@@ -220,11 +236,19 @@ bool parse_plant_toml(const std::string& text, const std::string& source_name, c
         error = where(source_name, node) + "unknown section [plant." + std::string(section) + "]";
         return false;
       }
-      if (!apply_table(*node.as_table(), section, f, source_name, error)) return false;
+      if (!apply_table(*node.as_table(), section, f, source_name, error, set_at)) return false;
     }
   }
-  if (const char* bad = first_invalid_plant_field(p)) {
-    error = source_name + ": implausible plant parameter " + bad;
+  if (const PlantFieldError bad = check_plant_params(p); !bad.key.empty()) {
+    // The key's line if the file sets it (a section's bound: its first key), else the file.
+    std::string at = source_name + ": ";
+    for (const auto& [key, line] : set_at) {
+      if (key == bad.key || key.rfind(bad.key + ".", 0) == 0) {
+        at = line;
+        break;
+      }
+    }
+    error = at + bad.key + " is implausible: " + bad.rule + " (check_plant_params() in sim/vbus/plant/plant_params.cpp)";
     return false;
   }
   out = std::move(p);

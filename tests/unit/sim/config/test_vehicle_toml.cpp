@@ -117,7 +117,7 @@ TEST(VehicleToml, WhatIsWrittenLoadsBackExactly) {
   VehicleParams p = kXcelsiorCharge40;
   Perturb perturb;
   visit_vehicle_params(p, perturb);
-  ASSERT_EQ(first_invalid_field(p), nullptr);
+  ASSERT_EQ(first_invalid_field(p), nullptr) << first_invalid_field(p);
   std::stringstream text;
   write_vehicle_toml(p, text);
   expect_same(parse_ok(text.str()), p);
@@ -182,16 +182,51 @@ TEST(VehicleTomlErrors, BadTables) {
 }
 
 TEST(VehicleTomlErrors, ValuesTheRangeChecksReject) {
+  const std::string tail = " (check_vehicle_params() in firmware/vehicle/vehicle_params.hpp)";
   EXPECT_EQ(parse_error("[body]\npayload_kg = -1.0\n"),
-            "v.toml:2:14: invalid value of payload_kg (the range checks are first_invalid_field() in "
-            "firmware/vehicle/vehicle_params.hpp)");
+            "v.toml:2:14: body.payload_kg is implausible: within 0..max_payload_kg" + tail);
   EXPECT_EQ(parse_error("[battery]\ncell_ocv_vs_soc = { soc = [0, 1], ocv_V = [4, 3] }\n"),
-            "v.toml:2:19: invalid value of cell_ocv_vs_soc (the range checks are first_invalid_field() in "
-            "firmware/vehicle/vehicle_params.hpp)");
+            "v.toml:2:19: battery.cell_ocv_vs_soc is implausible: soc and ocv_V strictly increasing, soc within 0..1, "
+            "ocv_V within 1..5 V (lithium cells: 1.5 V for titanate at empty, 4.4 V the highest charge voltage)" + tail);
   // Invalid through another key: the file does not name the field, so no line.
   EXPECT_EQ(parse_error("[battery]\nmax_cell_voltage_V = 2.0\n"),
-            "v.toml: invalid value of min_cell_voltage_V (the range checks are first_invalid_field() in "
-            "firmware/vehicle/vehicle_params.hpp)");
+            "v.toml: min_cell_voltage_V is implausible: within 0..max_cell_voltage_V" + tail);
+}
+
+// Absurd finite values (issue 15): each refused at its key's line, with the bound and its reason.
+TEST(VehicleTomlErrors, AbsurdFiniteValuesAreRefusedAtTheirLine) {
+  const struct {
+    const char* text;
+    const char* starts;
+  } cases[] = {
+      {"[body]\ncurb_mass_kg = 1e30\n", "v.toml:2:16: body.curb_mass_kg is implausible: within 1,000..60,000 kg"},
+      {"[body]\ncurb_mass_kg = nan\n", "v.toml:2:16: body.curb_mass_kg is implausible"},
+      {"[battery]\ncapacity_Ah = -841\n", "v.toml:2:15: battery.capacity_Ah is implausible: within 0..10,000 Ah"},
+      {"[battery]\ncapacity_Ah = 1e9\n", "v.toml:2:15: battery.capacity_Ah is implausible"},
+      {"[battery]\ncells_series = 0\n", "v.toml:2:16: battery.cells_series is implausible: within 1..600"},
+      {"[battery]\ncells_parallel = 1000000\n", "v.toml:2:18: battery.cells_parallel is implausible"},
+      {"[battery]\ncell_ocv_vs_soc = { soc = [0, 0.5, 1], ocv_V = [3.0, 3.9, 3.5] }\n",
+       "v.toml:2:19: battery.cell_ocv_vs_soc is implausible"},
+      {"[battery]\ncell_ocv_vs_soc = { soc = [0, 1], ocv_V = [300, 420] }\n",  // pack volts, not cell
+       "v.toml:2:19: battery.cell_ocv_vs_soc is implausible"},
+      {"[battery]\ncell_ocv_vs_soc = { soc = [0, 100], ocv_V = [3, 4] }\n",  // SoC in percent
+       "v.toml:2:19: battery.cell_ocv_vs_soc is implausible"},
+      {"[body]\nfrontal_area_m2 = 772\n", "v.toml:2:19: body.frontal_area_m2 is implausible"},
+      {"[wheel]\ntire_radius_m = 492.9\n", "v.toml:2:17: wheel.tire_radius_m is implausible"},  // mm
+      {"[motor]\nmotor_max_power_W = 160\nmotor_max_torque_Nm = 1e7\n", "v.toml:3:23: motor.motor_max_torque_Nm is implausible"},
+      {"[motor]\nmotor_max_speed_rad_s = 4200\n", "v.toml:2:25: motor.motor_max_speed_rad_s is implausible"},  // rpm
+      {"[aux]\naux_power_W = 5e9\n", "v.toml:2:15: aux.aux_power_W is implausible"},
+  };
+  for (const auto& c : cases) {
+    const std::string e = parse_error(c.text);
+    EXPECT_EQ(e.rfind(c.starts, 0), 0u) << c.text << " gave: " << e;
+  }
+  // Every bundled vehicle is plausible (so is the default, a static_assert).
+  for (const char* f : {"xcelsior_charge_ng40.toml", "xcelsior_full_load.toml"}) {
+    VehicleParams p;
+    std::string error;
+    EXPECT_EQ(load_vehicle_file(kDataDir + "/vehicles/" + f, p, error), Status::kOk) << error;
+  }
 }
 
 TEST(VehicleTomlErrors, AMissingFile) {

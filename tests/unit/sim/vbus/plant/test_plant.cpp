@@ -182,5 +182,37 @@ TEST(PlantToml, BundledFilesLoadAndErrorsNameTheLine) {
   EXPECT_EQ(p.ambient_C, -5);
 }
 
+// Absurd finite values and NaN (issue 15): refused at the key's line, with the key and the bound.
+TEST(PlantToml, AbsurdValuesAreRefusedAtTheirLine) {
+  const struct {
+    const char* text;
+    const char* starts;
+  } cases[] = {
+      {"[plant]\nambient_C = nan\n", "p.toml:2:13: plant.ambient_C must be a finite number"},
+      {"[plant]\nambient_C = 300\n", "p.toml:2:13: plant.ambient_C is implausible: within -50..60 degC"},
+      {"[plant]\npayload_kg = 1e30\n", "p.toml:2:14: plant.payload_kg is implausible: within 0..max_payload_kg"},
+      {"[plant.pack]\nheater_W = 1e30\n", "p.toml:2:12: plant.pack.heater_W is implausible: within 0..100 kW"},
+      {"[plant.pack]\nheat_capacity_J_K = -1\n", "p.toml:2:21: plant.pack.heat_capacity_J_K is implausible"},
+      {"[plant.pack]\nheater_on_C = 20\nheater_off_C = 10\n", "p.toml:2:15: plant.pack.heater_on_C is implausible"},
+      {"[plant.motor]\ncopper_W_per_Nm2 = 0.5\n", "p.toml:2:20: plant.motor is implausible: the losses"},
+      {"[plant.aux]\nheating_cop = 1e6\n", "p.toml:2:15: plant.aux.heating_cop is implausible"},
+      {"[plant.bms]\ncharge_current_vs_soc = { x = [0, 100], y = [420, 0] }\n",
+       "p.toml:2:25: plant.bms.charge_current_vs_soc is implausible: soc within 0..1"},
+      {"[plant.bms]\ncharge_current_vs_soc = { x = [0, 1], y = [nan, 0] }\n",
+       "p.toml:2:25: plant.bms.charge_current_vs_soc: every point must be a finite number"},
+      {"[plant.route]\ngrade_vs_distance = { x = [0, 1000], y = [0, 5] }\n",  // percent, not a fraction
+       "p.toml:2:21: plant.route.grade_vs_distance is implausible"},
+      {"[plant.battery_current]\ngain_error = 3\n", "p.toml:2:14: plant.battery_current is implausible"},
+      {"[plant.drive_mode]\ndrop_probability = 2\n", "p.toml:2:20: plant.drive_mode is implausible"},
+  };
+  for (const auto& c : cases) {
+    PlantParams p;
+    std::string error;
+    EXPECT_FALSE(parse_plant_toml(c.text, "p.toml", "", p, error)) << c.text;
+    EXPECT_EQ(error.rfind(c.starts, 0), 0u) << c.text << " gave: " << error;
+  }
+  EXPECT_TRUE(check_plant_params(PlantParams{}).key.empty()) << check_plant_params(PlantParams{}).key;
+}
+
 }  // namespace
 }  // namespace busrange::sim
