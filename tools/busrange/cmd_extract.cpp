@@ -2,6 +2,7 @@
 // The logic is tools/busrange/extract/ (busrange_cli_extract); docs/nn.md "Training set".
 #include <cinttypes>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
@@ -41,6 +42,16 @@ void run(const ExtractArgs& a) {
                          " --log: give one truth CSV per log, in the same order, or none");
   }
   if (a.output == "-") fail(kExitUsage, "-o needs a file: the summary goes to standard output");
+  // The same log twice (by any name) would count its samples twice in the training set.
+  for (std::size_t i = 0; i < a.logs.size(); ++i) {
+    for (std::size_t j = i + 1; j < a.logs.size(); ++j) {
+      std::error_code ec;
+      if (a.logs[i] == a.logs[j] || std::filesystem::equivalent(a.logs[i], a.logs[j], ec)) {
+        fail(kExitUsage, a.logs[j] + ": given twice as --log (also as " + a.logs[i] +
+                             "); its samples would count twice");
+      }
+    }
+  }
   std::string why;
   for (const auto* inputs : {&a.logs, &a.truths}) {
     for (const std::string& in : *inputs) {

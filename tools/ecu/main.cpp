@@ -13,7 +13,8 @@
 //   --regen piml [--weights F] [--kernel K]  the regen block's network (PIML; docs/nn.md;
 //                 default the bundled one) instead of the vehicle's efficiency table (PBM)
 //   --json        a summary on stdout at the end
-// Exit codes: tools/common/exit_code.hpp (the README's table).
+// Exit codes: tools/common/exit_code.hpp (the README's table); --replay of a log without one
+// valid frame (empty, blank or all malformed) is 3, with no NV record written.
 #include <CLI/CLI.hpp>
 
 #include <atomic>
@@ -323,6 +324,16 @@ static int run(int argc, char** argv) {  // main, with the exit code before stdo
       return kExitIo;
     }
     summary.virtual_s = static_cast<double>(t - t0) * 1e-6;
+    // A log without one frame (empty, blank or every line malformed) gave nothing to estimate
+    // from: exit 3, and no NV record saved (it would hold the defaults, SoC 0.5) and no --json
+    // summary (the "SoC 0.5, range 141 km" of no data). Whatever --out holds is closed.
+    if (replay.reader().counters().frames == 0) {
+      const auto& c = replay.reader().counters();
+      std::cerr << "busrange-ecu: " << replay_log << ": no CAN frames in the log (" << c.lines << " lines, "
+                << c.malformed << " malformed): nothing to estimate from\n";
+      if (writer.is_open()) static_cast<void>(writer.close());
+      return kExitBadInput;
+    }
     return finish(app, t);
   }
 

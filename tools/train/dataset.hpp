@@ -43,9 +43,19 @@ struct DatasetSplit {
 DatasetSplit split_dataset(const Dataset& d, std::uint64_t seed, std::size_t sections = 10,
                            std::size_t test_sections = 2);
 
-// Reads a CSV file: one header line of column names, then one sample per line; the last
-// `outputs` columns are the outputs. Returns: kOk; kNotFound or kIoError (the file
-// cannot be read); kParseError (the content; `error` is "path:line: what").
-Status read_dataset_csv(const std::string& path, std::size_t outputs, Dataset& out, std::string& error);
+// The training CSV's columns, by name (what busrange extract writes): the inputs in the network's
+// order (firmware/nn/regen_shapes.hpp: torque, speed, machine efficiency, then optionally SoC,
+// then optionally battery temperature) and the one output.
+inline constexpr const char* kRegenInputColumns[] = {"torque_Nm", "speed_rad_s", "eta_em", "soc", "battery_temp_C"};
+inline constexpr const char* kRegenOutputColumn = "p_em_W";
+// The fewest samples the 8/2 split can take: one per section (split_dataset's 10).
+inline constexpr std::size_t kMinSamples = 10;
+
+// Reads a CSV file: one header line of column names, then one sample per line. The columns are
+// taken by name, in any order: p_em_W, torque_Nm, speed_rad_s, eta_em, and optionally soc, then
+// battery_temp_C (only with soc). Returns: kOk; kNotFound or kIoError (the file cannot be
+// read); kParseError (the content: an unknown, repeated or missing column, a bad number, fewer
+// than kMinSamples samples; `error` is "path:line: what").
+Status read_dataset_csv(const std::string& path, Dataset& out, std::string& error);
 
 }  // namespace busrange::train

@@ -100,17 +100,16 @@ int run(int argc, char** argv) {
 
   CLI::App app{"busrange-train: train the regen network, write its header and weights file"};
   std::string data, header, name = "regen", weights, reference;
-  std::size_t synthetic = 0, outputs = 1;
+  std::size_t synthetic = 0;
   std::uint64_t synthetic_seed = 1, split_seed = 1;
   std::string hidden = join(widths), batch_norm = join(bn_layers), dropout_layers = join(dropout_list);
   double noise_W = 0.0;
   bool quiet = false, minmax = false;
 
   auto* src = app.add_option_group("data");
-  src->add_option("--data", data, "CSV: a header line, then inputs..., outputs per line");
+  src->add_option("--data", data, "CSV (busrange extract -o): columns by name, p_em_W, torque_Nm, speed_rad_s, eta_em[, soc[, battery_temp_C]]");
   src->add_option("--synthetic", synthetic, "N samples of the synthetic regen map (tools/train/synthetic.hpp)");
   src->require_option(1);
-  app.add_option("--outputs", outputs, "output columns at the end of each CSV line")->capture_default_str();
   app.add_option("--synthetic-seed", synthetic_seed, "seed of the synthetic data")->capture_default_str();
   app.add_option("--noise-w", noise_W, "synthetic: output noise, standard deviation (W)")->capture_default_str();
   app.add_option("--split-seed", split_seed, "seed of the 8/2 train/test split")->capture_default_str();
@@ -147,14 +146,17 @@ int run(int argc, char** argv) {
   const auto& built_in = busrange::kXcelsiorCharge40.regen_efficiency_vs_soc;
   std::vector<double> table_soc(built_in.x.begin(), built_in.x.begin() + static_cast<std::ptrdiff_t>(built_in.size));
   std::vector<double> table_prior(built_in.y.begin(), built_in.y.begin() + static_cast<std::ptrdiff_t>(built_in.size));
-  app.add_flag("--fit-regen-table", fit_table,
+  auto* fit_flag = app.add_flag("--fit-regen-table", fit_table,
                "instead of a network, fit the analytical model's regen-efficiency-vs-SoC table (eq. 11) to the "
                "training sections by least squares; prints the table as vehicle-file lines");
+  // Without --fit-regen-table they would be ignored: refused (CLI11's needs(): exit 2).
   app.add_option("--table-soc", table_soc, "--fit-regen-table: the SoC breakpoints (default: the built-in bus's)")
-      ->delimiter(',');
+      ->delimiter(',')
+      ->needs(fit_flag);
   app.add_option("--table-prior", table_prior,
                  "--fit-regen-table: the efficiencies a breakpoint without data keeps (default: the built-in bus's)")
-      ->delimiter(',');
+      ->delimiter(',')
+      ->needs(fit_flag);
   app.add_option("--header", header, "write the generated C++ header here");
   app.add_option("--name", name, "the header's namespace busrange::nn::generated::NAME")->capture_default_str();
   app.add_option("--weights", weights, "write the weights file here");
@@ -181,6 +183,11 @@ int run(int argc, char** argv) {
     std::fprintf(stderr, "busrange-train: --fit-regen-table writes no network: drop --header, --weights, --reference\n");
     return cli::kExitUsage;
   }
+  if (data.empty() && synthetic < train::kMinSamples) {
+    std::fprintf(stderr, "busrange-train: --synthetic %zu: the 8/2 train/test split needs at least %zu samples\n",
+                 synthetic, train::kMinSamples);
+    return cli::kExitUsage;
+  }
   for (double e : table_prior) {
     if (!(e >= 0.0 && e <= 1.0)) {
       std::fprintf(stderr, "busrange-train: --table-prior: an efficiency must be within [0, 1], not %g\n", e);
@@ -191,7 +198,7 @@ int run(int argc, char** argv) {
   train::Dataset all;
   if (!data.empty()) {
     std::string error;
-    if (const Status s = train::read_dataset_csv(data, outputs, all, error); s != Status::kOk) {
+    if (const Status s = train::read_dataset_csv(data, all, error); s != Status::kOk) {
       std::fprintf(stderr, "busrange-train: %s\n", error.c_str());
       return cli::exit_code_for(s);
     }

@@ -457,7 +457,8 @@ TEST(ExtractCsv, ReadsBackThroughTheTrainer) {
   for (InputSet inputs : {InputSet::kExtended, InputSet::kThesis}) {
     ExtractOptions o;
     o.inputs = inputs;
-    const std::vector<LogResult> results{extract_ok(log, "", o), extract_ok(log, "", o)};
+    // Three logs of 4 samples: the trainer takes 10 at least (its 8/2 split).
+    const std::vector<LogResult> results{extract_ok(log, "", o), extract_ok(log, "", o), extract_ok(log, "", o)};
     const std::string path = temp_path(std::string("train_") + to_string(inputs) + ".csv");
     std::string error;
     ASSERT_EQ(write_training_csv(path, inputs, results, error), Status::kOk) << error;
@@ -466,9 +467,9 @@ TEST(ExtractCsv, ReadsBackThroughTheTrainer) {
                                                    ? "torque_Nm,speed_rad_s,eta_em,p_em_W"
                                                    : "torque_Nm,speed_rad_s,eta_em,soc,battery_temp_C,p_em_W");
     train::Dataset d;
-    ASSERT_EQ(train::read_dataset_csv(path, 1, d, error), Status::kOk) << error;
+    ASSERT_EQ(train::read_dataset_csv(path, d, error), Status::kOk) << error;
     ASSERT_EQ(d.inputs, input_count(inputs));
-    ASSERT_EQ(d.size(), 8u);
+    ASSERT_EQ(d.size(), 12u);
     for (std::size_t k = 0; k < d.size(); ++k) {
       const Sample& s = results[k / 4].samples[k % 4];
       for (std::size_t i = 0; i < d.inputs; ++i) EXPECT_TRUE(same_bits(d.input(k)[i], s.theta[i]));
