@@ -118,6 +118,11 @@ Status EcuApp::power_up(std::int64_t now_us) {
   return estimator_.restore(record, static_cast<double>(off_us) * 1e-6);
 }
 
+Status EcuApp::shut_down(std::int64_t now_us) {
+  if (key_on(key_state_)) estimator_.end_of_drive();
+  return save(now_us);
+}
+
 Status EcuApp::save(std::int64_t now_us) {
   std::array<std::uint8_t, estimator::kNvRecordSize> buf{};
   const Result<std::size_t> n = estimator::encode_nv_record(estimator_.persistent_state(now_us), buf);
@@ -211,6 +216,7 @@ Status EcuApp::tick(std::int64_t now_us) {
   const std::int64_t dt_us = have_tick_ ? now_us - last_tick_us_ : 0;
   last_tick_us_ = now_us;
   have_tick_ = true;
+  inputs_.charging = key_state_ == 4;
   status_faults_ |= estimator_.step(inputs_, seconds_from_us(dt_us)).faults;
   ++counters_.ticks;
   send_outputs(now_us);

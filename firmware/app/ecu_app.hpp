@@ -102,6 +102,11 @@ class EcuApp {
   // kBufferTooSmall; kIoError (the storage's).
   Status save(std::int64_t now_us);
 
+  // The wake line dropped and the power latch holds the ECU for this call: a drive whose
+  // key-off frame never came (Body_Status in a gap) is ended, then the record is saved.
+  // Returns what save() returns.
+  Status shut_down(std::int64_t now_us);
+
   // The tick that just ran took longer than its period (measured by the caller).
   void note_overrun() { estimator_.note_overrun(); }
 

@@ -26,7 +26,7 @@ namespace busrange::estimator {
 // [soc] The SoC tracker's power-up and its stated uncertainty.
 struct SocConfig {
   double initial_soc = 0.5;             // only until the first voltage, if nothing is stored
-  double power_up_current_A = 30.0;     // at key-on after a rest, the aux may already draw
+  double power_up_current_A = 100.0;    // at key-on after a rest, the aux and HVAC may already draw
   // A SoC set at power-up from the (coarse) link voltage is set again from the first
   // pack-meter voltage within this time, while |I| stays below init_refine_current_A.
   double init_refine_s = 5.0;
@@ -40,6 +40,7 @@ struct SocConfig {
   double ocv_sigma_V = 0.5;        // pack meter: 0.05 % of 575 V + its digits + relaxation left
   double link_ocv_sigma_V = 3.0;   // the DC-DC's link divider (0.2 % + 0.5 V offset class)
   double off_current_A = 0.5;      // not counted while off: self-discharge and the BMS's own draw
+  double ocv_temp_sigma_V_per_K = 0.028;  // the OCV's temperature coefficient, unknown: 0.2 mV/K per cell
 };
 
 // [rest] The rest correction: the SoC pulled towards the OCV after a rest.
@@ -47,8 +48,8 @@ struct RestConfig {
   double current_A = 5.0;
   double time_s = 600.0;
   double ocv_blend_tau_s = 30.0;
-  double min_temp_C = 5.0;   // the OCV table is one (25 degC) curve: not used outside
-  double max_temp_C = 45.0;
+  double min_temp_C = -20.0;  // the OCV table is one (25 degC) curve: its error grows with the
+  double max_temp_C = 55.0;   // distance (soc.ocv_temp_sigma_V_per_K); not used beyond these
 };
 
 // [capacity] The capacity learner: charge over OCV SoC between OCV points, weighted.
@@ -129,7 +130,7 @@ struct ServiceConfig {
   double learn_rate = 0.5;     // a day moves a band half of the way (two days of memory)
   double min_J_m = 1080.0;     // 0.3 kWh/km .. 5 kWh/km, as [window]
   double max_J_m = 18000.0;
-  double ramp_m = 5000.0;      // today's ratio to the learnt days takes over over this distance
+  double ramp_m = 10000.0;     // today's ratio to the learnt days weighs d / (d + ramp_m) after d metres
 };
 
 // [route] The route predictor's time slicing.
@@ -171,6 +172,7 @@ constexpr void visit_estimator_config(Config& c, Visitor&& v) {
   v("soc", "ocv_sigma_V", c.soc.ocv_sigma_V);
   v("soc", "link_ocv_sigma_V", c.soc.link_ocv_sigma_V);
   v("soc", "off_current_A", c.soc.off_current_A);
+  v("soc", "ocv_temp_sigma_V_per_K", c.soc.ocv_temp_sigma_V_per_K);
   v("rest", "current_A", c.rest.current_A);
   v("rest", "time_s", c.rest.time_s);
   v("rest", "ocv_blend_tau_s", c.rest.ocv_blend_tau_s);
@@ -231,7 +233,7 @@ constexpr void visit_estimator_config(Config& c, Visitor&& v) {
 
 // A field added to a group changes its size: add it to visit_estimator_config() above (and
 // to data/config/estimator_default.toml and docs/config.md), then update these numbers.
-static_assert(sizeof(SocConfig) == 10 * sizeof(double) && sizeof(RestConfig) == 5 * sizeof(double) &&
+static_assert(sizeof(SocConfig) == 11 * sizeof(double) && sizeof(RestConfig) == 5 * sizeof(double) &&
                   sizeof(CapacityConfig) == 5 * sizeof(double) && sizeof(SpeedConfig) == 3 * sizeof(double) &&
                   sizeof(WindowConfig) == 7 * sizeof(double) && sizeof(RegenClipConfig) == 5 * sizeof(double) &&
                   sizeof(ThermalConfig) == 8 * sizeof(double) && sizeof(BandConfig) == 4 * sizeof(double) &&
@@ -251,6 +253,7 @@ constexpr const char* first_invalid_config_field(const EstimatorConfig& c) {
   if (!(c.soc.ocv_sigma_V > 0.0 && c.soc.ocv_sigma_V < 100.0)) return "soc.ocv_sigma_V";
   if (!(c.soc.link_ocv_sigma_V > 0.0 && c.soc.link_ocv_sigma_V < 100.0)) return "soc.link_ocv_sigma_V";
   if (!(c.soc.off_current_A >= 0.0 && c.soc.off_current_A < 100.0)) return "soc.off_current_A";
+  if (!(c.soc.ocv_temp_sigma_V_per_K >= 0.0 && c.soc.ocv_temp_sigma_V_per_K < 10.0)) return "soc.ocv_temp_sigma_V_per_K";
   if (!(c.rest.current_A > 0.0)) return "rest.current_A";
   if (!(c.rest.time_s > 0.0)) return "rest.time_s";
   if (!(c.rest.ocv_blend_tau_s >= 0.0)) return "rest.ocv_blend_tau_s";

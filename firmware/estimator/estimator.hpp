@@ -26,7 +26,7 @@
 //     capacity learner (a power-up OCV that contradicts the count drops its window);
 //  6. the BMS charge limit and the heater;
 //  7. the tick's energy into the trip integrals, the window and today's SoC bands;
-//  8. the route look-ahead's time slice;
+//  8. the route look-ahead's time slice (7 and 8 not on the depot charger);
 //  9. the outputs, the range prediction, sanitize().
 #pragma once
 
@@ -126,6 +126,7 @@ class Estimator {
 
   const EstimatorOutputs<T>& step(const EstimatorInputs<T>& in, T dt_s) {
     const T dt = faults_.begin_tick(in, dt_s);
+    charging_ = in.charging;
     const SpeedTracker<T>& speed = update_speed(dt);
     const model::ModelOutputs<T> mo = run_model(speed);
     const Measured m = measure(mo);
@@ -133,8 +134,10 @@ class Estimator {
     track_soc(m, mo, dt);
     update_charge_limit(in.charge_limit_A, dt);
     thermal_.update(monitor(Signal::kBatteryTemperature), dt);
-    add_energy(m, mo, speed.distance_speed(), dt);
-    step_route(m.aux_power_W);
+    if (!in.charging) {
+      add_energy(m, mo, speed.distance_speed(), dt);
+      step_route(m.aux_power_W);
+    }
     publish(m, mo, speed);
     out_ = raw_;
     faults_.note_non_finite(sanitize(out_));
@@ -209,6 +212,11 @@ class Estimator {
     } else if (motor.usable() && aux.usable()) {
       m.current_A = motor.value() + aux.value();
       m.source = CurrentSource::kInverters;
+    } else if (charging_ && battery.age_s() <= T(kChargeHold_s) && battery.value() < T(0)) {
+      // On the charger the inverters are off and the model knows no charger; the charge
+      // current changes over minutes (CC-CV): the last one is held across a sensor gap.
+      m.current_A = battery.value();
+      m.source = CurrentSource::kBattery;
     }
     m.volts = voltage.usable() ? voltage.value() : mo.battery_voltage_V;
     SocMeasurement<T>& s = m.soc;
@@ -221,6 +229,7 @@ class Estimator {
     s.ocv_voltage_measured = pack.usable() || voltage.usable();
     s.ocv_voltage_V = pack.usable() ? pack.value() : m.volts;
     s.temp_ok = !temp.usable() || (temp.value() >= rest_min_temp_C_ && temp.value() <= rest_max_temp_C_);
+    s.temp_offset_K = temp.usable() ? numerics::abs(temp.value() - T(25)) : T(10);
     return m;
   }
 
@@ -370,6 +379,8 @@ class Estimator {
   T rest_max_temp_C_;
   T regen_eff_ref_ = T(0);  // the regen table's maximum (where the pack takes charge freely)
   T aux_power_W_ = T(0);    // this tick's, as the model got it
+  bool charging_ = false;   // this tick's EstimatorInputs::charging
+  static constexpr double kChargeHold_s = 30.0;
   // BMS charge limit
   T charge_limit_A_ = T(0);
   T charge_limit_age_s_ = T(1.0e6f);

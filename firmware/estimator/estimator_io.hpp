@@ -25,6 +25,9 @@ struct EstimatorInputs {
   // BMS charge current limit (BMS_Limits.BattChargeLimit_A, A, >= 0). Not a monitored
   // signal (no fault bits): used while fresher than regen_clip.charge_limit_timeout_s.
   SignalSample<T> charge_limit_A{};
+  // On the depot charger (Body_Status.KeyState Charging): the charge is counted (SoC,
+  // capacity) but it is no trip: no energy, regen, window or consumption is added.
+  bool charging = false;
   SignalSample<T>& operator[](Signal s) { return signals[index(s)]; }
   const SignalSample<T>& operator[](Signal s) const { return signals[index(s)]; }
 };

@@ -18,7 +18,7 @@
 //   64     8     SoC drift bound since the last OCV point, uA*s (int64)
 //   72     8     current-sensor drift over the capacity window, uA*s (int64)
 //   80     20    learnt consumption, J/m per SoC band of 0.1 (10 x uint16; 0: not learnt)
-//   100    10    days learnt per band (10 x uint8)
+//   100    10    the weight of each band's rate, km (10 x uint8)
 //   110    2     reserved, 0
 //   112    8     the SoC's last OCV point error (1 sigma), 1e-9 units (int64)
 //   120    4     CRC-32 (IEEE 802.3, reflected, init and final xor 0xFFFFFFFF) of bytes 0..119
@@ -99,7 +99,7 @@ inline Result<std::size_t> encode_nv_record(const PersistentState& s, Span<std::
   put(p + 72, static_cast<std::uint64_t>(s.capacity_drift_uAs), 8);
   for (std::size_t b = 0; b < kSocBands; ++b) {
     put(p + 80 + 2 * b, s.learnt.J_m[b], 2);
-    p[100 + b] = s.learnt.days[b];
+    p[100 + b] = s.learnt.km[b];
   }
   p[110] = 0;
   p[111] = 0;
@@ -134,7 +134,7 @@ inline Result<PersistentState> decode_nv_record(Span<const std::uint8_t> in) {
     s.capacity_drift_uAs = i64(72);
     for (std::size_t b = 0; b < kSocBands; ++b) {
       s.learnt.J_m[b] = static_cast<std::uint16_t>(get(p + 80 + 2 * b, 2));
-      s.learnt.days[b] = p[100 + b];
+      s.learnt.km[b] = p[100 + b];
     }
     s.soc_sigma = static_cast<double>(i64(112)) * 1e-9;
   } else {

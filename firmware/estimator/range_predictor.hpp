@@ -20,7 +20,7 @@
 //    and the SoC +- its stated uncertainty.
 //  - Learnt in service (ServiceMemory): once a day has been learnt, the range is the learnt
 //    SoC bands' distance from the SoC to the reserve, divided by today's ratio to the learnt
-//    days (trusted over service.ramp_m of today's driving): the look-back over days, which
+//    days (weighted d / (d + service.ramp_m) after d metres of today's driving): the look-back over days, which
 //    knows the BMS clip, the heater and the route as they were. Band: u at least
 //    band.min_rate, half today's deviation from the learnt days, and (1 - w) x 10 % while
 //    today's ratio is young. basis says which prediction is used.
@@ -106,7 +106,7 @@ class RangePredictor {
         heater_off_C_(from(c.thermal.heater_off_C)),
         heater_min_rise_C_s_(from(c.thermal.heater_min_rise_C_h / 3600.0)),
         heat_capacity_J_K_(from(c.thermal.pack_heat_capacity_J_K)),
-        inv_service_ramp_m_(from(c.service.ramp_m > 0.0 ? 1.0 / c.service.ramp_m : 1.0e9)),
+        service_ramp_m_(from(c.service.ramp_m > 1.0 ? c.service.ramp_m : 1.0)),
         band_min_rate_(from(c.band.min_rate)),
         band_no_trip_rate_(from(c.band.no_trip_rate)),
         band_clip_share_(from(c.band.clip_share)),
@@ -221,7 +221,10 @@ class RangePredictor {
     // Learnt in service: the learnt bands, scaled by today's ratio to them.
     T learnt_u = T(0);
     if (in.learnt_valid && in.learnt_range_m > T(0)) {
-      const T wl = numerics::clamp(in.learnt_ratio_m * inv_service_ramp_m_, T(0), T(1));
+      // Today's ratio rests on d metres: weighted d / (d + service.ramp_m), as a mean of
+      // laps whose layovers and morning warm-up scatter it (the noise falls as 1 / d).
+      const T d = numerics::max(in.learnt_ratio_m, T(0));
+      const T wl = d / (d + service_ramp_m_);
       const T ratio = numerics::clamp(in.learnt_ratio, T(0.5f), T(2));
       range_m = in.learnt_range_m / (T(1) + wl * (ratio - T(1)));
       heater_J = T(0);  // the learnt days hold the heater as it ran
@@ -286,7 +289,7 @@ class RangePredictor {
   T heater_off_C_;
   T heater_min_rise_C_s_;
   T heat_capacity_J_K_;
-  T inv_service_ramp_m_;
+  T service_ramp_m_;
   T band_min_rate_;
   T band_no_trip_rate_;
   T band_clip_share_;

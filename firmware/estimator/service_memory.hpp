@@ -3,12 +3,14 @@
 //
 // A band is 0.1 of SoC. Each tick's net battery energy and distance go into today's band of
 // the SoC. At key-off (fold()), every band driven for at least service.min_band_m today
-// moves service.learn_rate of the way to today's rate (the first day: all of it); today
-// starts again. The bands carry the route, the load, the weather and how the BMS clipped
-// regen near full (the top bands) as they were: on the next day the range is the learnt
-// bands' energy from the SoC down to the reserve, scaled by today / learnt over the bands
-// driven so far (a heavier or colder day). A band never driven takes its nearest learnt
-// neighbour's rate (below first: the range runs down).
+// takes today's rate weighted by its distance against what it has learnt, whose weight (km)
+// is first multiplied by (1 - service.learn_rate): a day's 20 km outweigh a partial band's
+// 5 km, and old days fade. Today starts again. The bands carry the route, the load, the
+// weather and how the BMS clipped regen near full (the top band) as they were: on the next
+// day the range is the learnt bands' energy from the SoC down to the reserve, scaled by
+// today / learnt over the bands driven so far (a heavier or colder day). A band never
+// driven takes the distance-weighted mean of the learnt bands below the top one (the top
+// band's clipped regen is its own), or the top band's if it is the only one.
 #pragma once
 
 #include <array>
@@ -23,10 +25,11 @@ namespace busrange::estimator {
 
 inline constexpr std::size_t kSocBands = 10;
 
-// The learnt part, as the NV record keeps it: J/m per band (0: never learnt) and days seen.
+// The learnt part, as the NV record keeps it: J/m per band (0: never learnt) and the weight
+// of what it rests on (km, at most 255).
 struct LearntConsumption {
   std::array<std::uint16_t, kSocBands> J_m{};
-  std::array<std::uint8_t, kSocBands> days{};
+  std::array<std::uint8_t, kSocBands> km{};
 };
 
 template <typename T>
@@ -41,8 +44,10 @@ class ServiceMemory {
   void restore(const LearntConsumption& l) {
     learnt_ = l;
     for (std::size_t b = 0; b < kSocBands; ++b) {
-      if (learnt_.J_m[b] == 0) learnt_.days[b] = 0;
+      if (learnt_.J_m[b] == 0) learnt_.km[b] = 0;
+      if (learnt_.km[b] == 0) learnt_.J_m[b] = 0;
     }
+    update_fill();
   }
   const LearntConsumption& learnt() const { return learnt_; }
 
@@ -59,14 +64,16 @@ class ServiceMemory {
       if (today_um_[b] >= min_band_um_ && today_um_[b] > 0) {
         const T rate = numerics::clamp(
             static_cast<T>(today_mJ_[b]) * T(1000) / static_cast<T>(today_um_[b]), lo_J_m_, hi_J_m_);  // J/m
-        const T old = static_cast<T>(learnt_.J_m[b]);
-        const T next = learnt_.days[b] == 0 ? rate : old + learn_rate_ * (rate - old);
+        const T d_km = static_cast<T>(today_um_[b]) * T(1e-9f);
+        const T w_old = static_cast<T>(learnt_.km[b]) * (T(1) - learn_rate_);
+        const T next = (static_cast<T>(learnt_.J_m[b]) * w_old + rate * d_km) / (w_old + d_km);
         learnt_.J_m[b] = static_cast<std::uint16_t>(numerics::clamp(next + T(0.5f), T(1), T(65535)));
-        if (learnt_.days[b] < 255) ++learnt_.days[b];
+        learnt_.km[b] = static_cast<std::uint8_t>(numerics::clamp(w_old + d_km + T(0.5f), T(1), T(255)));
       }
       today_mJ_[b] = 0;
       today_um_[b] = 0;
     }
+    update_fill();
   }
 
   bool have_learnt() const {
@@ -114,17 +121,21 @@ class ServiceMemory {
     return range;
   }
 
-  // The band's learnt rate, else the nearest learnt band's (below first); 0 if none.
-  T learnt_J_m(std::size_t b) const {
-    if (learnt_.J_m[b] != 0) return static_cast<T>(learnt_.J_m[b]);
-    for (std::size_t k = 1; k < kSocBands; ++k) {
-      if (b >= k && learnt_.J_m[b - k] != 0) return static_cast<T>(learnt_.J_m[b - k]);
-      if (b + k < kSocBands && learnt_.J_m[b + k] != 0) return static_cast<T>(learnt_.J_m[b + k]);
-    }
-    return T(0);
-  }
+  // The band's learnt rate, else the fill (the mean below the top band); 0 if none.
+  T learnt_J_m(std::size_t b) const { return learnt_.J_m[b] != 0 ? static_cast<T>(learnt_.J_m[b]) : fill_J_m_; }
 
  private:
+  // The rate of a band never driven: the distance-weighted mean of the learnt bands below
+  // the top one, else the top band's.
+  void update_fill() {
+    T sum = T(0), w = T(0);
+    for (std::size_t b = 0; b + 1 < kSocBands; ++b) {
+      sum += static_cast<T>(learnt_.J_m[b]) * static_cast<T>(learnt_.km[b]);
+      w += static_cast<T>(learnt_.km[b]);
+    }
+    fill_J_m_ = w > T(0) ? sum / w : static_cast<T>(learnt_.J_m[kSocBands - 1]);
+  }
+
   static std::size_t band_of(T soc) {
     const T s = numerics::clamp(soc, T(0), T(0.999f));
     return static_cast<std::size_t>(s * T(10));
@@ -135,6 +146,7 @@ class ServiceMemory {
   T lo_J_m_;
   T hi_J_m_;
   LearntConsumption learnt_{};
+  T fill_J_m_ = T(0);
   std::array<std::int64_t, kSocBands> today_mJ_{};
   std::array<std::int64_t, kSocBands> today_um_{};
 };

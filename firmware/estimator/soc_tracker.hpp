@@ -46,6 +46,7 @@ struct SocMeasurement {
   bool pack_meter_accepted = false;  // a pack-meter sample arrived this tick
   T pack_meter_V = T(0);
   bool temp_ok = true;           // no pack temperature, or inside the OCV table's range
+  T temp_offset_K = T(0);        // |pack temperature - 25 degC| (the table's); 10 K if unknown
 };
 
 template <typename T>
@@ -64,6 +65,7 @@ class SocTracker {
         ocv_sigma_V_(numerics::from_double<T>(s.ocv_sigma_V)),
         link_ocv_sigma_V_(numerics::from_double<T>(s.link_ocv_sigma_V)),
         off_current_A_(numerics::from_double<T>(s.off_current_A)),
+        ocv_temp_V_per_K_(numerics::from_double<T>(s.ocv_temp_sigma_V_per_K)),
         sensor_offset_A_(numerics::from_double<T>(s.current_sensor_offset_A)),
         sensor_gain_(numerics::from_double<T>(s.current_sensor_gain)),
         rest_current_A_(numerics::from_double<T>(r.current_A)),
@@ -85,15 +87,21 @@ class SocTracker {
     drift_As_.add_counts(drift_uAs > 0 ? drift_uAs : 0);
     drift_As_.add(off_current_A_, numerics::from_double<T>(off_time_s > 0.0 && off_time_s < 1.0e8 ? off_time_s : 0.0));
     power_up_snap_ = off_time_s >= rest_time_d_;
+    since_power_up_s_ = T(0);
   }
 
-  // The SoC error (1 sigma) of an OCV point at `soc`: the voltage error over the OCV slope.
-  T ocv_sigma(T soc, bool pack_meter) const {
+  // The SoC error (1 sigma) of an OCV point at `soc` measured at `current_A`, dT_K from the
+  // table's 25 degC: the voltage error, R0 x I (an aged pack's R0 is up to twice the
+  // datasheet's) and the OCV's unknown temperature coefficient x dT, over the OCV slope.
+  T ocv_sigma(T soc, bool pack_meter, T current_A = T(0), T dT_K = T(0)) const {
     constexpr T kHalf = T(0.025f);
     const T a = numerics::clamp(soc - kHalf, T(0), T(1));
     const T b = numerics::clamp(soc + kHalf, T(0), T(1));
     const T slope_V = b > a ? (pack_ocv_(b) - pack_ocv_(a)) / (b - a) : T(0);  // V per unit SoC
-    return (pack_meter ? ocv_sigma_V_ : link_ocv_sigma_V_) / numerics::max(slope_V, T(1));
+    const T sigma_V = pack_meter ? ocv_sigma_V_ : link_ocv_sigma_V_;
+    const T r_V = r0_ohm_ * current_A;
+    const T t_V = ocv_temp_V_per_K_ * dT_K;
+    return numerics::sqrt(sigma_V * sigma_V + r_V * r_V + t_V * t_V) / numerics::max(slope_V, T(1));
   }
 
   // The SoC from OCV of V + R0 I (the table's inverse).
@@ -101,23 +109,26 @@ class SocTracker {
 
   // Counting, each tick: the first measured voltage, its refinement, the Coulomb count and
   // the drift; the model's own count.
-  // Returns the OCV point of a first voltage at rest (else an invalid anchor).
+  // Returns the OCV point of a first pack-meter voltage at rest (set at once, or the
+  // refinement of one from the link voltage), else an invalid anchor.
   OcvAnchor<T> count(const SocMeasurement<T>& m, T model_current_A, T dt) {
     OcvAnchor<T> anchor{};
+    const bool at_rest = numerics::abs(m.current_A) < power_up_current_A_ && m.temp_ok;
     if (!known_ && m.ocv_voltage_measured && m.current_measured) {
       const T soc_ocv = ocv_soc(m.ocv_voltage_V, m.current_A);
-      set_from_ocv(soc_ocv, m.pack_meter_usable, ocv_sigma(soc_ocv, m.pack_meter_usable));
+      const T sigma = ocv_sigma(soc_ocv, m.pack_meter_usable, m.current_A, m.temp_offset_K);
+      set_from_ocv(soc_ocv, m.pack_meter_usable, sigma);
       known_ = true;
-      if (numerics::abs(m.current_A) < power_up_current_A_ && m.temp_ok) {
-        anchor = {soc_ocv, ocv_sigma(soc_ocv, m.pack_meter_usable)};
-      }
+      if (m.pack_meter_usable && at_rest) anchor = {soc_ocv, sigma};
     } else if (refine_pending_) {
       since_init_s_ += dt;
       if (!(since_init_s_ <= init_refine_s_) || !(numerics::abs(m.current_A) < init_refine_current_A_)) {
         refine_pending_ = false;
       } else if (m.pack_meter_accepted && m.current_measured) {
         const T soc_ocv = ocv_soc(m.pack_meter_V, m.current_A);
-        set_from_ocv(soc_ocv, true, ocv_sigma(soc_ocv, true));
+        const T sigma = ocv_sigma(soc_ocv, true, m.current_A, m.temp_offset_K);
+        set_from_ocv(soc_ocv, true, sigma);
+        if (at_rest) anchor = {soc_ocv, sigma};
       }
     }
     if (known_) {
@@ -145,9 +156,11 @@ class SocTracker {
     }
     const T abs_i = numerics::abs(m.current_A);
     const T soc_ocv = ocv_soc(m.ocv_voltage_V, m.current_A);
-    const T sigma_ocv = ocv_sigma(soc_ocv, m.pack_meter_usable);
-    if (power_up_snap_) {
-      // The first measurement after a rested key-off: count and OCV by their variances.
+    const T sigma_ocv = ocv_sigma(soc_ocv, m.pack_meter_usable, m.current_A, m.temp_offset_K);
+    since_power_up_s_ = numerics::min(since_power_up_s_ + dt, T(1.0e6f));
+    // The first measurement after a rested key-off (the pack meter's, if it comes within
+    // soc.init_refine_s): count and OCV by their variances.
+    if (power_up_snap_ && (m.pack_meter_usable || !(since_power_up_s_ <= init_refine_s_))) {
       power_up_snap_ = false;
       if (abs_i < power_up_current_A_ && m.temp_ok) {
         const T d = soc_ocv - soc_.soc();
@@ -224,6 +237,7 @@ class SocTracker {
   T ocv_sigma_V_;
   T link_ocv_sigma_V_;
   T off_current_A_;
+  T ocv_temp_V_per_K_;
   T sensor_offset_A_;
   T sensor_gain_;
   T rest_current_A_;
@@ -236,6 +250,7 @@ class SocTracker {
   bool power_up_snap_ = false;
   bool refine_pending_ = false;
   T since_init_s_ = T(0);
+  T since_power_up_s_ = T(0);
   T point_sigma_ = T(0.05f);  // nothing known yet: 5 pp
   Integral<T> drift_As_{numerics::CoulombCounter<T>::kUnit_As};  // current-sensor drift since the OCV
   T rest_s_ = T(0);

@@ -278,6 +278,7 @@ const PlantState& VirtualBus::step(const PlantInputs& in, double dt) {
   s_.max_charge_current_A = i_chg_max;
   s_.max_discharge_current_A = i_dis_max;
   s_.key_on = in.key_on;
+  s_.charger_connected = in.charger_connected || in.charger_power_W > 0;
   s_.doors_open = in.doors_open;
   s_.regen_charge_limited = d.charge_limited;
   s_.regen_faded = d.faded && d.motor_torque < 0;

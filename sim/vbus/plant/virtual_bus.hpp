@@ -30,6 +30,7 @@ struct PlantInputs {
   bool doors_open = false;
   bool layover = false;             // at the terminus: HVAC in low mode
   double charger_power_W = 0.0;     // DC power a depot charger offers (>= 0)
+  bool charger_connected = false;   // plugged in (the BMS is awake), also before any power flows
 };
 
 // Energy integrals over the run, J. The balance (test_energy_balance):
@@ -87,6 +88,7 @@ struct PlantState {
   double max_charge_current_A = 0; // BMS limits now
   double max_discharge_current_A = 0;
   bool key_on = true;
+  bool charger_connected = false;  // a depot charger plugged in (PlantInputs)
   bool doors_open = false;
   bool compressor_on = false;
   bool regen_charge_limited = false;  // this step's regen was cut by the BMS

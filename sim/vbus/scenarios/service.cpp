@@ -66,7 +66,7 @@ class ServiceRun {
       if (!last) depot_night(d, day);
       days_.push_back(day);
       total_laps_ += day.laps;
-      if (day.reached_reserve) break;
+      if (day.reached_reserve && d != o_.reserve_day) break;
     }
     ScenarioResult r = rec_.finish(bus_, initial);
     r.laps = total_laps_;
@@ -96,7 +96,7 @@ class ServiceRun {
   void duty(int d, bool last, ServiceDay& day) {
     const std::vector<RouteLeg>& legs = o_.day_legs[std::min<std::size_t>(static_cast<std::size_t>(d), o_.day_legs.size() - 1)];
     const PlantParams& p = c_.plant;
-    const bool to_reserve = last && o_.last_day_to_reserve;
+    const bool to_reserve = (last && o_.last_day_to_reserve) || d == o_.reserve_day;
     const double reserve = p.vehicle.reserve_soc;
     double planned_m = 0;
     for (const RouteLeg& l : legs) planned_m += l.laps * l.cycle->distance_m();
@@ -180,8 +180,10 @@ class ServiceRun {
     const KeyState key = o_.ecu_awake_while_charging ? KeyState::kCharging : KeyState::kOff;
     PlantInputs in;
     in.key_on = false;
-    in.charger_power_W = o_.charger_kW * 1e3;
+    in.charger_connected = true;
     day.charge_start_s = bus_.state().time_s;
+    const auto handshake_steps = static_cast<std::uint64_t>(std::llround(o_.charger_handshake_s / c_.step_s));
+    const std::uint64_t connected_tick = tick_;
     const double charger_J0 = bus_.energy().charger;
     double charge_As = 0;
     for (;;) {
@@ -198,6 +200,8 @@ class ServiceRun {
         break;
       }
       const double t_before = bus_.state().time_s;
+      // The connector's handshake (cable check, pre-charge) comes before any current.
+      in.charger_power_W = tick_ - connected_tick < handshake_steps ? 0.0 : o_.charger_kW * 1e3;
       bus_.step(in, c_.step_s);
       ++tick_;
       charge_As -= bus_.state().battery_current_A * c_.step_s;

@@ -9,7 +9,7 @@
 // A day d (0-based): key-on at d x day_length_s (day 0 at t = 0, SoC c.initial_soc); the day's
 // legs (laps of each cycle, each lap followed by its layover at the terminus; passengers as in
 // Mission); key-off at the depot; depot_rest_before_charge_s with the key off; the charger
-// (charger_kW offered, held to the BMS charge limit and the max pack voltage) until the true SoC
+// (connected charger_handshake_s before any current, then charger_kW offered, held to the BMS charge limit and the max pack voltage) until the true SoC
 // reaches charge_to_soc, the BMS charge limit is 0 or the next key-on comes; the key-off rest
 // until the next key-on. The last day ends after its duty (no key-off, no charge), or at the
 // reserve SoC with last_day_to_reserve.
@@ -47,8 +47,10 @@ struct ServiceOptions {
   double layover_s = 300;                         // at the terminus after each lap
   bool announce_route_changes = true;             // false: Route_Command keeps the first leg's RouteId all day
   bool last_day_to_reserve = false;               // the last day drives laps of its last leg until the true SoC reaches VehicleParams::reserve_soc (then ends)
+  int reserve_day = -1;                           // this day (0-based) drives laps of its last leg until the reserve, then the depot and the night follow as on any day
   double depot_rest_before_charge_s = 1800;       // key-off at the depot before the charger connects
   double charger_kW = 150;                        // DC power offered; the BMS charge limit tapers it
+  double charger_handshake_s = 30;                // connected before any current flows (CCS cable check, isolation test, pre-charge)
   double charge_to_soc = 0.95;                    // the charger stops when the true SoC reaches this
   double day_length_s = 86400;                    // key-on of day d+1 is at d+1 * day_length_s (the rest after charging fills the night)
   bool ecu_awake_while_charging = true;           // true: Body_Status.KeyState = 4 "Charging" while the charger is connected (the BMS, pack meter and charger frames are on the bus); false: KeyState Off during the charge

@@ -46,7 +46,7 @@ std::size_t SensorBus::delayed(double latency_s) const {
 bool SensorBus::transmits(int source, const PlantState& now, KeyState key) const {
   if (source == kBody) return true;  // the telematics gateway reports the key state always
   if (now.key_on) return true;
-  const bool charging = now.charger_current_A > 0 || key == KeyState::kCharging;
+  const bool charging = now.charger_connected || now.charger_current_A > 0 || key == KeyState::kCharging;
   return charging && (source == kBattCurrent || source == kPackMeter || source == kLimits || source == kTemperature);
 }
 

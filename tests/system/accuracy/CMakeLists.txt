@@ -1,7 +1,7 @@
 # Accuracy of the firmware against the virtual bus's truth (issue 5): range runs streamed
 # from the plant into the app, and the bundled demo logs replayed. Host only (needs the
 # virtual bus). Label: accuracy (long).
-add_library(busrange_accuracy STATIC accuracy_harness.cpp)
+add_library(busrange_accuracy STATIC accuracy_harness.cpp plant_draw.cpp service_harness.cpp)
 target_include_directories(busrange_accuracy PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(busrange_accuracy PUBLIC busrange_vbus_scenarios busrange_app busrange_hal_host busrange_sim_config
                       PRIVATE busrange_host_warnings)
@@ -11,11 +11,16 @@ target_compile_definitions(busrange_accuracy PUBLIC BUSRANGE_DATA_DIR="${PROJECT
 add_executable(accuracy_report accuracy_report.cpp)
 target_link_libraries(accuracy_report PRIVATE busrange_accuracy busrange_host_warnings)
 
-# One source, two executables: the range runs (long: label accuracy) and the logs.
-add_executable(test_accuracy_range test_accuracy.cpp)
-target_link_libraries(test_accuracy_range PRIVATE busrange_accuracy busrange_host_warnings GTest::gtest_main)
-gtest_discover_tests(test_accuracy_range TEST_FILTER "VirtualBus/*:PlantVariants/*" PROPERTIES LABELS accuracy TIMEOUT 1200)
-
+# The fixed range runs (VirtualBus/*, PlantVariants/*) are replaced in CI by the matrix of
+# unseen buses below (issue 11); they stay runnable for their figures: accuracy_report, or
+# test_accuracy_logs --gtest_filter='VirtualBus/*:PlantVariants/*'. The logs run in CI.
 add_executable(test_accuracy_logs test_accuracy.cpp)
 target_link_libraries(test_accuracy_logs PRIVATE busrange_accuracy busrange_host_warnings GTest::gtest_main)
 gtest_discover_tests(test_accuracy_logs TEST_FILTER "Bundled/*")
+
+# The matrix of unseen buses (issue 11): drawn plants, three-day service runs, two threads.
+find_package(Threads REQUIRED)
+add_executable(matrix_report matrix_report.cpp)
+target_link_libraries(matrix_report PRIVATE busrange_accuracy busrange_host_warnings Threads::Threads)
+add_test(NAME matrix_seeds_1_20 COMMAND matrix_report --seeds 1-20 --jobs 2 --check)
+set_tests_properties(matrix_seeds_1_20 PROPERTIES LABELS accuracy TIMEOUT 1500 PROCESSORS 2)

@@ -32,6 +32,7 @@ class StreamBus final : public hal::CanBus {
   void push(const hal::CanFrame& f) { queue_.push_back(f); }
   void set_cursor(std::int64_t now_us) { cursor_us_ = now_us; }
   std::size_t pending() const { return queue_.size(); }
+  void drop_front() { queue_.pop_front(); }
   std::uint64_t sent() const { return sent_; }
 
  private:

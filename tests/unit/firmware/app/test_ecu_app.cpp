@@ -227,7 +227,7 @@ TEST(EcuApp, KeyOffWritesTheRecordAndKeyOnRestoresIt) {
   // Saved at the key-off tick; 19 more ticks at 100 A followed (19 As = 6.3e-6 of SoC).
   EXPECT_NEAR(rec.value().soc, soc_at_key_off + 19.0 / kXcelsiorCharge40.capacity_As(), 1e-6);
   EXPECT_LT(rec.value().soc, 0.6);
-  // Key-on 8 h later: the pack rested, its voltage says 0.55. From the link voltage alone
+  // Key-on 8 h later: the pack rested, its voltage says 0.55 (10 A for 5 s moves it 2e-5). From the link voltage alone
   // (sigma 3 V, 3.3 pp here) the OCV and the record's count are blended by their variances:
   // the SoC moves most of the way to the OCV, and no further.
   rig.now_us += 8LL * 3600 * 1'000'000;
@@ -236,10 +236,49 @@ TEST(EcuApp, KeyOffWritesTheRecordAndKeyOnRestoresIt) {
   rig.key = 2;
   EcuApp app(kXcelsiorCharge40, rig.ecu_side, rig.nv);
   ASSERT_EQ(app.power_up(rig.now_us), Status::kOk);
-  rig.tick(app);
+  // The snap waits soc.init_refine_s (5 s) for a pack meter, then takes the link voltage.
+  for (int k = 0; k < 510; ++k) rig.tick(app);
   const double soc = app.estimator().outputs().soc;
   EXPECT_LT(std::abs(soc - 0.55), 0.5 * std::abs(rec.value().soc - 0.55)) << soc;
   EXPECT_GT(soc, 0.55);
+}
+
+// The depot charger (KeyState 4 Charging, the ECU awake): Run -> Charging ends the drive and
+// saves; Charging -> Off saves the counted charge again; the charge adds no regen to the trip.
+TEST(EcuApp, ChargingIsAKeyOffAndItsEndSavesTheCharge) {
+  Rig rig;
+  EcuApp app(kXcelsiorCharge40, rig.ecu_side, rig.nv);
+  EXPECT_EQ(app.power_up(rig.now_us), Status::kNotFound);
+  for (int k = 0; k < 100; ++k) rig.tick(app);
+  EXPECT_EQ(app.counters().nv_writes, 0u);
+  rig.key = 4;
+  rig.speed_kph = 0.0f;
+  rig.current_A = -200.0f;
+  for (int k = 0; k < 20; ++k) rig.tick(app);
+  EXPECT_EQ(app.counters().nv_writes, 1u);
+  const double regen_before = app.estimator().outputs().regenerated_kWh;
+  for (int k = 0; k < 3000; ++k) rig.tick(app);
+  EXPECT_NEAR(app.estimator().outputs().regenerated_kWh, regen_before, 1e-9);
+  rig.key = 0;
+  for (int k = 0; k < 20; ++k) rig.tick(app);
+  EXPECT_EQ(app.counters().nv_writes, 2u);
+  std::array<std::uint8_t, estimator::kNvStorageSize> buf{};
+  std::size_t n = 0;
+  ASSERT_EQ(rig.nv.read(Span<std::uint8_t>(buf.data(), buf.size()), n), Status::kOk);
+  const auto rec = estimator::decode_nv_record(Span<const std::uint8_t>(buf.data(), n));
+  ASSERT_TRUE(rec.ok());
+  EXPECT_NEAR(rec.value().soc, app.estimator().outputs().soc, 1e-6);
+}
+
+// The power latch: shut_down() saves even when no key-off frame came.
+TEST(EcuApp, ShutDownSavesWithoutAKeyOffFrame) {
+  Rig rig;
+  EcuApp app(kXcelsiorCharge40, rig.ecu_side, rig.nv);
+  (void)app.power_up(rig.now_us);
+  for (int k = 0; k < 100; ++k) rig.tick(app);
+  EXPECT_EQ(app.counters().nv_writes, 0u);
+  EXPECT_EQ(app.shut_down(rig.now_us), Status::kOk);
+  EXPECT_EQ(app.counters().nv_writes, 1u);
 }
 
 TEST(EcuApp, WrongLengthAndUnknownFramesAreCounted) {

@@ -77,7 +77,7 @@ TEST(EstimatorSoc, RestCorrectionInhibitedOutsideTheTableTemperature) {
   auto est = restored<double>(0.8);
   BusState bus;
   bus[Signal::kBatteryVoltage] = pack_ocv(0.6);
-  bus[Signal::kBatteryTemperature] = -10.0;
+  bus[Signal::kBatteryTemperature] = -25.0;  // below rest.min_temp_C
   Driver<double> drv;
   const auto out = drv.run(est, bus, 900.0);
   EXPECT_TRUE(out.resting);

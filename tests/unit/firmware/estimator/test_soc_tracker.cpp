@@ -95,7 +95,7 @@ TEST(SocTracker, PowerUpSnapAfterARestedKeyOff) {
   rested.count(m, 0.0, 0.01);
   const auto r = rested.rest(m, 0.01, 1.0);
   EXPECT_NEAR(r.anchor.soc, 0.72, 1e-6);
-  EXPECT_NEAR(r.anchor.sigma, rested.ocv_sigma(0.72, true), 1e-12);
+  EXPECT_NEAR(r.anchor.sigma, rested.ocv_sigma(0.72, true, 20.0), 1e-12);
   EXPECT_FALSE(r.count_broken);
   EXPECT_NEAR(rested.soc(), 0.72, 1e-4);
   auto short_off = tracker();

@@ -1,0 +1,192 @@
+// matrix_report: the matrix of unseen buses (issue 11; service_harness.hpp, plant_draw.hpp).
+//
+//   matrix_report [--seeds A-B] [--jobs N] [--ecu-off-while-charging] [--json] [--check]
+//
+// For each seed, a plant drawn from the stated distributions and a three-day service run
+// through the firmware app at its defaults with the nominal vehicle file. Prints each draw and
+// p50 / p90 / max (nearest rank) of each metric. --check: exit 1 unless the bounds hold:
+//   day-1 range error from 10 % on   p90 <= 5 %, max <= 8 % of the true total
+//   band coverage                    at least 80 % in 90 % of the draws (its p10 >= 0.80)
+//   max |SoC error| on day 2         p90 <= 1 pp
+//   |SoH - true| on day 2            p90 <= 0.02
+// Seeds 1-20 run in CI (ctest matrix_seeds_1_20, label accuracy); 101-120 by hand:
+//   build/host-release/tests/system/accuracy/matrix_report --seeds 101-120 --jobs 2 --check
+// Exit codes: 0 ok, 1 a bound failed (--check), 2 usage, 3/4 a setup file malformed/missing.
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <exception>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "tests/system/accuracy/plant_draw.hpp"
+#include "tests/system/accuracy/service_harness.hpp"
+#include "tools/common/exit_code.hpp"
+
+using namespace busrange::accuracy;
+
+namespace {
+
+struct Args {
+  std::uint64_t first = 1, last = 20;
+  int jobs = 2;
+  bool awake_while_charging = true;
+  bool json = false;
+  bool check = false;
+  std::string csv_dir;  // --csv DIR: each draw's samples
+};
+
+int usage(const char* msg) {
+  std::fprintf(stderr, "matrix_report: %s\nusage: matrix_report [--seeds A-B] [--jobs N] [--ecu-off-while-charging] "
+               "[--json] [--check] [--csv DIR]\n", msg);
+  return 2;
+}
+
+// Nearest rank: the smallest value with at least p of the draws at or below it.
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const auto rank = static_cast<std::size_t>(std::ceil(p * static_cast<double>(v.size())));
+  return v[std::min(v.size(), std::max<std::size_t>(rank, 1)) - 1];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args a;
+  for (int i = 1; i < argc; ++i) {
+    const std::string s = argv[i];
+    if (s == "--help" || s == "-h") {
+      std::printf("matrix_report [--seeds A-B] [--jobs N] [--ecu-off-while-charging] [--json] [--check]\n"
+                  "The matrix of unseen buses: a drawn plant and a three-day service run per seed (see the\n"
+                  "comment at the top of tests/system/accuracy/matrix_report.cpp). Exit 0 ok, 1 bound failed\n"
+                  "(--check), 2 usage, 3/4 setup file malformed/missing.\n");
+      return 0;
+    }
+    if (s == "--seeds" && i + 1 < argc) {
+      unsigned long long x = 0, y = 0;
+      if (std::sscanf(argv[++i], "%llu-%llu", &x, &y) != 2 || x == 0 || y < x || y - x > 1000) {
+        return usage("--seeds takes A-B with 1 <= A <= B");
+      }
+      a.first = x;
+      a.last = y;
+    } else if (s == "--jobs" && i + 1 < argc) {
+      a.jobs = std::atoi(argv[++i]);
+      if (a.jobs < 1 || a.jobs > 64) return usage("--jobs takes 1..64");
+    } else if (s == "--ecu-off-while-charging") {
+      a.awake_while_charging = false;
+    } else if (s == "--json") {
+      a.json = true;
+    } else if (s == "--check") {
+      a.check = true;
+    } else if (s == "--csv" && i + 1 < argc) {
+      a.csv_dir = argv[++i];
+    } else {
+      return usage(("unknown option " + s).c_str());
+    }
+  }
+
+  const std::size_t n = static_cast<std::size_t>(a.last - a.first + 1);
+  std::vector<PlantDraw> draws;
+  for (std::uint64_t seed = a.first; seed <= a.last; ++seed) draws.push_back(draw_plant(seed));
+  std::vector<ServiceScore> scores(n);
+  std::atomic<std::size_t> next{0};
+  std::mutex io;
+  std::string failure;
+  int failure_code = 0;
+  const auto worker = [&] {
+    for (std::size_t i = next++; i < n; i = next++) {
+      ServiceRunSpec spec;
+      spec.name = "draw_" + std::to_string(draws[i].seed);
+      spec.plant = draws[i].plant;
+      spec.true_soh = draws[i].capacity_factor;
+      spec.seed = draws[i].seed;
+      spec.ecu_awake_while_charging = a.awake_while_charging;
+      try {
+        scores[i] = run_service_streamed(spec);
+      } catch (const SetupError& e) {
+        const std::lock_guard<std::mutex> lock(io);
+        failure = e.what();
+        failure_code = busrange::cli::exit_code_for(e.status);
+        return;
+      } catch (const std::exception& e) {
+        const std::lock_guard<std::mutex> lock(io);
+        failure = e.what();
+        failure_code = 4;
+        return;
+      }
+      const ServiceScore& r = scores[i];
+      if (!a.csv_dir.empty()) {
+        const std::string path = a.csv_dir + "/" + spec.name + ".csv";
+        if (std::FILE* f = std::fopen(path.c_str(), "w")) {
+          std::fputs("day,t_s,distance_km,true_soc,soc,soh,range_km,range_low_km,range_high_km,basis\n", f);
+          for (const ServiceSample& x : r.samples) {
+            std::fprintf(f, "%d,%.0f,%.3f,%.5f,%.5f,%.4f,%.2f,%.2f,%.2f,%d\n", x.day, x.t_s, x.distance_m * 1e-3,
+                         x.true_soc, x.soc, x.soh, x.range_km, x.range_low_km, x.range_high_km, x.basis);
+          }
+          std::fclose(f);
+        }
+      }
+      const std::lock_guard<std::mutex> lock(io);
+      if (a.json) {
+        std::printf("{\"seed\": %llu, \"range_total_km\": %.3f, \"max_range_error_pct\": %.3f, \"mean_range_error_pct\": "
+                    "%.3f, \"band_coverage\": %.4f, \"max_soc_error_after_pp\": %.4f, \"true_soh\": %.4f, \"soh_end\": "
+                    "%.4f, \"max_soh_error_after\": %.4f, \"wall_s\": %.1f}\n",
+                    static_cast<unsigned long long>(draws[i].seed), r.range_total_km, r.max_range_error_pct,
+                    r.mean_range_error_pct, r.band_coverage, r.max_soc_error_after_pp, r.true_soh, r.soh_end,
+                    r.max_soh_error_after, r.wall_s);
+      } else {
+        std::printf("%s\n  range %.1f km: max |err| %.2f %% (mean %+.2f %%), band %.1f %% | day 2: SoC max err %.2f pp, "
+                    "SoH %.3f (true %.3f, max err %.3f) | %.1f s wall\n",
+                    draws[i].describe().c_str(), r.range_total_km, r.max_range_error_pct, r.mean_range_error_pct,
+                    100 * r.band_coverage, r.max_soc_error_after_pp, r.soh_end, r.true_soh, r.max_soh_error_after,
+                    r.wall_s);
+      }
+      std::fflush(stdout);
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int j = 0; j < a.jobs; ++j) threads.emplace_back(worker);
+  for (std::thread& t : threads) t.join();
+  if (failure_code != 0) {
+    std::fprintf(stderr, "matrix_report: %s\n", failure.c_str());
+    return failure_code;
+  }
+
+  std::vector<double> range, coverage, soc, soh;
+  for (const ServiceScore& r : scores) {
+    range.push_back(r.max_range_error_pct);
+    coverage.push_back(r.band_coverage);
+    soc.push_back(r.max_soc_error_after_pp);
+    soh.push_back(r.max_soh_error_after);
+  }
+  const double range_p90 = percentile(range, 0.9), range_max = percentile(range, 1.0);
+  const double cov_p10 = -percentile([&] { std::vector<double> m; for (double c : coverage) m.push_back(-c); return m; }(), 0.9);
+  const double soc_p90 = percentile(soc, 0.9), soh_p90 = percentile(soh, 0.9);
+  std::printf("%s seeds %llu-%llu (%zu draws): range error p50 %.2f p90 %.2f max %.2f %% | band coverage p50 %.1f, "
+              "p10 %.1f, min %.1f %% | day-2 SoC error p50 %.2f p90 %.2f max %.2f pp | SoH error p50 %.3f p90 %.3f "
+              "max %.3f\n",
+              a.json ? "#" : "summary:", static_cast<unsigned long long>(a.first),
+              static_cast<unsigned long long>(a.last), n, percentile(range, 0.5), range_p90, range_max,
+              100 * percentile(coverage, 0.5), 100 * cov_p10, 100 * *std::min_element(coverage.begin(), coverage.end()),
+              percentile(soc, 0.5), soc_p90, percentile(soc, 1.0), percentile(soh, 0.5), soh_p90, percentile(soh, 1.0));
+  if (!a.check) return 0;
+  bool ok = true;
+  const auto bound = [&](bool holds, const char* what) {
+    if (!holds) {
+      std::fprintf(stderr, "matrix_report: bound failed: %s\n", what);
+      ok = false;
+    }
+  };
+  bound(range_p90 <= 5.0, "range error p90 <= 5 %");
+  bound(range_max <= 8.0, "range error max <= 8 %");
+  bound(cov_p10 >= 0.80, "band coverage >= 80 % in 90 % of the draws");
+  bound(soc_p90 <= 1.0, "day-2 SoC error p90 <= 1 pp");
+  bound(soh_p90 <= 0.02, "SoH error p90 <= 0.02");
+  return ok ? 0 : 1;
+}

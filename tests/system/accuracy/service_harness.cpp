@@ -1,0 +1,140 @@
+#include "tests/system/accuracy/service_harness.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <optional>
+
+#include "firmware/app/ecu_app.hpp"
+#include "hal/nv_storage.hpp"
+#include "sim/cycles/drive_cycle.hpp"
+#include "sim/vbus/scenarios/service.hpp"
+
+namespace busrange::accuracy {
+namespace {
+
+constexpr std::int64_t kEpoch_us = 1700000000000000;
+constexpr std::int64_t kAppLag_us = 50000;        // behind the plant: the sensors' reorder horizon
+constexpr std::int64_t kAfterRun_us = 300000;     // the ECU runs on after the power goes
+constexpr double kSampleEvery_s = 1.0;
+
+}  // namespace
+
+ServiceScore run_service_streamed(const ServiceRunSpec& spec) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  sim::DriveCycle cycle;
+  std::string error;
+  if (const Status st = sim::load_drive_cycle(std::string(BUSRANGE_DATA_DIR) + "/cycles/advisor/" + spec.cycle + ".csv",
+                                              cycle, error);
+      st != Status::kOk) {
+    throw SetupError(error, st);
+  }
+  const LoadedSetup setup = load_setup(spec.estimator);  // never the plant's parameters
+
+  sim::ScenarioConfig c;
+  c.plant = spec.plant;
+  c.seed = spec.seed;
+  c.mode = sim::LogMode::kDrive;
+  c.initial_soc = 0.95;
+  c.epoch_us = kEpoch_us;
+  sim::ServiceOptions o;
+  o.days = 3;
+  o.day_legs = {{{&cycle, spec.learn_laps, 1}}, {{&cycle, 1, 1}}, {{&cycle, spec.check_laps, 1}}};
+  o.reserve_day = 1;
+  o.ecu_awake_while_charging = spec.ecu_awake_while_charging;
+
+  StreamBus can;
+  hal::MemoryNvStorage<estimator::kNvStorageSize> nv;
+  std::optional<app::EcuApp> ecu;
+  std::int64_t last_tick_us = 0;
+  std::int64_t power_off_us = -1;  // when the bus's power went (the ECU runs on a little)
+  double next_sample_s = 0;
+  ServiceScore r;
+  r.name = spec.name;
+  r.true_soh = spec.true_soh;
+
+  c.on_frame = [&](const hal::CanFrame& f) {
+    if (ecu) can.push(f);  // an ECU that is off hears nothing
+  };
+  c.on_step = [&](const sim::PlantState& s, const sim::MissionContext& m, double) {
+    const std::int64_t now_us = kEpoch_us + std::llround(s.time_s * 1e6) - kAppLag_us;
+    if (m.ecu_powered && !ecu) {
+      ecu.emplace(setup.vehicle, setup.config, can, nv);
+      (void)ecu->power_up(now_us);  // kNotFound on the first morning: the SoC from the first voltage
+      ++r.power_ups;
+      last_tick_us = now_us - app::kTickPeriod_us;
+      power_off_us = -1;
+    }
+    if (!ecu) return;
+    if (!m.ecu_powered && power_off_us < 0) power_off_us = now_us;
+    // Every 10 ms up to now (a coarse rest step of the plant is many ticks).
+    for (std::int64_t t = last_tick_us + app::kTickPeriod_us; t <= now_us; t += app::kTickPeriod_us) {
+      can.set_cursor(t);
+      (void)ecu->tick(t);
+      last_tick_us = t;
+      if (power_off_us >= 0 && t - power_off_us >= kAfterRun_us) break;
+    }
+    if (power_off_us >= 0 && last_tick_us - power_off_us >= kAfterRun_us) {
+      (void)ecu->shut_down(last_tick_us);  // the power latch: saved even if the key-off frame was lost
+      ecu.reset();
+      while (can.pending() > 0) can.drop_front();
+      return;
+    }
+    if (m.phase != sim::ServicePhase::kDuty && m.phase != sim::ServicePhase::kLayover) return;
+    if (s.time_s + 1e-9 < next_sample_s) return;
+    next_sample_s = s.time_s + kSampleEvery_s;
+    const auto& out = ecu->estimator().outputs();
+    ServiceSample x;
+    x.day = m.day;
+    x.t_s = s.time_s;
+    x.distance_m = s.distance_m;
+    x.true_soc = s.soc;
+    x.soc = out.soc;
+    x.soh = out.soh;
+    x.range_km = out.range_km;
+    x.range_low_km = out.range_low_km;
+    x.range_high_km = out.range_high_km;
+    x.basis = out.range_basis;
+    r.samples.push_back(x);
+  };
+  const sim::ScenarioResult res = sim::run_service(c, o);
+
+  // Day 1's range truth: the distance left to where it reached the reserve.
+  const sim::ServiceDay& d1 = res.days.at(1);
+  double d1_start = -1, d1_end = -1;
+  for (const ServiceSample& x : r.samples) {
+    if (x.day != 1) continue;
+    if (d1_start < 0) d1_start = x.distance_m;
+    d1_end = x.distance_m;
+  }
+  d1_end = d1_start + d1.distance_m;  // the plant's own count of the day
+  const double total_km = (d1_end - d1_start) * 1e-3;
+  r.range_total_km = total_km;
+  double err_sum = 0;
+  std::uint64_t inside = 0;
+  for (const ServiceSample& x : r.samples) {
+    if (x.day == 1 && d1.reached_reserve && total_km > 0) {
+      const double driven_km = (x.distance_m - d1_start) * 1e-3;
+      if (driven_km < 0.1 * total_km) continue;
+      const double truth = total_km - driven_km;
+      const double e = (x.range_km - truth) / total_km * 100;
+      r.max_range_error_pct = std::max(r.max_range_error_pct, std::fabs(e));
+      err_sum += e;
+      ++r.range_points;
+      if (x.range_low_km <= truth && truth <= x.range_high_km) ++inside;
+    } else if (x.day == 2) {
+      r.max_soc_error_after_pp = std::max(r.max_soc_error_after_pp, 100 * std::fabs(x.soc - x.true_soc));
+      r.max_soh_error_after = std::max(r.max_soh_error_after, std::fabs(x.soh - spec.true_soh));
+      r.soh_end = x.soh;
+    }
+  }
+  if (r.range_points > 0) {
+    r.mean_range_error_pct = err_sum / static_cast<double>(r.range_points);
+    r.band_coverage = static_cast<double>(inside) / static_cast<double>(r.range_points);
+  }
+  if (!d1.reached_reserve) r.max_range_error_pct = 1e9;  // no range run: fails every bound
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return r;
+}
+
+}  // namespace busrange::accuracy
