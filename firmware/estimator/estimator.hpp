@@ -333,7 +333,7 @@ class Estimator {
     if (memory_.have_learnt()) {
       const typename ServiceMemory<T>::Ratio today = memory_.today_ratio();
       ri.learnt_valid = true;
-      ri.learnt_range_m = memory_.range_m(o.soc, range_.pack(), capacity_.capacity_As(), T(1));
+      ri.learnt_range_m = memory_.range_m_cached(o.soc, range_.pack(), capacity_.capacity_As());
       ri.learnt_ratio = today.ratio;
       ri.learnt_ratio_m = today.distance_m;
     }

@@ -106,6 +106,19 @@ class ServiceMemory {
     return r;
   }
 
+  // range_m() at scale 1, computed again only when the SoC has moved by 1e-4 (0.02 km of a
+  // 200 km range), the capacity or the learnt bands changed: ten bands of OCV trapezoids
+  // are not worth a tick.
+  T range_m_cached(T soc, const PackEnergy<T>& pack, T capacity_As) {
+    if (!cache_valid_ || numerics::abs(soc - cache_soc_) > T(1e-4f) || capacity_As != cache_capacity_As_) {
+      cache_range_m_ = range_m(soc, pack, capacity_As, T(1));
+      cache_soc_ = soc;
+      cache_capacity_As_ = capacity_As;
+      cache_valid_ = true;
+    }
+    return cache_range_m_;
+  }
+
   // The distance (m) the learnt bands give from `soc` down to the reserve, each band's
   // energy at its rate x scale.
   T range_m(T soc, const PackEnergy<T>& pack, T capacity_As, T scale) const {
@@ -134,6 +147,7 @@ class ServiceMemory {
       w += static_cast<T>(learnt_.km[b]);
     }
     fill_J_m_ = w > T(0) ? sum / w : static_cast<T>(learnt_.J_m[kSocBands - 1]);
+    cache_valid_ = false;
   }
 
   static std::size_t band_of(T soc) {
@@ -147,6 +161,10 @@ class ServiceMemory {
   T hi_J_m_;
   LearntConsumption learnt_{};
   T fill_J_m_ = T(0);
+  bool cache_valid_ = false;
+  T cache_soc_ = T(0);
+  T cache_capacity_As_ = T(0);
+  T cache_range_m_ = T(0);
   std::array<std::int64_t, kSocBands> today_mJ_{};
   std::array<std::int64_t, kSocBands> today_um_{};
 };
