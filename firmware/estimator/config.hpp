@@ -136,7 +136,7 @@ struct ServiceConfig {
 // [route] The route predictor's time slicing.
 struct RouteConfig {
   double step_m = 20.0;
-  std::uint32_t quota = 16;  // profile steps per tick
+  std::uint32_t quota = 2;   // profile steps per tick (each runs the model once)
 };
 
 struct EstimatorConfig {

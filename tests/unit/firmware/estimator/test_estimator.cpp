@@ -350,8 +350,8 @@ TEST(EstimatorRoute, FlatConstantSpeedByHand) {
   bus[Signal::kAuxInverterCurrent] = 10.0;  // aux: 10 A x 550 V = 5.5 kW
   bus[Signal::kRouteDistanceToGo] = 6000.0;
   Driver<double> drv(c);
-  // 6000 m / 20 m = 300 steps at 16 per tick: 19 ticks. Give it 1 s.
-  const auto out = drv.run(est, bus, 1.0);
+  // 6000 m / 20 m = 300 steps at route.quota (2) per tick: 150 ticks. Give it 2 s.
+  const auto out = drv.run(est, bus, 2.0);
   ASSERT_TRUE(out.route_valid);
   // By hand: at constant speed the model draws one current I for 6000 m / 8 m/s = 750 s.
   model::ModelInputs<double> mi;
@@ -369,7 +369,7 @@ TEST(EstimatorRoute, FlatConstantSpeedByHand) {
   ASSERT_EQ(long_route.add({190000.0, 8.0, 0.04}), Status::kOk);
   ASSERT_EQ(est.set_route(long_route), Status::kOk);
   bus[Signal::kRouteDistanceToGo] = 190000.0;
-  const auto out2 = drv.run(est, bus, 7.0);  // 9500 steps / 16 per tick = 594 ticks
+  const auto out2 = drv.run(est, bus, 50.0);  // 9500 steps / 2 per tick = 4750 ticks
   ASSERT_TRUE(out2.route_valid);
   EXPECT_FALSE(out2.route_can_complete);
   EXPECT_LT(out2.route_end_soc, 0.1);

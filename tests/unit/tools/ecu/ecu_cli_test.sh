@@ -36,7 +36,7 @@ zcat "$log" | head -30000 > short.log
 json_hash() { sed -n 's/.*"param_hash": "\(0x[0-9a-f]*\)".*/\1/p' "$1"; }
 bus_hash() {  # Est_Version (id 18FF2780): ParamHash, bits 20-51 (Intel)
   awk '$3 ~ /^18FF2780#/ { split($3, p, "#"); print p[2]; exit }' "$1" | python3 -c '
-import sys; d = bytes.fromhex(sys.stdin.read().strip()); print(hex((int.from_bytes(d, "little") >> 20) & 0xFFFFFFFF))'
+import sys; d = bytes.fromhex(sys.stdin.read().strip()); print("0x%08x" % ((int.from_bytes(d, "little") >> 20) & 0xFFFFFFFF))'
 }
 "$ecu" --replay short.log --json --out built_in.log > built_in.json || fail "built-in run"
 "$ecu" --replay short.log --json --out files.log --vehicle "$data/vehicles/xcelsior_charge_ng40.toml" \
