@@ -61,7 +61,12 @@ hal::CanFrame make_est_soc(const Outputs& o, std::uint8_t alive_counter) {
   m.SocMeasured_pct = o.soc * 100.0f;
   m.SocModel_pct = o.soc_model * 100.0f;
   m.PredictedBattCurrent_A = o.model_current_A;
-  return frame_of(m, alive_counter);
+  if (o.soc_valid) return frame_of(m, alive_counter);
+  // No voltage yet and no record: soc.initial_soc is a placeholder, NotAvailable on the bus.
+  bus::Est_Soc::Raw raw = raw_of(m);
+  raw.SocMeasured_pct = bus::Est_Soc::Meta::SocMeasured_pct::kNotAvailable;
+  raw.SocModel_pct = bus::Est_Soc::Meta::SocModel_pct::kNotAvailable;
+  return frame_of<bus::Est_Soc>(raw, alive_counter);
 }
 
 hal::CanFrame make_est_energy(const Outputs& o, std::uint8_t alive_counter) {

@@ -75,7 +75,9 @@ std::int64_t first_counter_rise(const Replay& r, std::int64_t after_us, Get get)
 }
 
 // Finite and inside the DBC ranges of the Est_* signals, every tick; every Est_Soc,
-// Est_Energy, Est_Consumption and Est_Range frame decodes with every signal valid.
+// Est_Energy, Est_Consumption and Est_Range frame decodes with every signal valid, except
+// Est_Soc and Est_Range before the first voltage has given the SoC (NotAvailable then, in
+// the log's first tick), never after.
 void expect_bounded(const Replay& r) {
   int bad = 0;
   for (const auto& t : r.ticks) {
@@ -87,6 +89,7 @@ void expect_bounded(const Replay& r) {
     if (!ok && ++bad < 5) ADD_FAILURE() << "outputs out of bounds at tick " << t.t_us << ": soc " << t.soc;
   }
   using V = dbc::Validity;
+  bool soc_known = false;
   for (const auto& f : r.out) {
     const Span<const std::uint8_t> d(f.data.data(), f.length);
     bool ok = true;
@@ -111,7 +114,12 @@ void expect_bounded(const Replay& r) {
       (void)bus::decode(d, m, &v);
       ok = v.RangeRemaining_km == V::kValid && v.RangeLow_km == V::kValid && v.RangeHigh_km == V::kValid;
     }
-    if (!ok && ++bad < 10) ADD_FAILURE() << "frame " << std::hex << f.id << " at " << std::dec << f.timestamp_us << " not valid";
+    if (f.id == bus::Est_Soc::kId && ok) soc_known = true;
+    const bool before_soc = !soc_known && (f.id == bus::Est_Soc::kId || f.id == bus::Est_Range::kId) &&
+                            f.timestamp_us - r.out.front().timestamp_us <= 20000;
+    if (!ok && !before_soc && ++bad < 10) {
+      ADD_FAILURE() << "frame " << std::hex << f.id << " at " << std::dec << f.timestamp_us << " not valid";
+    }
   }
 }
 

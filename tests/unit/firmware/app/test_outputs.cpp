@@ -43,6 +43,21 @@ TEST(Outputs, EstSoc) {
   EXPECT_EQ(payload(f), (Bytes{0x00, 0x7D, 0x20, 0x4E, 0xD0, 0x84, 0xF5, 0x54}));
 }
 
+// A SoC nothing has given yet (no voltage, no record) is NotAvailable (raw 0xFF00), not 50 %.
+TEST(Outputs, EstSocNotKnownSaysNotAvailable) {
+  Outputs o{};
+  o.soc = 0.5f;
+  o.soc_model = 0.5f;
+  o.model_current_A = 100.0f;
+  o.soc_valid = false;
+  const hal::CanFrame f = make_est_soc(o, 5);
+  EXPECT_EQ(payload(f)[0], 0x00);
+  EXPECT_EQ(payload(f)[1], 0xFF);
+  EXPECT_EQ(payload(f)[2], 0x00);
+  EXPECT_EQ(payload(f)[3], 0xFF);
+  EXPECT_EQ(payload(f)[4], 0xD0);  // the model's current is still sent
+}
+
 TEST(Outputs, EstEnergy) {
   Outputs o{};
   o.consumed_kWh = 12.5f;    // 250 = 0x00FA

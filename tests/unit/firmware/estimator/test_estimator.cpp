@@ -85,6 +85,22 @@ TEST(EstimatorSoc, RestCorrectionInhibitedOutsideTheTableTemperature) {
   EXPECT_NEAR(out.soc, 0.8, 1e-9);
 }
 
+// Until a voltage (or a record) gives the SoC, it and the range are not valid.
+TEST(EstimatorSoc, NoVoltageNoSoc) {
+  Estimator<double> est(kXcelsiorCharge40, EstimatorConfig{});
+  BusState bus;
+  bus.present[index(Signal::kBatteryVoltage)] = false;
+  bus.present[index(Signal::kPackVoltage)] = false;
+  Driver<double> drv;
+  const auto out = drv.run(est, bus, 2.0);
+  EXPECT_FALSE(out.soc_valid);
+  EXPECT_FALSE(out.range_valid);
+  bus.present[index(Signal::kBatteryVoltage)] = true;
+  const auto later = drv.run(est, bus, 0.1);
+  EXPECT_TRUE(later.soc_valid);
+  EXPECT_TRUE(later.range_valid);
+}
+
 TEST(EstimatorSoc, WithoutAStoredRecordTheFirstVoltageGivesTheSoc) {
   Estimator<double> est(kXcelsiorCharge40, EstimatorConfig{});
   BusState bus;
