@@ -351,8 +351,9 @@ class Estimator {
     o.range_km = r.range_km;
     o.range_low_km = r.range_low_km;
     o.range_high_km = r.range_high_km;
-    o.soc_valid = soc_.known();
-    o.range_valid = soc_.known();  // a range from soc.initial_soc is no range
+    // Not shown: a SoC from soc.initial_soc, or the record's before the power-up OCV point.
+    o.soc_valid = soc_.known() && !soc_.snap_pending();
+    o.range_valid = o.soc_valid;
     o.range_basis = static_cast<std::uint8_t>(r.basis);
     const SignalMonitor<T>& to_go = monitor(Signal::kRouteDistanceToGo);
     o.route_valid = route.valid && to_go.usable() && to_go.value() > T(0);  // 0 m: no route

@@ -36,7 +36,8 @@ template <typename T>
 struct EstimatorOutputs {
   // State of charge and health (SocTracker, CapacityLearner)
   T soc = T(0);              // measured (Coulomb + OCV), 0..1
-  bool soc_valid = true;     // false until a voltage or the NV record gave it (sent as NotAvailable)
+  bool soc_valid = true;     // false until a voltage or the record gave it, and after a rested key-off
+                             // until the OCV point (sent as NotAvailable)
   T soc_model = T(0);        // the model's own Coulomb count from the same start
   T capacity_Ah = T(0);      // estimated usable capacity
   T soh = T(0);              // capacity / nominal

@@ -159,23 +159,23 @@ class SocTracker {
     const T sigma_ocv = ocv_sigma(soc_ocv, m.pack_meter_usable, m.current_A, m.temp_offset_K);
     since_power_up_s_ = numerics::min(since_power_up_s_ + dt, T(1.0e6f));
     // The first measurement after a rested key-off (the pack meter's, if it comes within
-    // soc.init_refine_s): count and OCV by their variances.
+    // soc.init_refine_s): count and OCV by their variances. A bus already drawing more than
+    // soc.power_up_current_A gives no OCV point: the record's count goes on.
+    if (power_up_snap_ && !(abs_i < power_up_current_A_ && m.temp_ok)) power_up_snap_ = false;
     if (power_up_snap_ && (m.pack_meter_usable || !(since_power_up_s_ <= init_refine_s_))) {
       power_up_snap_ = false;
-      if (abs_i < power_up_current_A_ && m.temp_ok) {
-        const T d = soc_ocv - soc_.soc();
-        const T var_c = count_sigma * count_sigma;
-        const T var_o = sigma_ocv * sigma_ocv;
-        if (d * d > T(9) * (var_c + var_o)) {
-          set_from_ocv(soc_ocv, m.pack_meter_usable, sigma_ocv);
-          r.count_broken = true;
-        } else {
-          set_from_ocv(soc_.soc() + var_c / (var_c + var_o) * d, m.pack_meter_usable,
-                       numerics::sqrt(var_c * var_o / (var_c + var_o)));
-        }
-        r.anchor = {soc_ocv, sigma_ocv};
-        correcting_ = true;
+      const T d = soc_ocv - soc_.soc();
+      const T var_c = count_sigma * count_sigma;
+      const T var_o = sigma_ocv * sigma_ocv;
+      if (d * d > T(9) * (var_c + var_o)) {
+        set_from_ocv(soc_ocv, m.pack_meter_usable, sigma_ocv);
+        r.count_broken = true;
+      } else {
+        set_from_ocv(soc_.soc() + var_c / (var_c + var_o) * d, m.pack_meter_usable,
+                     numerics::sqrt(var_c * var_o / (var_c + var_o)));
       }
+      r.anchor = {soc_ocv, sigma_ocv};
+      correcting_ = true;
     }
     if (!(abs_i < rest_current_A_)) {
       rest_s_ = T(0);
@@ -206,6 +206,9 @@ class SocTracker {
   }
 
   bool known() const { return known_; }
+  // After a rested key-off, until the OCV point (at most soc.init_refine_s): the record's
+  // SoC may be far off (a charge while the ECU was off), so it is not shown.
+  bool snap_pending() const { return power_up_snap_; }
   T soc() const { return soc_.soc(); }
   T soc_model() const { return model_.soc(); }
   T uncertainty() const { return uncertainty_ocv_ + drift_As_.value() / capacity_As_; }

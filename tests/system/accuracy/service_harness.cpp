@@ -95,6 +95,7 @@ ServiceScore run_service_streamed(const ServiceRunSpec& spec) {
     x.range_low_km = out.range_low_km;
     x.range_high_km = out.range_high_km;
     x.basis = out.range_basis;
+    x.soc_valid = out.soc_valid && out.range_valid;
     r.samples.push_back(x);
   };
   const sim::ScenarioResult res = sim::run_service(c, o);
@@ -113,6 +114,7 @@ ServiceScore run_service_streamed(const ServiceRunSpec& spec) {
   double err_sum = 0;
   std::uint64_t inside = 0;
   for (const ServiceSample& x : r.samples) {
+    if (!x.soc_valid) continue;  // NotAvailable on the bus: nothing shown, nothing wrong
     if (x.day == 1 && d1.reached_reserve && total_km > 0) {
       const double driven_km = (x.distance_m - d1_start) * 1e-3;
       if (driven_km < 0.1 * total_km) continue;

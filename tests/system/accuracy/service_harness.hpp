@@ -40,6 +40,7 @@ struct ServiceSample {
   double t_s = 0, distance_m = 0, true_soc = 0, soc = 0, soh = 0;
   double range_km = 0, range_low_km = 0, range_high_km = 0;
   int basis = 0;
+  bool soc_valid = true;    // false: the bus shows NotAvailable (not scored)
 };
 
 struct ServiceScore {

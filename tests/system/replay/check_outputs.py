@@ -11,7 +11,9 @@ compare with the plant's truth CSV (docs/vbus.md), not with a previous run.
              --timing-tol F (real-time runs, e.g. in a VM): each message's count within F of
              span / cycle, and at most 5 % of its intervals more than F x cycle off
   ranges     every signal inside its DBC [min|max]; no J1939 NotAvailable/Error/out-of-range
-             raw, except RouteCanComplete = NotAvailable (the replay has no route profile)
+             raw, except RouteCanComplete = NotAvailable (the replay has no route profile) and
+             the SoC and range signals NotAvailable in the first second, before the first
+             voltage has given the SoC (never after a valid Est_Soc)
   soc        SocMeasured_pct within --soc-pp of the truth's soc (after the first voltage)
   energy     EnergyConsumed - EnergyRegenerated within --energy-tol of the truth's integral
              of battery_voltage_V x battery_current_A; TripDistance_km against distance_m
@@ -170,6 +172,8 @@ def main():
     intervals, off = {}, {}  # --timing-tol: per id, intervals and those beyond the tolerance
     counts = {i: 0 for i in est}
     t_first = frames[0][0] if frames else 0.0
+    soc_known = False  # a valid SocMeasured_pct has been sent
+    no_soc_yet = {"SocMeasured_pct", "SocModel_pct", "RangeRemaining_km", "RangeLow_km", "RangeHigh_km"}
     t_last = frames[-1][0] if frames else 0.0
     for ts, can_id, data in frames:
         f = est.get(can_id)
@@ -188,6 +192,10 @@ def main():
             raw = (word >> s.start_bit) & ((1 << s.size) - 1)
             phys = raw * float(s.factor) + float(s.offset)
             v[s.name] = phys
+            if s.name == "SocMeasured_pct" and raw < 0xFB00:
+                soc_known = True
+            if s.name in no_soc_yet and raw == 0xFF00 and not soc_known and ts - t_first <= 1.0:
+                continue  # NotAvailable: no voltage yet
             if not math.isfinite(phys) or phys < float(s.min) - 1e-9 or phys > float(s.max) + 1e-9:
                 if not (s.name == "RouteCanComplete" and raw == 3):
                     bad(f"{ts:.6f} {f.name}.{s.name} = {phys} outside [{s.min}|{s.max}] (raw {raw:#x})")
