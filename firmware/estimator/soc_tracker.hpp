@@ -6,21 +6,23 @@
 //    tick moves at most dt/(tau+dt) of the error. The OCV table is one 25 degC curve: not used
 //    with a measured pack temperature outside [rest.min_temp_C, rest.max_temp_C].
 //  - Power-up: from the NV record; after a rested key-off (>= rest.time_s), the first tick
-//    with |I| < soc.power_up_current_A is an OCV point. The record's count and the OCV are
+//    with |I| < soc.power_up_current_A is an OCV point (the pack meter's if one comes within
+//    soc.init_refine_s; until it the SoC is not shown). The record's count and the OCV are
 //    blended by their variances (the count's: the sensor drift and the capacity's error over
 //    the SoC counted since the last OCV point; the OCV's: the voltage error over the OCV
 //    slope, soc.ocv_sigma_V): on the flat top of the OCV curve a good count is kept, after
 //    a long count the OCV wins. An OCV more than 3 sigma from the count says the pack was
 //    charged (or drained) while the ECU was off: the OCV is taken and the count reported
 //    broken (the capacity learner drops its window). No record: the first measured voltage
-//    sets the SoC (an OCV point if |I| < soc.power_up_current_A); one from the (coarse) link
+//    sets the SoC (an OCV point if the pack meter's, |I| < soc.power_up_current_A); one from the link
 //    voltage is set again from the first pack-meter sample within soc.init_refine_s while
 //    |I| stays below soc.init_refine_current_A.
 //  - Stated uncertainty: soc.uncertainty_ocv + the current sensor's datasheet drift since
-//    the last OCV point (and soc.off_current_A over the time off, never counted) (offset + gain x |I|, integrated, / capacity), forgotten by the blend.
-// Each OCV point (rest start, power-up snap, a first voltage at rest) is returned as an
-// anchor for the capacity learner, with its own SoC error; set_capacity() rescales the
-// counters when the capacity changes.
+//    the last OCV point (offset + gain x |I|, integrated, / capacity; and soc.off_current_A
+//    over the time off, never counted), forgotten by the blend.
+// Each OCV point (rest start, power-up snap, a first pack-meter voltage at rest) is
+// returned as an anchor for the capacity learner, with its own SoC error; set_capacity()
+// rescales the counters when the capacity changes.
 #pragma once
 
 #include <cstdint>
