@@ -48,7 +48,7 @@ class NvArea {
 };
 
 // An area in RAM, erased at construction. `bytes()` is the raw content (tests tear and
-// inspect it; a power cycle is a new DualSlotNvStorage over the same area).
+// inspect it; a power cycle is another DualSlotNvStorage over the same area).
 template <std::size_t kSize>
 class MemoryNvArea final : public NvArea {
  public:

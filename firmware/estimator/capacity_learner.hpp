@@ -98,7 +98,7 @@ class CapacityLearner {
     return changed;
   }
 
-  // The open window is broken (a charge while the ECU was off): the next anchor starts a new one.
+  // The open window is broken (a charge while the ECU was off): the next anchor opens the next window.
   void drop_window() {
     anchor_ = OcvAnchor<T>{};
     charge_.reset();
