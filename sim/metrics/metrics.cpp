@@ -184,32 +184,62 @@ SocError terminal_soc_error(const std::vector<RunSample>& run, const CoulombRefe
 
 RangeError range_error(const std::vector<RangeSample>& samples, double true_total_range_km) {
   RangeError r;
-  if (!(true_total_range_km > 0.0) || !std::isfinite(true_total_range_km)) {
-    r.max_abs_error_pct = r.at_distance_km = Metric::absent("true total range is not positive");
+  const auto all_absent = [&r](const char* why) {
+    r.max_abs_error_pct = r.at_distance_km = r.mean_error_pct = r.band_coverage_pct = Metric::absent(why);
     return r;
+  };
+  if (!(true_total_range_km > 0.0) || !std::isfinite(true_total_range_km)) {
+    return all_absent("true total range is not positive");
   }
   const double from_km = kRangeErrorFrom * true_total_range_km;
-  bool any = false;
-  double worst_km = 0.0, worst_at_km = 0.0;
+  double worst_km = 0.0, worst_at_km = 0.0, sum_km = 0.0;
+  std::size_t inside = 0;
+  bool band = true;
   for (const RangeSample& s : samples) {
     if (!(s.distance_km >= from_km)) continue;
-    const double e_km = std::fabs(s.true_remaining_km - s.predicted_range_km);
-    if (!std::isfinite(e_km)) {
-      r.max_abs_error_pct = r.at_distance_km = Metric::of(e_km);  // absent: not finite
-      return r;
-    }
-    if (!any || e_km > worst_km) {
-      worst_km = e_km;
+    const double e_km = s.true_remaining_km - s.predicted_range_km;
+    if (!std::isfinite(e_km)) return all_absent("not finite (an input is NaN or infinite)");
+    if (r.points == 0 || std::fabs(e_km) > worst_km) {
+      worst_km = std::fabs(e_km);
       worst_at_km = s.distance_km;
     }
-    any = true;
+    sum_km += e_km;
+    band = band && std::isfinite(s.low_km) && std::isfinite(s.high_km);
+    if (s.low_km <= s.true_remaining_km && s.true_remaining_km <= s.high_km) ++inside;
+    ++r.points;
   }
-  if (!any) {
-    r.max_abs_error_pct = r.at_distance_km = Metric::absent("no samples from 10 % of the range on");
-    return r;
-  }
+  if (r.points == 0) return all_absent("no samples from 10 % of the range on");
+  const double n = static_cast<double>(r.points);
   r.max_abs_error_pct = Metric::of(100.0 * worst_km / true_total_range_km);
   r.at_distance_km = Metric::of(worst_at_km);
+  r.mean_error_pct = Metric::of(100.0 * sum_km / n / true_total_range_km);
+  r.band_coverage_pct = band ? Metric::of(100.0 * static_cast<double>(inside) / n) : Metric::absent("no band given");
+  return r;
+}
+
+RouteEndSocError route_end_soc_error(const std::vector<RouteSample>& samples, double true_end_soc) {
+  RouteEndSocError r;
+  const auto all_absent = [&r](const char* why) {
+    r.max_abs_error_pp = r.at_progress = r.mean_error_pp = Metric::absent(why);
+    return r;
+  };
+  if (!std::isfinite(true_end_soc)) return all_absent("no true SoC at the route's end");
+  double worst = 0.0, worst_at = 0.0, sum = 0.0;
+  for (const RouteSample& s : samples) {
+    if (!(s.progress >= kRangeErrorFrom)) continue;
+    const double e = 100.0 * (true_end_soc - s.predicted_end_soc);
+    if (!std::isfinite(e)) return all_absent("not finite (an input is NaN or infinite)");
+    if (r.points == 0 || std::fabs(e) > worst) {
+      worst = std::fabs(e);
+      worst_at = s.progress;
+    }
+    sum += e;
+    ++r.points;
+  }
+  if (r.points == 0) return all_absent("no route prediction from 10 % of the route on");
+  r.max_abs_error_pp = Metric::of(worst);
+  r.at_progress = Metric::of(worst_at);
+  r.mean_error_pp = Metric::of(sum / static_cast<double>(r.points));
   return r;
 }
 

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <cstddef>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -115,13 +116,37 @@ struct RangeSample {
   double distance_km = 0.0;
   double predicted_range_km = 0.0;
   double true_remaining_km = 0.0;
+  // The stated band (NaN: none; then the coverage is absent).
+  double low_km = std::numeric_limits<double>::quiet_NaN();
+  double high_km = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct RangeError {
   Metric max_abs_error_pct;  // max |true - predicted| / true total range, from kRangeErrorFrom on
   Metric at_distance_km;     // where it was (the first such sample)
+  Metric mean_error_pct;     // mean of (true - predicted) / total over the same samples (signed)
+  Metric band_coverage_pct;  // share of those samples with low <= true <= high
+  std::size_t points = 0;    // samples from kRangeErrorFrom on
 };
 
 RangeError range_error(const std::vector<RangeSample>& samples, double true_total_range_km);
+
+// ---- route completion ------------------------------------------------------------------------
+// The predicted SoC at the route's end, over the block, against the true SoC there. The axis
+// is the share of the route driven (0 at its start, 1 at its end); scored from kRangeErrorFrom
+// on, as the range.
+struct RouteSample {
+  double progress = 0.0;           // distance driven / route distance
+  double predicted_end_soc = 0.0;  // 0..1
+};
+
+struct RouteEndSocError {
+  Metric max_abs_error_pp;  // max 100 |true - predicted|, from kRangeErrorFrom of the route on
+  Metric at_progress;       // where it was (the first such sample)
+  Metric mean_error_pp;     // mean of 100 (true - predicted) (signed)
+  std::size_t points = 0;
+};
+
+RouteEndSocError route_end_soc_error(const std::vector<RouteSample>& samples, double true_end_soc);
 
 }  // namespace busrange::sim::metrics

@@ -19,7 +19,7 @@ target_link_libraries(busrange_cli_extract PUBLIC busrange_cli_log busrange_hal_
 
 # busrange evaluate: a log replayed through the firmware app, as the metrics see it (PBM
 # against PIML), a library so that the PIML tests run the same code.
-add_library(busrange_cli_evaluate STATIC evaluate/log_evaluation.cpp)
+add_library(busrange_cli_evaluate STATIC evaluate/log_evaluation.cpp evaluate/log_scores.cpp)
 target_link_libraries(busrange_cli_evaluate PUBLIC busrange_app busrange_hal_host busrange_sim_metrics
                       busrange_cli_extract PRIVATE busrange_host_warnings)
 
@@ -28,6 +28,7 @@ add_executable(busrange
   cmd_evaluate.cpp
   cmd_extract.cpp
   cmd_log.cpp
+  cmd_route.cpp
   cmd_simulate.cpp
   cmd_vbus.cpp
   cmd_vehicle.cpp)

@@ -44,6 +44,7 @@
 #include "sim/config/vehicle_toml.hpp"
 #include "tools/common/exit_code.hpp"
 #include "tools/common/output_path.hpp"
+#include "tools/common/route_csv.hpp"
 #include "tools/train/host_regen.hpp"
 
 namespace {
@@ -76,30 +77,11 @@ class NoNvStorage final : public hal::NvStorage {
 };
 
 int load_route(const std::string& path, busrange::estimator::RouteProfile& route) {
-  std::ifstream in(path);
-  if (!in) {
-    std::cerr << "busrange-ecu: " << path << ": cannot open: " << std::strerror(errno) << "\n";
-    return kExitIo;
-  }
-  std::string line;
-  for (int n = 1; std::getline(in, line); ++n) {
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream ss(line);
-    busrange::estimator::RoutePoint p{};
-    char c1 = 0, c2 = 0;
-    if (!(ss >> p.distance_m >> c1 >> p.speed_m_s >> c2 >> p.grade) || c1 != ',' || c2 != ',') {
-      if (n == 1) continue;  // a header line
-      std::cerr << path << ":" << n << ": expected distance_m,speed_m_s,grade\n";
-      return kExitBadInput;
-    }
-    const Status s = route.add(p);
-    if (s != Status::kOk) {
-      std::cerr << path << ":" << n << ": " << busrange::to_string(s) << " (distance must increase, speed >= 0; at most "
-                << busrange::estimator::kRouteCapacity << " points)\n";
-      return kExitBadInput;
-    }
-  }
-  return kExitOk;
+  std::string error;
+  const Status s = busrange::cli::read_route_csv(path, route, error);
+  if (s == Status::kOk) return kExitOk;
+  std::cerr << (s == Status::kParseError ? "" : "busrange-ecu: ") << error << "\n";
+  return exit_code_for(s);
 }
 
 struct Summary {

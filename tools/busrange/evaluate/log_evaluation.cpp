@@ -1,9 +1,12 @@
 #include "tools/busrange/evaluate/log_evaluation.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "hal/replay/replay_can_bus.hpp"
 #include "hal/nv_storage.hpp"
+#include "firmware/model/battery.hpp"
 
 namespace busrange::cli {
 namespace {
@@ -28,6 +31,13 @@ Status evaluate_log(const std::string& log_path, const extract::Truth* truth, co
   app::EcuApp ecu(setup.vehicle, setup.config, replay, nv, app::ConfigSource::kFile, setup.network);
   const std::int64_t t0 = replay.clock().now_us();
   static_cast<void>(ecu.power_up(t0));  // nothing stored: kNotFound, a first start
+  if (setup.route != nullptr && ecu.estimator().set_route(*setup.route) != Status::kOk) {
+    error = "the route profile has fewer than two points";
+    return Status::kInvalidArgument;
+  }
+  const model::Battery<double> battery(setup.vehicle);  // the model's terminal voltage, for the traces
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  const bool truth_has_range = truth != nullptr && truth->has_true_range();
   out.from_truth = truth != nullptr;
   out.capacity_As = setup.vehicle.capacity_As();
 
@@ -74,6 +84,27 @@ Status evaluate_log(const std::string& log_path, const extract::Truth* truth, co
     } else {
       model_soc -= static_cast<double>(o.model_current_A) * dt / out.capacity_As;
     }
+    EstimateSample e;
+    e.time_s = t_s;
+    e.distance_km = static_cast<double>(o.distance_km);
+    e.soc = static_cast<double>(o.soc);
+    e.soc_valid = o.soc_valid;
+    e.range_km = static_cast<double>(o.range_km);
+    e.range_low_km = static_cast<double>(o.range_low_km);
+    e.range_high_km = static_cast<double>(o.range_high_km);
+    e.range_valid = o.range_valid;
+    e.route_valid = o.route_valid;
+    e.route_end_soc = static_cast<double>(o.route_end_soc);
+    const auto& to_go = est.monitor(estimator::Signal::kRouteDistanceToGo);
+    e.route_to_go_km = to_go.usable() ? static_cast<double>(to_go.value()) * 1e-3 : kNaN;
+    const double i_model = static_cast<double>(o.model_current_A);
+    const double r0 = i_model >= 0 ? setup.vehicle.r_discharge_ohm : setup.vehicle.r_charge_ohm;
+    e.model_voltage_V = battery.ocv_V(std::clamp(model_soc, 0.0, 1.0)) - r0 * i_model;
+    e.true_soc = have_truth ? true_soc : kNaN;
+    e.true_remaining_km = have_truth && truth_has_range
+                              ? extract::interpolate(truth->time_s, truth->true_remaining_km, truth_t, kTruthMargin_s)
+                              : kNaN;
+    out.estimates.push_back(e);
     if (o.current_source == estimator::CurrentSource::kModel) {
       ++out.ticks_without_measured_current;
       continue;

@@ -29,11 +29,30 @@ struct EvaluationSetup {
   VehicleParams vehicle = kXcelsiorCharge40;
   estimator::EstimatorConfig config{};
   model::RegenNetworkRef<app::Scalar> network{};  // none: the vehicle's table (PBM)
+  const estimator::RouteProfile* route = nullptr;  // the route profile (busrange-ecu --route); none: no route
   double settle_s = 1.0;  // ticks before this are not scored: the first voltage sets the SoC
+};
+
+// What the estimator said at a tick, beside the truth where there is one (NaN: none). Every
+// tick, also those the current metrics skip (the app on its model current).
+struct EstimateSample {
+  double time_s = 0;
+  double distance_km = 0;        // the estimator's (integrated VehicleSpeed)
+  double soc = 0;                // the estimator's measured SoC (Coulomb + OCV)
+  bool soc_valid = false;
+  double range_km = 0, range_low_km = 0, range_high_km = 0;
+  bool range_valid = false;
+  bool route_valid = false;
+  double route_end_soc = 0;
+  double route_to_go_km = 0;     // the route message's distance to go (NaN: none)
+  double model_voltage_V = 0;    // the model's terminal voltage: OCV(model SoC) - R0 I_model
+  double true_soc = 0;           // NaN without a truth
+  double true_remaining_km = 0;  // NaN: not a range run
 };
 
 struct LogEvaluation {
   std::vector<sim::metrics::RunSample> samples;  // one per 10 ms tick from settle_s on
+  std::vector<EstimateSample> estimates;         // every tick from settle_s on
   bool from_truth = false;
   double initial_reference_soc = 0;  // where the model's SoC starts
   double capacity_As = 0;            // what it counts against (the vehicle's nominal)

@@ -345,7 +345,7 @@ Status read_truth_csv(const std::string& path, Truth& out, std::string& error) {
   Truth t;
   t.path = path;
   std::size_t line_no = 0, pos = 0;
-  long time_col = -1, soc_col = -1, speed_col = -1;
+  long time_col = -1, soc_col = -1, speed_col = -1, range_col = -1;
   std::size_t columns = 0;
   const auto fail = [&](std::size_t line, const std::string& what) {
     error = path + ":" + std::to_string(line) + ": " + what;
@@ -364,6 +364,7 @@ Status read_truth_csv(const std::string& path, Truth& out, std::string& error) {
         if (fields[i] == "time_s") time_col = static_cast<long>(i);
         if (fields[i] == "soc") soc_col = static_cast<long>(i);
         if (fields[i] == "speed_m_s") speed_col = static_cast<long>(i);
+        if (fields[i] == "true_remaining_range_km") range_col = static_cast<long>(i);
       }
       if (time_col < 0 || soc_col < 0) {
         return fail(line_no, std::string("the header has no ") + (time_col < 0 ? "time_s" : "soc") +
@@ -390,6 +391,14 @@ Status read_truth_csv(const std::string& path, Truth& out, std::string& error) {
       }
       t.speed_m_s.push_back(speed);
     }
+    if (range_col >= 0) {
+      const std::string_view field = fields[static_cast<std::size_t>(range_col)];
+      double km = std::numeric_limits<double>::quiet_NaN();  // empty: not a range run
+      if (!field.empty() && field != "\r" && (!parse_double(field, km) || !(km >= 0.0 && km < 1e5))) {
+        return fail(line_no, "true_remaining_range_km is not a distance in [0, 1e5) km: '" + std::string(field) + "'");
+      }
+      t.true_remaining_km.push_back(km);
+    }
     t.time_s.push_back(time);
     t.soc.push_back(soc);
   }
@@ -397,6 +406,13 @@ Status read_truth_csv(const std::string& path, Truth& out, std::string& error) {
   if (t.time_s.empty()) return fail(line_no, "no rows after the header");
   out = std::move(t);
   return Status::kOk;
+}
+
+bool Truth::has_true_range() const {
+  for (const double km : true_remaining_km) {
+    if (std::isfinite(km)) return true;
+  }
+  return false;
 }
 
 Status select_samples(const DecodedLog& log, const Truth* truth, const ExtractOptions& o, LogResult& out,

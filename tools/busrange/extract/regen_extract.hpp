@@ -132,6 +132,10 @@ std::vector<bool> sustained_deceleration(const std::vector<double>& accel, doubl
 struct Truth {
   std::string path;
   std::vector<double> time_s, soc, speed_m_s;  // speed_m_s empty if the column is not there
+  // A range run's true remaining range (km; NaN in a row that leaves it empty); empty if the
+  // column is not there (the dyno and drive scenarios leave it empty in every row).
+  std::vector<double> true_remaining_km;
+  bool has_true_range() const;  // at least one row with a value
 };
 // Returns: kOk; kNotFound, kIoError; kParseError ("path:line: what": a missing column, a
 // field that is no number, time not increasing, SoC outside [0, 1], no rows).

@@ -1,4 +1,4 @@
-add_executable(test_sim_cycles test_drive_cycle.cpp)
+add_executable(test_sim_cycles test_drive_cycle.cpp test_route_profile.cpp)
 target_link_libraries(test_sim_cycles PRIVATE busrange_sim_cycles busrange_host_warnings GTest::gtest_main)
 target_compile_definitions(test_sim_cycles PRIVATE BUSRANGE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 gtest_discover_tests(test_sim_cycles)

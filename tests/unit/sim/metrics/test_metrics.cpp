@@ -265,6 +265,39 @@ TEST(MetricsRange, MaxFromTenPercentByHand) {
   EXPECT_NEAR(r.at_distance_km.value, 50.0, kTol);
 }
 
+// The same samples with a band: at 10 km [85, 95] holds 90, at 50 km [45, 55] holds 50, at
+// 90 km [11, 14] misses 10: coverage 2 of 3. Mean of 4, 6, -2 km over 100 km: 2.667 %.
+TEST(MetricsRange, BandCoverageAndSignedMeanByHand) {
+  const std::vector<RangeSample> s{
+      {5, 20, 50, 0, 1}, {10, 86, 90, 85, 95}, {50, 44, 50, 45, 55}, {90, 12, 10, 11, 14}};
+  const RangeError r = range_error(s, 100.0);
+  EXPECT_EQ(r.points, 3u);
+  ASSERT_TRUE(r.band_coverage_pct.available && r.mean_error_pct.available);
+  EXPECT_NEAR(r.band_coverage_pct.value, 200.0 / 3.0, kTol);
+  EXPECT_NEAR(r.mean_error_pct.value, 8.0 / 3.0, kTol);
+  // No band: the coverage is absent, the errors are not.
+  const RangeError no_band = range_error({{50, 44, 50}}, 100.0);
+  expect_absent_because(no_band.band_coverage_pct, "no band");
+  EXPECT_NEAR(no_band.mean_error_pct.value, 6.0, kTol);
+}
+
+// True end SoC 0.30; from 10 % of the route on:
+//   at 0.05: 0.20 (not counted)    at 0.10: 0.28 -> +2 pp
+//   at 0.50: 0.33 -> -3 pp (max)   at 0.90: 0.30 ->  0 pp      mean -1/3 pp
+TEST(MetricsRoute, EndSocErrorByHand) {
+  const std::vector<RouteSample> s{{0.05, 0.20}, {0.10, 0.28}, {0.50, 0.33}, {0.90, 0.30}};
+  const RouteEndSocError r = route_end_soc_error(s, 0.30);
+  EXPECT_EQ(r.points, 3u);
+  ASSERT_TRUE(r.max_abs_error_pp.available && r.mean_error_pp.available && r.at_progress.available);
+  EXPECT_NEAR(r.max_abs_error_pp.value, 3.0, kTol);
+  EXPECT_NEAR(r.at_progress.value, 0.50, kTol);
+  EXPECT_NEAR(r.mean_error_pp.value, -1.0 / 3.0, kTol);
+  expect_absent_because(route_end_soc_error(s, std::numeric_limits<double>::quiet_NaN()).max_abs_error_pp,
+                        "no true SoC");
+  expect_absent(route_end_soc_error({{0.05, 0.2}}, 0.3).mean_error_pp);
+  expect_absent(route_end_soc_error({{0.5, std::numeric_limits<double>::infinity()}}, 0.3).max_abs_error_pp);
+}
+
 TEST(MetricsRange, NoDataIsAbsent) {
   const std::vector<RangeSample> early{{1, 99, 99}, {5, 20, 50}};
   expect_absent(range_error(early, 100.0).max_abs_error_pct);  // nothing from 10 km on
