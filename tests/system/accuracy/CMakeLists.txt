@@ -24,3 +24,12 @@ add_executable(matrix_report matrix_report.cpp)
 target_link_libraries(matrix_report PRIVATE busrange_accuracy busrange_host_warnings Threads::Threads)
 add_test(NAME matrix_seeds_1_20 COMMAND matrix_report --seeds 1-20 --jobs 2 --check)
 set_tests_properties(matrix_seeds_1_20 PROPERTIES LABELS accuracy TIMEOUT 1500 PROCESSORS 2)
+
+# The soak (issue 16): service days through the firmware app, streamed; the charge counter
+# against the exact sum of what the app received, no heap in a tick, peak RSS, no fault the
+# input does not justify, SoC and SoH on every day. One day in CI (label soak); the week:
+# soak_report --days 7 --check (docs/figures.md, The soak).
+add_executable(soak_report soak_report.cpp)
+target_link_libraries(soak_report PRIVATE busrange_accuracy busrange_test_allocation_counter busrange_host_warnings)
+add_test(NAME soak_one_day COMMAND soak_report --days 1 --check)
+set_tests_properties(soak_one_day PROPERTIES LABELS soak TIMEOUT 600)

@@ -14,8 +14,10 @@
 
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "firmware/app/ecu_app.hpp"
@@ -34,6 +36,9 @@ class StreamBus final : public hal::CanBus {
   std::size_t pending() const { return queue_.size(); }
   void drop_front() { queue_.pop_front(); }
   std::uint64_t sent() const { return sent_; }
+  // Called with each frame the app receives (set by the caller; it must not allocate, it
+  // runs inside the app's tick).
+  void set_on_delivered(std::function<void(const hal::CanFrame&)> f) { on_delivered_ = std::move(f); }
 
  private:
   Status do_send(const hal::CanFrame&) override {
@@ -44,11 +49,13 @@ class StreamBus final : public hal::CanBus {
     if (queue_.empty() || queue_.front().timestamp_us > cursor_us_) return Status::kWouldBlock;
     f = queue_.front();
     queue_.pop_front();
+    if (on_delivered_) on_delivered_(f);
     return Status::kOk;
   }
   Status do_set_filters(Span<const hal::CanFilter>) override { return Status::kOk; }
 
   std::deque<hal::CanFrame> queue_;
+  std::function<void(const hal::CanFrame&)> on_delivered_;
   std::int64_t cursor_us_ = 0;
   std::uint64_t sent_ = 0;
 };

@@ -34,16 +34,26 @@ ServiceScore run_service_streamed(const ServiceRunSpec& spec) {
   sim::ScenarioConfig c;
   c.plant = spec.plant;
   c.seed = spec.seed;
-  c.mode = sim::LogMode::kDrive;
+  c.mode = spec.log_mode;
   c.initial_soc = 0.95;
   c.epoch_us = kEpoch_us;
   sim::ServiceOptions o;
-  o.days = 3;
-  o.day_legs = {{{&cycle, spec.learn_laps, 1}}, {{&cycle, 1, 1}}, {{&cycle, spec.check_laps, 1}}};
-  o.reserve_day = 1;
+  const bool matrix_days = spec.day_laps.empty();
+  if (matrix_days) {
+    o.days = 3;
+    o.day_legs = {{{&cycle, spec.learn_laps, 1}}, {{&cycle, 1, 1}}, {{&cycle, spec.check_laps, 1}}};
+    o.reserve_day = 1;
+  } else {
+    o.days = static_cast<int>(spec.day_laps.size());
+    for (const int laps : spec.day_laps) o.day_legs.push_back({{&cycle, laps, 1}});
+    o.reserve_day = -1;
+  }
   o.ecu_awake_while_charging = spec.ecu_awake_while_charging;
+  const ServiceHooks no_hooks;
+  const ServiceHooks& hooks = spec.hooks != nullptr ? *spec.hooks : no_hooks;
 
   StreamBus can;
+  if (hooks.delivered) can.set_on_delivered(hooks.delivered);
   hal::MemoryNvStorage<estimator::kNvStorageSize> nv;
   std::optional<app::EcuApp> ecu;
   std::int64_t last_tick_us = 0;
@@ -52,6 +62,7 @@ ServiceScore run_service_streamed(const ServiceRunSpec& spec) {
   ServiceScore r;
   r.name = spec.name;
   r.true_soh = spec.true_soh;
+  r.days.resize(static_cast<std::size_t>(o.days));
 
   c.on_frame = [&](const hal::CanFrame& f) {
     if (ecu) can.push(f);  // an ECU that is off hears nothing
@@ -60,8 +71,9 @@ ServiceScore run_service_streamed(const ServiceRunSpec& spec) {
     const std::int64_t now_us = kEpoch_us + std::llround(s.time_s * 1e6) - kAppLag_us;
     if (m.ecu_powered && !ecu) {
       ecu.emplace(setup.vehicle, setup.config, can, nv);
-      (void)ecu->power_up(now_us);  // kNotFound on the first morning: the SoC from the first voltage
+      const Status restored = ecu->power_up(now_us);  // kNotFound on the first morning: the SoC from the first voltage
       ++r.power_ups;
+      if (hooks.powered_up) hooks.powered_up(*ecu, now_us, restored);
       last_tick_us = now_us - app::kTickPeriod_us;
       power_off_us = -1;
     }
@@ -70,12 +82,15 @@ ServiceScore run_service_streamed(const ServiceRunSpec& spec) {
     // Every 10 ms up to now (a coarse rest step of the plant is many ticks).
     for (std::int64_t t = last_tick_us + app::kTickPeriod_us; t <= now_us; t += app::kTickPeriod_us) {
       can.set_cursor(t);
+      if (hooks.before_tick) hooks.before_tick(t);
       (void)ecu->tick(t);
+      if (hooks.ticked) hooks.ticked(*ecu, t, m);
       last_tick_us = t;
       if (power_off_us >= 0 && t - power_off_us >= kAfterRun_us) break;
     }
     if (power_off_us >= 0 && last_tick_us - power_off_us >= kAfterRun_us) {
       (void)ecu->shut_down(last_tick_us);  // the power latch: saved even if the key-off frame was lost
+      if (hooks.shut_down) hooks.shut_down(*ecu, last_tick_us);
       ecu.reset();
       while (can.pending() > 0) can.drop_front();
       return;
@@ -96,9 +111,25 @@ ServiceScore run_service_streamed(const ServiceRunSpec& spec) {
     x.range_high_km = out.range_high_km;
     x.basis = out.range_basis;
     x.soc_valid = out.soc_valid && out.range_valid;
-    r.samples.push_back(x);
+    if (x.soc_valid && m.day >= 0 && m.day < o.days) {
+      ServiceDayScore& d = r.days[static_cast<std::size_t>(m.day)];
+      const double e = std::fabs(x.soc - x.true_soc);
+      const double stated = out.soc_uncertainty;
+      ++d.samples;
+      d.max_soc_error_pp = std::max(d.max_soc_error_pp, 100 * e);
+      d.max_soc_error_over_stated = std::max(d.max_soc_error_over_stated, stated > 0 ? e / stated : 1e9);
+      d.min_stated_pp = std::min(d.min_stated_pp, 100 * stated);
+      d.max_stated_pp = std::max(d.max_stated_pp, 100 * stated);
+      d.max_soh_error = std::max(d.max_soh_error, std::fabs(x.soh - spec.true_soh));
+      d.soh_end = x.soh;
+    }
+    if (spec.keep_samples) r.samples.push_back(x);
   };
   const sim::ScenarioResult res = sim::run_service(c, o);
+  if (!matrix_days) {
+    r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    return r;
+  }
 
   // Day 1's range truth: the distance left to where it reached the reserve.
   const sim::ServiceDay& d1 = res.days.at(1);

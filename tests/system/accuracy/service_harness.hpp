@@ -11,17 +11,39 @@
 // Scores (docs/figures.md, the matrix):
 //  - range (day 1, from 10 % of the day's distance on): max |range - true remaining| in % of
 //    the day's true total range; band coverage (low <= true <= high);
-//  - after the second depot charge (day 2): max |SoC - true| (pp) and |SoH - true SoH|.
+//  - after the second depot charge (day 2): max |SoC - true| (pp) and |SoH - true SoH|;
+//  - on every day (ServiceScore::days): the same SoC and SoH errors and the SoC error over
+//    the estimator's stated uncertainty (soc_uncertainty), samples while the SoC is shown.
+// Other runs of service days (the soak, soak_report.cpp) give their own days' laps
+// (ServiceRunSpec::day_laps) and watch the app through ServiceHooks.
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
+#include "firmware/app/ecu_app.hpp"
 #include "sim/vbus/plant/plant_params.hpp"
+#include "sim/vbus/scenarios/mission.hpp"
+#include "sim/vbus/sensors/sensor_bus.hpp"
 #include "tests/system/accuracy/accuracy_harness.hpp"
 
 namespace busrange::accuracy {
+
+// What a caller may watch while the app runs (each optional). Those called inside or
+// around the app's tick (delivered, before_tick, ticked) must not allocate when the caller
+// counts allocations.
+struct ServiceHooks {
+  // After each power-up (a new EcuApp, the NV record restored: power_up()'s Status).
+  std::function<void(const app::EcuApp&, std::int64_t now_us, Status restored)> powered_up;
+  // Each frame the app receives (inside its tick).
+  std::function<void(const hal::CanFrame&)> delivered;
+  std::function<void(std::int64_t t_us)> before_tick;
+  std::function<void(const app::EcuApp&, std::int64_t t_us, const sim::MissionContext&)> ticked;
+  // After shut_down() (the record saved), before the app goes.
+  std::function<void(const app::EcuApp&, std::int64_t t_us)> shut_down;
+};
 
 struct ServiceRunSpec {
   std::string name;
@@ -33,6 +55,12 @@ struct ServiceRunSpec {
   int check_laps = 3;
   bool ecu_awake_while_charging = true;
   EstimatorSetup estimator{};
+  // Empty: the matrix's three days (learn_laps, laps to the reserve, check_laps). Else one
+  // entry a day (laps of `cycle`), no reserve day; the last day ends after its duty.
+  std::vector<int> day_laps;
+  bool keep_samples = true;          // false: only the per-day scores (a week in constant memory)
+  sim::LogMode log_mode = sim::LogMode::kDrive;  // kDyno: a clean bus (no drops, gaps, jitter or late sources)
+  const ServiceHooks* hooks = nullptr;
 };
 
 struct ServiceSample {
@@ -41,6 +69,16 @@ struct ServiceSample {
   double range_km = 0, range_low_km = 0, range_high_km = 0;
   int basis = 0;
   bool soc_valid = true;    // false: the bus shows NotAvailable (not scored)
+};
+
+// One service day's scores over its samples with the SoC shown (duty and layovers).
+struct ServiceDayScore {
+  std::uint64_t samples = 0;
+  double max_soc_error_pp = 0;         // max |SoC - true|
+  double max_soc_error_over_stated = 0;  // max |SoC - true| / soc_uncertainty
+  double min_stated_pp = 1e9, max_stated_pp = 0;  // soc_uncertainty over the day
+  double max_soh_error = 0;            // max |SoH - true SoH|
+  double soh_end = 0;
 };
 
 struct ServiceScore {
@@ -56,7 +94,8 @@ struct ServiceScore {
   double soh_end = 0;
   double wall_s = 0;
   int power_ups = 0;
-  std::vector<ServiceSample> samples;
+  std::vector<ServiceDayScore> days;
+  std::vector<ServiceSample> samples;  // empty unless keep_samples
 };
 
 // Runs one draw. Throws SetupError (a file of the setup) or sim::ScenarioError.
