@@ -43,7 +43,7 @@ explain_skips build/host-release/ctest-output.log
 echo "== host tests under AddressSanitizer + UBSan"
 cmake --preset host-asan >/dev/null
 cmake --build --preset host-asan -j "$jobs"
-ctest --preset host-asan -j "$jobs" -LE "hil|accuracy|train" | tee build/host-asan/ctest-output.log || rc=$?
+ctest --preset host-asan -j "$jobs" -LE "hil|accuracy|train|demo" | tee build/host-asan/ctest-output.log || rc=$?
 explain_skips build/host-asan/ctest-output.log
 [ "$rc" = 0 ] || exit "$rc"
 

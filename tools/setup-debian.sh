@@ -18,7 +18,7 @@ repo=$(pwd)
 packages=(
   build-essential cmake ninja-build pkg-config git clang libclang-rt-14-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libtomlplusplus-dev zlib1g-dev
-  python3 python3-can python3-canmatrix
+  python3 python3-can python3-canmatrix gnuplot-nox
   gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm
   user-mode-linux busybox-static can-utils
   qemu-system-x86

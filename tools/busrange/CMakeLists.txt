@@ -19,15 +19,23 @@ target_link_libraries(busrange_cli_extract PUBLIC busrange_cli_log busrange_hal_
 
 # busrange evaluate: a log replayed through the firmware app, as the metrics see it (PBM
 # against PIML), a library so that the PIML tests run the same code.
-add_library(busrange_cli_evaluate STATIC evaluate/log_evaluation.cpp evaluate/log_scores.cpp)
+add_library(busrange_cli_evaluate STATIC evaluate/log_evaluation.cpp evaluate/log_scores.cpp evaluate/evaluate_job.cpp
+            evaluate/streamed_range.cpp)
 target_link_libraries(busrange_cli_evaluate PUBLIC busrange_app busrange_hal_host busrange_sim_metrics
-                      busrange_cli_extract PRIVATE busrange_host_warnings)
+                      busrange_cli_extract busrange_nn_file busrange_sim_config busrange_vbus_scenarios CLI11::CLI11
+                      PRIVATE busrange_host_warnings)
+
+# busrange report: the evaluation as a folder of tables and gnuplot figures (docs/report.md).
+add_library(busrange_cli_report STATIC report/report_writer.cpp)
+target_link_libraries(busrange_cli_report PUBLIC busrange_cli_evaluate PRIVATE busrange_host_warnings)
 
 add_executable(busrange
   main.cpp
+  cmd_demo.cpp
   cmd_evaluate.cpp
   cmd_extract.cpp
   cmd_log.cpp
+  cmd_report.cpp
   cmd_route.cpp
   cmd_simulate.cpp
   cmd_vbus.cpp
@@ -36,8 +44,12 @@ target_link_libraries(busrange PRIVATE
   busrange_cli_log          # log
   busrange_cli_extract      # extract
   busrange_cli_evaluate     # evaluate
+  busrange_cli_report       # report
   busrange_sim_simulate     # simulate
   busrange_nn_file          # simulate --regen piml --weights
   busrange_sim_config       # vehicle, simulate --vehicle
   busrange_vbus_scenarios   # vbus
+  busrange_train            # demo: trains its network
   CLI11::CLI11 busrange_host_warnings)
+# busrange demo's default drive cycles: the checkout's data folder (--data overrides it).
+target_compile_definitions(busrange PRIVATE BUSRANGE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")

@@ -18,6 +18,7 @@
 #include "firmware/app/ecu_app.hpp"
 #include "firmware/common/status.hpp"
 #include "firmware/estimator/config.hpp"
+#include "firmware/model/battery.hpp"
 #include "firmware/model/regen_block.hpp"
 #include "firmware/vehicle/vehicle_params.hpp"
 #include "sim/metrics/metrics.hpp"
@@ -38,6 +39,7 @@ struct EvaluationSetup {
 struct EstimateSample {
   double time_s = 0;
   double distance_km = 0;        // the estimator's (integrated VehicleSpeed)
+  double accel_m_s2 = 0;         // the estimator's (from VehicleSpeed): >= 0 with speed, the model is in traction
   double soc = 0;                // the estimator's measured SoC (Coulomb + OCV)
   bool soc_valid = false;
   double range_km = 0, range_low_km = 0, range_high_km = 0;
@@ -58,6 +60,24 @@ struct LogEvaluation {
   double capacity_As = 0;            // what it counts against (the vehicle's nominal)
   std::uint32_t regen_envelope_clamps = 0, regen_non_finite = 0, regen_saturations = 0;
   std::uint64_t ticks_without_measured_current = 0;  // the app fell back to its model: not scored
+};
+
+// Records an app's ticks as LogEvaluation's samples: evaluate_log()'s, and a run streamed
+// in process (busrange demo's range run). The model's SoC starts at the first recorded tick's
+// true SoC, else at the estimator's.
+class TickRecorder {
+ public:
+  TickRecorder(const EvaluationSetup& setup, bool from_truth, LogEvaluation& out);
+  // After app.tick(): t_s since the run's start, dt since the last tick, the truth (NaN: none).
+  void record(const app::EcuApp& ecu, double t_s, double dt, double true_soc, double true_remaining_km);
+  void finish(const app::EcuApp& ecu);  // the regen block's counters
+
+ private:
+  const EvaluationSetup& setup_;
+  model::Battery<double> battery_;  // the model's terminal voltage, for the traces
+  LogEvaluation& out_;
+  bool started_ = false;
+  double model_soc_ = 0;
 };
 
 // Replays `log_path` (candump -L, .gz ok) in virtual time. `truth` may be null.

@@ -249,31 +249,47 @@ std::string metric_text(const metrics::Metric& m, const char* format) {
   return buf;
 }
 
+std::vector<TableRow> table_rows(const LogScores& s) {
+  const ModelScore& a = s.pbm;
+  const ModelScore& b = s.piml;
+  return {
+      {"terminal SoC error (pp)", "terminal_soc_error_pp", a.soc.error_pp, b.soc.error_pp, "%+.3f"},
+      {"terminal SoC error (relative %)", "terminal_soc_error_rel_pct", a.soc.relative_pct, b.soc.relative_pct,
+       "%+.3f"},
+      {"negative-current error mean (A)", "negative_current_error.mean_A", a.negative.mean_A, b.negative.mean_A,
+       "%+.2f"},
+      {"negative-current error STD (A)", "negative_current_error.std_A", a.negative.std_A, b.negative.std_A, "%.2f"},
+      {"negative-current error CAE (A s)", "negative_current_error.cae_As", a.negative.cae_As, b.negative.cae_As,
+       "%.0f"},
+      {"both negative: error mean (A)", "both_negative_current_error.mean_A", a.both_negative.mean_A,
+       b.both_negative.mean_A, "%+.2f"},
+      {"positive-current error mean (A)", "positive_current_error.mean_A", a.positive.mean_A, b.positive.mean_A,
+       "%+.2f"},
+      {"consumed (kWh/mi)", "consumed_kWh_per_mi", a.energy.consumed.predicted.kWh_per_mi,
+       b.energy.consumed.predicted.kWh_per_mi, "%.4f"},
+      {"consumed error (%)", "consumed_error_pct", a.energy.consumed.error_pct, b.energy.consumed.error_pct, "%+.2f"},
+      {"regenerated (kWh/mi)", "regenerated_kWh_per_mi", a.energy.regenerated.predicted.kWh_per_mi,
+       b.energy.regenerated.predicted.kWh_per_mi, "%.4f"},
+      {"regenerated error (%)", "regenerated_error_pct", a.energy.regenerated.error_pct,
+       b.energy.regenerated.error_pct, "%+.2f"},
+      {"range error, max from 10 % (% of total)", "range.max_abs_error_pct", a.range.max_abs_error_pct,
+       b.range.max_abs_error_pct, "%.2f"},
+      {"range band coverage (%)", "range.band_coverage_pct", a.range.band_coverage_pct, b.range.band_coverage_pct,
+       "%.1f"},
+      {"route-end SoC error, max (pp)", "route_end_soc.max_abs_error_pp", a.route.max_abs_error_pp,
+       b.route.max_abs_error_pp, "%.2f"},
+  };
+}
+
 void print_log_text(std::FILE* out, const LogScores& s) {
   const ModelScore& pbm = s.pbm;
-  const ModelScore& piml = s.piml;
   std::fprintf(out, "%s (SoC reference: %s)\n", s.log.c_str(),
                pbm.soc.from_truth ? "the truth" : "Coulomb count of the measured current");
   std::fprintf(out, "  %-40s %14s %14s\n", "", "PBM (table)", "PIML (network)");
-  const auto row = [&](const char* name, const metrics::Metric& a, const metrics::Metric& b, const char* format) {
-    std::fprintf(out, "  %-40s %14s %14s\n", name, metric_text(a, format).c_str(), metric_text(b, format).c_str());
-  };
-  row("terminal SoC error (pp)", pbm.soc.error_pp, piml.soc.error_pp, "%+.3f");
-  row("terminal SoC error (relative %)", pbm.soc.relative_pct, piml.soc.relative_pct, "%+.3f");
-  row("negative-current error mean (A)", pbm.negative.mean_A, piml.negative.mean_A, "%+.2f");
-  row("negative-current error STD (A)", pbm.negative.std_A, piml.negative.std_A, "%.2f");
-  row("negative-current error CAE (A s)", pbm.negative.cae_As, piml.negative.cae_As, "%.0f");
-  row("both negative: error mean (A)", pbm.both_negative.mean_A, piml.both_negative.mean_A, "%+.2f");
-  row("positive-current error mean (A)", pbm.positive.mean_A, piml.positive.mean_A, "%+.2f");
-  row("consumed (kWh/mi)", pbm.energy.consumed.predicted.kWh_per_mi, piml.energy.consumed.predicted.kWh_per_mi,
-      "%.4f");
-  row("consumed error (%)", pbm.energy.consumed.error_pct, piml.energy.consumed.error_pct, "%+.2f");
-  row("regenerated (kWh/mi)", pbm.energy.regenerated.predicted.kWh_per_mi,
-      piml.energy.regenerated.predicted.kWh_per_mi, "%.4f");
-  row("regenerated error (%)", pbm.energy.regenerated.error_pct, piml.energy.regenerated.error_pct, "%+.2f");
-  row("range error, max from 10 % (% of total)", pbm.range.max_abs_error_pct, piml.range.max_abs_error_pct, "%.2f");
-  row("range band coverage (%)", pbm.range.band_coverage_pct, piml.range.band_coverage_pct, "%.1f");
-  row("route-end SoC error, max (pp)", pbm.route.max_abs_error_pp, piml.route.max_abs_error_pp, "%.2f");
+  for (const TableRow& r : table_rows(s)) {
+    std::fprintf(out, "  %-40s %14s %14s\n", r.label, metric_text(r.pbm, r.format).c_str(),
+                 metric_text(r.piml, r.format).c_str());
+  }
   if (!pbm.soc.error_pp.available) std::fprintf(out, "  terminal SoC error n/a: %s\n", pbm.soc.error_pp.reason);
   if (!pbm.range.max_abs_error_pct.available) std::fprintf(out, "  range n/a: %s\n", pbm.range.max_abs_error_pct.reason);
   if (!pbm.route.max_abs_error_pp.available) {

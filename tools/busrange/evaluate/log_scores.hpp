@@ -52,7 +52,16 @@ Status evaluate_log_pbm_piml(const std::string& log_path, const std::string& tru
 // The JSON object of one log (busrange evaluate --json's "logs" rows): values, and the
 // absent ones' reasons under "n_a"; never null or NaN.
 std::string log_json(const LogScores& s);
-// The same as text: a table, PBM beside PIML; absent values "n/a".
+// The table of a log, PBM beside PIML, as the text output and the report print it: each row
+// with the key of the value in the JSON's model object ("negative_current_error.mean_A").
+struct TableRow {
+  const char* label;
+  const char* json_key;
+  sim::metrics::Metric pbm, piml;
+  const char* format;  // printf
+};
+std::vector<TableRow> table_rows(const LogScores& s);
+// The same as text: the table; absent values "n/a", with the reasons of the main ones.
 void print_log_text(std::FILE* out, const LogScores& s);
 
 // Many logs: per metric, over the logs where it is available.

@@ -527,6 +527,7 @@ Status select_samples(const DecodedLog& log, const Truth* truth, const ExtractOp
       std::copy(x.begin(), x.end(), s.theta.begin());
     }
     s.pbm_p_em_W = bus.regen().electric_power_W(ri);
+    s.regen_inputs = ri;
     s.motor_current_A = r.motor_current_A;
     s.dc_voltage_V = r.dc_voltage_V;
     s.soc_in = ri.soc;

@@ -157,6 +157,7 @@ struct Sample {
   double pbm_p_em_W = 0;                // the analytical model's (PBM table's) P_EM at theta
   double motor_current_A = 0, dc_voltage_V = 0;
   double soc_in = 0, battery_temp_C = 0;  // theta's SoC and temperature (also for the thesis set)
+  model::RegenInputs<double> regen_inputs{};  // what the model passed its regen block (theta before features)
 };
 
 struct LogResult {
