@@ -9,7 +9,9 @@ files and FIFOs, never a real device node). Cases are in cases.txt beside this s
     name | expected exit code | regex that stderr must match | command
     (setup lines start with "  $ " and run in the case's folder before the command)
 
-In commands: {busrange} {ecu} {data} {here} stand for the programs, data/, this folder.
+In commands: {busrange} {ecu} {data} {here} stand for the programs, data/, this folder;
+{dbcgen} for the DBC generator (this Python running tools/dbcgen/dbcgen.py) and {fixtures} for
+tests/fixtures.
 A case also fails if its stdout (or, for a success, stderr) holds "nan" or "inf" as a number, or
 if anything holds a Python traceback.
 
@@ -58,6 +60,10 @@ def main():
         sys.exit(__doc__)
     subst = {"busrange": sys.argv[1], "ecu": sys.argv[2], "data": sys.argv[3],
              "here": os.path.dirname(os.path.abspath(__file__))}
+    root = os.path.dirname(os.path.dirname(subst["here"]))
+    subst["dbcgen"] = shlex.quote(sys.executable) + " " + shlex.quote(
+        os.path.join(root, "tools", "dbcgen", "dbcgen.py"))
+    subst["fixtures"] = os.path.join(root, "tests", "fixtures")
     only = re.compile(sys.argv[4]) if len(sys.argv) > 4 else None
     cases = load_cases(os.path.join(subst["here"], "cases.txt"))
     failed, ran, start = [], 0, time.monotonic()

@@ -17,11 +17,16 @@ from fractions import Fraction
 # 199, 155 signals in a message, 2 multiplexer levels); each bounds the time and memory of a
 # later step: tokenizing, Fraction arithmetic, the pairwise overlap check, the generated code.
 LIMITS = {
+    "file_bytes": 8 << 20,  # 8 MiB: 20 times Model3CAN.dbc; the model of each token costs ~100 B
     "line_length": 65536,  # characters in one line
     "string_length": 65536,  # characters in one quoted string (a comment, unit, description)
     "number_length": 64,  # characters in one number
     "exponent": 400,  # |e| of 1.5e<e>: beyond any double; 1e-99999999 would take minutes
     "signals_per_message": 1024,
+    # Signals in the file: 5 times Model3CAN's 3,344. Each makes ~3.5 kB of code, so the
+    # output limit (dbcgen's MAX_OUTPUT_BYTES, 64 MiB) falls near 19,000; this one is met
+    # while parsing, before the model of 100,000 signals takes seconds and hundreds of MB.
+    "signals": 16384,
     "mux_ranges": 64,  # ranges of one SG_MUL_VAL_ line
     "mux_depth": 16,  # multiplexer levels above a signal (extended multiplexing)
 }
@@ -30,6 +35,13 @@ LIMITS = {
 class DbcError(Exception):
     def __init__(self, path, line, message):
         super().__init__(f"{path}:{line}: {message}")
+
+
+class DbcReadError(DbcError):
+    """The file cannot be read (no line to name): "path: cannot read: reason"."""
+
+    def __init__(self, path, message):
+        Exception.__init__(self, f"{path}: {message}")
 
 
 @dataclass
@@ -171,7 +183,7 @@ def shown(token):
 
 
 def tokenize(path, text):
-    tokens = []
+    """The tokens of `text`, one at a time: the parser holds one, not a list of the file's."""
     line = 1
     pos = 0
     while pos < len(text):
@@ -189,13 +201,11 @@ def tokenize(path, text):
             raise DbcError(path, line, f"a number of {len(value)} characters; the limit is "
                            f"{LIMITS['number_length']}")
         if kind == "string":
-            tokens.append(Token("string", value[1:-1].replace('\\"', '"').replace("\\\\", "\\"),
-                                line))
+            yield Token("string", value[1:-1].replace('\\"', '"').replace("\\\\", "\\"), line)
         elif kind in ("number", "ident", "punct"):
-            tokens.append(Token(kind, value, line))
+            yield Token(kind, value, line)
         line += value.count("\n")
         pos = m.end()
-    return tokens
 
 
 class Parser:
@@ -205,21 +215,24 @@ class Parser:
         self.warnings = []
         self.dropped = set()  # (message name, signal name) left out in lenient mode
         self.tokens = tokenize(path, text)
-        self.pos = 0
+        self.current = next(self.tokens, None)
+        self.last_line = 1  # of the token before current
         self.db = Database(path)
         self.mux_values = []  # (line, message id, signal, switch, ranges)
         self.pending_values = []  # VAL_ lines, applied after all BO_ are known
+        self.signal_count = 0
 
     # -- token helpers ---------------------------------------------------------------------
-    def peek(self, offset=0):
-        i = self.pos + offset
-        return self.tokens[i] if i < len(self.tokens) else None
+    def peek(self):
+        return self.current
+
+    def advance(self):
+        self.last_line = self.current.line
+        self.current = next(self.tokens, None)
 
     def line(self):
         t = self.peek()
-        if t:
-            return t.line
-        return self.tokens[-1].line if self.tokens else 1  # at end of file: the last token's line
+        return t.line if t else self.last_line  # at end of file: the last token's line
 
     def error(self, message, line=None):
         return DbcError(self.path, line if line is not None else self.line(), message)
@@ -228,7 +241,7 @@ class Parser:
         t = self.peek()
         if t is None:
             raise self.error(f"expected {what}, found end of file")
-        self.pos += 1
+        self.advance()
         return t
 
     def expect_punct(self, ch):
@@ -240,7 +253,7 @@ class Parser:
     def accept_punct(self, ch):
         t = self.peek()
         if t and t.kind == "punct" and t.text == ch:
-            self.pos += 1
+            self.advance()
             return True
         return False
 
@@ -261,7 +274,7 @@ class Parser:
         t = self.peek()
         if t and t.kind == "punct" and t.text in "+-":
             sign = "-" if t.text == "-" else ""
-            self.pos += 1
+            self.advance()
         t = self.next(what)
         if t.kind != "number":
             raise self.error(f"expected {what} (a number), found {shown(t)}", t.line)
@@ -287,7 +300,7 @@ class Parser:
             t = self.peek()
             if t is None:
                 raise self.error("expected ';' to end the statement", start)
-            self.pos += 1
+            self.advance()
             if t.kind == "punct" and t.text == ";":
                 return
 
@@ -305,7 +318,7 @@ class Parser:
                 self.expect_punct(":")
                 while self.peek() and self.peek().kind == "ident" and \
                         self.peek().text not in ("BS_", "BU_", "BO_"):
-                    self.pos += 1
+                    self.advance()
             elif kw == "BS_":
                 self.parse_bit_timing()
             elif kw == "BU_":
@@ -380,13 +393,17 @@ class Parser:
                 raise self.error(f"duplicate message name '{name}'", line)
         message = Message(frame_id, extended, name, length, transmitter, line)
         while self.peek() and self.peek().kind == "ident" and self.peek().text == "SG_":
-            self.pos += 1
+            self.advance()
             signal = self.parse_signal(message)
             if signal is None:
                 continue
             if len(message.signals) == LIMITS["signals_per_message"]:
                 raise self.error(f"message '{name}' has more than "
                                  f"{LIMITS['signals_per_message']} signals", signal.line)
+            self.signal_count += 1
+            if self.signal_count > LIMITS["signals"]:
+                raise self.error(f"more than {LIMITS['signals']} signals in the file, the limit",
+                                 signal.line)
             message.add_signal(signal)
         if not pseudo:  # signals not in any frame (Vector's placeholder) are not generated
             self.db.add_message(message)
@@ -398,10 +415,10 @@ class Parser:
         t = self.peek()
         if t and t.kind == "ident":
             mux = t.text
-            self.pos += 1
+            self.advance()
             if not re.fullmatch(r"M|m\d{1,20}M?", mux):
                 raise self.error(f"expected a multiplexer indicator (M, m<N> or m<N>M, N up "
-                                 f"to 20 digits), found '{mux}'", line)
+                                 f"to 20 digits), found {shown(t)}", line)
         self.expect_punct(":")
         start = self.expect_int("the start bit")
         self.expect_punct("|")
@@ -505,7 +522,7 @@ class Parser:
         t = self.peek()
         if t and t.kind == "ident" and t.text in ("BU_", "BO_", "SG_", "EV_"):
             object_type = t.text
-            self.pos += 1
+            self.advance()
         name = self.expect_string("the attribute name")
         value_type = self.expect_ident("the attribute type (INT, HEX, FLOAT, STRING, ENUM)")
         if value_type in ("INT", "HEX", "FLOAT"):
@@ -709,9 +726,13 @@ def signal_bits(signal, length):
 def parse_file(path, lenient=False):
     try:
         with open(path, "rb") as f:
-            data = f.read()
+            data = f.read(LIMITS["file_bytes"] + 1)  # a FIFO or /dev/zero ends here too
     except OSError as e:
-        raise DbcError(path, 0, f"cannot read: {e.strerror}") from None
+        raise DbcReadError(path, f"cannot read: {e.strerror}") from None
+    if len(data) > LIMITS["file_bytes"]:
+        line = data.count(b"\n") + 1
+        raise DbcError(path, line, f"the file is larger than {LIMITS['file_bytes'] >> 20} MiB, the "
+                       "limit (the largest real DBCs are a few hundred kB)")
     if data.startswith(b"\xef\xbb\xbf"):  # a UTF-8 byte order mark: the file is UTF-8
         try:
             text = data[3:].decode("utf-8")
@@ -722,10 +743,16 @@ def parse_file(path, lenient=False):
     else:
         # DBC files are officially cp1252; Latin-1 maps every byte, so no file fails to decode.
         text = data.decode("latin-1")
-    for number, line in enumerate(text.split("\n"), 1):
-        if len(line) > LIMITS["line_length"]:
-            raise DbcError(path, number, f"a line of {len(line)} characters; the limit is "
+    start, number = 0, 1  # each line's length, without a list of the lines
+    while True:
+        end = text.find("\n", start)
+        length = (len(text) if end < 0 else end) - start
+        if length > LIMITS["line_length"]:
+            raise DbcError(path, number, f"a line of {length} characters; the limit is "
                            f"{LIMITS['line_length']}")
+        if end < 0:
+            break
+        start, number = end + 1, number + 1
     parser = Parser(path, text, lenient)
     db = parser.parse()
     db.warnings = parser.warnings

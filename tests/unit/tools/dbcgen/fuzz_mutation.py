@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Mutation fuzzing of dbcgen over the real DBC files (docs/can.md, "Generator").
 
-The contract: for any input dbcgen exits 0 with C++ that compiles, or exits 1 with
+The contract: for any input dbcgen exits 0 with C++ that compiles, or exits 3 with
 "file:line: ..." as its last stderr line (earlier lines only "file:line: warning: ..."); never
 a traceback, never a hang. Cases are small DBCs cut from the real files (their header, a few
 messages and the lines about them; sometimes a whole small file), mutated with a seeded RNG:
@@ -197,10 +197,10 @@ def run_case(gen, path, out_dir, lenient):
         signal.alarm(0)
     lines = err.getvalue().splitlines()
     want = re.escape(path) + r":\d+: "
-    warnings_ok = all(re.match(want + "warning: ", line) for line in lines[:-1] if rc == 1) and \
+    warnings_ok = all(re.match(want + "warning: ", line) for line in lines[:-1] if rc == 3) and \
         all(re.match(want + "warning: ", line) for line in lines if rc == 0)
-    if rc == 1 and lines and re.match(want, lines[-1]) and warnings_ok:
-        return 1, lines[-1]
+    if rc == 3 and lines and re.match(want, lines[-1]) and warnings_ok:
+        return 3, lines[-1]
     if rc == 0 and warnings_ok:
         return 0, ""
     return None, f"exit {rc} with stderr {err.getvalue()[-600:]!r}"
@@ -290,7 +290,7 @@ def main():
         if rc is None:
             findings.append((name, f"[{kinds}] {what}"))
             shutil.copy(path, findings_dir)
-        elif rc == 1:
+        elif rc == 3:
             counts["error"] += 1
             key = re.sub(r"'[^']*'|\d+", "_", what.split(": ", 1)[1])
             errors_seen[key] = errors_seen.get(key, 0) + 1

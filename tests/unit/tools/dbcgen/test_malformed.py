@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Malformed DBC input: dbcgen must exit 1 with "file:line: ..." on stderr.
+"""Malformed DBC input: dbcgen must exit 3 with "file:line: ..." on stderr (4: cannot read).
 
 Usage: test_malformed.py path/to/dbcgen.py [CXX]. Also: inputs that must be accepted (a BOM,
 odd strings, multiplexed signals sharing bits, overlaps in --lenient) exit 0, with the warnings
@@ -122,7 +122,26 @@ CASES = [
      "signal 'S': VAL_ describes raw value 0 twice"),
     ("error shows a string on one line", GOOD_HEAD + 'BO_ 1 M: 8 A\n SG_ S : 0|8@1+ (1,0) '
      '"a\nb\nc" [0|0] "" A\n', 6, "expected '[', found '\"a\\x0ab\\x0ac\"'"),
+    # Bounded resources (issue 15): the file's size, its signals and the generated code are
+    # limited before they cost seconds and gigabytes (8 MiB of tokens took 0.9 GB; 128,000
+    # signals 24 s and 1.1 GB before the output limit was met).
+    ("file beyond 8 MiB", GOOD_HEAD + SIG + 'CM_ "abc";\n' * 800000, 762601,
+     "the file is larger than 8 MiB, the limit"),
+    ("too many signals in the file", GOOD_HEAD + "".join(
+        f'BO_ {i} M{i}: 8 A\n' + "".join(f' SG_ S{k} : {k}|1@1+ (1,0) [0|0] "" A\n'
+                                          for k in range(64)) for i in range(1, 258)), 16646,
+     "more than 16384 signals in the file, the limit"),
+    ("generated code beyond 64 MiB", GOOD_HEAD + "".join(
+        f"BO_ {i} M{i}: 8 A\n" + "".join(f' SG_ {"x" * 2000}{k} : {k}|1@1+ (1,0) [0|0] "" A\n'
+                                         for k in range(64)) for i in range(1, 33)), 5,
+     "the generated code would be more than the limit of 64 MiB (32 messages, 2048 signals"),
+    ("long multiplexer indicator shown short", GOOD_HEAD + 'BO_ 1 M: 8 A\n'
+     ' SG_ Sel M : 0|8@1+ (1,0) [0|0] "" A\n SG_ X m' + "9" * 5000 + ' : 8|8@1+ (1,0) [0|0] "" A\n',
+     7, "found 'm999999999999999999999999999999999999999...'"),
 ]
+# dbcgen exits 3 for a refused DBC and 4 for a file it cannot read (the README's exit codes).
+UNREADABLE = [("no such file", "no_such.dbc", "cannot read: No such file or directory"),
+              ("a folder", ".", "cannot read: Is a directory")]
 
 
 # Accepted: (name, text, options, warnings expected on stderr ("line: words"), in order).
@@ -208,13 +227,23 @@ def main():
             lines = r.stderr.splitlines()
             clean = len(lines) >= 1 and all(re.match(re.escape(path) + r":\d+: warning: ", x)
                                             for x in lines[:-1])
-            if r.returncode != 1 or not clean or not lines[-1].startswith(want) or \
+            if r.returncode != 3 or not clean or not lines[-1].startswith(want) or \
                     words not in lines[-1]:
                 failures += 1
                 print(f"FAIL {name}: exit {r.returncode}, stderr {r.stderr.strip()!r}, "
                       f"wanted {want!r} and {words!r}")
             else:
                 print(f"ok   {name}: {lines[-1][:160]}")
+        for name, path, words in UNREADABLE:
+            path = os.path.join(tmp, path)
+            r = subprocess.run([sys.executable, gen, path, "--out-dir", tmp, "--name", "x",
+                                "--namespace", "x"], capture_output=True, text=True, timeout=60)
+            if r.returncode != 4 or r.stderr != f"{path}: {words}\n":
+                failures += 1
+                print(f"FAIL {name}: exit {r.returncode}, stderr {r.stderr.strip()!r}, wanted exit 4 "
+                      f"and {path}: {words}")
+            else:
+                print(f"ok   {name}: {r.stderr.strip()}")
         failures += check_accepted(gen, cxx, tmp)
         r = subprocess.run([sys.executable, gen, "--help"], capture_output=True, text=True)
         if r.returncode != 0 or "--phys-type" not in r.stdout:
