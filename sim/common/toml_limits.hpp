@@ -24,13 +24,23 @@ inline bool toml_within_limits(const std::string& text, const std::string& sourc
   if (text.size() > kTomlMaxBytes) {
     return fail(0, "file larger than " + std::to_string(kTomlMaxBytes >> 20) + " MiB (not a parameter file)");
   }
-  int open = 0;  // [ and { open across lines (multi-line arrays)
+  // The nesting at a point: the brackets open there (across lines: multi-line arrays) plus the
+  // dotted-key separators of the keys that lead to it, in a header, a top-level key or a key of
+  // an inline table at any depth ({a.b.c = 1} nests as deep as [a.b.c]; a 32,700-segment one
+  // crashed the parser on a 1 MiB stack). Beyond kTomlMaxDepth the text is refused, so the
+  // stack of open brackets never holds more.
+  struct Open {
+    char bracket;  // '[' or '{'
+    int dots;      // `dots` when it opened: what its elements and keys start from
+  };
+  Open stack[kTomlMaxDepth + 1] = {};
+  int open = 0;
   std::size_t line_no = 1, line_start = 0;
   char quote = 0;
   bool comment = false;
-  int dots = 0;          // dotted-key separators on this line (in keys and headers only)
-  bool header = false;   // the line is a [table] header
-  bool in_value = false;  // after the line's '=' (a number's '.' is not a key separator)
+  int dots = 0;           // dotted-key separators of the keys leading here
+  bool header = false;    // the line is a [table] header
+  bool in_key = true;     // in a key, not a value (a number's '.' is not a key separator)
   bool line_begun = false;
   for (std::size_t i = 0; i <= text.size(); ++i) {
     const char c = i < text.size() ? text[i] : '\n';
@@ -41,8 +51,9 @@ inline bool toml_within_limits(const std::string& text, const std::string& sourc
       ++line_no;
       line_start = i + 1;
       comment = false;
-      dots = 0;
-      header = in_value = line_begun = false;
+      dots = open > 0 ? stack[open - 1].dots : 0;
+      in_key = open == 0 || stack[open - 1].bracket == '{';
+      header = line_begun = false;
       if (quote == '"' || quote == '\'') quote = 0;  // an unterminated string: the parser says so
       continue;
     }
@@ -64,12 +75,24 @@ inline bool toml_within_limits(const std::string& text, const std::string& sourc
       case '"':
       case '\'': quote = c; break;
       case '[':
-      case '{': ++open; break;
+      case '{':
+        stack[open++] = Open{c, dots};
+        in_key = c == '{' || header;
+        break;
       case ']':
-      case '}': open = open > 0 ? open - 1 : 0; break;
-      case '=': in_value = true; break;
+      case '}':
+        if (open > 0) dots = stack[--open].dots;
+        in_key = header && open > 0;
+        break;
+      case ',':
+        if (open > 0) {
+          dots = stack[open - 1].dots;  // the next element or key starts afresh
+          in_key = stack[open - 1].bracket == '{';
+        }
+        break;
+      case '=': in_key = false; break;
       case '.':
-        if (header || (open == 0 && !in_value)) ++dots;
+        if (in_key) ++dots;
         break;
       default: break;
     }

@@ -179,7 +179,7 @@ bool parse_estimator_config_toml(const std::string& text, const std::string& sou
 
 Status load_estimator_config_file(const std::string& path, EstimatorConfig& inout, std::string& error) {
   std::string text;
-  if (const Status s = read_text_file(path, text, error); s != Status::kOk) return s;
+  if (const Status s = read_text_file(path, text, error, kTomlMaxBytes); s != Status::kOk) return s;
   return parse_estimator_config_toml(text, path, inout, error) ? Status::kOk : Status::kParseError;
 }
 

@@ -238,7 +238,7 @@ bool parse_vehicle_toml(const std::string& text, const std::string& source_name,
 
 Status load_vehicle_file(const std::string& path, VehicleParams& out, std::string& error) {
   std::string text;
-  if (const Status s = read_text_file(path, text, error); s != Status::kOk) return s;
+  if (const Status s = read_text_file(path, text, error, kTomlMaxBytes); s != Status::kOk) return s;
   return parse_vehicle_toml(text, path, out, error) ? Status::kOk : Status::kParseError;
 }
 

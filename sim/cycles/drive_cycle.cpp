@@ -194,7 +194,7 @@ bool parse_drive_cycle(const std::string& text, const std::string& source_name, 
 
 Status load_drive_cycle(const std::string& path, DriveCycle& out, std::string& error) {
   std::string text;
-  if (const Status s = read_text_file(path, text, error); s != Status::kOk) return s;
+  if (const Status s = read_text_file(path, text, error, kMaxCycleFileBytes); s != Status::kOk) return s;
   std::vector<CycleSample> samples;
   if (!parse_samples(text, path, samples, error)) return Status::kParseError;
   out = DriveCycle(std::filesystem::path(path).stem().string(), std::move(samples));

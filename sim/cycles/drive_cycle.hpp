@@ -24,6 +24,7 @@ namespace busrange::sim {
 inline constexpr double kMaxSpeed_m_s = 60.0;           // 216 km/h: above any road cycle (US06: 36 m/s)
 inline constexpr double kMaxGrade = 0.35;               // rise over run: the steepest public streets
 inline constexpr double kMaxCycleDuration_s = 86400.0;  // one day; at 10 ms steps, 8.6 M steps
+inline constexpr std::size_t kMaxCycleFileBytes = std::size_t{64} << 20;  // 64 MiB: a day at 10 Hz is ~30 MB
 
 struct CycleSample {
   double time_s = 0.0;

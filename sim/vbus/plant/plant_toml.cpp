@@ -209,11 +209,11 @@ bool parse_plant_toml(const std::string& text, const std::string& source_name, c
     if (key == "plant" && node.is_table()) continue;
     if (key == "vehicle") {
       const auto file = node.value<std::string>();
-      if (!file) {
+      if (!file || file->empty()) {  // "" named no file: the error said ": cannot open"
         error = where(source_name, node) + "vehicle must be a file name";
         return false;
       }
-      const std::string path = (file->empty() || (*file)[0] == '/' || base_dir.empty()) ? *file : base_dir + "/" + *file;
+      const std::string path = ((*file)[0] == '/' || base_dir.empty()) ? *file : base_dir + "/" + *file;
       if (load_vehicle_file(path, p.vehicle, error) != Status::kOk) return false;
       continue;
     }
@@ -257,7 +257,7 @@ bool parse_plant_toml(const std::string& text, const std::string& source_name, c
 
 Status load_plant_file(const std::string& path, PlantParams& out, std::string& error) {
   std::string text;
-  if (const Status s = read_text_file(path, text, error); s != Status::kOk) return s;
+  if (const Status s = read_text_file(path, text, error, kTomlMaxBytes); s != Status::kOk) return s;
   const auto slash = path.find_last_of('/');
   const std::string dir = slash == std::string::npos ? "." : path.substr(0, slash);
   return parse_plant_toml(text, path, dir, out, error) ? Status::kOk : Status::kParseError;

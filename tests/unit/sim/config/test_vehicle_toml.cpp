@@ -236,6 +236,32 @@ TEST(VehicleTomlErrors, AMissingFile) {
   EXPECT_EQ(error, kDataDir + "/vehicles/none.toml: cannot open: No such file or directory");
 }
 
+// Nesting is bounded however it is spelled (sim/common/toml_limits.hpp): a header, a top-level
+// dotted key, a dotted key inside an inline table (32,700 segments crashed toml++ on a 1 MiB
+// stack; the limit counted only headers and top-level keys), inline tables in inline tables,
+// arrays. Shallow ones, numbers in inline tables and dots in strings are no nesting.
+TEST(VehicleTomlErrors, NestingIsBoundedInEveryKindOfKey) {
+  const auto dotted = [](int n) {
+    std::string s = "a";
+    for (int i = 1; i < n; ++i) s += ".a";
+    return s;
+  };
+  const std::string deep = "v.toml:1: nested deeper than 32 levels";
+  EXPECT_EQ(parse_error("[" + dotted(50000) + "]\n"), deep);
+  EXPECT_EQ(parse_error(dotted(40) + " = 1\n"), deep);
+  EXPECT_EQ(parse_error("x = {" + dotted(32700) + " = 1}\n"), deep);
+  EXPECT_EQ(parse_error("x = {b = 1, " + dotted(40) + " = 1}\n"), deep);
+  EXPECT_EQ(parse_error("x = [{" + dotted(20) + " = {" + dotted(20) + " = 1}}]\n"), deep);
+  EXPECT_EQ(parse_error("x = [\n  {" + dotted(40) + " = 1},\n]\n"), "v.toml:2: nested deeper than 32 levels");
+  EXPECT_EQ(parse_error("x = " + std::string(40, '[') + std::string(40, ']') + "\n"), deep);
+  // within the limit: the loader's own message, not the limit's
+  const std::string shallow = parse_error("x = {" + dotted(20) + " = 1, c = {d.e = 2.5}, f = [1.5, 2.5]}\n");
+  EXPECT_EQ(shallow.find("nested deeper"), std::string::npos) << shallow;
+  const std::string dots_in_strings = parse_error("x = {\"" + dotted(40) + "\" = '" + dotted(40) + "'}\n");
+  EXPECT_EQ(dots_in_strings.find("nested deeper"), std::string::npos) << dots_in_strings;
+  parse_ok("[battery]\ncell_ocv_vs_soc = { soc = [0.0, 0.5, 1.0], ocv_V = [3.0, 3.7, 4.1] }\n");
+}
+
 TEST(VehicleToml, EveryFieldHasASourceComment) {
   std::stringstream text;
   write_vehicle_toml(kXcelsiorCharge40, text);
