@@ -47,7 +47,7 @@ ctest --preset host-asan -j "$jobs" -LE "hil|accuracy|train|demo" | tee build/ho
 explain_skips build/host-asan/ctest-output.log
 [ "$rc" = 0 ] || exit "$rc"
 
-echo "== fuzzing (clang libFuzzer, ASan + UBSan): log line, bus decoder, config TOML, drive cycle, NV store, replay"
+echo "== fuzzing (clang libFuzzer, ASan + UBSan): log line, bus decoder, config/vehicle/plant TOML, drive cycle, NV store, replay; DBC generator"
 cmake --preset fuzz >/dev/null
 cmake --build --preset fuzz -j "$jobs"
 ctest --preset fuzz
