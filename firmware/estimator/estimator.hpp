@@ -189,6 +189,9 @@ class Estimator {
     model::ModelInputs<T> mi;
     mi.speed_m_s = speed.model_speed();
     mi.accel_m_s2 = speed.accel();
+    // The road's grade from the route profile where the bus is on one (0: level, no route).
+    const SignalMonitor<T>& to_go = monitor(Signal::kRouteDistanceToGo);
+    mi.grade = to_go.usable() && to_go.value() > T(0) ? route_.grade_at_to_go(to_go.value()) : T(0);
     mi.aux_power_W = aux.usable() ? numerics::max(aux.value() * v_link, T(0)) : default_aux_power_W_;
     // For a network with the extended inputs; 25 degC (the cells' rating point) when unknown.
     mi.battery_temperature_C = temp.usable() ? temp.value() : T(25);

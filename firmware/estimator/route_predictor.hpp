@@ -131,6 +131,22 @@ class RoutePredictor {
 
   const RoutePrediction<T>& prediction() const { return prediction_; }
 
+  // The route's grade where the bus is now (distance_to_go_m from the route message), for the
+  // model's step: linear between the points, held beyond the ends; 0 without a profile.
+  T grade_at_to_go(T distance_to_go_m) const {
+    if (!has_profile()) return T(0);
+    const T s = points_[size_ - 1].distance_m - distance_to_go_m;
+    if (!(s > points_[0].distance_m)) return points_[0].grade;
+    if (!(s < points_[size_ - 1].distance_m)) return points_[size_ - 1].grade;
+    std::size_t lo = 0, hi = size_ - 1;  // points_[lo] <= s < points_[hi]
+    while (hi - lo > 1) {
+      const std::size_t mid = (lo + hi) / 2;
+      (points_[mid].distance_m > s ? hi : lo) = mid;
+    }
+    const T t = (s - points_[lo].distance_m) / (points_[hi].distance_m - points_[lo].distance_m);
+    return points_[lo].grade + t * (points_[hi].grade - points_[lo].grade);
+  }
+
  private:
   struct Point {
     T distance_m;

@@ -182,7 +182,7 @@ SocError terminal_soc_error(const std::vector<RunSample>& run, const CoulombRefe
   return e;
 }
 
-RangeError range_error(const std::vector<RangeSample>& samples, double true_total_range_km) {
+RangeError range_error(const std::vector<RangeSample>& samples, double true_total_range_km, double from) {
   RangeError r;
   const auto all_absent = [&r](const char* why) {
     r.max_abs_error_pct = r.at_distance_km = r.mean_error_pct = r.band_coverage_pct = Metric::absent(why);
@@ -191,7 +191,7 @@ RangeError range_error(const std::vector<RangeSample>& samples, double true_tota
   if (!(true_total_range_km > 0.0) || !std::isfinite(true_total_range_km)) {
     return all_absent("true total range is not positive");
   }
-  const double from_km = kRangeErrorFrom * true_total_range_km;
+  const double from_km = from >= 0.0 ? from : kRangeErrorFrom * true_total_range_km;
   double worst_km = 0.0, worst_at_km = 0.0, sum_km = 0.0;
   std::size_t inside = 0;
   bool band = true;
@@ -208,7 +208,7 @@ RangeError range_error(const std::vector<RangeSample>& samples, double true_tota
     if (s.low_km <= s.true_remaining_km && s.true_remaining_km <= s.high_km) ++inside;
     ++r.points;
   }
-  if (r.points == 0) return all_absent("no samples from 10 % of the range on");
+  if (r.points == 0) return all_absent("no samples from 10 % of the distance on");
   const double n = static_cast<double>(r.points);
   r.max_abs_error_pct = Metric::of(100.0 * worst_km / true_total_range_km);
   r.at_distance_km = Metric::of(worst_at_km);

@@ -129,7 +129,9 @@ struct RangeError {
   std::size_t points = 0;    // samples from kRangeErrorFrom on
 };
 
-RangeError range_error(const std::vector<RangeSample>& samples, double true_total_range_km);
+// Scored from `from_km` of distance on; < 0: kRangeErrorFrom of the true total range (a range
+// run, which ends empty). A trip that ends with charge left is scored from 10 % of its distance.
+RangeError range_error(const std::vector<RangeSample>& samples, double true_total_range_km, double from_km = -1.0);
 
 // ---- route completion ------------------------------------------------------------------------
 // The predicted SoC at the route's end, over the block, against the true SoC there. The axis

@@ -25,6 +25,11 @@ target_link_libraries(busrange_cli_evaluate PUBLIC busrange_app busrange_hal_hos
                       busrange_cli_extract busrange_nn_file busrange_sim_config busrange_vbus_scenarios CLI11::CLI11
                       PRIVATE busrange_host_warnings)
 
+# busrange import: measured data (the TUM BMW i3 trips) as logs on the bus DBC (docs/real-data.md).
+add_library(busrange_cli_import STATIC import/tum_i3.cpp)
+target_link_libraries(busrange_cli_import PUBLIC busrange_hal_host busrange_dbc_bus busrange_sim_cycles busrange_firmware
+                      PRIVATE busrange_host_warnings)
+
 # busrange report: the evaluation as a folder of tables and gnuplot figures (docs/report.md).
 add_library(busrange_cli_report STATIC report/report_writer.cpp)
 target_link_libraries(busrange_cli_report PUBLIC busrange_cli_evaluate PRIVATE busrange_host_warnings)
@@ -34,6 +39,7 @@ add_executable(busrange
   cmd_demo.cpp
   cmd_evaluate.cpp
   cmd_extract.cpp
+  cmd_import.cpp
   cmd_log.cpp
   cmd_report.cpp
   cmd_route.cpp
@@ -45,6 +51,7 @@ target_link_libraries(busrange PRIVATE
   busrange_cli_extract      # extract
   busrange_cli_evaluate     # evaluate
   busrange_cli_report       # report
+  busrange_cli_import       # import
   busrange_sim_simulate     # simulate
   busrange_nn_file          # simulate --regen piml --weights
   busrange_sim_config       # vehicle, simulate --vehicle

@@ -223,7 +223,7 @@ void run(const DemoArgs& a) {
     ea.logs.push_back(logs_dir + "/" + s.name + ".log.gz");
     ea.truths.push_back(logs_dir + "/" + s.name + "_truth.csv");
   }
-  ea.route = a.out + "/route_cbd.csv";
+  ea.routes = {a.out + "/route_cbd.csv"};  // the dyno day announces no route: it has no effect there
   ea.weights = weights;
   ea.quiet = true;
   EvaluateJob job;

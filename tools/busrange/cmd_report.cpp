@@ -42,7 +42,8 @@ void run(const Args& a) {
   in.title = a.title;
   in.setup_lines = {"vehicle: " + job.vehicle_name, "estimator configuration: " + (a.config.empty() ? std::string("built-in") : a.config),
                     "PIML network: " + job.weights_name + " (" + job.network_sizes + ", " + job.kernel + " kernel)",
-                    "route: " + (job.route_name.empty() ? std::string("none") : job.route_name)};
+                    "routes: " + (a.routes.empty() ? std::string("none given") : std::to_string(a.routes.size()) + " given") +
+                        " (a folder's logs take the NAME_route.csv beside them)"};
   std::set<std::string> taken;
   std::vector<LogScores> rows;
   for (std::size_t i = 0; i < job.logs.size(); ++i) {

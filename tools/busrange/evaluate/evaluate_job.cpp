@@ -29,6 +29,7 @@ void expand_logs(const EvaluateArgs& a, const std::string& command, EvaluateJob&
     if (!fs::is_directory(given, ec)) {
       job.logs.push_back(given);
       job.truths.emplace_back();
+      job.routes.emplace_back();
       continue;
     }
     any_folder = true;
@@ -43,10 +44,23 @@ void expand_logs(const EvaluateArgs& a, const std::string& command, EvaluateJob&
     if (found.empty()) fail_job(command, given + ": a folder without *.log or *.log.gz files", Status::kNotFound);
     std::sort(found.begin(), found.end());
     for (const std::string& log : found) {
-      const std::string truth = log.substr(0, log.rfind(".log")) + "_truth.csv";
-      std::error_code truth_ec;
+      const std::string stem = log.substr(0, log.rfind(".log"));
+      std::error_code beside_ec;
       job.logs.push_back(log);
-      job.truths.push_back(fs::is_regular_file(truth, truth_ec) ? truth : "");
+      job.truths.push_back(fs::is_regular_file(stem + "_truth.csv", beside_ec) ? stem + "_truth.csv" : "");
+      job.routes.push_back(fs::is_regular_file(stem + "_route.csv", beside_ec) ? stem + "_route.csv" : "");
+    }
+  }
+  if (!a.routes.empty()) {
+    if (a.routes.size() == 1) {
+      job.routes.assign(job.logs.size(), a.routes.front());  // one route for every log
+    } else if (any_folder || a.routes.size() != a.logs.size()) {
+      std::fprintf(stderr, "busrange %s: %zu --route files for %zu --log files (one for all, or one per log file in "
+                           "the same order; a folder's logs take the NAME_route.csv beside them)\n",
+                   command.c_str(), a.routes.size(), a.logs.size());
+      throw Exit{kExitUsage};
+    } else {
+      job.routes = a.routes;
     }
   }
   if (a.truths.empty()) return;
@@ -78,7 +92,9 @@ void add_evaluate_options(CLI::App* sub, EvaluateArgs& a) {
   sub->add_option("--truth", a.truths, "the log's truth CSV (busrange vbus); one per --log file, same order");
   sub->add_option("--vehicle", a.vehicle, "vehicle TOML file (default: the built-in bus)");
   sub->add_option("--config", a.config, "estimator configuration TOML (default: the built-in settings)");
-  sub->add_option("--route", a.route, "route profile CSV (distance_m,speed_m_s,grade), as busrange-ecu --route");
+  sub->add_option("--route", a.routes,
+                  "route profile CSV (distance_m,speed_m_s,grade), as busrange-ecu --route: one for every log, or "
+                  "one per --log file (a folder's logs take the NAME_route.csv beside them)");
   sub->add_option("--weights", a.weights,
                   "network weights file (.brnn) for PIML (default: the bundled network, built in)");
   sub->add_option("--kernel", a.kernel, "network kernel: float (the ECU's), double, int16, int8")
@@ -101,10 +117,14 @@ void prepare_job(const EvaluateArgs& a, const std::string& command, EvaluateJob&
       fail_job(command, error, s);
     }
   }
-  if (!a.route.empty()) {
-    if (const Status s = read_route_csv(a.route, job.route, error); s != Status::kOk) fail_job(command, error, s);
-    if (job.route.size < 2) fail_job(command, a.route + ": a route needs at least two points", Status::kParseError);
-    job.setup.route = &job.route;
+  job.route_profiles.resize(job.logs.size());
+  for (std::size_t i = 0; i < job.logs.size(); ++i) {
+    const std::string& path = job.routes[i];
+    if (path.empty()) continue;
+    if (const Status s = read_route_csv(path, job.route_profiles[i], error); s != Status::kOk) {
+      fail_job(command, error, s);
+    }
+    if (job.route_profiles[i].size < 2) fail_job(command, path + ": a route needs at least two points", Status::kParseError);
   }
   train::RegenKernel kernel = train::RegenKernel::kFloat;
   static_cast<void>(train::parse_kernel(a.kernel, kernel));  // CLI11 checked it
@@ -119,17 +139,19 @@ void prepare_job(const EvaluateArgs& a, const std::string& command, EvaluateJob&
   job.weights_name = a.weights.empty() ? train::bundled_regen_name() : a.weights;
   job.network_sizes = job.loaded ? job.loaded->sizes() : "4-16-16-1";
   job.kernel = a.kernel;
-  job.route_name = a.route;
 }
 
 LogScores evaluate_job_log(const EvaluateJob& job, std::size_t i, LogEvaluation* pbm_run, LogEvaluation* piml_run) {
   LogScores row;
   std::string error;
-  if (const Status s = evaluate_log_pbm_piml(job.logs[i], job.truths[i], job.setup, job.network, row, error,
-                                             pbm_run, piml_run);
+  EvaluationSetup setup = job.setup;
+  setup.route = job.routes[i].empty() ? nullptr : &job.route_profiles[i];
+  if (const Status s = evaluate_log_pbm_piml(job.logs[i], job.truths[i], setup, job.network, row, error, pbm_run,
+                                             piml_run);
       s != Status::kOk) {
     fail_job(job.command, error, s);
   }
+  row.route = job.routes[i];
   return row;
 }
 
@@ -137,7 +159,6 @@ std::string job_json(const EvaluateJob& job, const std::vector<LogScores>& rows)
   JsonWriter j;
   j.begin().str("vehicle", job.vehicle_name);
   j.str("weights", job.weights_name).str("network", job.network_sizes).str("kernel", job.kernel);
-  if (!job.route_name.empty()) j.str("route", job.route_name);
   j.begin_array("logs");
   for (const LogScores& row : rows) j.raw(nullptr, log_json(row));
   j.end_array();

@@ -19,8 +19,8 @@
 namespace busrange::cli {
 
 struct EvaluateArgs {
-  std::vector<std::string> logs, truths;
-  std::string vehicle, config, route, weights, kernel = "float";
+  std::vector<std::string> logs, truths, routes;  // routes: one for every log, or one per log
+  std::string vehicle, config, weights, kernel = "float";
   bool quiet = false;
 };
 
@@ -29,13 +29,13 @@ void add_evaluate_options(CLI::App* sub, EvaluateArgs& a);
 
 struct EvaluateJob {
   std::string command;  // "evaluate", "report": for messages
-  std::vector<std::string> logs, truths;  // truths[i] "" without one
+  std::vector<std::string> logs, truths, routes;  // truths[i], routes[i]: "" without one
   EvaluationSetup setup;
-  estimator::RouteProfile route;
+  std::vector<estimator::RouteProfile> route_profiles;  // per log (empty: none)
   std::unique_ptr<train::HostRegen> loaded;  // a --weights file; none: the bundled network
   model::RegenNetworkRef<app::Scalar> network{};
   std::size_t network_inputs = 4;
-  std::string vehicle_name, weights_name, network_sizes, kernel, route_name;
+  std::string vehicle_name, weights_name, network_sizes, kernel;
 };
 
 // Loads what the arguments name. The job's setup points into itself: do not copy it.

@@ -24,7 +24,8 @@ TickRecorder::TickRecorder(const EvaluationSetup& setup, bool from_truth, LogEva
   out_.capacity_As = setup.vehicle.capacity_As();
 }
 
-void TickRecorder::record(const app::EcuApp& ecu, double t_s, double dt, double true_soc, double true_remaining_km) {
+void TickRecorder::record(const app::EcuApp& ecu, double t_s, double dt, double true_soc, double true_remaining_km,
+                          double true_distance_km) {
   if (t_s + 1e-9 < setup_.settle_s) return;
   const auto& est = ecu.estimator();
   const auto& o = est.outputs();
@@ -56,6 +57,7 @@ void TickRecorder::record(const app::EcuApp& ecu, double t_s, double dt, double 
   e.model_voltage_V = battery_.ocv_V(std::clamp(model_soc_, 0.0, 1.0)) - r0 * i_model;
   e.true_soc = have_truth ? true_soc : kNaN;
   e.true_remaining_km = true_remaining_km;
+  e.true_distance_km = true_distance_km;
   out_.estimates.push_back(e);
   if (o.current_source == estimator::CurrentSource::kModel) {
     ++out_.ticks_without_measured_current;
@@ -139,7 +141,11 @@ Status evaluate_log(const std::string& log_path, const extract::Truth* truth, co
         have_truth && truth_has_range
             ? extract::interpolate(truth->time_s, truth->true_remaining_km, truth_t, kTruthMargin_s)
             : kNaN;
-    recorder.record(ecu, t_s, dt, true_soc, true_remaining_km);
+    const double true_distance_km =
+        have_truth && !truth->distance_m.empty()
+            ? 1e-3 * extract::interpolate(truth->time_s, truth->distance_m, truth_t, kTruthMargin_s)
+            : kNaN;
+    recorder.record(ecu, t_s, dt, true_soc, true_remaining_km, true_distance_km);
   }
   if (!replay.reader().error().empty()) {
     error = replay.reader().error();

@@ -12,6 +12,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -50,6 +51,7 @@ struct EstimateSample {
   double model_voltage_V = 0;    // the model's terminal voltage: OCV(model SoC) - R0 I_model
   double true_soc = 0;           // NaN without a truth
   double true_remaining_km = 0;  // NaN: not a range run
+  double true_distance_km = 0;   // the truth's distance driven (NaN: none)
 };
 
 struct LogEvaluation {
@@ -69,7 +71,8 @@ class TickRecorder {
  public:
   TickRecorder(const EvaluationSetup& setup, bool from_truth, LogEvaluation& out);
   // After app.tick(): t_s since the run's start, dt since the last tick, the truth (NaN: none).
-  void record(const app::EcuApp& ecu, double t_s, double dt, double true_soc, double true_remaining_km);
+  void record(const app::EcuApp& ecu, double t_s, double dt, double true_soc, double true_remaining_km,
+              double true_distance_km = std::numeric_limits<double>::quiet_NaN());
   void finish(const app::EcuApp& ecu);  // the regen block's counters
 
  private:

@@ -78,6 +78,8 @@ void put_model(JsonWriter& j, const char* key, const ModelScore& s) {
   put(j, reasons, "terminal_soc", s.soc.predicted_soc);
   put(j, reasons, "terminal_soc_error_pp", s.soc.error_pp);
   put(j, reasons, "terminal_soc_error_rel_pct", s.soc.relative_pct);
+  put(j, reasons, "estimator_soc_max_abs_error_pp", s.estimator_soc_max_abs_error_pp);
+  put(j, reasons, "estimator_soc_final_error_pp", s.estimator_soc_final_error_pp);
   put_flow(j, reasons, "consumed", s.energy.consumed.predicted);
   put_flow(j, reasons, "consumed_error", s.energy.consumed.error);
   put(j, reasons, "consumed_error_pct", s.energy.consumed.error_pct);
@@ -114,6 +116,7 @@ struct SpreadMetric {
 };
 constexpr SpreadMetric kSpreadMetrics[] = {
     {"terminal_soc_error_pp", [](const ModelScore& s) { return s.soc.error_pp; }},
+    {"estimator_soc_max_abs_error_pp", [](const ModelScore& s) { return s.estimator_soc_max_abs_error_pp; }},
     {"negative_current_error_mean_A", [](const ModelScore& s) { return s.negative.mean_A; }},
     {"negative_current_error_std_A", [](const ModelScore& s) { return s.negative.std_A; }},
     {"positive_current_error_mean_A", [](const ModelScore& s) { return s.positive.mean_A; }},
@@ -141,7 +144,9 @@ std::vector<metrics::RangeSample> range_samples(const LogEvaluation& e, double& 
     if (true_total_km == 0) true_total_km = s.true_remaining_km;  // the first: nothing driven yet
     if (!s.range_valid) continue;  // sent as NotAvailable: no prediction to score
     metrics::RangeSample r;
-    r.distance_km = true_total_km - s.true_remaining_km;
+    // The truth's distance where it has one (a trip ends with charge left: its remaining range
+    // is not its total less the distance), else a range run's total less its remaining range.
+    r.distance_km = std::isfinite(s.true_distance_km) ? s.true_distance_km : true_total_km - s.true_remaining_km;
     r.predicted_range_km = s.range_km;
     r.true_remaining_km = s.true_remaining_km;
     r.low_km = s.range_low_km;
@@ -174,12 +179,27 @@ std::vector<metrics::RouteSample> route_samples(const LogEvaluation& e, double& 
 ModelScore score(const LogEvaluation& e) {
   ModelScore s;
   s.soc = metrics::terminal_soc_error(e.samples, {e.initial_reference_soc, e.capacity_As});
+  {
+    double worst = -1, last = 0;
+    for (const EstimateSample& x : e.estimates) {
+      if (!x.soc_valid || !std::isfinite(x.true_soc)) continue;
+      last = 100.0 * (x.true_soc - x.soc);
+      worst = std::max(worst, std::fabs(last));
+    }
+    const char* why = e.from_truth ? "no tick with a valid estimated SoC" : "no truth given";
+    s.estimator_soc_max_abs_error_pp = worst < 0 ? metrics::Metric::absent(why) : metrics::Metric::of(worst);
+    s.estimator_soc_final_error_pp = worst < 0 ? metrics::Metric::absent(why) : metrics::Metric::of(last);
+  }
   s.negative = metrics::current_error(e.samples, metrics::CurrentSet::kMeasuredNegative);
   s.positive = metrics::current_error(e.samples, metrics::CurrentSet::kMeasuredPositive);
   s.both_negative = metrics::current_error(e.samples, metrics::CurrentSet::kBothNegative);
   s.energy = metrics::energy(e.samples);
   const std::vector<metrics::RangeSample> range = range_samples(e, s.true_total_range_km);
-  s.range = metrics::range_error(range, s.true_total_range_km);
+  // From 10 % of the distance the run drove (a range run drives its whole range).
+  const double driven_km = e.estimates.empty() || !std::isfinite(e.estimates.back().true_distance_km)
+                               ? -1.0
+                               : metrics::kRangeErrorFrom * e.estimates.back().true_distance_km;
+  s.range = metrics::range_error(range, s.true_total_range_km, driven_km);
   if (s.true_total_range_km == 0) {
     const char* why = e.from_truth ? "the truth has no true remaining range (not a range run)" : "no truth given";
     s.range.max_abs_error_pct = s.range.at_distance_km = s.range.mean_error_pct = s.range.band_coverage_pct =
@@ -234,6 +254,7 @@ std::string log_json(const LogScores& s) {
   JsonWriter row;
   row.begin().str("log", s.log);
   if (!s.truth.empty()) row.str("truth", s.truth);
+  if (!s.route.empty()) row.str("route", s.route);
   put_measured(row, s.pbm.energy);
   put_model(row, "pbm", s.pbm);
   put_model(row, "piml", s.piml);
@@ -256,6 +277,10 @@ std::vector<TableRow> table_rows(const LogScores& s) {
       {"terminal SoC error (pp)", "terminal_soc_error_pp", a.soc.error_pp, b.soc.error_pp, "%+.3f"},
       {"terminal SoC error (relative %)", "terminal_soc_error_rel_pct", a.soc.relative_pct, b.soc.relative_pct,
        "%+.3f"},
+      {"estimator SoC error, max (pp)", "estimator_soc_max_abs_error_pp", a.estimator_soc_max_abs_error_pp,
+       b.estimator_soc_max_abs_error_pp, "%.3f"},
+      {"estimator SoC error at the end (pp)", "estimator_soc_final_error_pp", a.estimator_soc_final_error_pp,
+       b.estimator_soc_final_error_pp, "%+.3f"},
       {"negative-current error mean (A)", "negative_current_error.mean_A", a.negative.mean_A, b.negative.mean_A,
        "%+.2f"},
       {"negative-current error STD (A)", "negative_current_error.std_A", a.negative.std_A, b.negative.std_A, "%.2f"},

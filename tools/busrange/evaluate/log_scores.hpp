@@ -16,7 +16,10 @@ namespace busrange::cli {
 
 // One model (PBM or PIML) on one log.
 struct ModelScore {
-  sim::metrics::SocError soc;
+  sim::metrics::SocError soc;  // the model's own count (Table 5)
+  // The estimator's SoC (Est_Soc: count + OCV) against the truth, 100 (true - estimated), over
+  // the ticks it was valid: the largest |error| and the error at the end.
+  sim::metrics::Metric estimator_soc_max_abs_error_pp, estimator_soc_final_error_pp;
   sim::metrics::ErrorStats negative, positive, both_negative;
   sim::metrics::EnergyReport energy;
   sim::metrics::RangeError range;       // a range run's truth only (true remaining range)
@@ -37,7 +40,7 @@ std::vector<sim::metrics::RangeSample> range_samples(const LogEvaluation& e, dou
 std::vector<sim::metrics::RouteSample> route_samples(const LogEvaluation& e, double& route_km, double& true_end_soc);
 
 struct LogScores {
-  std::string log, truth;  // truth: "" without one
+  std::string log, truth, route;  // truth, route: "" without one
   ModelScore pbm, piml;
 };
 

@@ -63,8 +63,8 @@ Status stream_range_run(const StreamedRangeSpec& spec, const EvaluationSetup& se
     const double dt = static_cast<double>(now_us - last_us) * 1e-6;
     last_us = now_us;
     const double remaining_km = remaining_m >= 0 ? remaining_m * 1e-3 : std::nan("");
-    pbm_rec.record(pbm, t_s, dt, s.soc, remaining_km);
-    piml_rec.record(piml, t_s, dt, s.soc, remaining_km);
+    pbm_rec.record(pbm, t_s, dt, s.soc, remaining_km, s.distance_m * 1e-3);
+    piml_rec.record(piml, t_s, dt, s.soc, remaining_km, s.distance_m * 1e-3);
   };
   const sim::ScenarioResult r = sim::run_range(c, spec.cycle, spec.layover_s);
   pbm_rec.finish(pbm);

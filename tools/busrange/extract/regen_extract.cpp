@@ -345,7 +345,7 @@ Status read_truth_csv(const std::string& path, Truth& out, std::string& error) {
   Truth t;
   t.path = path;
   std::size_t line_no = 0, pos = 0;
-  long time_col = -1, soc_col = -1, speed_col = -1, range_col = -1;
+  long time_col = -1, soc_col = -1, speed_col = -1, range_col = -1, distance_col = -1;
   std::size_t columns = 0;
   const auto fail = [&](std::size_t line, const std::string& what) {
     error = path + ":" + std::to_string(line) + ": " + what;
@@ -365,6 +365,7 @@ Status read_truth_csv(const std::string& path, Truth& out, std::string& error) {
         if (fields[i] == "soc") soc_col = static_cast<long>(i);
         if (fields[i] == "speed_m_s") speed_col = static_cast<long>(i);
         if (fields[i] == "true_remaining_range_km") range_col = static_cast<long>(i);
+        if (fields[i] == "distance_m") distance_col = static_cast<long>(i);
       }
       if (time_col < 0 || soc_col < 0) {
         return fail(line_no, std::string("the header has no ") + (time_col < 0 ? "time_s" : "soc") +
@@ -398,6 +399,14 @@ Status read_truth_csv(const std::string& path, Truth& out, std::string& error) {
         return fail(line_no, "true_remaining_range_km is not a distance in [0, 1e5) km: '" + std::string(field) + "'");
       }
       t.true_remaining_km.push_back(km);
+    }
+    if (distance_col >= 0) {
+      double m = 0;
+      const std::string_view field = fields[static_cast<std::size_t>(distance_col)];
+      if (!parse_double(field, m) || !(m >= 0.0 && m < 1e8)) {
+        return fail(line_no, "distance_m is not a distance in [0, 1e8) m: '" + std::string(field) + "'");
+      }
+      t.distance_m.push_back(m);
     }
     t.time_s.push_back(time);
     t.soc.push_back(soc);

@@ -135,6 +135,7 @@ struct Truth {
   // A range run's true remaining range (km; NaN in a row that leaves it empty); empty if the
   // column is not there (the dyno and drive scenarios leave it empty in every row).
   std::vector<double> true_remaining_km;
+  std::vector<double> distance_m;  // empty if the column is not there
   bool has_true_range() const;  // at least one row with a value
 };
 // Returns: kOk; kNotFound, kIoError; kParseError ("path:line: what": a missing column, a

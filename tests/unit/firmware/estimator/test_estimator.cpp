@@ -391,6 +391,38 @@ TEST(EstimatorRoute, FlatConstantSpeedByHand) {
   EXPECT_LT(out2.route_end_soc, 0.1);
 }
 
+// The model's step takes the grade of the route where the bus is: on a route rising 0.02 then
+// 0.06 (linear between 1000 and 2000 m), 1500 m along (4500 m to go of 6000) the grade is 0.04:
+// the modelled current at 8 m/s is the level model's at grade 0.04.
+TEST(EstimatorRoute, TheModelTakesTheRoutesGradeWhereTheBusIs) {
+  EstimatorConfig c;
+  RouteProfile route;
+  ASSERT_EQ(route.add({0.0, 8.0, 0.02}), Status::kOk);
+  ASSERT_EQ(route.add({1000.0, 8.0, 0.02}), Status::kOk);
+  ASSERT_EQ(route.add({2000.0, 8.0, 0.06}), Status::kOk);
+  ASSERT_EQ(route.add({6000.0, 8.0, 0.06}), Status::kOk);
+  BusState bus;
+  bus[Signal::kVehicleSpeed] = 8.0;
+  bus[Signal::kBatteryVoltage] = 550.0;
+  bus[Signal::kAuxInverterCurrent] = 10.0;
+  bus[Signal::kRouteDistanceToGo] = 4500.0;
+  auto est = restored<double>(0.5, c);
+  ASSERT_EQ(est.set_route(route), Status::kOk);
+  Driver<double> drv(c);
+  const auto out = drv.run(est, bus, 5.0);  // constant speed: the acceleration settles at 0
+  model::ModelInputs<double> mi;
+  mi.speed_m_s = 8.0;
+  mi.aux_power_W = 5500.0;
+  mi.grade = 0.04;
+  EXPECT_NEAR(out.model_current_A, est.bus().step(mi, out.soc).battery_current_A, 0.05);
+  mi.grade = 0.0;
+  EXPECT_GT(out.model_current_A, est.bus().step(mi, out.soc).battery_current_A + 50.0);  // not level
+  // Without a route (distance to go 0) the road is level.
+  bus[Signal::kRouteDistanceToGo] = 0.0;
+  const auto level = drv.run(est, bus, 1.0);
+  EXPECT_NEAR(level.model_current_A, est.bus().step(mi, level.soc).battery_current_A, 0.05);
+}
+
 TEST(EstimatorRoute, ProfileRejectsBadPoints) {
   RouteProfile r;
   EXPECT_EQ(r.add({0.0, 5.0, 0.0}), Status::kOk);

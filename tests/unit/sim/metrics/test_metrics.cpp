@@ -298,6 +298,16 @@ TEST(MetricsRoute, EndSocErrorByHand) {
   expect_absent(route_end_soc_error({{0.5, std::numeric_limits<double>::infinity()}}, 0.3).max_abs_error_pp);
 }
 
+// The same samples scored from 50 km of distance on (a trip that ends with charge left): only
+// 50 and 90 km count; max 6 %.
+TEST(MetricsRange, FromAGivenDistance) {
+  const std::vector<RangeSample> s{{5, 20, 50}, {10, 86, 90}, {50, 44, 50}, {90, 12, 10}};
+  const RangeError r = range_error(s, 100.0, 50.0);
+  EXPECT_EQ(r.points, 2u);
+  EXPECT_NEAR(r.mean_error_pct.value, 2.0, kTol);  // (6 - 2) / 2
+  EXPECT_EQ(range_error(s, 100.0, 95.0).points, 0u);
+}
+
 TEST(MetricsRange, NoDataIsAbsent) {
   const std::vector<RangeSample> early{{1, 99, 99}, {5, 20, 50}};
   expect_absent(range_error(early, 100.0).max_abs_error_pct);  // nothing from 10 km on
