@@ -36,6 +36,20 @@ estimator::EstimatorConfig dbc_estimator_config(estimator::EstimatorConfig base)
   return c;
 }
 
+// The estimator counts the measured current exactly in its steps (CoulombCounter::
+// measured_counts): every current it counts must come in those steps, offset included.
+template <typename Meta>
+constexpr bool in_current_steps() {
+  using C = numerics::CoulombCounter<Scalar>;
+  const double steps = static_cast<double>(Meta::kOffset) / C::kCurrentLsb_A;
+  return static_cast<double>(Meta::kFactor) == static_cast<double>(static_cast<float>(C::kCurrentLsb_A)) &&
+         steps == static_cast<double>(static_cast<long long>(steps));
+}
+static_assert(in_current_steps<bus::BMS_BattCurrent::Meta::BattCurrent_A>() &&
+                  in_current_steps<bus::TractionInverter_Current::Meta::MotorInverterCurrent_A>() &&
+                  in_current_steps<bus::AuxInverter_Current::Meta::AuxInverterCurrent_A>(),
+              "the DBC's current signals in the Coulomb counter's 0.05 A steps");
+
 // One message, one handler: dispatch_to_Estimator calls on_<Message>, the function the
 // message's DBC comment names; a message without its handler here does not compile. Raw CAN
 // units end here. age_s: the frame's age at this tick (tick time - its timestamp, >= 0).

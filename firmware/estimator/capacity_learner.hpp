@@ -61,9 +61,10 @@ class CapacityLearner {
     anchor_ = anchor;
   }
 
-  // The counted current (discharge > 0), every tick once the SoC is known.
+  // The counted current (discharge > 0), every tick once the SoC is known: exact in its
+  // 0.05 A steps (numerics::CoulombCounter::measured_counts).
   void add_charge(T current_A, T dt) {
-    charge_.add(current_A, dt);
+    charge_.add_counts(numerics::CoulombCounter<T>::measured_counts(current_A, dt));
     drift_.add(sensor_offset_A_ + sensor_gain_ * numerics::abs(current_A), dt);
   }
 

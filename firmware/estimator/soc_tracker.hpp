@@ -134,7 +134,7 @@ class SocTracker {
       }
     }
     if (known_) {
-      static_cast<void>(soc_.add(m.current_A, dt));  // clamped at 0 and 1: nothing to report
+      static_cast<void>(soc_.add_measured(m.current_A, dt));  // exact; clamped at 0 and 1: nothing to report
       drift_As_.add(sensor_offset_A_ + sensor_gain_ * numerics::abs(m.current_A), dt);
     }
     static_cast<void>(model_.add(model_current_A, dt));  // clamped at 0 and 1 likewise

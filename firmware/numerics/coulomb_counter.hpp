@@ -17,6 +17,7 @@ template <typename T>
 class CoulombCounter {
  public:
   static constexpr double kUnit_As = 1e-6;  // one count = 1 uA*s
+  static constexpr double kCurrentLsb_A = 0.05;  // of a measured current (the DBC's; the app checks it)
 
   // capacity_As > 0; soc is the starting state of charge (0..1, clamped).
   constexpr CoulombCounter(double capacity_As, double soc)
@@ -31,17 +32,33 @@ class CoulombCounter {
     // Saturate to int32 before converting: a NaN or huge current must not be UB.
     T limited = clamp(counts, T(-kStepLimit), T(kStepLimit));
     if (!(counts == counts)) limited = T(0);  // NaN: count nothing
-    const std::int32_t step = round_to_int32(limited);
-    counts_ -= step;
-    if (counts_ < 0) {
-      counts_ = 0;
-      return true;
-    }
-    if (counts_ > capacity_counts_) {
-      counts_ = capacity_counts_;
-      return true;
-    }
-    return false;
+    return apply(round_to_int32(limited));
+  }
+
+  // The same for a measured current: counted exactly (measured_counts()).
+  constexpr bool add_measured(T current_A, T dt_s) { return apply(measured_counts(current_A, dt_s)); }
+
+  // The counts (1 uAs) of one tick of a measured current, exact: a measured current is a
+  // whole number of kCurrentLsb_A steps (the DBC's current signals, BMS_BattCurrent and both
+  // inverters' currents: 0.05 A a bit) and a tick a whole number of microseconds, so the
+  // charge is steps x dt_us / 20 uAs, rounded once (half away from zero). In float the plain
+  // current x dt x 1e6 was 1 uAs high in a quarter of the 10 ms ticks (the decoded float
+  // raw x 0.05f - 1600 is up to 1.7e-4 A off; soak_report, docs/figures.md): 0.9 As a day,
+  // always up. A current between steps (the bus model's, as a fallback) is rounded to the
+  // nearest step. Integer arithmetic after the two roundings (no 64-bit division: the ECU
+  // would call a helper); NaN counts nothing; saturated inside int32 like add().
+  static constexpr std::int32_t measured_counts(T current_A, T dt_s) {
+    if (!(current_A == current_A) || !(dt_s == dt_s)) return 0;
+    const std::int32_t steps = round_to_int32(clamp(current_A * T(kStepsPerA), T(-kMaxSteps), T(kMaxSteps)));
+    const std::int32_t dt_us = round_to_int32(clamp(dt_s * T(1e6f), T(-kStepLimit), T(kStepLimit)));
+    // steps x dt_us / 20 = steps x (dt_us / 20) + steps x (dt_us % 20) / 20
+    const std::int64_t whole = static_cast<std::int64_t>(steps) * (dt_us / kUsPerCount);
+    const std::int32_t part = steps * (dt_us % kUsPerCount);  // |part| < 20 x 2^17
+    const std::int32_t rounded = part >= 0 ? (part + kUsPerCount / 2) / kUsPerCount
+                                           : -((-part + kUsPerCount / 2) / kUsPerCount);
+    const std::int64_t c = whole + rounded;
+    constexpr std::int64_t kLimit = static_cast<std::int64_t>(kStepLimit);
+    return static_cast<std::int32_t>(c < -kLimit ? -kLimit : (c > kLimit ? kLimit : c));
   }
 
   // The same from T values (the estimator's capacity learner: no double on the ECU path).
@@ -68,10 +85,26 @@ class CoulombCounter {
 
  private:
   static constexpr T kCountsPerAs = T(1e6);
+  static constexpr float kStepsPerA = 20.0f;          // 1 / kCurrentLsb_A
+  static constexpr float kMaxSteps = 131072.0f;        // 6,554 A: beyond every current signal's range
+  static constexpr std::int32_t kUsPerCount = 20;      // 1 uAs = one step (0.05 A) for 20 us
   static constexpr float kStepLimit = 2.0e9f;  // inside int32 after rounding
 
   static constexpr std::int32_t round_to_int32(T v) {
     return static_cast<std::int32_t>(v < T(0) ? v - T(0.5) : v + T(0.5));
+  }
+
+  constexpr bool apply(std::int32_t step) {
+    counts_ -= step;
+    if (counts_ < 0) {
+      counts_ = 0;
+      return true;
+    }
+    if (counts_ > capacity_counts_) {
+      counts_ = capacity_counts_;
+      return true;
+    }
+    return false;
   }
 
   std::int64_t capacity_counts_;

@@ -13,20 +13,18 @@
 //
 // What it checks (--check: exit 1 unless all hold):
 //  - charge: the capacity learner's integer charge counter (CapacityLearner, uAs since its
-//    last OCV point; in the NV record across key-offs) equals, at every tick, the sum computed
-//    here from what the app received: the last BMS_BattCurrent raw value x the tick's dt, each
-//    tick rounded once to 1 uAs as the firmware rounds it (the DBC's float decoding, the float
-//    dt, one rounding: float_uAs below), summed since the window's OCV point. So no tick is
-//    lost, doubled or drifts in the sum, and the NV round trip is exact: after each power-up
-//    the restored counter equals the sum at the previous shut-down. Against the exact integer
-//    raw x dt ((raw - 32000) x dt_us / 20 uAs: 0.05 A a bit, offset -1600 A) each tick is
-//    within 1 uAs and the whole within 1 ppm: the float decoding (raw x 0.05f - 1600 cancels)
-//    makes a quarter of the ticks 1 uAs high, never low (docs/figures.md, The soak). A window
-//    starts at an OCV point (the counter is then 0); the sum is taken from the first one on
-//    (the first morning's SoC comes from the first voltage). Ticks on which the app counted
-//    no battery current (its sender silent: 50 ms after each power-up, and after key-off,
-//    when only Body_Status is sent) count the estimator's fallback current; they are reported
-//    apart, and one with the sender not silent fails.
+//    last OCV point; in the NV record across key-offs) equals, at every tick, the exact
+//    integer sum of what the app received: the last BMS_BattCurrent raw value x the tick's
+//    dt, (raw - 32000) x dt_us / 20 uAs (0.05 A a bit, offset -1600 A), summed since the
+//    window's OCV point. So no tick is lost, doubled or rounded off in the sum (before
+//    CoulombCounter::measured_counts the float count was 1 uAs high in a quarter of the ticks:
+//    +0.9 As a day), and the NV round trip is exact: after each power-up the restored counter
+//    equals the sum at the previous shut-down. A window starts at an OCV point (the counter
+//    is then 0); the sum is taken from the first one on (the first morning's SoC comes from
+//    the first voltage). Ticks on which the app counted no battery current (its sender
+//    silent: 50 ms after each power-up, and after key-off, when only Body_Status is sent)
+//    count the estimator's fallback current; they are reported apart, and one with the
+//    sender not silent fails.
 //  - memory: no heap allocation inside any EcuApp::tick (tests/support/allocation_counter);
 //    the process's peak RSS (getrusage) and the heap malloc holds (mallinfo2) at the end of
 //    the last day equal their values at the end of the first day (with N >= 2) or, with
@@ -78,7 +76,6 @@ namespace {
 constexpr double kSocBound_pp = 1.0;     // matrix_report: day-2 SoC error p90 <= 1 pp
 constexpr double kSohBound = 0.02;       // matrix_report: |SoH - true| p90 <= 0.02
 constexpr double kSohPriorBound = 0.10;  // day 1, nothing learnt yet: capacity.prior_sigma
-constexpr double kExactPpm = 1.0;        // the float count's bias against the exact raw x dt (below)
 constexpr std::int32_t kRawOffset = 32000;  // BattCurrent_A: -1600 A / 0.05 A
 
 struct Args {
@@ -120,20 +117,10 @@ long status_kB(const char* field) {
 }
 
 // The exact charge of one tick in uAs: (raw - 32000) x 0.05 A x dt_us, rounded half away
-// from zero (the firmware's Integral::to_counts); exact for dt_us a multiple of 20.
+// from zero (as numerics::CoulombCounter::measured_counts rounds; written out here, not called).
 std::int64_t exact_uAs(std::int32_t raw, std::int64_t dt_us) {
   const std::int64_t n = static_cast<std::int64_t>(raw - kRawOffset) * dt_us;  // x 1/20 uAs
   return n >= 0 ? (n + 10) / 20 : -((-n + 10) / 20);
-}
-
-// The firmware's own count of one tick: the decoded float current (the generated decoder:
-// raw x 0.05f - 1600) x the tick's float dt (app::seconds_from_us) x 1e6, rounded once
-// (estimator::Integral). Written out here, not called, so that a change on either side shows.
-std::int64_t float_uAs(std::int32_t raw, std::int64_t dt_us) {
-  const float current_A = static_cast<float>(raw) * 0.05f + -1600.0f;
-  const float dt_s = static_cast<float>(static_cast<std::int32_t>(dt_us)) / 1e6f;
-  const float v = current_A * dt_s * 1e6f;
-  return static_cast<std::int32_t>(v < 0.0f ? v - 0.5f : v + 0.5f);
 }
 
 // Each input signal's message (the one source of its frames) and cycle time.
@@ -177,10 +164,7 @@ void memory_figures(DayFigures& d) {
 struct Soak {
   // Charge counter.
   bool counting = false;          // from the first OCV point on
-  std::int64_t expected = 0;      // the independent sum since the window's OCV point (firmware rounding)
-  std::int64_t exact = 0;         // the same from the exact raw x dt
-  std::int64_t exact_diff = 0, max_exact_tick_diff = 0;  // counter - exact, summed over the windows
-  std::uint64_t exact_differing_ticks = 0;
+  std::int64_t expected = 0;      // the exact sum since the window's OCV point
   std::int64_t at_shut_down = 0;
   std::int32_t batt_raw = -1;     // the last BMS_BattCurrent raw since power-up (-1: none)
   std::int64_t prev_tick_us = -1;
@@ -310,7 +294,6 @@ int main(int argc, char** argv) {
     const auto& cap = app.estimator().capacity();
     if (k.counting && cap.charge_since_anchor_counts() != k.at_shut_down) ++k.restore_mismatches;
     k.expected = cap.charge_since_anchor_counts();
-    k.exact = k.expected;
     k.anchor_soc = cap.anchor().soc;
     k.anchor_sigma = cap.anchor().sigma;
     k.anchor_events = anchor_events(app.estimator());
@@ -354,24 +337,15 @@ int main(int argc, char** argv) {
       }
       k.counting = true;
       k.expected = counts;
-      k.exact = counts;
     } else if (k.counting) {
       if (sensed) {
-        const std::int64_t inc = float_uAs(k.batt_raw, dt_us);
-        const std::int64_t inc_exact = exact_uAs(k.batt_raw, dt_us);
+        const std::int64_t inc = exact_uAs(k.batt_raw, dt_us);
         k.expected += inc;
-        k.exact += inc_exact;
-        if (inc != inc_exact) {
-          ++k.exact_differing_ticks;
-          k.exact_diff += inc - inc_exact;
-          k.max_exact_tick_diff = std::max(k.max_exact_tick_diff, inc > inc_exact ? inc - inc_exact : inc_exact - inc);
-        }
-        k.sum_abs_As += std::fabs(static_cast<long double>(inc_exact)) * 1e-6L;
+        k.sum_abs_As += std::fabs(static_cast<long double>(inc)) * 1e-6L;
         ++k.checked_ticks;
       } else {
         const std::int64_t inc = counts - k.expected;  // the fallback's, taken as counted
         k.expected = counts;
-        k.exact += inc;
         k.unsensed_uAs += inc;
         ++k.unsensed_ticks;
         if (k.batt_raw >= 0 && !battery_silent(t_us)) ++k.unsensed_not_silent;
@@ -484,9 +458,6 @@ int main(int argc, char** argv) {
               "at the end of day %d; heap %ld / %ld B; VmHWM %ld / %ld kB\n",
               k.alloc_count, k.alloc_ticks, k.ticks, rss_first, a.days >= 2 ? "end of day 1" : "first hour",
               last.maxrss_kB, a.days, heap_first, last.heap, hwm_first, last.hwm_kB);
-  std::printf("charge counter against the exact raw x dt: %" PRIu64 " ticks differ (max %" PRId64
-              " uAs a tick), net %+" PRId64 " uAs over the windows\n",
-              k.exact_differing_ticks, k.max_exact_tick_diff, k.exact_diff);
   std::printf("faults: %" PRIu64 " ticks with a fault the input does not justify (bits 0x%08x, first at %" PRId64
               " us); %" PRIu64 " ticks with justified faults (a silent sender: bits 0x%08x); counters not justified: %"
               PRIu64 "%s\n",
@@ -503,11 +474,8 @@ int main(int argc, char** argv) {
   };
   bound(k.windows > 0 && k.checked_ticks > 0, "the charge counter was checked");
   bound(k.mismatches == 0 && k.restore_mismatches == 0,
-        "the charge counter equals the sum of the received raw current x dt (each tick rounded as the firmware does)");
+        "the charge counter equals the exact integer sum of the received raw current x dt");
   bound(k.unsensed_not_silent == 0, "the battery current counted whenever its sender was not silent");
-  bound(k.max_exact_tick_diff <= 1 && std::fabs(static_cast<double>(k.exact_diff)) * 1e-6 <=
-                                          kExactPpm * 1e-6 * static_cast<double>(k.sum_abs_As),
-        "within 1 uAs a tick and 1 ppm in all of the exact integer raw current x dt");
   bound(k.alloc_count == 0, "no heap allocation in a tick");
   bound(rss_first > 0 && last.maxrss_kB == rss_first && last.heap == heap_first,
         "peak RSS and the heap at the last day's end equal the first's");

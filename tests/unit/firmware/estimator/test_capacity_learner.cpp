@@ -11,9 +11,13 @@ namespace {
 
 constexpr double kNominalAs = 841.13 * 3600.0;
 
+// About charge_As in 1000 s; returns what is counted: a measured current is counted in
+// whole 0.05 A steps (CoulombCounter::measured_counts).
 template <typename T>
-void count(CapacityLearner<T>& l, double charge_As) {
-  for (int k = 0; k < 1000; ++k) l.add_charge(static_cast<T>(charge_As / 1000.0), T(1));
+double count(CapacityLearner<T>& l, double charge_As) {
+  const double current_A = std::round(charge_As / 1000.0 / 0.05) * 0.05;
+  for (int k = 0; k < 1000; ++k) l.add_charge(static_cast<T>(current_A), T(1));
+  return current_A * 1000.0;
 }
 
 // Anchors at 0.9 and 0.5 (sigma 0.005 each) with 0.4 x 0.9 x nominal counted: measured 0.90.
@@ -23,15 +27,15 @@ TEST(CapacityLearner, WeighsTheMeasurementByItsVariance) {
   const SocConfig s;
   CapacityLearner<double> l(kNominalAs, c, s);
   EXPECT_FALSE(l.at_anchor({0.9, 0.005}));  // the first anchor: nothing to compare with
-  const double charge = 0.4 * 0.9 * kNominalAs;
-  count(l, charge);
+  const double charge = count(l, 0.4 * 0.9 * kNominalAs);
+  const double measured = charge / kNominalAs / 0.4;  // 0.9 within a 0.05 A step
   const double drift = (s.current_sensor_offset_A * 1000.0 + s.current_sensor_gain * charge) / kNominalAs;
   const double dq = charge / kNominalAs;
   const double r = 2 * 0.005 * 0.005 / (0.4 * 0.4) + (drift / dq) * (drift / dq);
   const double p = c.prior_sigma * c.prior_sigma;
   const double k = p / (p + r);
   EXPECT_TRUE(l.at_anchor({0.5, 0.005}));
-  EXPECT_NEAR(l.soh(), 1.0 + k * (0.9 - 1.0), 1e-9);
+  EXPECT_NEAR(l.soh(), 1.0 + k * (measured - 1.0), 1e-9);
   EXPECT_NEAR(l.variance(), (1 - k) * p + c.ageing_sigma * c.ageing_sigma, 1e-9 * p);
   EXPECT_GT(k, 0.9);  // a clean 40 % window outweighs an unknown pack
   EXPECT_EQ(l.charge_since_anchor_counts(), 0);
