@@ -45,13 +45,15 @@ void run(const ImportArgs& a) {
   o.reserve_soc = a.reserve_soc >= 0 ? a.reserve_soc : o.vehicle.reserve_soc;
   import::Trip trip;
   if (const Status s = import::read_trip(a.trip, trip, error); s != Status::kOk) fail(error, exit_code_for(s));
+  for (const std::string& d : trip.dropped) std::fprintf(stderr, "busrange import: %s\n", d.c_str());
   import::ImportResult r;
   if (const Status s = import::import_trip(trip, o, a.log, a.truth, a.route, r, error); s != Status::kOk) {
     fail(error, exit_code_for(s));
   }
   if (a.json) {
     JsonWriter j;
-    j.begin().str("trip", a.trip).str("log", a.log).num("rows", r.rows).num("frames", r.frames);
+    j.begin().str("trip", a.trip).str("log", a.log).num("rows", r.rows).num("dropped_rows", trip.dropped.size());
+    j.num("frames", r.frames);
     j.num("saturated", r.saturated).num("held_aux_readings", r.held_readings).num("duration_s", r.duration_s).num("distance_km", r.distance_km);
     j.num("soc_start", r.soc_start).num("soc_end", r.soc_end).num("battery_kWh", r.battery_kWh);
     j.num("max_abs_grade", r.max_abs_grade).end();

@@ -22,3 +22,15 @@ add_test(NAME i3_vehicle_plausible
          COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/check_i3_vehicle.py
                  $<TARGET_FILE:busrange> ${PROJECT_SOURCE_DIR})
 set_tests_properties(i3_vehicle_plausible PROPERTIES LABELS real_data TIMEOUT 120)
+
+# The firmware on the trips, cross-validated in 3 folds (summer and winter in each): import,
+# per-fold calibration (capacity, resistance, aux) and network, evaluate PBM against PIML with
+# and without grade, and the electric-machine check (tools/real-data/i3_crossval.py, about a
+# minute). It asserts every recorded median |metric| over the 15 trips within 20 % (+ 0.05) of
+# the value achieved (i3_crossval_expected.json), so that a regression fails.
+add_test(NAME i3_crossval
+         COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/real-data/i3_crossval.py ${BUSRANGE_I3_TRIPS}
+                 ${CMAKE_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/i3_crossval
+                 --json ${CMAKE_CURRENT_BINARY_DIR}/i3_crossval.json
+                 --check ${CMAKE_CURRENT_SOURCE_DIR}/i3_crossval_expected.json)
+set_tests_properties(i3_crossval PROPERTIES LABELS "real_data;accuracy" SKIP_RETURN_CODE 77 TIMEOUT 600)

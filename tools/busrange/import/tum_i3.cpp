@@ -165,9 +165,15 @@ Status read_trip(const std::string& path, Trip& out, std::string& error) {
       return fail(line_no, std::to_string(fields.size()) + " fields, the header has " + std::to_string(fields_expected));
     }
     TripRow r{};
-    for (std::size_t c = 0; c < kColumnCount; ++c) {
+    bool empty_field = false;
+    for (std::size_t c = 0; c < kColumnCount && !empty_field; ++c) {
       double v = 0;
       const std::string_view f = fields[index[c]];
+      if (f.empty()) {  // a row the logger did not finish (TripB05's last): reported and dropped
+        t.dropped.push_back(path + ":" + std::to_string(line_no) + ": " + kColumns[c].name + " is empty: row dropped");
+        empty_field = true;
+        break;
+      }
       if (!parse_number(f, v)) return fail(line_no, std::string(kColumns[c].name) + " is not a number: '" + std::string(f) + "'");
       if (v < kColumns[c].lo || v > kColumns[c].hi) {
         return fail(line_no, std::string(kColumns[c].name) + " " + std::string(f) + " is outside [" +
@@ -175,6 +181,7 @@ Status read_trip(const std::string& path, Trip& out, std::string& error) {
       }
       r.*(kColumns[c].field) = v;
     }
+    if (empty_field) continue;
     if (!t.rows.empty()) {
       const double dt = r.time_s - t.rows.back().time_s;
       if (!(dt > 0)) return fail(line_no, "Time does not increase");

@@ -43,11 +43,13 @@ struct TripRow {
 struct Trip {
   std::string path;
   std::vector<TripRow> rows;
+  std::vector<std::string> dropped;  // "path:line: what": rows with an empty field, not used
 };
 
-// Reads a trip. Returns: kOk; kNotFound, kIoError (cannot read it); kParseError (`error`:
-// "path:line: what": a missing column, a field that is no finite number, time not increasing
-// by about 0.1 s, a value outside its physical range, fewer than 2 rows).
+// Reads a trip. A row with an empty field (the logger's unfinished last row) is dropped and
+// listed in `dropped`. Returns: kOk; kNotFound, kIoError (cannot read it); kParseError
+// (`error`: "path:line: what": a missing column, a field that is no finite number, time not
+// increasing, a gap over 5 s, a value outside its physical range, fewer than 2 rows).
 Status read_trip(const std::string& path, Trip& out, std::string& error);
 
 // A row in the bus's conventions (what the log carries).
