@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdint>
 #include <cstring>
 
 namespace busrange::hal {
@@ -70,6 +71,12 @@ Status SocketCanBus::open(const std::string& interface) {
   if (::setsockopt(fd_, SOL_SOCKET, SO_TIMESTAMP, &on, sizeof on) < 0) {
     return fail(Status::kIoError, "setsockopt(SO_TIMESTAMP)");
   }
+  // The kernel's count of frames dropped because this socket's receive queue was full,
+  // delivered with each frame received after it (SO_RXQ_OVFL, Linux 2.6.33 on).
+  kernel_drops_ = 0;
+  if (::setsockopt(fd_, SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof on) < 0) {
+    return fail(Status::kIoError, "setsockopt(SO_RXQ_OVFL)");
+  }
 
   sockaddr_can addr{};
   addr.can_family = AF_CAN;
@@ -126,7 +133,7 @@ Status SocketCanBus::do_receive(CanFrame& frame, std::uint32_t timeout_us) {
   for (;;) {
     canfd_frame raw{};
     iovec iov{&raw, sizeof raw};
-    alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timeval))];
+    alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timeval)) + CMSG_SPACE(sizeof(std::uint32_t))];
     msghdr msg{};
     msg.msg_iov = &iov;
     msg.msg_iovlen = 1;
@@ -156,6 +163,10 @@ Status SocketCanBus::do_receive(CanFrame& frame, std::uint32_t timeout_us) {
           timeval tv;
           std::memcpy(&tv, CMSG_DATA(c), sizeof tv);
           f.timestamp_us = static_cast<std::int64_t>(tv.tv_sec) * 1'000'000 + tv.tv_usec;
+        } else if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL) {
+          std::uint32_t drops = 0;  // since the socket was opened (wraps at 2^32)
+          std::memcpy(&drops, CMSG_DATA(c), sizeof drops);
+          kernel_drops_ = drops;
         }
       }
       frame = f;

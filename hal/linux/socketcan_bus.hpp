@@ -3,9 +3,13 @@
 // socket (Zephyr's can_native_linux_adapt.c habit). Receives CAN FD frames when the
 // interface carries them (CAN_RAW_FD_FRAMES) and every error frame (CAN_RAW_ERR_FILTER),
 // which Receive returns as kBusError. Frame timestamps are the kernel's receive times
-// (SO_TIMESTAMP, microseconds since the Unix epoch, like candump). Host-only.
+// (SO_TIMESTAMP, microseconds since the Unix epoch, like candump). Frames the kernel dropped
+// because the socket's receive queue was full are counted (SO_RXQ_OVFL): kernel_drops(), as of
+// the last frame received (the kernel reports the count with the next frame it delivers).
+// Host-only.
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 #include "hal/can_bus.hpp"
@@ -32,6 +36,9 @@ class SocketCanBus final : public CanBus {
 
   bool is_open() const { return fd_ >= 0; }
   bool fd_enabled() const { return fd_frames_; }  // the interface's MTU is CAN FD's
+  // Frames the kernel dropped for this socket (its receive queue full) since open(), as
+  // reported with the last frame received: drops after it show with the next frame.
+  std::uint32_t kernel_drops() const { return kernel_drops_; }
   const std::string& error() const { return error_; }
 
  private:
@@ -43,6 +50,7 @@ class SocketCanBus final : public CanBus {
 
   int fd_ = -1;
   bool fd_frames_ = false;
+  std::uint32_t kernel_drops_ = 0;
   std::string interface_;
   std::string error_;
 };

@@ -17,8 +17,10 @@
 // valid frame (empty, blank or all malformed) is 3, with no NV record written.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
+#include <cmath>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -30,6 +32,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "config/ecu_config.hpp"
 #include "firmware/app/ecu_app.hpp"
@@ -89,6 +92,23 @@ struct Summary {
   double wall_s = 0;
   double virtual_s = 0;
   double max_tick_us = 0;
+  // --can: the socket's kernel drops (SO_RXQ_OVFL) and the period from one tick's start to
+  // the next (1 us bins up to 1 s; the last bin holds the longer ones).
+  std::uint32_t kernel_drops = 0;
+  std::vector<std::uint32_t> period_us;
+  std::uint64_t periods = 0;
+  double max_period_us = 0;
+  // The smallest period with at least p of the periods at or below it (nearest rank).
+  double period_percentile(double p) const {
+    if (periods == 0) return 0;
+    const auto rank = static_cast<std::uint64_t>(std::ceil(p * static_cast<double>(periods)));
+    std::uint64_t seen = 0;
+    for (std::size_t i = 0; i < period_us.size(); ++i) {
+      seen += period_us[i];
+      if (seen >= std::max<std::uint64_t>(rank, 1)) return static_cast<double>(i);
+    }
+    return static_cast<double>(period_us.size() - 1);
+  }
 };
 
 void print_json(const busrange::app::EcuApp& app, const Summary& s) {
@@ -114,7 +134,8 @@ void print_json(const busrange::app::EcuApp& app, const Summary& s) {
       " \"faults\": %u, \"stale_count\": %llu, \"range_count\": %llu, \"jump_count\": %llu,"
       " \"time_backwards_count\": %u, \"time_gap_count\": %u, \"overrun_count\": %u, \"fallback_count\": %u,\n"
       " \"param_hash\": \"0x%08x\", \"config_source\": %u,\n"
-      " \"regen\": \"%s\", \"regen_envelope_clamps\": %u, \"regen_non_finite\": %u, \"regen_saturations\": %u}\n",
+      " \"regen\": \"%s\", \"regen_envelope_clamps\": %u, \"regen_non_finite\": %u, \"regen_saturations\": %u,\n"
+      " \"kernel_drops\": %u, \"tick_period_p50_us\": %.0f, \"tick_period_p99_us\": %.0f, \"tick_period_max_us\": %.0f}\n",
       s.mode.c_str(), static_cast<unsigned long long>(c.ticks), s.virtual_s, s.wall_s, s.max_tick_us,
       static_cast<unsigned long long>(c.frames_received), static_cast<unsigned long long>(c.frames_unknown),
       static_cast<unsigned long long>(c.frames_dropped), static_cast<unsigned long long>(c.frames_remote),
@@ -129,7 +150,8 @@ void print_json(const busrange::app::EcuApp& app, const Summary& s) {
       static_cast<unsigned long long>(range), static_cast<unsigned long long>(jump), f.time_backwards, f.time_gaps, f.overrun,
       f.current_fallback, static_cast<unsigned>(app.param_hash()), static_cast<unsigned>(app.config_source()),
       regen.mode() == busrange::model::RegenMode::kNetwork ? "network" : "table", regen.counters().envelope_clamps,
-      regen.counters().non_finite, regen.counters().saturations);
+      regen.counters().non_finite, regen.counters().saturations, s.kernel_drops, s.period_percentile(0.5),
+      s.period_percentile(0.99), s.max_period_us);
 }
 
 std::int64_t wall_us() {
@@ -335,11 +357,22 @@ static int run(int argc, char** argv) {  // main, with the exit code before stdo
   auto next = std::chrono::steady_clock::now();
   std::int64_t last_save_us = wall_us();
   const std::int64_t t0 = last_save_us;
+  summary.period_us.assign(1'000'001, 0);
+  std::optional<std::chrono::steady_clock::time_point> last_begin;
   while (!g_stop) {
     const auto begin = std::chrono::steady_clock::now();
+    if (last_begin) {
+      const double p_us = std::chrono::duration<double, std::micro>(begin - *last_begin).count();
+      const auto bin = static_cast<std::size_t>(std::min(std::max(p_us, 0.0), 1e6) + 0.5);
+      ++summary.period_us[std::min(bin, summary.period_us.size() - 1)];
+      ++summary.periods;
+      summary.max_period_us = std::max(summary.max_period_us, p_us);
+    }
+    last_begin = begin;
     const std::int64_t now = wall_us();  // wall time: the NV stamp must survive a power cycle
     // A live bus has no end of stream; receive errors are counted in app.counters().
     static_cast<void>(app.tick(now));
+    summary.kernel_drops = can.kernel_drops();
     const double took_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - begin).count();
     if (took_us > static_cast<double>(busrange::app::kTickPeriod_us)) app.note_overrun();
     if (took_us > summary.max_tick_us) summary.max_tick_us = took_us;

@@ -47,3 +47,15 @@ if(BUSRANGE_QEMU_X86_64 AND BUSRANGE_ORACLE_PYTHON)
   set_tests_properties(ecu_replay_vcan PROPERTIES LABELS hil SKIP_RETURN_CODE 77 TIMEOUT 200
     FIXTURES_REQUIRED hil_vm_kernel ENVIRONMENT BUSRANGE_VM_KERNEL_DIR=${BUSRANGE_VM_KERNEL_DIR})
 endif()
+
+# The firmware fed as fast as possible (canplayer -t, issue 16): every frame on the bus is
+# processed or counted as dropped (by the app over its frame budget, or by the kernel:
+# SO_RXQ_OVFL); the tick period's p50/p99/max are printed.
+if(BUSRANGE_QEMU_X86_64)
+  add_test(NAME ecu_flood_vcan
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/ecu_flood_vcan.sh --ecu $<TARGET_FILE:busrange-ecu>
+      --workdir ${CMAKE_CURRENT_BINARY_DIR}/ecu-flood-vcan --seconds 60 --timeout 150
+      --share ${PROJECT_BINARY_DIR})
+  set_tests_properties(ecu_flood_vcan PROPERTIES LABELS hil SKIP_RETURN_CODE 77 TIMEOUT 200
+    FIXTURES_REQUIRED hil_vm_kernel ENVIRONMENT BUSRANGE_VM_KERNEL_DIR=${BUSRANGE_VM_KERNEL_DIR})
+endif()

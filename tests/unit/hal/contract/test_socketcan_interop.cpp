@@ -123,5 +123,39 @@ TEST_F(SocketCanInterop, CandumpCapturesOurFramesExactly) {
   EXPECT_EQ(reader.counters().malformed, 0u);
 }
 
+// Frames the kernel drops because our receive queue is full are counted (SO_RXQ_OVFL,
+// issue 16): a burst far beyond the queue from a second socket while we read nothing, then
+// everything read; the count comes with the next frame, so a marker is sent after the
+// drain. Every frame sent is either received or counted as dropped.
+TEST_F(SocketCanInterop, KernelDropsAreCounted) {
+  SocketCanBus sender;
+  ASSERT_EQ(sender.open(contract::CanInterface()), Status::kOk) << sender.error();
+  EXPECT_EQ(bus_.kernel_drops(), 0u);
+  CanFrame f;
+  f.id = 0x123;
+  f.length = 8;
+  std::uint64_t sent = 0;
+  for (int i = 0; i < 20000; ++i) {
+    f.data[0] = static_cast<std::uint8_t>(i);
+    Status st = sender.send(f);
+    for (int retry = 0; st == Status::kFull && retry < 1000; ++retry) {
+      std::this_thread::sleep_for(std::chrono::microseconds(100));
+      st = sender.send(f);
+    }
+    ASSERT_EQ(st, Status::kOk) << "frame " << i;
+    ++sent;
+  }
+  std::uint64_t received = 0;
+  CanFrame got;
+  while (bus_.receive(got, 200'000) == Status::kOk) ++received;
+  CanFrame marker;
+  marker.id = 0x7FD;
+  ASSERT_EQ(sender.send(marker), Status::kOk);
+  ASSERT_EQ(bus_.receive(got, 2'000'000), Status::kOk);
+  EXPECT_EQ(got.id, 0x7FDu);
+  EXPECT_GT(bus_.kernel_drops(), 0u) << "the burst did not overflow the receive queue";
+  EXPECT_EQ(received + bus_.kernel_drops(), sent) << received << " received, " << bus_.kernel_drops() << " dropped";
+}
+
 }  // namespace
 }  // namespace busrange::hal

@@ -1,0 +1,104 @@
+#!/usr/bin/env bash
+# The firmware on vcan0 fed as fast as possible (ctest ecu_flood_vcan, label hil; issue 16):
+# every frame put on the bus is processed or counted as dropped, by the app (over a tick's
+# frame budget, app::kMaxFramesPerTick) or by the kernel (the socket's receive queue full,
+# SO_RXQ_OVFL), whatever the load.
+#
+#   ecu_flood_vcan.sh --ecu BUSRANGE_ECU --workdir DIR [--seconds S] [--timeout S] [--share DIR]...
+#
+# On the host: the first S seconds (default 60) of data/logs/dyno_seed1.log.gz into
+# DIR/excerpt.log; one VM (vm/run-in-vm.sh) runs this script with --inside: busrange-ecu
+# --can vcan0 --json, then `canplayer -t` (no timing: as fast as it can write) plays the
+# excerpt, then, after a second for the app to drain, one marker frame (cansend 7FD#00: an
+# id the ECU does not receive) so that the kernel's drop count after the last frame comes
+# too (it comes with the next frame delivered), then SIGTERM. Back on the host, from the
+# --json: frames_received + kernel_drops = the excerpt's frames + the marker; frames the app
+# dropped are flagged (an overrun counted for them); nothing non-finite. The figures (drops,
+# tick period p50/p99/max) are printed for docs/figures.md. Exit 0 pass, 1 fail, 77 no VM.
+set -euo pipefail
+
+here=$(cd "$(dirname "$0")" && pwd)
+src=$(cd "$here/../../.." && pwd)
+
+if [ "${1:-}" = "--inside" ]; then
+  set +e
+  ecu=$2 work=$3
+  cd /tmp
+  "$ecu" --can vcan0 --json > /tmp/ecu.json 2> /tmp/ecu.err &
+  pid=$!
+  sleep 1
+  t0=$(date +%s.%N)
+  canplayer -t -I "$work/excerpt.log" vcan0=can0 2> /tmp/canplayer.err
+  play_rc=$?
+  t1=$(date +%s.%N)
+  sleep 1
+  cansend vcan0 7FD#00
+  send_rc=$?
+  sleep 0.3
+  kill -TERM "$pid"
+  wait "$pid"
+  ecu_rc=$?
+  echo "play_rc=$play_rc send_rc=$send_rc ecu_rc=$ecu_rc play_s=$(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.2f", b - a }')" > "$work/inside.txt"
+  cp /tmp/ecu.json /tmp/ecu.err /tmp/canplayer.err "$work/"
+  [ "$play_rc" = 0 ] && [ "$send_rc" = 0 ] && [ "$ecu_rc" = 0 ]
+  exit $?
+fi
+
+ecu="" workdir="" seconds=60 timeout_s=150 shares=()
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --ecu) ecu="$2"; shift 2 ;;
+    --workdir) workdir="$2"; shift 2 ;;
+    --seconds) seconds="$2"; shift 2 ;;
+    --timeout) timeout_s="$2"; shift 2 ;;
+    --share) shares+=(--share "$2"); shift 2 ;;
+    *) echo "ecu_flood_vcan: unknown argument $1" >&2; exit 2 ;;
+  esac
+done
+[ -x "$ecu" ] && [ -n "$workdir" ] || { echo "usage: ecu_flood_vcan.sh --ecu BUSRANGE_ECU --workdir DIR [--seconds S]" >&2; exit 2; }
+ecu=$(cd "$(dirname "$ecu")" && pwd)/$(basename "$ecu")
+mkdir -p "$workdir/vm"
+workdir=$(cd "$workdir/vm" && pwd)
+rm -f "$workdir"/{excerpt.log,ecu.json,ecu.err,canplayer.err,inside.txt}
+
+start=$(date +%s.%N)
+{ zcat "$src/data/logs/dyno_seed1.log.gz" || true; } |
+  awk -v end="$seconds" '{ t = substr($1, 2, length($1) - 2) - 1700000000; if (t > end) exit; print }' \
+  > "$workdir/excerpt.log"
+n_excerpt=$(wc -l < "$workdir/excerpt.log")
+
+set +e
+"$src/tests/system/hil/vm/run-in-vm.sh" --workdir "$workdir" --timeout "$timeout_s" \
+  --share "$src" "${shares[@]}" -- /bin/bash "$here/ecu_flood_vcan.sh" --inside "$ecu" "$workdir"
+rc=$?
+set -e
+[ "$rc" = 77 ] && exit 77
+cat "$workdir/inside.txt" 2>/dev/null || true
+[ -s "$workdir/canplayer.err" ] && { echo "canplayer stderr:"; cat "$workdir/canplayer.err"; }
+[ -s "$workdir/ecu.err" ] && { echo "busrange-ecu stderr:"; cat "$workdir/ecu.err"; }
+[ -f "$workdir/ecu.json" ] && cat "$workdir/ecu.json"
+if [ "$rc" != 0 ]; then
+  echo "FAIL: the run in the VM exited $rc (canplayer, cansend or busrange-ecu, see above)"
+  exit 1
+fi
+
+field() { sed -n "s/.*\"$1\": \([-0-9.a-z]*\).*/\1/p" "$workdir/ecu.json" | head -1; }
+received=$(field frames_received) kernel=$(field kernel_drops) app_dropped=$(field frames_dropped)
+overruns=$(field overrun_count) soc=$(field soc)
+expected=$((n_excerpt + 1))
+fail=0
+echo "frames: $n_excerpt in the excerpt + 1 marker; received ${received:-?} (of them dropped by the app over its" \
+     "budget ${app_dropped:-?}), dropped by the kernel ${kernel:-?}"
+if [ -z "$received" ] || [ -z "$kernel" ] || [ $((received + kernel)) != "$expected" ]; then
+  echo "FAIL: received + kernel drops = $((${received:-0} + ${kernel:-0})), not the $expected frames put on the bus"; fail=1
+fi
+if [ "${app_dropped:-0}" != 0 ] && [ "${overruns:-0}" = 0 ]; then
+  echo "FAIL: the app dropped $app_dropped frames and flagged no overrun"; fail=1
+fi
+if ! awk -v s="${soc:-nan}" 'BEGIN { exit !(s + 0 == s && s >= 0 && s <= 1) }'; then
+  echo "FAIL: SoC ${soc:-?} not a finite value in 0..1"; fail=1
+fi
+echo "tick period: p50 $(field tick_period_p50_us) us, p99 $(field tick_period_p99_us) us, max $(field tick_period_max_us) us; overruns ${overruns:-?}"
+end=$(date +%s.%N)
+echo "ecu_flood_vcan: $(awk -v a="$start" -v b="$end" 'BEGIN { printf "%.1f", b - a }') s wall, $([ $fail = 0 ] && echo pass || echo FAIL)"
+exit $fail
