@@ -28,3 +28,6 @@ add_test(NAME evaluate_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/evaluate_cli
 add_test(NAME vbus_service_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/vbus_service_cli_test.sh
          $<TARGET_FILE:busrange> $<TARGET_FILE:busrange-ecu> ${PROJECT_SOURCE_DIR}/data
          ${CMAKE_CURRENT_BINARY_DIR}/vbus_service_cli)
+
+add_test(NAME import_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/import_cli_test.sh $<TARGET_FILE:busrange>
+         ${CMAKE_CURRENT_BINARY_DIR}/import_cli)
