@@ -10,8 +10,10 @@ and winter (B) trips out. Per fold, from the training trips only:
   - calibration, as the thesis calibrates from data: capacity (-integral I dt over the fall of
     the car's SoC, median over trips with >= 5 pp), pack resistance (slope of V on I within 1 pp
     SoC buckets, median) and the aux baseline (median V I - V I_aux at standstill, |I| < 20 A),
-    with the heater's and the A/C's measured power as aux inputs; written into a copy of the i3
-    vehicle file;
+    with the heater's and the A/C's measured power as aux inputs, and the OCV table's offset at
+    rest (median of a trip's first cell voltage, |I| < 20 A, less the table at its SoC: the
+    table is fitted from V at I -> 0 under load, which sits below the rest voltage); written
+    into a copy of the i3 vehicle file;
   - the regen network (4-16-16-1, seed 1) trained on every regen tick of the training trips
     (busrange extract, busrange-train);
 then `busrange evaluate` scores the held-out trips, PBM against PIML, with the grade and level.
@@ -30,6 +32,7 @@ import re
 import statistics as st
 import subprocess
 import sys
+import tomllib
 
 MARGIN = 0.20
 
@@ -58,9 +61,25 @@ def line_slope(xs, ys):
     return sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sxx
 
 
-def calibrate(truths):
-    caps, rs, aux = [], [], []
+def table_at(xs, ys, x):
+    for i in range(len(xs) - 1):
+        if xs[i] <= x <= xs[i + 1]:
+            return ys[i] + (x - xs[i]) / (xs[i + 1] - xs[i]) * (ys[i + 1] - ys[i])
+    return None
+
+
+def calibrate(truths, vehicle):
+    """Capacity, resistance, aux baseline and the OCV's offset at rest, from training trips."""
+    battery = tomllib.load(open(vehicle, "rb"))["battery"]
+    soc_nodes, ocv_nodes = battery["cell_ocv_vs_soc"]["soc"], battery["cell_ocv_vs_soc"]["ocv_V"]
+    cells = battery["cells_series"]
+    caps, rs, aux, rest = [], [], [], []
     for rows in truths:
+        first = rows[0]  # a trip starts after the car stood: the pack near rest
+        if abs(first["battery_current_A"]) < 20:
+            v = table_at(soc_nodes, ocv_nodes, first["soc"])
+            if v is not None:
+                rest.append(first["battery_voltage_V"] / cells - v)
         ah = sum(p["battery_current_A"] * (q["time_s"] - p["time_s"]) for p, q in zip(rows, rows[1:])) / 3600
         dsoc = rows[0]["soc"] - rows[-1]["soc"]
         if dsoc >= 0.05:
@@ -79,8 +98,10 @@ def calibrate(truths):
                 trip_rs.append(-s)
         if trip_rs:
             rs.append(st.median(trip_rs))
+    offset = st.median(rest) if rest else 0.0
     return {"capacity_Ah": st.median(caps), "r_ohm": st.median(rs), "aux_power_W": max(0.0, st.median(aux)),
-            "capacity_trips": len(caps), "r_trips": len(rs)}
+            "capacity_trips": len(caps), "r_trips": len(rs), "ocv_offset_V": offset, "ocv_trips": len(rest),
+            "ocv_V": [round(v + offset, 4) if 0 < x < 1 else v for x, v in zip(soc_nodes, ocv_nodes)]}
 
 
 def fold_vehicle(base, out, cal):
@@ -91,6 +112,12 @@ def fold_vehicle(base, out, cal):
                           "%s = %.6g  # calibrated on this fold's training trips" % (key, value), text, flags=re.M)
         if n != 1:
             sys.exit("i3_crossval: %s: no single '%s = ' line" % (base, key))
+    # The OCV table (fitted from V at I -> 0 under load) moved to the trips' rest voltages.
+    text, n = re.subn(r"^cell_ocv_vs_soc\.ocv_V = \[[^\]]*\]",
+                      "cell_ocv_vs_soc.ocv_V = [%s]  # + %.4f V: this fold's rest points" %
+                      (", ".join("%g" % v for v in cal["ocv_V"]), cal["ocv_offset_V"]), text, flags=re.M)
+    if n != 1:
+        sys.exit("i3_crossval: %s: no single 'cell_ocv_vs_soc.ocv_V = ' line" % base)
     open(out, "w").write(text)
 
 
@@ -184,7 +211,7 @@ def main():
     fold_info = []
     for k, held in enumerate(folds):
         training = [n for n in names if n not in held]
-        cal = calibrate([truths[n] for n in training])
+        cal = calibrate([truths[n] for n in training], base_vehicle)
         vehicle = os.path.join(a.work, "fold%d_vehicle.toml" % k)
         fold_vehicle(base_vehicle, vehicle, cal)
         run([busrange, "vehicle", "check", vehicle])
@@ -206,8 +233,9 @@ def main():
                 n = os.path.basename(row["log"]).split(".")[0]
                 rows.setdefault(n, {})[grade] = row
         fold_info.append({"held_out": held, "calibration": cal})
-        print("i3_crossval: fold %d of %d: held out %s; capacity %.2f Ah, R %.4f Ohm, aux %.0f W"
-              % (k + 1, a.folds, " ".join(held), cal["capacity_Ah"], cal["r_ohm"], cal["aux_power_W"]), file=sys.stderr)
+        print("i3_crossval: fold %d of %d: held out %s; capacity %.2f Ah, R %.4f Ohm, aux %.0f W, OCV %+.4f V"
+              % (k + 1, a.folds, " ".join(held), cal["capacity_Ah"], cal["r_ohm"], cal["aux_power_W"],
+                 cal["ocv_offset_V"]), file=sys.stderr)
 
     machine = {n: machine_check(busrange, base_vehicle, n, truths[n], a.work) for n in names}
 
