@@ -59,3 +59,14 @@ if(BUSRANGE_QEMU_X86_64)
   set_tests_properties(ecu_flood_vcan PROPERTIES LABELS hil SKIP_RETURN_CODE 77 TIMEOUT 200
     FIXTURES_REQUIRED hil_vm_kernel ENVIRONMENT BUSRANGE_VM_KERNEL_DIR=${BUSRANGE_VM_KERNEL_DIR})
 endif()
+
+# A sender that stops (issue 16): BMS_BattCurrent cut 10 s into a 20 s excerpt at its own pace;
+# flagged stale within 4 cycle times, nothing flagged that the recorded input does not justify.
+if(BUSRANGE_QEMU_X86_64)
+  add_test(NAME ecu_sender_stops_vcan
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/ecu_sender_stops_vcan.sh --ecu $<TARGET_FILE:busrange-ecu>
+      --workdir ${CMAKE_CURRENT_BINARY_DIR}/ecu-sender-stops-vcan --seconds 20 --stop 10 --timeout 150
+      --share ${PROJECT_BINARY_DIR})
+  set_tests_properties(ecu_sender_stops_vcan PROPERTIES LABELS hil SKIP_RETURN_CODE 77 TIMEOUT 200
+    FIXTURES_REQUIRED hil_vm_kernel ENVIRONMENT BUSRANGE_VM_KERNEL_DIR=${BUSRANGE_VM_KERNEL_DIR})
+endif()

@@ -1,0 +1,100 @@
+#!/usr/bin/python3
+"""The checks of ecu_sender_stops_vcan.sh on the recorded bus (candump -L): BMS_BattCurrent
+stops; its staleness is flagged within 4 cycle times, and nothing is flagged stale that the
+recorded input does not justify. Times are the kernel's receive times of the recording
+socket, the same clock the ECU ages its inputs by.
+
+A frame is on the bus when its tick ends, up to the tick's run time after the tick's start
+(busrange-ecu's max_tick_us, measured, given as the second argument): so every Est_Status
+recorded 40 ms + that after the last BMS_BattCurrent frame must flag it.
+
+Usage: check_sender_stops.py BUS.log MAX_TICK_US    (exit 0 pass, 1 fail)
+"""
+import sys
+
+EST_STATUS = "18FF2580"
+# The 10 ms inputs and their StaleSignalMask bits (firmware/app/outputs.cpp mask_bit).
+INPUTS = {"0CFF10F3": (0, "battery current"), "0CFF11EF": (1, "motor inverter current"),
+          "0CFF12E8": (2, "aux inverter current"), "0CFF13E9": (3, "battery voltage")}
+CYCLE_S = 0.010
+STALE_S = 3 * CYCLE_S          # signals.hpp kStaleCycles
+FLAG_WITHIN_S = 4 * CYCLE_S    # issue 16: flagged stale within 4 cycle times
+MARGIN_S = 0.001               # the recording's and the ECU's receive times
+
+
+def main(path, max_tick_s):
+    times = {i: [] for i in INPUTS}
+    status = []  # (t, stale mask, current source)
+    with open(path) as f:
+        for line in f:
+            parts = line.split()
+            if len(parts) < 3 or "#" not in parts[2]:
+                continue
+            t = float(parts[0].strip("()"))
+            cid, data = parts[2].split("#", 1)
+            if cid in times:
+                times[cid].append(t)
+            elif cid == EST_STATUS and len(data) >= 4:
+                b = bytes.fromhex(data)
+                status.append((t, b[1], b[0] >> 4 & 3))
+    battery = times["0CFF10F3"]
+    if not battery or not status:
+        print("FAIL: no BMS_BattCurrent or no Est_Status recorded")
+        return 1
+    first_in = min(v[0] for v in times.values() if v)
+    last_in = max(v[-1] for v in times.values() if v)
+    t_stop = battery[-1]
+    fail = []
+
+    def silent_in(ts, a, b):
+        """The longest silence of a sender within [a, b] (from its last frame before b)."""
+        prev = None
+        longest = 0.0
+        for t in ts:
+            if t > b:
+                break
+            if prev is not None and t >= a:
+                longest = max(longest, t - prev)
+            prev = t
+        if prev is None:
+            return b - first_in
+        return max(longest, b - prev)
+
+    flagged_after = None
+    checked = 0
+    prev_t = None
+    for t, mask, source in status:
+        window_start = prev_t if prev_t is not None else t - 0.1
+        prev_t = t
+        if t < first_in + 0.5 or t > last_in:
+            continue  # before the inputs start and after they end, silence is on purpose
+        checked += 1
+        if t >= t_stop + FLAG_WITHIN_S + max_tick_s:
+            if not mask & 1 or source == 0:
+                fail.append("Est_Status at %.3f s after the stop: battery current not flagged stale (mask 0x%02x, "
+                            "source %d)" % (t - t_stop, mask, source))
+            elif flagged_after is None:
+                flagged_after = t - t_stop
+        for cid, (bit, name) in INPUTS.items():
+            if not mask & (1 << bit):
+                continue
+            if cid == "0CFF10F3" and t >= t_stop:
+                continue  # flagged after its stop: right (checked above when it must be)
+            if silent_in(times[cid], window_start, t) <= STALE_S - MARGIN_S:
+                fail.append("Est_Status at %.3f s: %s flagged stale, its longest silence in the window %.1f ms"
+                            % (t - first_in, name, 1000 * silent_in(times[cid], window_start, t)))
+    print("recorded: %d BMS_BattCurrent frames, the last %.3f s after the first input; %d Est_Status checked; "
+          "the first after the stop + 40 ms + the longest tick (%.1f ms) came %.1f ms after the stop, flagged"
+          % (len(battery), t_stop - first_in, checked, 1000 * max_tick_s, 1000 * (flagged_after or -1)))
+    for m in fail[:20]:
+        print("FAIL " + m)
+    if len(fail) > 20:
+        print("FAIL ... %d in all" % len(fail))
+    if flagged_after is None:
+        print("FAIL no Est_Status after the stop")
+        return 1
+    return 1 if fail else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1], float(sys.argv[2]) * 1e-6))
