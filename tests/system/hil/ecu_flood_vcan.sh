@@ -9,11 +9,13 @@
 # On the host: the first S seconds (default 60) of data/logs/dyno_seed1.log.gz into
 # DIR/excerpt.log; one VM (vm/run-in-vm.sh) runs this script with --inside: busrange-ecu
 # --can vcan0 --json, then `canplayer -t` (no timing: as fast as it can write) plays the
-# excerpt, then, after a second for the app to drain, one marker frame (cansend 7FD#00: an
+# excerpt and, at the same time, 20,000 frames of ids no node sends (an unknown-id flood), then,
+# after a second for the app to drain, one marker frame (cansend 7FD#00: an
 # id the ECU does not receive) so that the kernel's drop count after the last frame comes
 # too (it comes with the next frame delivered), then SIGTERM. Back on the host, from the
-# --json: frames_received + kernel_drops = the excerpt's frames + the marker; frames the app
-# dropped are flagged (an overrun counted for them); nothing non-finite. The figures (drops,
+# --json: frames_received + kernel_drops = the excerpt's frames + the flood's + the marker; the
+# unknown ids counted as such (frames_unknown, at most the flood and the marker), no decode
+# error; frames the app dropped are flagged (an overrun counted for them); the SoC finite. The figures (drops,
 # tick period p50/p99/max) are printed for docs/figures.md. Exit 0 pass, 1 fail, 77 no VM.
 set -euo pipefail
 
@@ -28,8 +30,13 @@ if [ "${1:-}" = "--inside" ]; then
   pid=$!
   sleep 1
   t0=$(date +%s.%N)
+  canplayer -t -I "$work/unknown.log" vcan0=can0 2> /tmp/canplayer_unknown.err &
+  flood=$!
   canplayer -t -I "$work/excerpt.log" vcan0=can0 2> /tmp/canplayer.err
   play_rc=$?
+  wait "$flood"
+  flood_rc=$?
+  [ "$flood_rc" = 0 ] || play_rc=$flood_rc
   t1=$(date +%s.%N)
   sleep 1
   cansend vcan0 7FD#00
@@ -39,7 +46,7 @@ if [ "${1:-}" = "--inside" ]; then
   wait "$pid"
   ecu_rc=$?
   echo "play_rc=$play_rc send_rc=$send_rc ecu_rc=$ecu_rc play_s=$(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.2f", b - a }')" > "$work/inside.txt"
-  cp /tmp/ecu.json /tmp/ecu.err /tmp/canplayer.err "$work/"
+  cp /tmp/ecu.json /tmp/ecu.err /tmp/canplayer.err /tmp/canplayer_unknown.err "$work/"
   [ "$play_rc" = 0 ] && [ "$send_rc" = 0 ] && [ "$ecu_rc" = 0 ]
   exit $?
 fi
@@ -59,13 +66,17 @@ done
 ecu=$(cd "$(dirname "$ecu")" && pwd)/$(basename "$ecu")
 mkdir -p "$workdir/vm"
 workdir=$(cd "$workdir/vm" && pwd)
-rm -f "$workdir"/{excerpt.log,ecu.json,ecu.err,canplayer.err,inside.txt}
+rm -f "$workdir"/{excerpt.log,unknown.log,ecu.json,ecu.err,canplayer.err,inside.txt}
 
 start=$(date +%s.%N)
 { zcat "$src/data/logs/dyno_seed1.log.gz" || true; } |
   awk -v end="$seconds" '{ t = substr($1, 2, length($1) - 2) - 1700000000; if (t > end) exit; print }' \
   > "$workdir/excerpt.log"
 n_excerpt=$(wc -l < "$workdir/excerpt.log")
+# The unknown-id flood, played at the same time: ids no node of the DBC sends (0x7F0-0x7FB).
+n_unknown=20000
+awk -v n="$n_unknown" 'BEGIN { for (i = 0; i < n; i++) printf "(%d.%06d) can0 7F%X#%016X\n", 1700000000, i, i % 12, i }' \
+  > "$workdir/unknown.log"
 
 set +e
 "$src/tests/system/hil/vm/run-in-vm.sh" --workdir "$workdir" --timeout "$timeout_s" \
@@ -75,6 +86,7 @@ set -e
 [ "$rc" = 77 ] && exit 77
 cat "$workdir/inside.txt" 2>/dev/null || true
 [ -s "$workdir/canplayer.err" ] && { echo "canplayer stderr:"; cat "$workdir/canplayer.err"; }
+[ -s "$workdir/canplayer_unknown.err" ] && { echo "canplayer (flood) stderr:"; cat "$workdir/canplayer_unknown.err"; }
 [ -s "$workdir/ecu.err" ] && { echo "busrange-ecu stderr:"; cat "$workdir/ecu.err"; }
 [ -f "$workdir/ecu.json" ] && cat "$workdir/ecu.json"
 if [ "$rc" != 0 ]; then
@@ -84,11 +96,14 @@ fi
 
 field() { sed -n "s/.*\"$1\": \([-0-9.a-z]*\).*/\1/p" "$workdir/ecu.json" | head -1; }
 received=$(field frames_received) kernel=$(field kernel_drops) app_dropped=$(field frames_dropped)
-overruns=$(field overrun_count) soc=$(field soc)
-expected=$((n_excerpt + 1))
+overruns=$(field overrun_count) soc=$(field soc) unknown=$(field frames_unknown) decode_errors=$(field decode_errors)
+expected=$((n_excerpt + n_unknown + 1))
 fail=0
-echo "frames: $n_excerpt in the excerpt + 1 marker; received ${received:-?} (of them dropped by the app over its" \
-     "budget ${app_dropped:-?}), dropped by the kernel ${kernel:-?}"
+echo "frames: $n_excerpt in the excerpt + $n_unknown of unknown ids + 1 marker; received ${received:-?} (of them" \
+     "dropped by the app over its budget ${app_dropped:-?}, unknown ids ${unknown:-?}), dropped by the kernel ${kernel:-?}"
+if [ -z "$unknown" ] || [ "$unknown" -lt 1 ] || [ "$unknown" -gt $((n_unknown + 1)) ] || [ "${decode_errors:-1}" != 0 ]; then
+  echo "FAIL: ${unknown:-?} frames of unknown ids counted (1..$((n_unknown + 1)) expected), ${decode_errors:-?} decode errors"; fail=1
+fi
 if [ -z "$received" ] || [ -z "$kernel" ] || [ $((received + kernel)) != "$expected" ]; then
   echo "FAIL: received + kernel drops = $((${received:-0} + ${kernel:-0})), not the $expected frames put on the bus"; fail=1
 fi
