@@ -1,14 +1,16 @@
 #!/usr/bin/python3
 """The checks of ecu_sender_stops_vcan.sh on the recorded bus (candump -L): BMS_BattCurrent
-stops; its staleness is flagged within 4 cycle times, and nothing is flagged stale that the
-recorded input does not justify. Times are the kernel's receive times of the recording
+stops; its staleness is flagged within 4 cycle times; any other 10 ms input silent that long
+(dropped frames) is flagged likewise; and nothing is flagged stale that the recorded input does
+not justify (a silence of more than 3 cycle times). Times are the kernel's receive times of the recording
 socket, the same clock the ECU ages its inputs by.
 
 A frame is on the bus when its tick ends, up to the tick's run time after the tick's start
 (busrange-ecu's max_tick_us, measured, given as the second argument): so every Est_Status
 recorded 40 ms + that after the last BMS_BattCurrent frame must flag it.
 
-Usage: check_sender_stops.py BUS.log MAX_TICK_US    (exit 0 pass, 1 fail)
+Usage: check_sender_stops.py BUS.log MAX_TICK_US [ID]    (exit 0 pass, 1 fail; ID: an input
+whose dropped frames must have been flagged in at least one Est_Status)
 """
 import sys
 
@@ -60,6 +62,18 @@ def main(path, max_tick_s):
             return b - first_in
         return max(longest, b - prev)
 
+    import bisect
+
+    def must_flag(ts, t):
+        """No frame within 4 cycle times and the longest tick before t: the tick that sent this
+        Est_Status started at most max_tick_s before it, with the input older than 3 cycles."""
+        a = t - max_tick_s - FLAG_WITHIN_S
+        if a < first_in:
+            return False
+        i = bisect.bisect_left(ts, a)
+        return i >= len(ts) or ts[i] > t
+
+    gaps_flagged = {cid: 0 for cid in INPUTS}
     flagged_after = None
     checked = 0
     prev_t = None
@@ -76,6 +90,12 @@ def main(path, max_tick_s):
             elif flagged_after is None:
                 flagged_after = t - t_stop
         for cid, (bit, name) in INPUTS.items():
+            if cid != "0CFF10F3" and must_flag(times[cid], t):
+                if not mask & (1 << bit):
+                    fail.append("Est_Status at %.3f s: %s silent for 4 cycle times and the longest tick, not flagged"
+                                % (t - first_in, name))
+                else:
+                    gaps_flagged[cid] += 1
             if not mask & (1 << bit):
                 continue
             if cid == "0CFF10F3" and t >= t_stop:
@@ -86,6 +106,12 @@ def main(path, max_tick_s):
     print("recorded: %d BMS_BattCurrent frames, the last %.3f s after the first input; %d Est_Status checked; "
           "the first after the stop + 40 ms + the longest tick (%.1f ms) came %.1f ms after the stop, flagged"
           % (len(battery), t_stop - first_in, checked, 1000 * max_tick_s, 1000 * (flagged_after or -1)))
+    print("Est_Status that had to flag a silent input, flagged: " +
+          ", ".join("%s %d" % (INPUTS[c][1], n) for c, n in gaps_flagged.items() if c != "0CFF10F3"))
+    if len(sys.argv) > 3:
+        need = sys.argv[3]
+        if gaps_flagged.get(need, 0) == 0:
+            fail.append("the dropped frames of %s were not flagged in any Est_Status" % need)
     for m in fail[:20]:
         print("FAIL " + m)
     if len(fail) > 20:
