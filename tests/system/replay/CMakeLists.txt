@@ -19,3 +19,8 @@ add_test(NAME replay_charge_log
 set_tests_properties(replay_charge_log PROPERTIES FIXTURES_SETUP replay_charge)
 gtest_discover_tests(test_replay PROPERTIES FIXTURES_REQUIRED replay_charge)
 
+
+# Duplicated and reordered frames (issue 16): within a stated tolerance of the clean run, no fault.
+add_test(NAME replay_dup_reorder
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/dup_reorder_test.sh $<TARGET_FILE:busrange-ecu>
+                 ${CMAKE_CURRENT_BINARY_DIR}/dup_reorder_work)
