@@ -14,6 +14,9 @@ namespace busrange::hal {
 namespace {
 // Large reads amortise the system calls and zlib's per-call cost.
 constexpr std::size_t kBufferSize = 1u << 20;
+// A line beyond the buffer is skipped as malformed; one beyond this ends the read: no logger
+// writes it, and a stream without newlines (/dev/zero as a log) would otherwise be read forever.
+constexpr std::size_t kMaxSkippedLine = 16u << 20;
 
 // zlib's message without its "<fd:N>: " prefix (gzdopen names the file by its descriptor).
 const char* zlib_message(const char* message) {
@@ -47,6 +50,7 @@ void CandumpReader::close() {
   begin_ = end_ = 0;
   eof_ = false;
   skipping_long_line_ = false;
+  long_line_bytes_ = 0;
 }
 
 Status CandumpReader::open(const std::string& path) {
@@ -133,9 +137,18 @@ Status CandumpReader::next(CanFrame& frame, std::string_view& interface) {
         if (!skipping_long_line_) {
           ++counters_.lines;
           report("line too long");
+          long_line_bytes_ = 0;
         }
         skipping_long_line_ = true;
         begin_ = end_;
+        long_line_bytes_ += kBufferSize;
+        if (long_line_bytes_ > kMaxSkippedLine) {
+          error_ = path_ + ":" + std::to_string(counters_.lines) + ": a line longer than " +
+                   std::to_string(kMaxSkippedLine >> 20) + " MiB: not a candump log";
+          eof_ = true;
+          begin_ = end_ = 0;
+          return Status::kIoError;
+        }
       }
       refill();  // at the end of input or on an error it sets eof_
       continue;

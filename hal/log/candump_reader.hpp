@@ -67,6 +67,7 @@ class CandumpReader {
   std::size_t end_ = 0;    // one past the last valid byte
   bool eof_ = false;
   bool skipping_long_line_ = false;
+  std::size_t long_line_bytes_ = 0;  // of the line being skipped
   bool compressed_ = false;
   Counters counters_;
   std::string path_;

@@ -35,6 +35,7 @@ Status CandumpWriter::open(const std::string& path) {
   path_ = path;
   error_.clear();
   frames_ = 0;
+  bytes_ = 0;
   const int fd = path == "-" ? dup(STDOUT_FILENO)
                              : ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) {
@@ -64,6 +65,12 @@ Status CandumpWriter::write(const CanFrame& frame, std::string_view interface) {
   }
   const std::size_t n = candump::format_line(frame, interface, buffer_.get() + used_, kBufferSize - used_);
   if (n == 0) return Status::kInvalidArgument;
+  if (bytes_ + n > max_bytes_) {
+    error_ = path_ + ": the log would exceed " + std::to_string(max_bytes_) + " bytes (" +
+             std::to_string(max_bytes_ >> 30) + " GiB): stopped (the tools' limit on a log)";
+    return Status::kIoError;
+  }
+  bytes_ += n;
   used_ += n;
   ++frames_;
   return Status::kOk;

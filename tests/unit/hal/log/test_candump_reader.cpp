@@ -215,6 +215,44 @@ TEST(CandumpWriter, RefusesUnwritableFrames) {
   std::remove(path.c_str());
 }
 
+// A log stops at its limit with a clear error; what fit is written whole.
+TEST(CandumpWriter, StopsAtItsSizeLimit) {
+  CandumpWriter writer;
+  const std::string path = TempPath("limit.log");
+  ASSERT_EQ(writer.open(path), Status::kOk);
+  writer.set_max_bytes(100);  // "(0000000001.000000) can0 001#01\n" is 32 bytes: 3 fit
+  CanFrame f;
+  f.id = 1;
+  f.length = 1;
+  f.timestamp_us = 1000000;
+  for (int i = 0; i < 3; ++i) ASSERT_EQ(writer.write(f, "can0"), Status::kOk) << i;
+  EXPECT_EQ(writer.write(f, "can0"), Status::kIoError);
+  EXPECT_NE(writer.error().find("would exceed 100 bytes"), std::string::npos) << writer.error();
+  EXPECT_EQ(writer.close(), Status::kOk);
+  EXPECT_EQ(writer.frames(), 3u);
+  CandumpReader reader;
+  ASSERT_EQ(reader.open(path), Status::kOk);
+  EXPECT_EQ(ReadAll(reader).size(), 3u);
+  std::remove(path.c_str());
+}
+
+// A stream without newlines (/dev/zero given as a log) ends the read at 16 MiB with an error,
+// instead of being read for ever.
+TEST(CandumpReader, AnEndlessLineEndsTheRead) {
+  const std::string path = TempPath("endless.log");
+  WriteFile(path, "(1.000000) can0 001#01\n" + std::string(17u << 20, '\0'));
+  CandumpReader reader;
+  reader.set_diagnostics(nullptr);
+  ASSERT_EQ(reader.open(path), Status::kOk);
+  CanFrame f;
+  std::string_view iface;
+  ASSERT_EQ(reader.next(f, iface), Status::kOk);
+  EXPECT_EQ(reader.next(f, iface), Status::kIoError);
+  EXPECT_NE(reader.error().find("a line longer than 16 MiB"), std::string::npos) << reader.error();
+  EXPECT_EQ(reader.next(f, iface), Status::kIoError);  // and stays ended
+  std::remove(path.c_str());
+}
+
 // can-utils' log2long reads a log with lib.c's parse_canframe and prints every frame in
 // long form: an independent parser to check our writer (and so our reader) against.
 std::string LongForm(const CanFrame& f) {
