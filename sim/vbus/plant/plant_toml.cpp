@@ -200,7 +200,7 @@ bool apply_table(const toml::table& t, std::string_view section, Fields& f, cons
 }  // namespace
 
 bool parse_plant_toml(const std::string& text, const std::string& source_name, const std::string& base_dir,
-                      PlantParams& out, std::string& error) {
+                      PlantParams& out, std::string& error, Status* vehicle_status) {
   toml::table doc;
   if (!parse_toml_text(text, source_name, doc, error)) return false;
   PlantParams p;
@@ -214,7 +214,10 @@ bool parse_plant_toml(const std::string& text, const std::string& source_name, c
         return false;
       }
       const std::string path = ((*file)[0] == '/' || base_dir.empty()) ? *file : base_dir + "/" + *file;
-      if (load_vehicle_file(path, p.vehicle, error) != Status::kOk) return false;
+      if (const Status s = load_vehicle_file(path, p.vehicle, error); s != Status::kOk) {
+        if (vehicle_status != nullptr) *vehicle_status = s;
+        return false;
+      }
       continue;
     }
     error = where(source_name, node) + "unknown key '" + std::string(key) + "' (expected vehicle or [plant])";
@@ -260,7 +263,10 @@ Status load_plant_file(const std::string& path, PlantParams& out, std::string& e
   if (const Status s = read_text_file(path, text, error, kTomlMaxBytes); s != Status::kOk) return s;
   const auto slash = path.find_last_of('/');
   const std::string dir = slash == std::string::npos ? "." : path.substr(0, slash);
-  return parse_plant_toml(text, path, dir, out, error) ? Status::kOk : Status::kParseError;
+  Status vehicle = Status::kOk;
+  if (parse_plant_toml(text, path, dir, out, error, &vehicle)) return Status::kOk;
+  // A vehicle file that cannot be found or read is an I/O error (exit 4), as it would be alone.
+  return vehicle == Status::kNotFound || vehicle == Status::kIoError ? vehicle : Status::kParseError;
 }
 
 }  // namespace busrange::sim

@@ -20,12 +20,15 @@
 
 namespace busrange::sim {
 
-// Loads a plant file. Returns: kOk; kNotFound or kIoError (the file cannot be read);
-// kParseError (its content, or the vehicle file it names). On failure leaves `out`
+// Loads a plant file. Returns: kOk; kNotFound or kIoError (the file, or the vehicle file it
+// names, cannot be read); kParseError (its content, or the vehicle file's). On failure leaves `out`
 // unchanged and sets `error` to "path:line:col: what" (or "path: what").
 Status load_plant_file(const std::string& path, PlantParams& out, std::string& error);
 // The same for text in memory (false: malformed).
+// vehicle_status (optional): the named vehicle file's load status (kNotFound, kIoError: it
+// could not be read; the file is then an I/O error, not malformed).
 bool parse_plant_toml(const std::string& text, const std::string& source_name, const std::string& base_dir,
-                      PlantParams& out, std::string& error);
+                      PlantParams& out, std::string& error,
+                      Status* vehicle_status = nullptr);
 
 }  // namespace busrange::sim
