@@ -28,7 +28,11 @@ explain_skips() {
     echo "note: $t skipped: the VM could not boot or get Debian's kernel (tools/fetch-vm-kernel.sh);"
     echo "      the reason is in its output: ctest --preset host-release -R $t -V"
   done
-  n=$(grep -c -v -E '/socketcan$|^SocketCanInterop\.|^(hil_vm_kernel|hal_contract_socketcan_vcan|ecu_replay_vcan)$' <<< "$skipped" || true)
+  for t in $(grep -E '^(real_data_checks|i3_crossval)$' <<< "$skipped"); do
+    echo "note: $t skipped: the BMW i3 trips are not at ../shared/data/bmw-i3-real-driving beside the"
+    echo "      checkout (docs/real-data.md); they are not in the repository"
+  done
+  n=$(grep -c -v -E '/socketcan$|^SocketCanInterop\.|^(hil_vm_kernel|hal_contract_socketcan_vcan|ecu_replay_vcan|real_data_checks|i3_crossval)$' <<< "$skipped" || true)
   [ "$n" = 0 ] || echo "note: $n other skipped tests: see their output with ctest -V -R NAME"
 }
 
