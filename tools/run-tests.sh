@@ -47,7 +47,10 @@ explain_skips build/host-release/ctest-output.log
 echo "== host tests under AddressSanitizer + UBSan"
 cmake --preset host-asan >/dev/null
 cmake --build --preset host-asan -j "$jobs"
-ctest --preset host-asan -j "$jobs" -LE "hil|accuracy|train|demo" | tee build/host-asan/ctest-output.log || rc=$?
+# Not under ASan: the VM, the long accuracy runs, training, the demo (each minutes in a debug
+# build, and run in release above), and the soak, whose peak-RSS check measures ASan's own
+# allocator (its quarantine grows).
+ctest --preset host-asan -j "$jobs" -LE "hil|accuracy|train|demo|soak" | tee build/host-asan/ctest-output.log || rc=$?
 explain_skips build/host-asan/ctest-output.log
 [ "$rc" = 0 ] || exit "$rc"
 

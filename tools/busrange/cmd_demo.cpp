@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -32,7 +33,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct DemoArgs {
-  std::string out = "build/demo";
+  std::string out = "build/busrange-demo";
   std::string data = BUSRANGE_DATA_DIR;
   bool json = false, quiet = false;
 };
@@ -83,16 +84,23 @@ void write_log(const DemoArgs& a, const std::string& dir, const LogSpec& spec) {
   c.log_path = dir + "/" + spec.name + ".log.gz";
   c.truth_path = dir + "/" + spec.name + "_truth.csv";
   c.truth_every = 10;
-  if (spec.dyno) {
-    c.mode = sim::LogMode::kDyno;
-    static_cast<void>(sim::run_dyno(c));
-  } else {
-    c.mode = sim::LogMode::kDrive;
-    static_cast<void>(sim::run_drive(c, cycle(a, spec.cycle), 1, 60));
+  for (const std::string* path : {&c.log_path, &c.truth_path}) {
+    std::error_code ec;
+    const fs::file_status st = fs::symlink_status(*path, ec);
+    if (fs::exists(st) && !fs::is_regular_file(st)) {
+      fail(*path + ": exists and is not a regular file (a link?); refusing to write through it", Status::kIoError);
+    }
   }
-  std::error_code ec;
-  if (!fs::is_regular_file(c.log_path, ec) || !fs::is_regular_file(c.truth_path, ec)) {
-    fail(c.log_path + ": the virtual bus wrote no log", Status::kIoError);
+  try {
+    if (spec.dyno) {
+      c.mode = sim::LogMode::kDyno;
+      static_cast<void>(sim::run_dyno(c));
+    } else {
+      c.mode = sim::LogMode::kDrive;
+      static_cast<void>(sim::run_drive(c, cycle(a, spec.cycle), 1, 60));
+    }
+  } catch (const sim::ScenarioError& e) {  // the log or truth could not be written (a full disk ...)
+    fail(e.what(), Status::kIoError);
   }
 }
 
@@ -131,6 +139,10 @@ void print_tables(const std::vector<ReportLog>& logs, const StreamedRange& range
 }
 
 void run(const DemoArgs& a) {
+  if (a.out.empty()) {
+    std::fprintf(stderr, "busrange demo: --out needs a folder\n");
+    throw Exit{kExitUsage};
+  }
   Stages stages(a.quiet);
   // The folder is the demo's own: new, empty, or an earlier demo's (its marker file), so that
   // nothing else in it is overwritten.
@@ -144,12 +156,19 @@ void run(const DemoArgs& a) {
   const std::string logs_dir = a.out + "/logs";
   fs::create_directories(logs_dir, ec);
   if (ec) fail(logs_dir + ": cannot create the folder: " + ec.message(), Status::kIoError);
-  {
-    std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(marker.c_str(), "w"), &std::fclose);
-    if (!f || std::fputs("busrange demo folder: busrange demo may rewrite its files\n", f.get()) < 0) {
-      fail(marker + ": cannot write", Status::kIoError);
+  // Its own files only, never through a link (the folder's marker and files may be anyone's).
+  const auto write_file = [](const std::string& path, const std::function<bool(std::FILE*)>& body) {
+    std::error_code link_ec;
+    const fs::file_status st = fs::symlink_status(path, link_ec);
+    if (fs::exists(st) && !fs::is_regular_file(st)) {
+      fail(path + ": exists and is not a regular file (a link?); refusing to write through it", Status::kIoError);
     }
-  }
+    std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "w"), &std::fclose);
+    if (!f || !body(f.get()) || std::ferror(f.get()) || std::fclose(f.release()) != 0) {
+      fail(path + ": cannot write", Status::kIoError);
+    }
+  };
+  write_file(marker, [](std::FILE* f) { return std::fputs("busrange demo folder: busrange demo may rewrite its files\n", f) >= 0; });
 
   // 1. Logs. Training: dyno days from five initial SoCs (the BMS charge limit falls with SoC,
   // and the range run goes down to the reserve) and two drive laps; held out: other seeds,
@@ -169,12 +188,10 @@ void run(const DemoArgs& a) {
   if (sim::route_from_cycle(cycle(a, "CYC_CBDBUS"), 1, route) != Status::kOk) {
     fail("CYC_CBDBUS: no route", Status::kParseError);
   }
-  {
-    std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen((a.out + "/route_cbd.csv").c_str(), "w"),
-                                                      &std::fclose);
-    if (!f) fail(a.out + "/route_cbd.csv: cannot write", Status::kIoError);
-    sim::write_route_csv(f.get(), route, "1 lap of CYC_CBDBUS (busrange route)");
-  }
+  write_file(a.out + "/route_cbd.csv", [&route](std::FILE* f) {
+    sim::write_route_csv(f, route, "1 lap of CYC_CBDBUS (busrange route)");
+    return true;
+  });
 
   // 2. The training set: every regen tick (docs/nn.md), theta and SoC.
   stages.begin(2, "the training set (busrange extract --inputs soc)");

@@ -2,6 +2,7 @@
 // it replays through the firmware like the virtual bus's logs.
 //   busrange import tum-i3 TRIP.csv -o LOG [--truth T.csv] [--route R.csv] [--vehicle F] ...
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
 
@@ -30,7 +31,14 @@ void run(const ImportArgs& a) {
   for (const std::string& out : {a.log, a.truth, a.route}) {
     if (std::string why; !output_path_is_safe(out, {a.trip, a.vehicle}, why)) fail(why, kExitIo);
   }
-  if ((!a.truth.empty() && (a.truth == a.log || a.truth == a.route)) || (!a.route.empty() && a.route == a.log)) {
+  // The outputs must differ from each other too, by any name (./x and x are one file).
+  const auto same = [](const std::string& x, const std::string& y) {
+    if (x.empty() || y.empty()) return false;
+    std::error_code ec;
+    const std::filesystem::path px = std::filesystem::weakly_canonical(x, ec), py = std::filesystem::weakly_canonical(y, ec);
+    return x == y || (!px.empty() && px == py);
+  };
+  if (same(a.log, a.truth) || same(a.log, a.route) || same(a.truth, a.route)) {
     fail("the log, truth and route outputs must be different files", kExitUsage);
   }
   import::ImportOptions o;
@@ -50,6 +58,7 @@ void run(const ImportArgs& a) {
   if (const Status s = import::import_trip(trip, o, a.log, a.truth, a.route, r, error); s != Status::kOk) {
     fail(error, exit_code_for(s));
   }
+  std::FILE* out = a.log == "-" ? stderr : stdout;  // the log itself on stdout: the summary goes aside
   if (a.json) {
     JsonWriter j;
     j.begin().str("trip", a.trip).str("log", a.log).num("rows", r.rows).num("dropped_rows", trip.dropped.size());
@@ -57,18 +66,18 @@ void run(const ImportArgs& a) {
     j.num("saturated", r.saturated).num("held_aux_readings", r.held_readings).num("duration_s", r.duration_s).num("distance_km", r.distance_km);
     j.num("soc_start", r.soc_start).num("soc_end", r.soc_end).num("battery_kWh", r.battery_kWh);
     j.num("max_abs_grade", r.max_abs_grade).end();
-    std::printf("%s\n", j.text().c_str());
+    std::fprintf(out, "%s\n", j.text().c_str());
   } else {
-    std::printf("%s: %llu rows, %.0f s, %.2f km, SoC %.1f -> %.1f %%, %.3f kWh at the battery; %llu frames -> %s\n",
+    std::fprintf(out, "%s: %llu rows, %.0f s, %.2f km, SoC %.1f -> %.1f %%, %.3f kWh at the battery; %llu frames -> %s\n",
                 a.trip.c_str(), static_cast<unsigned long long>(r.rows), r.duration_s, r.distance_km,
                 100 * r.soc_start, 100 * r.soc_end, r.battery_kWh, static_cast<unsigned long long>(r.frames),
                 a.log.c_str());
     if (r.held_readings > 0) {
-      std::printf("  %llu aux power readings above 10 kW were no readings: the last one held\n",
+      std::fprintf(out, "  %llu aux power readings above 10 kW were no readings: the last one held\n",
                   static_cast<unsigned long long>(r.held_readings));
     }
     if (r.saturated > 0) {
-      std::printf("  %llu values beyond their DBC range were sent clamped\n",
+      std::fprintf(out, "  %llu values beyond their DBC range were sent clamped\n",
                   static_cast<unsigned long long>(r.saturated));
     }
   }

@@ -33,6 +33,15 @@ std::string stem_for(const std::string& log, std::set<std::string>& taken) {
 }
 
 void run(const Args& a) {
+  if (a.out.empty()) {
+    std::fprintf(stderr, "busrange report: -o needs a folder\n");
+    throw Exit{kExitUsage};
+  }
+  std::string error;
+  // The folder is checked before the work: a refusal costs nothing and writes nothing.
+  if (const Status st = check_report_folder(a.out, error); st != Status::kOk) {
+    fail_job("report", error, st == Status::kInvalidArgument ? Status::kIoError : st);
+  }
   EvaluateJob job;
   prepare_job(a, "report", job);
   const auto say = [&a](const std::string& s) {
@@ -57,7 +66,6 @@ void run(const Args& a) {
   }
   in.evaluate_json = job_json(job, rows);
   say("report: the network against the data (the regen samples of the logs)");
-  std::string error;
   if (network_fit(job.logs, job.truths, job.setup.vehicle, job.network, job.network_inputs, in.fit, error) !=
       Status::kOk) {
     say("report: no network figures: " + error);  // a log extract cannot read is still evaluated

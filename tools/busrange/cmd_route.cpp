@@ -30,6 +30,11 @@ void run(const RouteArgs& a) {
   std::string error;
   if (const Status s = sim::load_drive_cycle(a.cycle, cycle, error); s != Status::kOk) fail(error, exit_code_for(s));
   estimator::RouteProfile route;
+  if (!(cycle.distance_m() * a.laps < 1e7)) {
+    fail(a.cycle + ": " + std::to_string(a.laps) + " laps are " + std::to_string(cycle.distance_m() * a.laps * 1e-3) +
+             " km: a route profile is at most 10,000 km",
+         kExitBadInput);
+  }
   if (sim::route_from_cycle(cycle, a.laps, route) != Status::kOk) {
     fail(a.cycle + ": the cycle goes nowhere (no distance): no route", kExitBadInput);
   }

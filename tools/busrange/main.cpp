@@ -1,5 +1,6 @@
 // busrange: the project's command line (simulate, log, vbus, ...).
 #include <cstdio>
+#include <new>
 #include <vector>
 
 #include "tools/busrange/command.hpp"
@@ -28,6 +29,9 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : busrange::cli::kExitUsage;
   } catch (const busrange::cli::Exit& e) {
     return busrange::cli::with_stdout_flushed(e.code);
+  } catch (const std::bad_alloc&) {  // an input too large for this machine's memory: no abort
+    std::fputs("busrange: out of memory (an input too large for this machine?)\n", stderr);
+    return busrange::cli::with_stdout_flushed(busrange::cli::kExitIo);
   }
   return busrange::cli::with_stdout_flushed(busrange::cli::kExitOk);
 }

@@ -115,7 +115,7 @@ def check_tables(folder, evaluation):
 
 
 def check_traction(folder):
-    traces = [f for f in os.listdir(folder) if f.endswith("_traces.dat")]
+    traces = [f for f in os.listdir(folder) if f.endswith(".traces.dat")]
     if not traces:
         fail("no traces")
     differ = 0

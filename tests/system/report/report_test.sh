@@ -57,4 +57,23 @@ echo "$err" | grep -q "gnuplot-nox" || fail "no gnuplot: message: $err"
 # A report file as output over a log is refused: the folder exists and is not a folder.
 err=$("$busrange" report --quiet --log "$data/logs/dyno_seed1.log.gz" -o "$data/logs/dyno_seed1.log.gz" 2>&1); code=$?
 [ $code -eq 4 ] || fail "report over a log: exit $code, expected 4"
+# Without gnuplot an earlier report is left whole (nothing is removed before gnuplot is found).
+before=$(ls "$work/report" | sort | md5sum)
+PATH=/nonexistent "$busrange" report --quiet --log "$data/logs/dyno_seed1.log.gz" -o "$work/report" 2>/dev/null
+[ "$(ls "$work/report" | sort | md5sum)" = "$before" ] || fail "a report without gnuplot removed the earlier one's files"
+# A log's file name cannot put a line into a gnuplot script ("!cmd" runs a shell).
+mkdir -p "$work/evil" && cp "$data/logs/dyno_seed1.log.gz" "$work/evil/x"$'\n''!touch PWNED'$'\n''.log.gz'
+(cd "$work" && "$busrange" report --quiet --log evil -o evil_report > /dev/null 2>&1)
+[ ! -e "$work/evil_report/PWNED" ] && [ ! -e "$work/PWNED" ] || fail "a log's file name ran a shell command in gnuplot"
+# A marker that is a link, or that names an input, cannot make the report write or remove it.
+mkdir -p "$work/linked" && cp "$data/logs/dyno_seed1_truth.csv" "$work/precious.csv"
+ln -sf ../precious.csv "$work/linked/.busrange-report"
+"$busrange" report --quiet --log "$data/logs/dyno_seed1.log.gz" -o "$work/linked" > /dev/null 2>&1; code=$?
+[ $code -eq 4 ] || fail "a linked marker: exit $code, expected 4"
+cmp -s "$work/precious.csv" "$data/logs/dyno_seed1_truth.csv" || fail "a linked marker: the report wrote through it"
+mkdir -p "$work/listed" && cp "$data/logs/dyno_seed1_truth.csv" "$work/listed/t.csv"
+printf 'busrange report folder\nt.csv\n../precious.csv\nindex.html\n' > "$work/listed/.busrange-report"
+"$busrange" report --quiet --log "$data/logs/dyno_seed1.log.gz" --truth "$work/listed/t.csv" -o "$work/listed" > /dev/null \
+  || fail "a report into a folder whose marker lists its truth"
+[ -f "$work/listed/t.csv" ] && [ -f "$work/precious.csv" ] || fail "the marker made the report remove an input"
 echo "report: ok"

@@ -7,7 +7,6 @@
 #include <cstring>
 #include <fstream>
 #include <memory>
-#include <sstream>
 #include <string_view>
 #include <utility>
 
@@ -114,11 +113,12 @@ Status read_trip(const std::string& path, Trip& out, std::string& error) {
     error = path + ": cannot open: " + std::strerror(err);
     return err == ENOENT ? Status::kNotFound : Status::kIoError;
   }
+  // Read at most one chunk beyond the limit: /dev/zero is refused, not read for ever.
   std::string text;
-  {
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    text = ss.str();
+  std::vector<char> chunk(1u << 20);
+  while (in && text.size() <= kMaxFileBytes) {
+    in.read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
+    text.append(chunk.data(), static_cast<std::size_t>(in.gcount()));
   }
   if (in.bad()) {
     error = path + ": read error";
@@ -138,6 +138,7 @@ Status read_trip(const std::string& path, Trip& out, std::string& error) {
   std::size_t fields_expected = 0;
   std::size_t line_no = 0, pos = 0;
   bool header = true;
+  if (text.compare(0, 3, "\xEF\xBB\xBF") == 0) pos = 3;  // a UTF-8 byte-order mark
   while (pos < text.size()) {
     std::size_t end = text.find('\n', pos);
     if (end == std::string::npos) end = text.size();

@@ -2,11 +2,13 @@
 
 #include <spawn.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -26,19 +28,33 @@ namespace metrics = sim::metrics;
 constexpr const char* kMarker = ".busrange-report";
 constexpr std::size_t kMaxPlotPoints = 20000;  // per curve: finer than the figure's pixels
 constexpr int kHistogramBins = 40;
+constexpr const char* kNetworkSection = "/network";  // no log's name holds a '/'
+
 
 struct Figure {
   std::string name;     // NAME.png, NAME.gp; data files named in `data`
   std::string title;    // the caption
   std::vector<std::string> data;
-  std::string section;  // the log's name, or "network"
+  std::string section;  // the log's name, or kNetworkSection
 };
+
+// An output of the report: a new file, or a regular file the report may rewrite; never a
+// link (it would write through it, out of the folder) nor anything else.
+bool writable(const std::string& path, std::string& error) {
+  std::error_code ec;
+  const fs::file_status st = fs::symlink_status(path, ec);
+  if (!fs::exists(st) || fs::is_regular_file(st)) return true;
+  error = path + ": exists and is not a regular file (a link?); refusing to write through it";
+  return false;
+}
 
 // A data file: a '#' header of column names, tab-separated rows; an empty field is a missing
 // value (gnuplot skips it).
 class DataFile {
  public:
-  explicit DataFile(const std::string& path) : path_(path), out_(path) {}
+  explicit DataFile(const std::string& path) : path_(path), ok_(writable(path, refused_)) {
+    if (ok_) out_.open(path);
+  }
   void header(std::initializer_list<const char*> names) {
     out_ << '#';
     const char* sep = "";
@@ -63,6 +79,10 @@ class DataFile {
     first_ = true;
   }
   bool close(std::string& error) {
+    if (!ok_) {
+      error = refused_;
+      return false;
+    }
     out_.close();
     if (!out_) error = path_ + ": cannot write";
     return static_cast<bool>(out_);
@@ -70,19 +90,29 @@ class DataFile {
 
  private:
   std::string path_;
+  std::string refused_;
+  bool ok_;
   std::ofstream out_;
   bool first_ = true;
 };
 
+// Text for a gnuplot script: control characters become spaces. A newline in a title (a log's
+// file name can hold one) would start a new script line, and a line "!cmd" runs a shell.
+std::string gp_text(const std::string& s) {
+  std::string out;
+  for (char c : s) out += (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) ? ' ' : c;
+  return out;
+}
+
 std::string gp_quote(const std::string& s) {  // a gnuplot single-quoted string
   std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("''") : std::string(1, c);
+  for (char c : gp_text(s)) out += c == '\'' ? std::string("''") : std::string(1, c);
   return out + "'";
 }
 
 std::string script_head(const std::string& name, const std::string& title, const char* xlabel, const char* ylabel) {
   std::ostringstream s;
-  s << "# busrange report: " << title << " (drawn from the data file(s) beside it: gnuplot " << name << ".gp)\n"
+  s << "# busrange report: " << gp_text(title) << " (drawn from the data file(s) beside it: gnuplot " << name << ".gp)\n"
     << "set terminal pngcairo size " << kFigureWidth_px << "," << kFigureHeight_px << " font ',10'\n"
     << "set output " << gp_quote(name + ".png") << "\n"
     << "set datafile separator '\\t'\n"
@@ -93,6 +123,7 @@ std::string script_head(const std::string& name, const std::string& title, const
 }
 
 bool write_text(const std::string& path, const std::string& text, std::string& error) {
+  if (!writable(path, error)) return false;
   std::ofstream out(path);
   out << text;
   out.close();
@@ -105,7 +136,7 @@ std::size_t stride_for(std::size_t n) { return std::max<std::size_t>(1, (n + kMa
 // The traces of a log: every tick's estimate joined with the scored sample of the same
 // time (none on a tick the app ran on its model current).
 bool write_traces(const ReportLog& log, const std::string& dir, std::vector<Figure>& figures, std::string& error) {
-  const std::string data = log.name + "_traces.dat";
+  const std::string data = log.name + ".traces.dat";
   DataFile f(dir + "/" + data);
   f.header({"time_s", "measured_A", "pbm_A", "piml_A", "measured_V", "pbm_model_V", "piml_model_V", "true_soc_pct",
             "estimated_soc_pct", "pbm_model_soc_pct", "piml_model_soc_pct", "accel_m_s2", "speed_m_s"});
@@ -133,20 +164,20 @@ bool write_traces(const ReportLog& log, const std::string& dir, std::vector<Figu
   if (!f.close(error)) return false;
   const std::string q = gp_quote(data);
   const auto add = [&](const char* suffix, const std::string& title, const char* ylabel, const std::string& plot) {
-    const std::string name = log.name + suffix;
+    const std::string name = log.name + "." + suffix;
     figures.push_back({name, title, {data}, log.name});
     return write_text(dir + "/" + name + ".gp", script_head(name, title, "time (s)", ylabel) + plot, error);
   };
-  return add("_current", log.name + ": battery current, measured and predicted", "battery current (A)",
+  return add("current", log.name + ": battery current, measured and predicted", "battery current (A)",
              "plot " + q + " using 1:2 with lines lw 1 lc rgb '#444444' title 'measured', " + q +
                  " using 1:3 with lines lw 1 lc rgb '#d62728' title 'PBM (table)', " + q +
                  " using 1:4 with lines lw 1 lc rgb '#1f77b4' title 'PIML (network)'\n") &&
-         add("_soc", log.name + ": state of charge", "SoC (%)",
+         add("soc", log.name + ": state of charge", "SoC (%)",
              "plot " + q + " using 1:8 with lines lw 2 lc rgb '#2ca02c' title 'true', " + q +
                  " using 1:9 with lines lw 1 lc rgb '#444444' title 'estimated (Est_Soc)', " + q +
                  " using 1:10 with lines lw 1 lc rgb '#d62728' title 'PBM model', " + q +
                  " using 1:11 with lines lw 1 lc rgb '#1f77b4' title 'PIML model'\n") &&
-         add("_voltage", log.name + ": battery voltage, measured and the model's", "voltage (V)",
+         add("voltage", log.name + ": battery voltage, measured and the model's", "voltage (V)",
              "plot " + q + " using 1:5 with lines lw 1 lc rgb '#444444' title 'measured', " + q +
                  " using 1:6 with lines lw 1 lc rgb '#d62728' title 'PBM model', " + q +
                  " using 1:7 with lines lw 1 lc rgb '#1f77b4' title 'PIML model'\n");
@@ -204,11 +235,11 @@ bool write_error_histograms(const ReportLog& log, const std::string& dir, std::v
     }
     return v;
   };
-  return write_histogram(dir, log.name + "_negative_error", log.name,
+  return write_histogram(dir, log.name + ".negative_error", log.name,
                          log.name + ": negative-current error (measured < 0), measured - predicted",
                          "current error (A)", errors(log.pbm, false), errors(log.piml, false), "PBM (table)",
                          "PIML (network)", figures, error) &&
-         write_histogram(dir, log.name + "_both_negative_error", log.name,
+         write_histogram(dir, log.name + ".both_negative_error", log.name,
                          log.name + ": the filtered view, measured and predicted both < 0", "current error (A)",
                          errors(log.pbm, true), errors(log.piml, true), "PBM (table)", "PIML (network)", figures,
                          error);
@@ -219,7 +250,7 @@ bool write_range(const ReportLog& log, const std::string& dir, std::vector<Figur
   const std::vector<metrics::RangeSample> a = range_samples(log.pbm, total_a);
   const std::vector<metrics::RangeSample> b = range_samples(log.piml, total_b);
   if (a.empty() || b.empty()) return true;
-  const std::string data = log.name + "_range.dat";
+  const std::string data = log.name + ".range.dat";
   DataFile f(dir + "/" + data);
   f.header({"distance_km", "true_remaining_km", "pbm_range_km", "pbm_low_km", "pbm_high_km", "piml_range_km",
             "piml_low_km", "piml_high_km"});
@@ -230,13 +261,18 @@ bool write_range(const ReportLog& log, const std::string& dir, std::vector<Figur
     f.end_row();
   }
   if (!f.close(error)) return false;
-  const std::string name = log.name + "_range";
+  const std::string name = log.name + ".range";
   const std::string title = log.name + ": remaining range, predicted (with its band) and true";
   figures.push_back({name, title, {data}, log.name});
   const std::string q = gp_quote(data);
+  // Where scoring starts, as score() has it: 10 % of the distance driven (a range run drives its
+  // whole range; a trip ends with charge left).
+  const double driven_km = std::isfinite(log.pbm.estimates.back().true_distance_km)
+                               ? log.pbm.estimates.back().true_distance_km
+                               : total_a;
   char from[96];
   std::snprintf(from, sizeof from, "set arrow from %.6g, graph 0 to %.6g, graph 1 nohead dt 2 lc rgb '#888888'\n",
-                metrics::kRangeErrorFrom * total_a, metrics::kRangeErrorFrom * total_a);
+                metrics::kRangeErrorFrom * driven_km, metrics::kRangeErrorFrom * driven_km);
   return write_text(dir + "/" + name + ".gp",
                     script_head(name, title, "distance driven (km)", "remaining range (km)") + from +
                         "set style fill transparent solid 0.2 noborder\n" + "plot " + q +
@@ -252,7 +288,7 @@ bool write_route(const ReportLog& log, const std::string& dir, std::vector<Figur
   const std::vector<metrics::RouteSample> a = route_samples(log.pbm, km_a, end_a);
   const std::vector<metrics::RouteSample> b = route_samples(log.piml, km_b, end_b);
   if (a.empty() || b.empty() || !std::isfinite(end_a)) return true;
-  const std::string data = log.name + "_route.dat";
+  const std::string data = log.name + ".route.dat";
   DataFile f(dir + "/" + data);
   f.header({"driven_km", "pbm_end_soc_pct", "piml_end_soc_pct", "true_end_soc_pct"});
   const std::size_t stride = stride_for(std::max(a.size(), b.size()));
@@ -265,7 +301,7 @@ bool write_route(const ReportLog& log, const std::string& dir, std::vector<Figur
     f.end_row();
   }
   if (!f.close(error)) return false;
-  const std::string name = log.name + "_route";
+  const std::string name = log.name + ".route";
   const std::string title = log.name + ": the route-end SoC, predicted over the route, and true";
   figures.push_back({name, title, {data}, log.name});
   const std::string q = gp_quote(data);
@@ -280,7 +316,7 @@ bool write_route(const ReportLog& log, const std::string& dir, std::vector<Figur
 bool write_network_fit(const NetworkFit& fit, const std::string& dir, std::vector<Figure>& figures,
                        std::string& error) {
   if (fit.measured_kW.empty()) return true;
-  const std::string data = "network_fit.dat";
+  const std::string data = "network.fit.dat";
   DataFile f(dir + "/" + data);
   f.header({"measured_kW", "piml_kW", "pbm_kW"});
   const std::size_t stride = stride_for(fit.measured_kW.size());
@@ -293,12 +329,12 @@ bool write_network_fit(const NetworkFit& fit, const std::string& dir, std::vecto
   }
   if (!f.close(error)) return false;
   const std::string title = "regen P_EM: the network and the table against the data (" + fit.source + ")";
-  figures.push_back({"network_fit", title, {data}, "network"});
+  figures.push_back({"network.fit", title, {data}, kNetworkSection});
   const std::string q = gp_quote(data);
   char diagonal[96];
   std::snprintf(diagonal, sizeof diagonal, "set arrow from %.6g,%.6g to 0,0 nohead lc rgb '#2ca02c' lw 2\n", lo, lo);
-  if (!write_text(dir + "/network_fit.gp",
-                  script_head("network_fit", title, "measured P_EM (kW)", "predicted P_EM (kW)") + diagonal +
+  if (!write_text(dir + "/network.fit.gp",
+                  script_head("network.fit", title, "measured P_EM (kW)", "predicted P_EM (kW)") + diagonal +
                       "set key top left\nplot " + q + " using 1:3 with points pt 7 ps 0.3 lc rgb '#d62728' title "
                       "'PBM (table)', " + q + " using 1:2 with points pt 7 ps 0.3 lc rgb '#1f77b4' title "
                       "'PIML (network)'\n",
@@ -310,8 +346,39 @@ bool write_network_fit(const NetworkFit& fit, const std::string& dir, std::vecto
     e_piml.push_back(fit.measured_kW[k] - fit.piml_kW[k]);
     e_pbm.push_back(fit.measured_kW[k] - fit.pbm_kW[k]);
   }
-  return write_histogram(dir, "network_error", "network", "regen P_EM error, measured - predicted (" + fit.source + ")",
+  return write_histogram(dir, "network.error", kNetworkSection, "regen P_EM error, measured - predicted (" + fit.source + ")",
                          "P_EM error (kW)", e_pbm, e_piml, "PBM (table)", "PIML (network)", figures, error);
+}
+
+bool ends_with(const std::string& s, const char* suffix) {
+  const std::size_t n = std::strlen(suffix);
+  return s.size() >= n && s.compare(s.size() - n, n, suffix) == 0;
+}
+
+// A file the report writes: index.html, report.md, evaluate.json, or NAME.png/.gp/.dat with
+// NAME of letters, digits, '_', '-' and '.' (no path, no hidden file).
+bool is_report_file_name(const std::string& name) {
+  if (name == "index.html" || name == "report.md" || name == "evaluate.json") return true;
+  if (name.empty() || name[0] == '.' ||
+      name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.") !=
+          std::string::npos) {
+    return false;
+  }
+  return ends_with(name, ".png") || ends_with(name, ".gp") || ends_with(name, ".dat");
+}
+
+bool gnuplot_on_path() {
+  const char* path = std::getenv("PATH");
+  if (path == nullptr) return false;
+  std::string dirs(path);
+  for (std::size_t a = 0; a <= dirs.size();) {
+    std::size_t b = dirs.find(':', a);
+    if (b == std::string::npos) b = dirs.size();
+    const std::string candidate = (b > a ? dirs.substr(a, b - a) : std::string(".")) + "/gnuplot";
+    if (::access(candidate.c_str(), X_OK) == 0) return true;
+    a = b + 1;
+  }
+  return false;
 }
 
 // Runs gnuplot on the scripts, in the folder. Returns kNotFound without gnuplot.
@@ -414,33 +481,54 @@ void write_figures(std::ostringstream& md, std::ostringstream& h, const std::vec
 
 }  // namespace
 
-Status write_report(const ReportInput& in, const std::string& dir, std::string& error,
-                    const std::function<void(const std::string&)>& progress) {
-  const auto say = [&](const std::string& s) {
-    if (progress) progress(s);
-  };
+Status check_report_folder(const std::string& dir, std::string& error) {
+  if (dir.empty()) {
+    error = "no report folder given";
+    return Status::kInvalidArgument;
+  }
+  // Nothing is removed or written before gnuplot is known to be there: a failed report must
+  // not have destroyed the earlier one.
+  if (!gnuplot_on_path()) {
+    error = "gnuplot is not on the PATH: the report's figures need it (Debian: gnuplot-nox, which "
+            "tools/setup-debian.sh installs); nothing was written";
+    return Status::kNotFound;
+  }
   std::error_code ec;
   if (fs::exists(dir, ec)) {
     if (!fs::is_directory(dir, ec)) {
       error = dir + ": exists and is not a folder";
       return Status::kInvalidArgument;
     }
-    if (!fs::is_empty(dir, ec) && !fs::exists(dir + "/" + kMarker, ec)) {
+    if (!fs::is_empty(dir, ec) && !fs::exists(fs::symlink_status(dir + "/" + kMarker, ec))) {
       error = dir + ": a folder with other files in it (not an earlier report); give a new or empty folder";
       return Status::kInvalidArgument;
     }
-  } else if (!fs::create_directories(dir, ec)) {
+  }
+  if (!writable(dir + "/" + kMarker, error)) return Status::kInvalidArgument;
+  return Status::kOk;
+}
+
+Status write_report(const ReportInput& in, const std::string& dir, std::string& error,
+                    const std::function<void(const std::string&)>& progress) {
+  const auto say = [&](const std::string& s) {
+    if (progress) progress(s);
+  };
+  if (const Status st = check_report_folder(dir, error); st != Status::kOk) return st;
+  std::error_code ec;
+  if (!fs::exists(dir, ec) && !fs::create_directories(dir, ec)) {
     error = dir + ": cannot create the folder: " + ec.message();
     return Status::kIoError;
   }
-  // An earlier report's files go first (its marker lists them), so that none is left stale.
+  // An earlier report's files go first (its marker lists them), so that none is left stale: only
+  // names of the kinds the report writes, in the folder itself, and only regular files (a log or
+  // truth the marker names is never removed, nor anything through a link).
   if (std::ifstream manifest(dir + "/" + kMarker); manifest) {
     std::string line;
     std::getline(manifest, line);  // the header line
     while (std::getline(manifest, line)) {
-      if (line.empty() || line.find('/') != std::string::npos || line[0] == '.') continue;  // only its own files
+      if (!is_report_file_name(line)) continue;
       std::error_code rm_ec;
-      if (fs::is_regular_file(dir + "/" + line, rm_ec)) fs::remove(dir + "/" + line, rm_ec);
+      if (fs::is_regular_file(fs::symlink_status(dir + "/" + line, rm_ec))) fs::remove(dir + "/" + line, rm_ec);
     }
   }
   if (!write_text(dir + "/" + kMarker, "busrange report folder (being written)\n", error)) return Status::kIoError;
@@ -503,7 +591,7 @@ Status write_report(const ReportInput& in, const std::string& dir, std::string& 
        << ").\n";
     h << "<h2>The network against the data</h2>\n<p>" << in.fit.measured_kW.size() << " regen samples ("
       << html_escape(in.fit.source) << ").</p>\n";
-    write_figures(md, h, figures, "network");
+    write_figures(md, h, figures, kNetworkSection);
   }
   h << "</body></html>\n";
   if (!write_text(dir + "/report.md", md.str(), error) || !write_text(dir + "/index.html", h.str(), error) ||

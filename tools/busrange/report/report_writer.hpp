@@ -45,6 +45,11 @@ struct ReportInput {
 inline constexpr int kFigureWidth_px = 960;
 inline constexpr int kFigureHeight_px = 540;
 
+// Whether `dir` may take a report (before any work): gnuplot is there, and the folder is new,
+// empty or an earlier report's, its marker a regular file. Returns: kOk; kNotFound (no
+// gnuplot); kInvalidArgument (`error` says why).
+Status check_report_folder(const std::string& dir, std::string& error);
+
 // Writes the folder `dir` (created if missing; an existing one must be empty or hold an
 // earlier report: its marker file .busrange-report). `progress` gets one line per stage.
 // Returns: kOk; kInvalidArgument (`dir` holds other files: nothing written); kIoError,
