@@ -266,15 +266,19 @@ TEST(MetricsRange, MaxFromTenPercentByHand) {
 }
 
 // The same samples with a band: at 10 km [85, 95] holds 90, at 50 km [45, 55] holds 50, at
-// 90 km [11, 14] misses 10: coverage 2 of 3. Mean of 4, 6, -2 km over 100 km: 2.667 %.
+// 70 km [20, 28] misses 30 (above), at 90 km [11, 14] misses 10 (below): coverage 2 of 4. Mean
+// of 4, 6, 5, -2 km over 100 km: 3.25 %.
 TEST(MetricsRange, BandCoverageAndSignedMeanByHand) {
-  const std::vector<RangeSample> s{
-      {5, 20, 50, 0, 1}, {10, 86, 90, 85, 95}, {50, 44, 50, 45, 55}, {90, 12, 10, 11, 14}};
+  const std::vector<RangeSample> s{{5, 20, 50, 0, 1},
+                                   {10, 86, 90, 85, 95},
+                                   {50, 44, 50, 45, 55},
+                                   {70, 25, 30, 20, 28},
+                                   {90, 12, 10, 11, 14}};
   const RangeError r = range_error(s, 100.0);
-  EXPECT_EQ(r.points, 3u);
+  EXPECT_EQ(r.points, 4u);
   ASSERT_TRUE(r.band_coverage_pct.available && r.mean_error_pct.available);
-  EXPECT_NEAR(r.band_coverage_pct.value, 200.0 / 3.0, kTol);
-  EXPECT_NEAR(r.mean_error_pct.value, 8.0 / 3.0, kTol);
+  EXPECT_NEAR(r.band_coverage_pct.value, 50.0, kTol);
+  EXPECT_NEAR(r.mean_error_pct.value, 3.25, kTol);
   // No band: the coverage is absent, the errors are not.
   const RangeError no_band = range_error({{50, 44, 50}}, 100.0);
   expect_absent_because(no_band.band_coverage_pct, "no band");
