@@ -13,52 +13,20 @@
 #pragma once
 
 #include <cstdint>
-#include <deque>
-#include <functional>
 #include <stdexcept>
 #include <string>
-#include <utility>
 #include <vector>
 
 #include "firmware/app/ecu_app.hpp"
 #include "hal/can_bus.hpp"
+#include "hal/replay/queue_can_bus.hpp"
 #include "sim/vbus/plant/plant_params.hpp"
 #include "sim/vbus/sensors/sensor_params.hpp"
 
 namespace busrange::accuracy {
 
-// A CanBus that delivers queued frames whose timestamp is at or before the cursor;
-// sent frames (the app's Est_* outputs) are counted and dropped.
-class StreamBus final : public hal::CanBus {
- public:
-  void push(const hal::CanFrame& f) { queue_.push_back(f); }
-  void set_cursor(std::int64_t now_us) { cursor_us_ = now_us; }
-  std::size_t pending() const { return queue_.size(); }
-  void drop_front() { queue_.pop_front(); }
-  std::uint64_t sent() const { return sent_; }
-  // Called with each frame the app receives (set by the caller; it must not allocate, it
-  // runs inside the app's tick).
-  void set_on_delivered(std::function<void(const hal::CanFrame&)> f) { on_delivered_ = std::move(f); }
-
- private:
-  Status do_send(const hal::CanFrame&) override {
-    ++sent_;
-    return Status::kOk;
-  }
-  Status do_receive(hal::CanFrame& f, std::uint32_t) override {
-    if (queue_.empty() || queue_.front().timestamp_us > cursor_us_) return Status::kWouldBlock;
-    f = queue_.front();
-    queue_.pop_front();
-    if (on_delivered_) on_delivered_(f);
-    return Status::kOk;
-  }
-  Status do_set_filters(Span<const hal::CanFilter>) override { return Status::kOk; }
-
-  std::deque<hal::CanFrame> queue_;
-  std::function<void(const hal::CanFrame&)> on_delivered_;
-  std::int64_t cursor_us_ = 0;
-  std::uint64_t sent_ = 0;
-};
+// The frames of a streamed run, delivered at the app's ticks (hal/replay/queue_can_bus.hpp).
+using StreamBus = hal::QueueCanBus;
 
 struct Sample {
   double t_s = 0;
