@@ -45,9 +45,10 @@ constexpr T round_to_nearest(P x) {
   return t;
 }
 
-// CRC-8 SAE J1850 register update (poly 0x1D, not reflected), without the final xor.
-constexpr std::uint8_t crc8_sae_j1850_update(std::uint8_t crc, const std::uint8_t* data,
-                                             std::size_t len) {
+namespace detail {
+// CRC-8 SAE J1850 register update (poly 0x1D, not reflected), bit by bit: the definition, and
+// the table's source.
+constexpr std::uint8_t crc8_sae_j1850_bitwise(std::uint8_t crc, const std::uint8_t* data, std::size_t len) {
   for (std::size_t i = 0; i < len; ++i) {
     crc = static_cast<std::uint8_t>(crc ^ data[i]);
     for (int bit = 0; bit < 8; ++bit) {
@@ -55,6 +56,29 @@ constexpr std::uint8_t crc8_sae_j1850_update(std::uint8_t crc, const std::uint8_
       crc = static_cast<std::uint8_t>((crc & 0x80u) != 0 ? shifted ^ 0x1Du : shifted);
     }
   }
+  return crc;
+}
+
+// The register after one byte x, from 0: a byte costs one lookup instead of eight shifts (on
+// the ECU, ~6 instructions a byte instead of ~50; 256 B of flash).
+struct Crc8Table {
+  std::uint8_t next[256];
+};
+constexpr Crc8Table make_crc8_table() {
+  Crc8Table t{};
+  for (unsigned b = 0; b < 256; ++b) {
+    const std::uint8_t x = static_cast<std::uint8_t>(b);
+    t.next[b] = crc8_sae_j1850_bitwise(0, &x, 1);
+  }
+  return t;
+}
+inline constexpr Crc8Table kCrc8Table = make_crc8_table();
+}  // namespace detail
+
+// CRC-8 SAE J1850 register update (poly 0x1D, not reflected), without the final xor.
+constexpr std::uint8_t crc8_sae_j1850_update(std::uint8_t crc, const std::uint8_t* data,
+                                             std::size_t len) {
+  for (std::size_t i = 0; i < len; ++i) crc = detail::kCrc8Table.next[crc ^ data[i]];
   return crc;
 }
 

@@ -33,6 +33,9 @@ estimator::EstimatorConfig dbc_estimator_config(estimator::EstimatorConfig base)
   set(Signal::kAuxInverterCurrent, cycle_s(bus::AuxInverter_Current::kCycleTime_ms));
   set(Signal::kRouteDistanceToGo, cycle_s(bus::Route_Command::kCycleTime_ms));
   set(Signal::kPackVoltage, cycle_s(bus::PackMeter_Measure::kCycleTime_ms));
+  // The range and the consumption rates are seen only in their messages.
+  static_assert(bus::Est_Consumption::kCycleTime_ms == bus::Est_Range::kCycleTime_ms, "one range period");
+  c.window.range_period_s = cycle_s(bus::Est_Range::kCycleTime_ms);
   return c;
 }
 
@@ -157,8 +160,8 @@ void EcuApp::drain(std::int64_t now_us, bool& end_of_stream) {
   RxHandler handler{*this};
   std::size_t taken = 0;
   bool dropped = false;
+  hal::CanFrame f;  // one for the tick: a frame is cleared (a memset call) only once
   for (;;) {
-    hal::CanFrame f;
     if (have_pending_) {  // held over from the last tick: taken first
       f = pending_;
       have_pending_ = false;

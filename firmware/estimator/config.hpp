@@ -79,6 +79,9 @@ struct WindowConfig {
   double default_consumption_J_m = 4320.0;  // 1.2 kWh/km until anything is known
   double min_consumption_J_m = 1080.0;  // 0.3 kWh/km: floor, so range stays finite
   double max_consumption_J_m = 18000.0; // 5 kWh/km
+  // The range is predicted again every this (not in the file: the app sets Est_Range's cycle
+  // time; no one sees a range between two of its frames), and at once when the SoC jumps.
+  double range_period_s = 1.0;
 };
 
 // [regen_clip] Regen the BMS charge limit clips now, expected back as the SoC falls.
@@ -136,7 +139,8 @@ struct ServiceConfig {
 // [route] The route predictor's time slicing.
 struct RouteConfig {
   double step_m = 20.0;
-  std::uint32_t quota = 2;   // profile steps per tick (each runs the model once)
+  std::uint32_t quota = 1;        // profile steps per slice (each runs the model once)
+  std::uint32_t every_ticks = 2;  // a slice every this many ticks (1: every tick)
 };
 
 struct EstimatorConfig {
@@ -193,6 +197,7 @@ constexpr void visit_estimator_config(Config& c, Visitor&& v) {
   v("window", "default_consumption_J_m", c.window.default_consumption_J_m);
   v("window", "min_consumption_J_m", c.window.min_consumption_J_m);
   v("window", "max_consumption_J_m", c.window.max_consumption_J_m);
+  v("window", "range_period_s", c.window.range_period_s, kNotInFile);
   v("regen_clip", "charge_limit_timeout_s", c.regen_clip.charge_limit_timeout_s);
   v("regen_clip", "free_soc", c.regen_clip.free_soc);
   v("regen_clip", "ratio_min", c.regen_clip.ratio_min);
@@ -229,13 +234,14 @@ constexpr void visit_estimator_config(Config& c, Visitor&& v) {
   v("service", "ramp_m", c.service.ramp_m);
   v("route", "step_m", c.route.step_m);
   v("route", "quota", c.route.quota);
+  v("route", "every_ticks", c.route.every_ticks);
 }
 
 // A field added to a group changes its size: add it to visit_estimator_config() above (and
 // to data/config/estimator_default.toml and docs/config.md), then update these numbers.
 static_assert(sizeof(SocConfig) == 11 * sizeof(double) && sizeof(RestConfig) == 5 * sizeof(double) &&
                   sizeof(CapacityConfig) == 5 * sizeof(double) && sizeof(SpeedConfig) == 3 * sizeof(double) &&
-                  sizeof(WindowConfig) == 7 * sizeof(double) && sizeof(RegenClipConfig) == 5 * sizeof(double) &&
+                  sizeof(WindowConfig) == 8 * sizeof(double) && sizeof(RegenClipConfig) == 5 * sizeof(double) &&
                   sizeof(ThermalConfig) == 8 * sizeof(double) && sizeof(BandConfig) == 4 * sizeof(double) &&
                   sizeof(SignalLimits) == 5 * sizeof(double) && sizeof(ServiceConfig) == 5 * sizeof(double),
               "EstimatorConfig changed: update visit_estimator_config()");
@@ -274,6 +280,7 @@ constexpr const char* first_invalid_config_field(const EstimatorConfig& c) {
   if (!(c.window.measured_weight_max >= 0.0 && c.window.measured_weight_max <= 1.0)) return "window.measured_weight_max";
   if (!(c.window.trip_weight >= 0.0 && c.window.trip_weight <= 1.0)) return "window.trip_weight";
   if (!(c.window.min_consumption_J_m > 0.0)) return "window.min_consumption_J_m";
+  if (!(c.window.range_period_s >= 0.0 && c.window.range_period_s <= 60.0)) return "window.range_period_s";
   if (!(c.window.max_consumption_J_m > c.window.min_consumption_J_m)) return "window.max_consumption_J_m";
   if (!(c.window.default_consumption_J_m >= c.window.min_consumption_J_m &&
         c.window.default_consumption_J_m <= c.window.max_consumption_J_m)) {
@@ -307,6 +314,7 @@ constexpr const char* first_invalid_config_field(const EstimatorConfig& c) {
   if (!(c.service.ramp_m >= 0.0)) return "service.ramp_m";
   if (!(c.route.step_m > 0.0)) return "route.step_m";
   if (!(c.route.quota >= 1 && c.route.quota <= 10000)) return "route.quota";
+  if (!(c.route.every_ticks >= 1 && c.route.every_ticks <= 1000)) return "route.every_ticks";
   return nullptr;
 }
 

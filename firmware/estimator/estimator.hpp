@@ -76,7 +76,8 @@ class Estimator {
         charge_limit_timeout_s_(numerics::from_double<T>(c.regen_clip.charge_limit_timeout_s)),
         heater_mW_(numerics::from_double<T>(c.thermal.heater_W * 1000.0)),
         rest_min_temp_C_(numerics::from_double<T>(c.rest.min_temp_C)),
-        rest_max_temp_C_(numerics::from_double<T>(c.rest.max_temp_C)) {
+        rest_max_temp_C_(numerics::from_double<T>(c.rest.max_temp_C)),
+        range_period_s_(numerics::from_double<T>(c.window.range_period_s)) {
     for (std::size_t i = 0; i < p.regen_efficiency_vs_soc.size; ++i) {
       regen_eff_ref_ = numerics::max(regen_eff_ref_, numerics::from_double<T>(p.regen_efficiency_vs_soc.y[i]));
     }
@@ -138,7 +139,7 @@ class Estimator {
       add_energy(m, mo, speed.distance_speed(), dt);
       step_route(m.aux_power_W);
     }
-    publish(m, mo, speed);
+    publish(m, mo, speed, dt);
     out_ = raw_;
     faults_.note_non_finite(sanitize(out_));
     out_.faults = faults_.faults();
@@ -301,7 +302,42 @@ class Estimator {
     }
   }
 
-  void publish(const Measured& m, const model::ModelOutputs<T>& mo, const SpeedTracker<T>& speed) {
+  // The range and its rates, predicted again every window.range_period_s (the one message that
+  // carries them goes out that often; a prediction is most of a tick's work), at once when the
+  // SoC moved by more than a count does in a period (an OCV snap, a restore), and on the first tick.
+  const RangePrediction<T>& predict_range(T soc, T soc_uncertainty, const RoutePrediction<T>& route, T dt) {
+    range_age_s_ += dt;
+    const bool due = !have_range_ || !(range_age_s_ < range_period_s_) ||
+                     !(numerics::abs(soc - range_soc_) < T(kRangeSocJump));
+    if (!due) return range_prediction_;
+    RangeInputs<T> ri;
+    ri.trip_m = distance_.value();
+    ri.trip_J = consumed_.value() - regenerated_.value();
+    ri.trip_heater_J = heater_energy_.value();
+    ri.trip_s = trip_time_.value();
+    ri.window = window_.sum();
+    ri.route_valid = route.valid;
+    ri.route_distance_m = route.distance_m;
+    ri.route_consumption_J_m = route.consumption_J_m;
+    ri.soc = soc;
+    ri.soc_uncertainty = soc_uncertainty;
+    ri.capacity_As = capacity_.capacity_As();
+    ri.heater = thermal_.state();
+    if (memory_.have_learnt()) {
+      const typename ServiceMemory<T>::Ratio today = memory_.today_ratio();
+      ri.learnt_valid = true;
+      ri.learnt_range_m = memory_.range_m_cached(soc, range_.pack(), capacity_.capacity_As());
+      ri.learnt_ratio = today.ratio;
+      ri.learnt_ratio_m = today.distance_m;
+    }
+    range_prediction_ = range_(ri);
+    range_soc_ = soc;
+    range_age_s_ = T(0);
+    have_range_ = true;
+    return range_prediction_;
+  }
+
+  void publish(const Measured& m, const model::ModelOutputs<T>& mo, const SpeedTracker<T>& speed, T dt) {
     constexpr T kJ_per_kWh = T(3.6e6f);
     EstimatorOutputs<T>& o = raw_;
     o.soc = soc_.soc();
@@ -320,27 +356,7 @@ class Estimator {
     o.regenerated_kWh = regenerated_.value() / kJ_per_kWh;
     o.distance_km = distance_.value() * T(1e-3f);
     const RoutePrediction<T>& route = route_.prediction();
-    RangeInputs<T> ri;
-    ri.trip_m = distance_.value();
-    ri.trip_J = consumed_.value() - regenerated_.value();
-    ri.trip_heater_J = heater_energy_.value();
-    ri.trip_s = trip_time_.value();
-    ri.window = window_.sum();
-    ri.route_valid = route.valid;
-    ri.route_distance_m = route.distance_m;
-    ri.route_consumption_J_m = route.consumption_J_m;
-    ri.soc = o.soc;
-    ri.soc_uncertainty = o.soc_uncertainty;
-    ri.capacity_As = capacity_.capacity_As();
-    ri.heater = thermal_.state();
-    if (memory_.have_learnt()) {
-      const typename ServiceMemory<T>::Ratio today = memory_.today_ratio();
-      ri.learnt_valid = true;
-      ri.learnt_range_m = memory_.range_m_cached(o.soc, range_.pack(), capacity_.capacity_As());
-      ri.learnt_ratio = today.ratio;
-      ri.learnt_ratio_m = today.distance_m;
-    }
-    const RangePrediction<T> r = range_(ri);
+    const RangePrediction<T>& r = predict_range(o.soc, o.soc_uncertainty, route, dt);
     o.trip_kWh_per_km = r.trip_kWh_per_km;
     o.window_kWh_per_km = r.window_kWh_per_km;
     o.model_kWh_per_km = r.model_kWh_per_km;
@@ -382,6 +398,7 @@ class Estimator {
   T heater_mW_;
   T rest_min_temp_C_;
   T rest_max_temp_C_;
+  T range_period_s_;
   T regen_eff_ref_ = T(0);  // the regen table's maximum (where the pack takes charge freely)
   T aux_power_W_ = T(0);    // this tick's, as the model got it
   bool charging_ = false;   // this tick's EstimatorInputs::charging
@@ -397,6 +414,12 @@ class Estimator {
   Integral<T> distance_{1e-6};     // um
   Integral<T> heater_energy_{1e-3};  // mJ, trip
   Integral<T> trip_time_{1e-3};      // ms, trip (mean speed with stops and layovers)
+  // The range, held between its predictions
+  static constexpr float kRangeSocJump = 0.002f;  // 0.2 pp: a count at 1C moves 0.03 pp in a second
+  RangePrediction<T> range_prediction_{};
+  T range_age_s_ = T(0);
+  T range_soc_ = T(0);
+  bool have_range_ = false;
   EstimatorOutputs<T> raw_{};
   EstimatorOutputs<T> out_{};
 };

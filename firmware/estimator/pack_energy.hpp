@@ -3,6 +3,7 @@
 // is the vehicle's cell table x cells in series, converted once.
 #pragma once
 
+#include <array>
 #include <cstddef>
 
 #include "firmware/numerics/lookup_table.hpp"
@@ -20,6 +21,15 @@ class PackEnergy {
       : ocv_(p.cell_ocv_vs_soc.as<T>()), reserve_soc_(numerics::from_double<T>(p.reserve_soc)) {
     const T n = numerics::from_double<T>(static_cast<double>(p.cells_series));
     for (std::size_t i = 0; i < ocv_.size; ++i) ocv_.y[i] = ocv_.y[i] * n;
+    // The running integral at each breakpoint, summed in double once: between_J is then two
+    // lookups and a difference, not a loop over the table (it runs four times a range update).
+    const auto& c = p.cell_ocv_vs_soc;
+    const double cells = static_cast<double>(p.cells_series);
+    double area = 0.0;
+    for (std::size_t i = 0; i < ocv_.size; ++i) {
+      if (i > 0) area += (c.x[i] - c.x[i - 1]) * (c.y[i - 1] + c.y[i]) * cells * 0.5;
+      area_to_[i] = numerics::from_double<T>(area);
+    }
   }
 
   // Energy (J) from soc_low to soc_high (0 if not above) for a capacity in A*s.
@@ -27,21 +37,7 @@ class PackEnergy {
     const T a = numerics::clamp(soc_low, T(0), T(1));
     const T b = numerics::clamp(soc_high, T(0), T(1));
     if (!(b > a)) return T(0);
-    // Trapezoids between a, the breakpoints inside (a, b), and b.
-    T area = T(0);
-    T x_prev = a;
-    T y_prev = ocv_(a);
-    for (std::size_t i = 0; i <= ocv_.size; ++i) {
-      const T x = i < ocv_.size ? ocv_.x[i] : b;
-      if (!(x > x_prev)) continue;
-      const T xe = numerics::min(x, b);
-      const T ye = ocv_(xe);
-      area += (xe - x_prev) * (y_prev + ye) * T(0.5);
-      x_prev = xe;
-      y_prev = ye;
-      if (!(xe < b)) break;
-    }
-    return area * capacity_As;
+    return (area_to(b) - area_to(a)) * capacity_As;
   }
   // Down to the reserve SoC (range counts to it).
   T usable_J(T soc, T capacity_As) const { return between_J(reserve_soc_, soc, capacity_As); }
@@ -50,8 +46,25 @@ class PackEnergy {
   T reserve_soc() const { return reserve_soc_; }
 
  private:
+  // The integral of the pack OCV (V x SoC) from the first breakpoint to s: the running sum
+  // at the breakpoint below plus the trapezoid to s; the end values held outside the table.
+  T area_to(T s) const {
+    const std::size_t last = ocv_.size - 1;
+    if (!(s > ocv_.x[0])) return (s - ocv_.x[0]) * ocv_.y[0];
+    if (!(s < ocv_.x[last])) return area_to_[last] + (s - ocv_.x[last]) * ocv_.y[last];
+    std::size_t lo = 0, hi = last;  // x[lo] <= s < x[hi]
+    while (hi - lo > 1) {
+      const std::size_t mid = (lo + hi) / 2;
+      (ocv_.x[mid] > s ? hi : lo) = mid;
+    }
+    const T t = (s - ocv_.x[lo]) / (ocv_.x[hi] - ocv_.x[lo]);
+    const T y = ocv_.y[lo] + t * (ocv_.y[hi] - ocv_.y[lo]);
+    return area_to_[lo] + (s - ocv_.x[lo]) * (ocv_.y[lo] + y) * T(0.5f);
+  }
+
   Table ocv_;
   T reserve_soc_;
+  std::array<T, kOcvTableCapacity> area_to_{};
 };
 
 }  // namespace busrange::estimator

@@ -11,8 +11,9 @@
 // counted in an integer Coulomb counter from the SoC at the pass's start, the energy in an
 // integer Integral (J).
 //
-// Time slicing: step() does at most route.quota profile steps per call (one call per 10 ms
-// tick), so a long route never makes a tick overrun. When a pass ends, its result is
+// Time slicing: step() is called every 10 ms tick and does route.quota profile steps on one
+// tick in route.every_ticks, so a long route never makes a tick overrun and the route's share
+// of the ECU is fixed (the prediction changes over minutes). When a pass ends, its result is
 // published and the next pass starts from the bus's position then.
 #pragma once
 
@@ -71,7 +72,8 @@ class RoutePredictor {
  public:
   static constexpr T kMinSpeed_m_s = T(0.5f);
 
-  explicit RoutePredictor(const RouteConfig& c) : step_m_(numerics::from_double<T>(c.step_m)), quota_(c.quota) {}
+  explicit RoutePredictor(const RouteConfig& c)
+      : step_m_(numerics::from_double<T>(c.step_m)), quota_(c.quota), every_ticks_(c.every_ticks) {}
 
   // Replaces the profile (the old prediction is dropped); positions become relative to its
   // first point. Returns: kOk; kInvalidArgument (fewer than two points).
@@ -91,6 +93,8 @@ class RoutePredictor {
   // One time slice. distance_to_go_m: from the route message; soc, capacity_As: now.
   void step(const model::BusModel<T, Regen>& bus, T distance_to_go_m, T soc, T capacity_As, T aux_power_W) {
     if (!has_profile()) return;
+    if (++tick_ < every_ticks_) return;
+    tick_ = 0;
     if (!running_) {
       const T len = points_[size_ - 1].distance_m;
       const T to_go = numerics::clamp(distance_to_go_m, T(0), len);
@@ -168,6 +172,8 @@ class RoutePredictor {
 
   T step_m_;
   std::uint32_t quota_;
+  std::uint32_t every_ticks_;
+  std::uint32_t tick_ = 0;  // calls since the last slice
   std::array<Point, kRouteCapacity> points_{};
   std::size_t size_ = 0;
   RoutePrediction<T> prediction_{};

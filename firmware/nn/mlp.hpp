@@ -21,6 +21,7 @@
 
 #include <array>
 #include <cstddef>
+#include <utility>
 
 #include "firmware/nn/shape.hpp"
 
@@ -77,28 +78,34 @@ class Mlp {
     T buffer[2][S::kMaxWidth];
     for (std::size_t i = 0; i < S::kInputs; ++i) buffer[0][i] = x_n[i];
     Output y{};
-    for (std::size_t l = 0; l < S::kLayers; ++l) {
-      const T* in = buffer[l % 2];
-      const bool last = l + 1 == S::kLayers;
-      T* out = last ? y.data() : buffer[(l + 1) % 2];
-      dense(params_.weights[l], params_.biases[l], in, S::inputs_of(l), S::outputs_of(l), out);
-      if (!last) {
-        for (std::size_t j = 0; j < S::outputs_of(l); ++j) {
-          if (!(out[j] > T(0))) out[j] = out[j] * params_.leaky_slope;
-        }
-      }
-    }
+    layers(buffer, y, std::make_index_sequence<S::kLayers>{});
     return y;
   }
 
   constexpr const MlpParams<T, S>& params() const { return params_; }
 
  private:
-  static void dense(const T* w, const T* b, const T* in, std::size_t n_in, std::size_t n_out, T* out) {
+  template <std::size_t... L>
+  void layers(T (&buffer)[2][S::kMaxWidth], Output& y, std::index_sequence<L...>) const {
+    (layer<L>(buffer[L % 2], L + 1 == S::kLayers ? y.data() : buffer[(L + 1) % 2]), ...);
+  }
+
+  // Layer L, its sizes known at compile time so that the inner product unrolls (on the M4F a
+  // loop's counter, compare and branch cost as much as the multiply-add itself).
+  template <std::size_t L>
+  void layer(const T* in, T* out) const {
+    constexpr std::size_t n_in = S::inputs_of(L);
+    constexpr std::size_t n_out = S::outputs_of(L);
+    const T* w = params_.weights[L];
+    const T* b = params_.biases[L];
     for (std::size_t j = 0; j < n_out; ++j) {
       const T* row = w + j * n_in;
       T acc = b[j];
+#pragma GCC unroll 16
       for (std::size_t i = 0; i < n_in; ++i) acc = acc + row[i] * in[i];
+      if constexpr (L + 1 < S::kLayers) {
+        if (!(acc > T(0))) acc = acc * params_.leaky_slope;
+      }
       out[j] = acc;
     }
   }

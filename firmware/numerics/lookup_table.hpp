@@ -54,9 +54,14 @@ struct Table1D {
     const std::size_t last = size - 1;
     if (!(q > xs[0])) return ys[0];  // also catches NaN: hold the first value
     if (!(q < xs[last])) return ys[last];
-    // Linear search: the tables are small (< 32 points) and this stays branch-predictable.
-    std::size_t i = 1;
-    while (q > xs[i]) ++i;
+    // The first breakpoint at or above q, by bisection (xs[lo] < q <= xs[hi]): the same
+    // segment a linear search finds, in 5 steps for 32 points instead of up to 31.
+    std::size_t lo = 0, hi = last;
+    while (hi - lo > 1) {
+      const std::size_t mid = (lo + hi) / 2;
+      (xs[mid] < q ? lo : hi) = mid;
+    }
+    const std::size_t i = hi;
     const T t = (q - xs[i - 1]) / (xs[i] - xs[i - 1]);
     return ys[i - 1] + t * (ys[i] - ys[i - 1]);
   }

@@ -120,13 +120,12 @@ Status SemihostReplayBus::do_receive(hal::CanFrame& frame, std::uint32_t timeout
       return timeout_us == 0 ? Status::kWouldBlock : Status::kTimeout;
     }
     advance_to(next_.timestamp_us);
-    const hal::CanFrame candidate = next_;
+    // One copy of the frame (88 B: a memcpy call) into the caller's, and one to refill next_.
+    const bool accepted = filters_.accepts(next_);
+    if (accepted) frame = next_;
     if (rx_count_ == 0 && source_status_ == Status::kOk) ++counters_.inline_parses;
     next_status_ = fetch_next();
-    if (filters_.accepts(candidate)) {
-      frame = candidate;
-      return frame.error ? Status::kBusError : Status::kOk;
-    }
+    if (accepted) return frame.error ? Status::kBusError : Status::kOk;
   }
 }
 

@@ -156,6 +156,21 @@ TEST(BusDbc, Crc8SaeJ1850) {
             busrange::dbc::frame_checksum(0x18FF2080u, frame, 8));
 }
 
+// The table-driven update is the bit-by-bit register, from every start value over every byte
+// and over a frame's worth of bytes.
+TEST(BusDbc, Crc8TableMatchesTheBitwiseRegister) {
+  for (unsigned crc = 0; crc < 256; ++crc) {
+    for (unsigned b = 0; b < 256; ++b) {
+      const std::uint8_t x = static_cast<std::uint8_t>(b);
+      ASSERT_EQ(busrange::dbc::crc8_sae_j1850_update(static_cast<std::uint8_t>(crc), &x, 1),
+                busrange::dbc::detail::crc8_sae_j1850_bitwise(static_cast<std::uint8_t>(crc), &x, 1));
+    }
+  }
+  const std::uint8_t frame[11] = {0x18, 0xFF, 0x20, 0x80, 0xDE, 0xAD, 0xBE, 0xEF, 0x00, 0x7F, 0x80};
+  EXPECT_EQ(busrange::dbc::crc8_sae_j1850_update(0xFF, frame, sizeof frame),
+            busrange::dbc::detail::crc8_sae_j1850_bitwise(0xFF, frame, sizeof frame));
+}
+
 TEST(BusDbc, GoldenConsumptionNegative) {
   bus::Est_Consumption m{};
   m.ConsumptionTrip_kWhPerKm = -0.5f;     // (-0.5 + 10) / 0.001 = 9500 = 0x251C

@@ -182,6 +182,7 @@ TEST(EstimatorRange, UsableEnergyOverDefaultConsumptionBeforeAnyDistance) {
 
 TEST(EstimatorRange, BlendOfMeasuredAndModelRate) {
   EstimatorConfig c;
+  c.window.range_period_s = 0.0;  // predicted every tick: the last tick's state is checked
   auto est = restored<double>(0.9, c);
   BusState bus;
   bus[Signal::kVehicleSpeed] = 10.0;
@@ -201,6 +202,70 @@ TEST(EstimatorRange, BlendOfMeasuredAndModelRate) {
   EXPECT_LE(out.range_low_km, out.range_km);
   EXPECT_GE(out.range_high_km, out.range_km);
   EXPECT_LT(out.range_low_km, out.range_high_km);
+}
+
+// The range is predicted every window.range_period_s and held between: a drive at a steady
+// 60 kW moves the trip every tick, the range only at the period.
+TEST(EstimatorRange, PredictedAtItsPeriodAndHeldBetween) {
+  EstimatorConfig c;
+  c.window.range_period_s = 1.0;
+  auto est = restored<double>(0.9, c);
+  BusState bus;
+  bus[Signal::kVehicleSpeed] = 10.0;
+  bus[Signal::kBatteryCurrent] = 100.0;
+  bus[Signal::kBatteryVoltage] = 600.0;
+  Driver<double> drv(c);
+  drv.run(est, bus, 60.0);
+  int changes = 0, ticks = 0;
+  double last = est.outputs().range_km, last_distance = est.outputs().distance_km;
+  for (; ticks < 500; ++ticks) {  // 5 s
+    const auto& o = drv.run(est, bus, kDt);
+    EXPECT_GT(o.distance_km, last_distance);  // the trip moves every tick
+    last_distance = o.distance_km;
+    if (o.range_km != last) ++changes;
+    last = o.range_km;
+  }
+  EXPECT_GE(changes, 4);
+  EXPECT_LE(changes, 6);
+  // Every tick with the period 0.
+  EstimatorConfig every = c;
+  every.window.range_period_s = 0.0;
+  auto est0 = restored<double>(0.9, every);
+  Driver<double> drv0(every);
+  drv0.run(est0, bus, 60.0);
+  changes = 0;
+  last = est0.outputs().range_km;
+  for (int k = 0; k < 100; ++k) {
+    const auto& o = drv0.run(est0, bus, kDt);
+    if (o.range_km != last) ++changes;
+    last = o.range_km;
+  }
+  EXPECT_EQ(changes, 100);
+}
+
+// An SoC jump is predicted at once: a record of 0.9 after a long rest, the pack at the OCV of
+// 0.6. The power-up OCV point waits for the pack meter (soc.init_refine_s); when its first
+// frame comes, the SoC goes to 0.6 and the range follows in that tick, not at the next period.
+TEST(EstimatorRange, PredictedAtOnceWhenTheSocJumps) {
+  EstimatorConfig c;
+  c.window.range_period_s = 10.0;
+  Estimator<double> est(kXcelsiorCharge40, c);
+  const auto rec = record_for(0.9);
+  ASSERT_EQ(est.restore(Span<const std::uint8_t>(rec.data(), rec.size()), 8 * 3600.0), Status::kOk);
+  BusState bus;
+  bus[Signal::kVehicleSpeed] = 0.0;
+  bus[Signal::kBatteryCurrent] = 0.0;
+  bus[Signal::kBatteryVoltage] = pack_ocv(0.6);
+  Driver<double> drv(c);
+  const auto before = drv.run(est, bus, 0.5);
+  ASSERT_GT(before.soc, 0.85);
+  ASSERT_GT(before.range_km, 0.0);
+  bus[Signal::kPackVoltage] = pack_ocv(0.6);
+  EstimatorOutputs<double> o = before;
+  for (int k = 0; k < 100 && !(o.soc < 0.65); ++k) o = drv.run(est, bus, kDt);
+  ASSERT_LT(o.soc, 0.65) << "no power-up OCV point";
+  EXPECT_NEAR(o.usable_kWh * 3.6e6, est.energy_between_J(kXcelsiorCharge40.reserve_soc, o.soc), 1e3);
+  EXPECT_LT(o.range_km, 0.7 * before.range_km);
 }
 
 TEST(EstimatorRange, BandContainsThePointEstimateThroughAVaryingDrive) {
@@ -353,6 +418,29 @@ TEST(EstimatorRange, HeaterSeenThroughAnOffsetSensor) {
   EXPECT_FALSE(drv0.run(est0, bus, 10.0).heater_on);
 }
 
+// The route's time slice: route.quota steps on one tick in route.every_ticks. 6000 m to go is
+// 300 steps of 20 m: with 1 step every 3rd tick the pass ends on tick 900, not before.
+TEST(EstimatorRoute, OneSliceEveryFewTicks) {
+  for (const std::uint32_t every : {1u, 3u}) {
+    EstimatorConfig c;
+    c.route.quota = 1;
+    c.route.every_ticks = every;
+    auto est = restored<double>(0.5, c);
+    RouteProfile route;
+    ASSERT_EQ(route.add({0.0, 8.0, 0.0}), Status::kOk);
+    ASSERT_EQ(route.add({10000.0, 8.0, 0.0}), Status::kOk);
+    ASSERT_EQ(est.set_route(route), Status::kOk);
+    BusState bus;
+    bus[Signal::kVehicleSpeed] = 0.0;
+    bus[Signal::kBatteryVoltage] = 550.0;
+    bus[Signal::kRouteDistanceToGo] = 6000.0;
+    Driver<double> drv(c);
+    const int ticks = 300 * static_cast<int>(every);
+    EXPECT_FALSE(drv.run(est, bus, (ticks - 1) * kDt).route_valid) << "every " << every;
+    EXPECT_TRUE(drv.run(est, bus, kDt).route_valid) << "every " << every;
+  }
+}
+
 TEST(EstimatorRoute, FlatConstantSpeedByHand) {
   EstimatorConfig c;
   auto est = restored<double>(0.5, c);
@@ -366,8 +454,8 @@ TEST(EstimatorRoute, FlatConstantSpeedByHand) {
   bus[Signal::kAuxInverterCurrent] = 10.0;  // aux: 10 A x 550 V = 5.5 kW
   bus[Signal::kRouteDistanceToGo] = 6000.0;
   Driver<double> drv(c);
-  // 6000 m / 20 m = 300 steps at route.quota (2) per tick: 150 ticks. Give it 2 s.
-  const auto out = drv.run(est, bus, 2.0);
+  // 6000 m / 20 m = 300 steps, route.quota (1) every route.every_ticks (2): 600 ticks. Give it 8 s.
+  const auto out = drv.run(est, bus, 8.0);
   ASSERT_TRUE(out.route_valid);
   // By hand: at constant speed the model draws one current I for 6000 m / 8 m/s = 750 s.
   model::ModelInputs<double> mi;
@@ -385,7 +473,7 @@ TEST(EstimatorRoute, FlatConstantSpeedByHand) {
   ASSERT_EQ(long_route.add({190000.0, 8.0, 0.04}), Status::kOk);
   ASSERT_EQ(est.set_route(long_route), Status::kOk);
   bus[Signal::kRouteDistanceToGo] = 190000.0;
-  const auto out2 = drv.run(est, bus, 50.0);  // 9500 steps / 2 per tick = 4750 ticks
+  const auto out2 = drv.run(est, bus, 200.0);  // 9500 steps, one every 2nd tick: 19000 ticks
   ASSERT_TRUE(out2.route_valid);
   EXPECT_FALSE(out2.route_can_complete);
   EXPECT_LT(out2.route_end_soc, 0.1);
@@ -461,7 +549,11 @@ TEST(EstimatorAccel, FilteredAtTheSpeedRateAndHeldBetweenSamples) {
 // usable energy at clip_free_soc: above / (b - clip/2) + below / (b - clip), b = the
 // plain estimator's rate. With the free limit the range is the plain one.
 TEST(EstimatorRange, ClippedRegenComesBackBelowTheFreeSoc) {
-  const EstimatorConfig c;
+  const EstimatorConfig c = [] {
+    EstimatorConfig e;
+    e.window.range_period_s = 0.0;  // predicted every tick: the last tick's state is checked
+    return e;
+  }();
   Estimator<double> plain(kXcelsiorCharge40, c), zero(kXcelsiorCharge40, c), free_limit(kXcelsiorCharge40, c);
   for (auto* e : {&plain, &zero, &free_limit}) {
     const auto rec = record_for(0.9);

@@ -39,6 +39,47 @@ RangeInputs<double> drive(double trip_m, double rate_J_m, double model_J_m, doub
   return in;
 }
 
+// PackEnergy's running-sum integral against the fine trapezoids: inside one segment, across
+// many, from and to the ends (held outside the table), reversed (0), in double and float.
+TEST(PackEnergy, BetweenAnySocsAsTheFineSum) {
+  const PackEnergy<double> d(kXcelsiorCharge40);
+  const PackEnergy<float> f(kXcelsiorCharge40);
+  const double pairs[][2] = {{0.1, 0.8}, {0.31, 0.32}, {0.0, 1.0}, {0.05, 0.95}, {0.5, 0.5001}, {0.2, 0.9}};
+  for (const auto& ab : pairs) {
+    const double want = by_hand_J(ab[0], ab[1]);
+    EXPECT_NEAR(d.between_J(ab[0], ab[1], kCapacityAs), want, 1e-6 * want + 1e-3) << ab[0] << ".." << ab[1];
+    const float got = f.between_J(static_cast<float>(ab[0]), static_cast<float>(ab[1]), static_cast<float>(kCapacityAs));
+    EXPECT_NEAR(static_cast<double>(got), want, 2e-5 * by_hand_J(0.0, 1.0)) << ab[0] << ".." << ab[1];
+    EXPECT_EQ(d.between_J(ab[1], ab[0], kCapacityAs), 0.0);
+  }
+  // Outside 0..1 the SoC is clamped: nothing beyond a full or an empty pack.
+  EXPECT_NEAR(d.between_J(-0.5, 1.5, kCapacityAs), by_hand_J(0.0, 1.0), 1e-6 * by_hand_J(0.0, 1.0));
+}
+
+// A table from 0.1 to 0.9 (a vehicle file may give fewer points): its end values held outside.
+TEST(PackEnergy, EndValuesHeldOutsideAShortTable) {
+  VehicleParams p = kXcelsiorCharge40;
+  auto& t = p.cell_ocv_vs_soc;
+  for (std::size_t i = 0; i + 2 < t.size; ++i) {
+    t.x[i] = t.x[i + 2];
+    t.y[i] = t.y[i + 2];
+  }
+  t.size -= 4;  // 0.10 .. 0.90
+  ASSERT_DOUBLE_EQ(t.x[0], 0.10);
+  ASSERT_DOUBLE_EQ(t.x[t.size - 1], 0.90);
+  const PackEnergy<double> e(p);
+  const double n = static_cast<double>(p.cells_series);
+  EXPECT_NEAR(e.between_J(0.0, 0.1, 1.0), 0.1 * t.y[0] * n, 1e-9);
+  EXPECT_NEAR(e.between_J(0.9, 1.0, 1.0), 0.1 * t.y[t.size - 1] * n, 1e-9);
+  double inside = 0;  // the fine sum over the short table
+  const int steps = 20000;
+  for (int i = 0; i < steps; ++i) {
+    const double a = 0.1 + 0.8 * i / steps, b = 0.1 + 0.8 * (i + 1) / steps;
+    inside += 0.5 * (t(a) + t(b)) * n * (b - a);
+  }
+  EXPECT_NEAR(e.between_J(0.0, 1.0, 1.0), 0.1 * (t.y[0] + t.y[t.size - 1]) * n + inside, 1e-6 * inside);
+}
+
 TEST(RangePredictor, MeasuredRateAfterTheRampByHand) {
   const EstimatorConfig c;
   const RangePredictor<double> predict(kXcelsiorCharge40, c);
