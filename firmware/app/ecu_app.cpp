@@ -262,7 +262,6 @@ void EcuApp::transmit(hal::CanFrame frame, std::int64_t now_us) {
 // Each Est_* message when due (its DBC cycle time), in the DBC's order.
 void EcuApp::send_outputs(std::int64_t now_us) {
   const Outputs& o = estimator_.outputs();
-  const estimator::FaultCounters& fc = estimator_.counters();
   if (slots_[kSoc].due(now_us, bus::Est_Soc::kCycleTime_ms)) {
     transmit(make_est_soc(o, slots_[kSoc].take_alive_counter()), now_us);
   }
@@ -281,17 +280,19 @@ void EcuApp::send_outputs(std::int64_t now_us) {
   if (slots_[kStatus].due(now_us, bus::Est_Status::kCycleTime_ms)) {
     // The faults of every tick since the last Est_Status: a jump or a bad sample lasts a
     // tick or two, the status frame comes every 100 ms.
-    transmit(make_est_status(o, status_faults_ | o.faults, fc, slots_[kStatus].take_alive_counter()), now_us);
+    transmit(make_est_status(o, status_faults_ | o.faults, estimator_.counters(), slots_[kStatus].take_alive_counter()),
+             now_us);
     status_faults_ = 0;
   }
   if (slots_[kFaults].due(now_us, bus::Est_FaultCounters::kCycleTime_ms)) {
-    transmit(make_est_fault_counters(fc, counters_.decode_errors, slots_[kFaults].take_alive_counter()), now_us);
+    transmit(make_est_fault_counters(estimator_.counters(), counters_.decode_errors, slots_[kFaults].take_alive_counter()),
+             now_us);
   }
   if (slots_[kVersion].due(now_us, bus::Est_Version::kCycleTime_ms)) {
     transmit(make_est_version(kFirmwareVersion, param_hash_, slots_[kVersion].take_alive_counter()), now_us);
   }
   if (slots_[kDiag].due(now_us, bus::Est_Diag::kCycleTime_ms)) {
-    transmit(make_est_diag(fc, config_source_, slots_[kDiag].take_alive_counter()), now_us);
+    transmit(make_est_diag(estimator_.counters(), config_source_, slots_[kDiag].take_alive_counter()), now_us);
   }
 }
 

@@ -80,9 +80,6 @@ class FaultHandler {
       if (m.stale()) faults_ |= fault_bit(s, SignalFault::kStale);
       if (m.range_fault()) faults_ |= fault_bit(s, SignalFault::kRange);
       if (m.jump_fault()) faults_ |= fault_bit(s, SignalFault::kJump);
-      for (std::size_t f = 0; f < kSignalFaultCount; ++f) {
-        counters_.signal[i][f] = m.count(static_cast<SignalFault>(f));
-      }
     }
     return dt;
   }
@@ -115,11 +112,20 @@ class FaultHandler {
 
   const SignalMonitor<T>& monitor(Signal s) const { return monitors_[index(s)]; }
   std::uint32_t faults() const { return faults_; }
-  const FaultCounters& counters() const { return counters_; }
+  // The monitors' counts are copied in when the counters are read (a few times a second),
+  // not every tick.
+  const FaultCounters& counters() const {
+    for (std::size_t i = 0; i < kSignalCount; ++i) {
+      for (std::size_t f = 0; f < kSignalFaultCount; ++f) {
+        counters_.signal[i][f] = monitors_[i].count(static_cast<SignalFault>(f));
+      }
+    }
+    return counters_;
+  }
 
  private:
   std::array<SignalMonitor<T>, kSignalCount> monitors_{};
-  FaultCounters counters_{};
+  mutable FaultCounters counters_{};  // signal[][]: copied from the monitors by counters()
   std::uint32_t faults_ = 0;
   std::uint32_t sticky_ = 0;
   bool overrun_pending_ = false;
@@ -128,8 +134,9 @@ class FaultHandler {
 
 namespace detail {
 // Clamps v into [lo, hi]; a NaN or inf is counted in `caught` and becomes `lo`.
+// Inlined: sanitize() runs it on every output every tick, and the call cost more than the check.
 template <typename T>
-constexpr T checked(T v, T lo, T hi, std::uint32_t& caught) {
+[[gnu::always_inline]] constexpr T checked(T v, T lo, T hi, std::uint32_t& caught) {
   if (!(v - v == T(0))) {  // NaN and +-inf (inf - inf is NaN)
     ++caught;
     return lo;

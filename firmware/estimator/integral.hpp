@@ -27,7 +27,7 @@ class Integral {
   constexpr void reset() { counts_ = 0; }
 
   constexpr std::int64_t counts() const { return counts_; }
-  constexpr T value() const { return static_cast<T>(counts_) * unit_; }
+  constexpr T value() const { return numerics::from_count<T>(counts_) * unit_; }
   constexpr T unit() const { return unit_; }
 
   // Rounds to nearest (halves away from zero), saturated inside int32; NaN is 0.

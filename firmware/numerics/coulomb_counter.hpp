@@ -71,7 +71,7 @@ class CoulombCounter {
     return c;
   }
 
-  constexpr T soc() const { return static_cast<T>(counts_) * inv_capacity_; }
+  constexpr T soc() const { return from_count<T>(counts_) * inv_capacity_; }
   constexpr std::int64_t counts() const { return counts_; }
   constexpr std::int64_t capacity_counts() const { return capacity_counts_; }
   // Sets the SoC (rest correction, power-up restore). Clamped to [0, 1].

@@ -10,6 +10,8 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
+#include <type_traits>
 
 namespace busrange::numerics {
 
@@ -40,6 +42,25 @@ constexpr T clamp(T v, T lo, T hi) {
 template <typename T>
 constexpr T abs(T v) {
   return v < T(0) ? -v : v;
+}
+
+// An int64 count (charge, energy, distance) as the scalar. For float: the two 32-bit halves
+// converted by the FPU and added, within one float ulp of the exact value (rounded twice;
+// exact below 2^32),
+// instead of libgcc's soft conversion (__aeabi_l2f: ~30 instructions on the M4F; a tick
+// reads a dozen counts). Other scalars: their own conversion.
+template <typename T>
+constexpr T from_count(std::int64_t v) {
+  if constexpr (std::is_same_v<T, float>) {
+    // Of the magnitude: halves of one sign do not cancel (-1 is not 2^32 x -1 + (2^32 - 1)).
+    const bool negative = v < 0;
+    const std::uint64_t m = negative ? 0u - static_cast<std::uint64_t>(v) : static_cast<std::uint64_t>(v);
+    const float f = static_cast<float>(static_cast<std::uint32_t>(m >> 32)) * 4294967296.0f +
+                    static_cast<float>(static_cast<std::uint32_t>(m));
+    return negative ? -f : f;
+  } else {
+    return static_cast<T>(v);
+  }
 }
 
 }  // namespace busrange::numerics

@@ -1,10 +1,35 @@
 #include "firmware/target/semihost_replay_bus.hpp"
 
+#include <cstring>
 #include <string_view>
 
 #include "firmware/target/semihosting.hpp"
 
 namespace busrange::target {
+
+namespace {
+// The frame without the unused part of its 64-byte FD buffer: a classic frame's 8 bytes are two
+// word copies, where the whole 88-byte struct is a memcpy call (~90 instructions on the M4F, for
+// each frame, in the counted tick). Bytes past `length` are left as they were: a decoder reads
+// only [0, length).
+static_assert(sizeof(hal::CanFrame) == 88, "copy_frame copies each field of CanFrame: add the new one");
+void copy_frame(hal::CanFrame& to, const hal::CanFrame& from) {
+  to.timestamp_us = from.timestamp_us;
+  to.id = from.id;
+  to.length = from.length;
+  to.extended = from.extended;
+  to.fd = from.fd;
+  to.bit_rate_switch = from.bit_rate_switch;
+  to.error_passive = from.error_passive;
+  to.remote = from.remote;
+  to.error = from.error;
+  std::memcpy(to.data.data(), from.data.data(), hal::kMaxClassicLength);
+  if (from.length > hal::kMaxClassicLength) {
+    std::memcpy(to.data.data() + hal::kMaxClassicLength, from.data.data() + hal::kMaxClassicLength,
+                static_cast<std::size_t>(from.length) - hal::kMaxClassicLength);
+  }
+}
+}  // namespace
 
 Status SemihostReplayBus::open(const char* log_path, const char* out_path) {
   log_ = semihost_open(log_path, kOpenReadBinary);
@@ -16,7 +41,7 @@ Status SemihostReplayBus::open(const char* log_path, const char* out_path) {
   open_ = true;
   next_status_ = fetch_next();
   if (next_status_ == Status::kIoError) return Status::kIoError;
-  now_us_ = next_status_ == Status::kOk ? next_.timestamp_us : 0;
+  now_us_ = next_status_ == Status::kOk ? next().timestamp_us : 0;
   return Status::kOk;
 }
 
@@ -31,7 +56,7 @@ Status SemihostReplayBus::close() {
 
 std::int64_t SemihostReplayBus::next_tick_us(std::int64_t planned_us) {
   if (next_status_ != Status::kOk) return planned_us;
-  const std::int64_t next_us = next_.timestamp_us;
+  const std::int64_t next_us = next().timestamp_us;
   const bool gap = next_us - planned_us > kMaxGap_us;
   const bool back = next_is_from_before(now_us_);
   if (!gap && !back) return planned_us;
@@ -89,21 +114,22 @@ Status SemihostReplayBus::parse_frame(hal::CanFrame& frame) {
 }
 
 Status SemihostReplayBus::fetch_next() {
+  constexpr std::size_t kRing = kRxQueue + 1;
+  head_ = (head_ + 1) % kRing;
   if (rx_count_ > 0) {
-    next_ = rx_[rx_head_];
-    rx_head_ = (rx_head_ + 1) % kRxQueue;
     --rx_count_;
     return Status::kOk;
   }
-  return parse_frame(next_);
+  return parse_frame(ring_[head_]);
 }
 
 void SemihostReplayBus::prefetch(std::int64_t now_us) {
+  constexpr std::size_t kRing = kRxQueue + 1;
   if (next_status_ != Status::kOk) return;
   while (rx_count_ < kRxQueue && source_status_ == Status::kOk) {
-    const hal::CanFrame& last = rx_count_ == 0 ? next_ : rx_[(rx_head_ + rx_count_ - 1) % kRxQueue];
+    const hal::CanFrame& last = ring_[(head_ + rx_count_) % kRing];
     if (last.timestamp_us > now_us) return;  // the frame after the due ones is queued
-    hal::CanFrame& slot = rx_[(rx_head_ + rx_count_) % kRxQueue];
+    hal::CanFrame& slot = ring_[(head_ + rx_count_ + 1) % kRing];
     if (parse_frame(slot) != Status::kOk) return;
     ++rx_count_;
   }
@@ -115,14 +141,14 @@ Status SemihostReplayBus::do_receive(hal::CanFrame& frame, std::uint32_t timeout
   const std::int64_t deadline_us = now_us_ + timeout_us;
   for (;;) {
     if (next_status_ != Status::kOk) return next_status_;
-    if (next_.timestamp_us > deadline_us || next_is_from_before(now_us_)) {
+    if (next().timestamp_us > deadline_us || next_is_from_before(now_us_)) {
       advance_to(deadline_us);
       return timeout_us == 0 ? Status::kWouldBlock : Status::kTimeout;
     }
-    advance_to(next_.timestamp_us);
-    // One copy of the frame (88 B: a memcpy call) into the caller's, and one to refill next_.
-    const bool accepted = filters_.accepts(next_);
-    if (accepted) frame = next_;
+    advance_to(next().timestamp_us);
+    // One copy of the frame, into the caller's.
+    const bool accepted = filters_.accepts(next());
+    if (accepted) copy_frame(frame, next());
     if (rx_count_ == 0 && source_status_ == Status::kOk) ++counters_.inline_parses;
     next_status_ = fetch_next();
     if (accepted) return frame.error ? Status::kBusError : Status::kOk;

@@ -73,8 +73,11 @@ class SemihostReplayBus final : public hal::CanBus {
   Status do_receive(hal::CanFrame& frame, std::uint32_t timeout_us) override;
   Status do_set_filters(Span<const hal::CanFilter> filters) override { return filters_.set(filters); }
 
-  bool next_is_from_before(std::int64_t now_us) const { return now_us - next_.timestamp_us > kMaxReorder_us; }
-  // The frame after next_: from the queue, else parsed now. kOk, kEndOfStream or kIoError.
+  // The frame to deliver next: the ring's head (valid while next_status_ is kOk).
+  const hal::CanFrame& next() const { return ring_[head_]; }
+  bool next_is_from_before(std::int64_t now_us) const { return now_us - next().timestamp_us > kMaxReorder_us; }
+  // Moves next() on: to the first queued frame, else to one parsed now. kOk, kEndOfStream or
+  // kIoError. No frame is copied: a copy is a memcpy call of 88 B, counted in the tick.
   Status fetch_next();
   // Parses log lines until one frame is in `frame`. kOk, kEndOfStream or kIoError.
   Status parse_frame(hal::CanFrame& frame);
@@ -87,11 +90,11 @@ class SemihostReplayBus final : public hal::CanBus {
   bool read_failed_ = false;
   std::int64_t now_us_ = 0;
   hal::FilterSet filters_;
-  hal::CanFrame next_{};
   Status next_status_ = Status::kUnavailable;
   Status source_status_ = Status::kOk;  // of the log after the queued frames
-  hal::CanFrame rx_[kRxQueue] = {};
-  std::size_t rx_head_ = 0;
+  // next() at head_, then rx_count_ frames parsed ahead.
+  hal::CanFrame ring_[kRxQueue + 1] = {};
+  std::size_t head_ = 0;
   std::size_t rx_count_ = 0;
   hal::CanFrame tx_[kTxQueue] = {};
   std::size_t tx_count_ = 0;
