@@ -56,7 +56,13 @@ class CanBus {
     return filters.size() > kMaxFilters ? Status::kInvalidArgument : do_set_filters(filters);
   }
 
+  // Frames that reached this bus but were lost before receive could take them (its receive
+  // queue was full), since it was opened, as far as the backend can tell: SocketCAN's kernel
+  // drops (SO_RXQ_OVFL). 0 for a backend that loses none. May wrap at 2^32: take differences.
+  std::uint32_t frames_lost() const { return do_frames_lost(); }
+
  private:
+  virtual std::uint32_t do_frames_lost() const { return 0; }
   virtual Status do_send(const CanFrame& frame) = 0;
   virtual Status do_receive(CanFrame& frame, std::uint32_t timeout_us) = 0;
   virtual Status do_set_filters(Span<const CanFilter> filters) = 0;

@@ -156,7 +156,7 @@ Status EcuApp::save(std::int64_t now_us) {
 void EcuApp::drain(std::int64_t now_us, bool& end_of_stream) {
   RxHandler handler{*this};
   std::size_t taken = 0;
-  bool dropped = false;
+  std::uint32_t dropped = 0;  // this tick's, over the budget
   for (;;) {
     hal::CanFrame f;
     if (have_pending_) {  // held over from the last tick: taken first
@@ -196,7 +196,7 @@ void EcuApp::drain(std::int64_t now_us, bool& end_of_stream) {
           break;
         }
         ++counters_.frames_dropped;
-        dropped = true;
+        ++dropped;
         continue;
       }
     }
@@ -215,7 +215,13 @@ void EcuApp::drain(std::int64_t now_us, bool& end_of_stream) {
     }
   }
   // Input the tick could not take is an overrun of the tick (kFaultOverrun, TickOverrunCount).
-  if (dropped) estimator_.note_overrun();
+  if (dropped != 0) estimator_.note_overrun();
+  // Lost input, the tick's own drops and the bus's (a full receive queue: the kernel's drops,
+  // reported with the frames received after them), is flagged (kFaultFramesLost): the inputs
+  // carry no alive counter, so the estimator cannot see it by itself.
+  const std::uint32_t bus_lost = bus_.frames_lost();
+  estimator_.note_frames_lost(dropped + static_cast<std::uint32_t>(bus_lost - bus_lost_seen_));
+  bus_lost_seen_ = bus_lost;
 }
 
 Status EcuApp::tick(std::int64_t now_us) {

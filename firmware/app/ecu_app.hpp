@@ -139,6 +139,7 @@ class EcuApp {
   std::uint32_t status_faults_ = 0;  // faults of every tick since the last Est_Status
   hal::CanFrame pending_{};          // received over the budget, stamped before the tick: held
   bool have_pending_ = false;
+  std::uint32_t bus_lost_seen_ = 0;  // bus_.frames_lost() at the last tick
 };
 
 }  // namespace busrange::app

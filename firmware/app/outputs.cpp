@@ -126,6 +126,7 @@ hal::CanFrame make_est_status(const Outputs& o, std::uint32_t faults, const esti
   m.FaultOutOfRange = range != 0 ? 1u : 0u;
   m.FaultImplausibleJump = jump != 0 ? 1u : 0u;
   m.FaultTimeBackwards = (faults & estimator::kFaultTimeBackwards) != 0 ? 1u : 0u;
+  m.FaultFramesLost = (faults & estimator::kFaultFramesLost) != 0 ? 1u : 0u;
   m.CurrentSource = static_cast<std::uint8_t>(o.current_source);  // 0 measured, 1 eq. 17, 2 model
   m.StaleSignalMask = stale;
   m.OutOfRangeSignalMask = range;
@@ -165,6 +166,8 @@ hal::CanFrame make_est_diag(const estimator::FaultCounters& counters, ConfigSour
   m.SpeedGapsBridged = saturate_u8(counters.speed_gaps_bridged);
   m.SpeedGapsFlagged = saturate_u8(counters.speed_gaps_flagged);
   m.ConfigSource = static_cast<std::uint8_t>(source);
+  // Saturates below 0xFB00, where J1939 starts its NotAvailable/Error raw values.
+  m.FramesLostCount = static_cast<std::uint16_t>(counters.frames_lost > 64255u ? 64255u : counters.frames_lost);
   return frame_of(m, alive_counter);
 }
 

@@ -147,6 +147,7 @@ class Estimator {
 
   // The task reports a tick that overran its period.
   void note_overrun() { faults_.note_overrun(); }
+  void note_frames_lost(std::uint32_t n) { faults_.note_frames_lost(n); }
 
   const EstimatorOutputs<T>& outputs() const { return out_; }
   // This tick's outputs before sanitize(): what the parts computed (tests check these).

@@ -28,6 +28,7 @@ enum EstimatorFault : std::uint32_t {
   kFaultNvInvalid = 1u << 27,        // the stored record was unusable (set by restore)
   kFaultNonFinite = 1u << 28,        // sanitize() caught a NaN or inf output this tick
   kFaultSpeedGap = 1u << 29,         // the speed signal is gone for longer than the bridge
+  kFaultFramesLost = 1u << 30,       // received frames lost: a full receive queue or over the tick's budget (the task)
 };
 
 struct FaultCounters {
@@ -39,6 +40,7 @@ struct FaultCounters {
   std::uint32_t non_finite = 0;          // NaN/inf outputs caught by sanitize()
   std::uint32_t speed_gaps_bridged = 0;  // speed gaps ended within speed.bridge_max_s
   std::uint32_t speed_gaps_flagged = 0;  // speed gaps longer than that (distance not counted)
+  std::uint32_t frames_lost = 0;         // received frames lost (note_frames_lost), saturating
 };
 
 template <typename T>
@@ -73,6 +75,10 @@ class FaultHandler {
       faults_ |= kFaultOverrun;
       overrun_pending_ = false;
     }
+    if (frames_lost_pending_) {
+      faults_ |= kFaultFramesLost;
+      frames_lost_pending_ = false;
+    }
     for (std::size_t i = 0; i < kSignalCount; ++i) {
       SignalMonitor<T>& m = monitors_[i];
       m.update(in.signals[i], dt);
@@ -100,6 +106,13 @@ class FaultHandler {
     ++counters_.overrun;
     overrun_pending_ = true;
   }
+  // n received frames were lost before the estimator saw them (the task counts them): the
+  // inputs carry no alive counter, so only the bus or the task can tell. Flags the next tick.
+  void note_frames_lost(std::uint32_t n) {
+    if (n == 0) return;
+    counters_.frames_lost = n > 0xFFFFFFFFu - counters_.frames_lost ? 0xFFFFFFFFu : counters_.frames_lost + n;
+    frames_lost_pending_ = true;
+  }
   void note_nv_invalid() { sticky_ |= kFaultNvInvalid; }
   void note_speed_gap(bool flagged_now, bool bridged_ended, bool in_long_gap) {
     if (bridged_ended) ++counters_.speed_gaps_bridged;
@@ -123,6 +136,7 @@ class FaultHandler {
   std::uint32_t faults_ = 0;
   std::uint32_t sticky_ = 0;
   bool overrun_pending_ = false;
+  bool frames_lost_pending_ = false;
   bool on_fallback_ = false;
 };
 

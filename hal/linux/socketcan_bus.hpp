@@ -45,6 +45,7 @@ class SocketCanBus final : public CanBus {
   Status do_send(const CanFrame& frame) override;
   Status do_receive(CanFrame& frame, std::uint32_t timeout_us) override;
   Status do_set_filters(Span<const CanFilter> filters) override;
+  std::uint32_t do_frames_lost() const override { return kernel_drops_; }
 
   Status fail(Status status, const char* call);  // records error_, closes, returns status
 

@@ -69,6 +69,7 @@ class LogOutputBus final : public hal::CanBus {
   Status do_send(const hal::CanFrame& f) override { return out_.write(f, "can0"); }
   Status do_receive(hal::CanFrame& f, std::uint32_t timeout_us) override { return in_.receive(f, timeout_us); }
   Status do_set_filters(busrange::Span<const hal::CanFilter> filters) override { return in_.set_filters(filters); }
+  std::uint32_t do_frames_lost() const override { return in_.frames_lost(); }  // the socket's kernel drops
   hal::CanBus& in_;
   hal::CandumpWriter& out_;
 };

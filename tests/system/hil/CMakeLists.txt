@@ -36,17 +36,23 @@ elseif(BUSRANGE_LINUX_UML)
   set_tests_properties(hal_contract_socketcan_vcan PROPERTIES LABELS hil SKIP_RETURN_CODE 77 TIMEOUT 90)
 endif()
 
-# The firmware: busrange-ecu --can vcan0 inside one VM boot, fed by canplayer with 30 s of
-# the dyno demo log at its own pace, its Est_* frames checked by
-# tests/system/replay/check_outputs.py on the host.
-if(BUSRANGE_QEMU_X86_64 AND BUSRANGE_ORACLE_PYTHON)
+# The firmware: busrange-ecu --can vcan0 inside one VM boot, fed by canplayer with 20 s of the
+# dyno demo log at its own pace, as it is, with duplicated and with reordered frames; its Est_*
+# frames compared with busrange-ecu --replay of the clean excerpt in virtual time
+# (compare_outputs.py): only what load cannot break is asserted (issue 16).
+if(BUSRANGE_QEMU_X86_64)
   add_test(NAME ecu_replay_vcan
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/ecu_replay_vcan.sh --ecu $<TARGET_FILE:busrange-ecu>
-      --workdir ${CMAKE_CURRENT_BINARY_DIR}/ecu-replay-vcan --seconds 30 --timeout 150
+      --workdir ${CMAKE_CURRENT_BINARY_DIR}/ecu-replay-vcan --seconds 20 --timeout 240
       --share ${PROJECT_BINARY_DIR})
-  set_tests_properties(ecu_replay_vcan PROPERTIES LABELS hil SKIP_RETURN_CODE 77 TIMEOUT 200
+  set_tests_properties(ecu_replay_vcan PROPERTIES LABELS hil SKIP_RETURN_CODE 77 TIMEOUT 300
     FIXTURES_REQUIRED hil_vm_kernel ENVIRONMENT BUSRANGE_VM_KERNEL_DIR=${BUSRANGE_VM_KERNEL_DIR})
 endif()
+
+# The comparer's own test (no VM): perturbed outputs must fail it.
+add_test(NAME hil_compare_selftest
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/compare_selftest.sh $<TARGET_FILE:busrange-ecu>
+    ${CMAKE_CURRENT_BINARY_DIR}/compare-selftest)
 
 # The firmware fed as fast as possible (canplayer -t, issue 16): every frame on the bus is
 # processed or counted as dropped (by the app over its frame budget, or by the kernel:

@@ -9,12 +9,22 @@ A frame is on the bus when its tick ends, up to the tick's run time after the ti
 (busrange-ecu's max_tick_us, measured, given as the second argument): so every Est_Status
 recorded 40 ms + that after the last BMS_BattCurrent frame must flag it.
 
+With --no-stop (a run where no sender stops: clean, duplicated or reordered frames), the stop's
+checks are left out and no fault may show that the recorded input does not justify: stale bits as
+above; a CurrentSource other than measured only with the battery current flagged stale in the
+same Est_Status; no range or jump mask, FaultTimeBackwards, FaultFramesLost (unless
+KERNEL_DROPS, the ECU's count, is given and not 0), and no out-of-range, jump, time-backwards or
+decode-error count in Est_FaultCounters, no NonFiniteCount in Est_Diag.
+
 Usage: check_sender_stops.py BUS.log MAX_TICK_US [ID]    (exit 0 pass, 1 fail; ID: an input
 whose dropped frames must have been flagged in at least one Est_Status)
+       check_sender_stops.py --no-stop BUS.log MAX_TICK_US [KERNEL_DROPS]
 """
 import sys
 
 EST_STATUS = "18FF2580"
+EST_FAULT_COUNTERS = "18FF2680"
+EST_DIAG = "18FF2880"
 # The 10 ms inputs and their StaleSignalMask bits (firmware/app/outputs.cpp mask_bit).
 INPUTS = {"0CFF10F3": (0, "battery current"), "0CFF11EF": (1, "motor inverter current"),
           "0CFF12E8": (2, "aux inverter current"), "0CFF13E9": (3, "battery voltage")}
@@ -24,9 +34,10 @@ FLAG_WITHIN_S = 4 * CYCLE_S    # issue 16: flagged stale within 4 cycle times
 MARGIN_S = 0.001               # the recording's and the ECU's receive times
 
 
-def main(path, max_tick_s):
+def main(path, max_tick_s, no_stop=False, kernel_drops=0):
     times = {i: [] for i in INPUTS}
     status = []  # (t, stale mask, current source)
+    other = []   # --no-stop: faults no recorded input can justify
     with open(path) as f:
         for line in f:
             parts = line.split()
@@ -39,7 +50,21 @@ def main(path, max_tick_s):
             elif cid == EST_STATUS and len(data) >= 4:
                 b = bytes.fromhex(data)
                 status.append((t, b[1], b[0] >> 4 & 3))
+                if no_stop and (b[0] & 0x08 or b[4] or b[5] or (b[0] & 0x40 and not kernel_drops)):
+                    other.append("Est_Status at %.3f: time-backwards %d, frames-lost %d, range mask 0x%02x, "
+                                 "jump mask 0x%02x" % (t, b[0] >> 3 & 1, b[0] >> 6 & 1, b[4], b[5]))
+            elif cid == EST_FAULT_COUNTERS and no_stop:
+                b = bytes.fromhex(data)
+                if b[1] or b[2] or b[3] or b[5]:
+                    other.append("Est_FaultCounters at %.3f: out-of-range %d, jump %d, time-backwards %d, "
+                                 "decode errors %d" % (t, b[1], b[2], b[3], b[5]))
+            elif cid == EST_DIAG and no_stop:
+                b = bytes.fromhex(data)
+                if b[0]:
+                    other.append("Est_Diag at %.3f: %d non-finite outputs caught" % (t, b[0]))
     battery = times["0CFF10F3"]
+    if no_stop:  # nothing stops: the stop's checks see no Est_Status after it
+        battery = battery + [float("inf")]
     if not battery or not status:
         print("FAIL: no BMS_BattCurrent or no Est_Status recorded")
         return 1
@@ -83,6 +108,9 @@ def main(path, max_tick_s):
         if t < first_in + 0.5 or t > last_in:
             continue  # before the inputs start and after they end, silence is on purpose
         checked += 1
+        if no_stop and source != 0 and not mask & 1:
+            fail.append("Est_Status at %.3f s: CurrentSource %d with the battery current not stale"
+                        % (t - first_in, source))
         if t >= t_stop + FLAG_WITHIN_S + max_tick_s:
             if not mask & 1 or source == 0:
                 fail.append("Est_Status at %.3f s after the stop: battery current not flagged stale (mask 0x%02x, "
@@ -103,6 +131,14 @@ def main(path, max_tick_s):
             if silent_in(times[cid], window_start, t) <= STALE_S - MARGIN_S:
                 fail.append("Est_Status at %.3f s: %s flagged stale, its longest silence in the window %.1f ms"
                             % (t - first_in, name, 1000 * silent_in(times[cid], window_start, t)))
+    fail += other
+    if no_stop:
+        print("recorded: %d BMS_BattCurrent frames; %d Est_Status checked; Est_Status that had to flag a silent "
+              "input, flagged: %s" % (len(battery) - 1, checked, ", ".join(
+                  "%s %d" % (INPUTS[c][1], n) for c, n in gaps_flagged.items())))
+        for m in fail[:20]:
+            print("FAIL " + m)
+        return 1 if fail else 0
     print("recorded: %d BMS_BattCurrent frames, the last %.3f s after the first input; %d Est_Status checked; "
           "the first after the stop + 40 ms + the longest tick (%.1f ms) came %.1f ms after the stop, flagged"
           % (len(battery), t_stop - first_in, checked, 1000 * max_tick_s, 1000 * (flagged_after or -1)))
@@ -123,4 +159,15 @@ def main(path, max_tick_s):
 
 
 if __name__ == "__main__":
+    if len(sys.argv) > 1 and sys.argv[1] in ("-h", "--help"):
+        print(__doc__)
+        sys.exit(0)
+    if len(sys.argv) > 1 and sys.argv[1] == "--no-stop":
+        if len(sys.argv) < 4:
+            print("usage: check_sender_stops.py --no-stop BUS.log MAX_TICK_US [KERNEL_DROPS]", file=sys.stderr)
+            sys.exit(2)
+        sys.exit(main(sys.argv[2], float(sys.argv[3]) * 1e-6, True, int(sys.argv[4]) if len(sys.argv) > 4 else 0))
+    if len(sys.argv) < 3:
+        print("usage: check_sender_stops.py BUS.log MAX_TICK_US [ID]  (--help)", file=sys.stderr)
+        sys.exit(2)
     sys.exit(main(sys.argv[1], float(sys.argv[2]) * 1e-6))

@@ -46,17 +46,12 @@ import tomllib
 
 import canmatrix.formats
 
+# The CRC-8 of the Est_* frames, written once (the HIL comparer's, python3 stdlib only).
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "hil"))
+from compare_outputs import crc8_j1850  # noqa: E402
+
 EPOCH_S = 1700000000.0  # truth time_s is relative to the log's epoch (docs/vbus.md)
 TICK_S = 0.01
-
-
-def crc8_j1850(data):
-    crc = 0xFF
-    for b in data:
-        crc ^= b
-        for _ in range(8):
-            crc = ((crc << 1) ^ 0x1D) & 0xFF if crc & 0x80 else (crc << 1) & 0xFF
-    return crc ^ 0xFF
 
 
 def read_log(path):

@@ -379,6 +379,77 @@ TEST(EcuApp, RemoteAndErrorFramesAreCountedNeverDecoded) {
   EXPECT_EQ(app.counters().decode_errors, 1u);
 }
 
+// A bus that reports frames it lost (as SocketCAN reports the kernel's drops, SO_RXQ_OVFL).
+class LossyBus final : public hal::CanBus {
+ public:
+  explicit LossyBus(hal::CanBus& in) : in_(in) {}
+  std::uint32_t lost = 0;
+
+ private:
+  Status do_send(const hal::CanFrame& f) override { return in_.send(f); }
+  Status do_receive(hal::CanFrame& f, std::uint32_t timeout_us) override { return in_.receive(f, timeout_us); }
+  Status do_set_filters(Span<const hal::CanFilter> filters) override { return in_.set_filters(filters); }
+  std::uint32_t do_frames_lost() const override { return lost; }
+  hal::CanBus& in_;
+};
+
+// Frames lost before the app could take them (the kernel's drops) and those over the tick's
+// budget are flagged in the next Est_Status (FaultFramesLost) and counted in Est_Diag: the
+// inputs carry no alive counter, so nothing else would show them.
+TEST(EcuApp, LostFramesAreFlaggedInTheStatusAndCountedInEstDiag) {
+  Rig rig;
+  store_soc(rig.nv, 0.8);
+  LossyBus lossy(rig.ecu_side);
+  EcuApp app(kXcelsiorCharge40, lossy, rig.nv);
+  ASSERT_EQ(app.power_up(rig.now_us), Status::kOk);
+  for (int k = 0; k < 100; ++k) rig.tick(app);
+  for (const auto& s : rig.received<bus::Est_Status>()) ASSERT_EQ(s.FaultFramesLost, 0u);
+  ASSERT_EQ(rig.received<bus::Est_Diag>().back().FramesLostCount, 0u);
+  const bus::Est_Status before = rig.received<bus::Est_Status>().back();  // the rig sends no temperature: stale
+  rig.out.clear();
+  lossy.lost = 7;  // the kernel dropped 7 frames
+  rig.tick(app);
+  EXPECT_NE(app.estimator().outputs().faults & estimator::kFaultFramesLost, 0u);
+  EXPECT_EQ(app.estimator().counters().frames_lost, 7u);
+  rig.tick(app);  // the count has not moved: no new loss
+  EXPECT_EQ(app.estimator().outputs().faults & estimator::kFaultFramesLost, 0u);
+  for (int k = 0; k < 8; ++k) rig.tick(app);  // 10 ticks: one Est_Status
+  auto status = rig.received<bus::Est_Status>();
+  ASSERT_EQ(status.size(), 1u);
+  EXPECT_EQ(status[0].FaultFramesLost, 1u);  // the tick's flag kept until the Est_Status
+  // nothing else flagged than before the loss
+  EXPECT_EQ(status[0].StaleSignalMask, before.StaleSignalMask);
+  EXPECT_EQ(status[0].FaultStale, before.FaultStale);
+  EXPECT_EQ(status[0].CurrentSource, before.CurrentSource);
+  EXPECT_EQ(status[0].TickOverrunCount, 0u);
+  rig.out.clear();
+  for (int k = 0; k < 100; ++k) rig.tick(app);
+  for (const auto& s : rig.received<bus::Est_Status>()) EXPECT_EQ(s.FaultFramesLost, 0u);
+  EXPECT_EQ(rig.received<bus::Est_Diag>().back().FramesLostCount, 7u);
+
+  // Over the tick's budget: the app's drops (8 + this tick's inputs) counted with the bus's 3 more.
+  hal::CanFrame other;
+  other.id = 0x123;
+  other.length = 8;
+  for (std::size_t i = 0; i < kMaxFramesPerTick + 8; ++i) ASSERT_EQ(rig.test_side.send(other), Status::kOk);
+  lossy.lost = 10;
+  rig.out.clear();
+  rig.tick(app);
+  const std::uint64_t dropped = app.counters().frames_dropped;
+  EXPECT_GE(dropped, 10u);
+  EXPECT_EQ(app.estimator().counters().frames_lost, 10u + dropped);
+  for (int k = 0; k < 100; ++k) rig.tick(app);
+  status = rig.received<bus::Est_Status>();
+  ASSERT_FALSE(status.empty());
+  EXPECT_EQ(status.front().FaultFramesLost, 1u);
+  EXPECT_EQ(rig.received<bus::Est_Diag>().back().FramesLostCount, 10u + dropped);
+  // Est_Diag's count saturates below the J1939 NotAvailable raw values.
+  lossy.lost = 10 + 70000;
+  for (int k = 0; k < 100; ++k) rig.tick(app);
+  EXPECT_EQ(app.estimator().counters().frames_lost, 70010u + dropped);
+  EXPECT_EQ(rig.received<bus::Est_Diag>().back().FramesLostCount, 64255u);  // saturated below NotAvailable
+}
+
 // A bus whose receive fails (a replayed log that cannot be read further: a truncated gzip).
 class FailingBus final : public hal::CanBus {
  public:

@@ -112,11 +112,12 @@ TEST(Outputs, EstDiagCountsSaturateAndTheSource) {
   c.non_finite = 3;
   c.speed_gaps_bridged = 12;
   c.speed_gaps_flagged = 300;  // 255
-  // byte 3: ConfigSource 2 in bits 24..25, bits 26..31 unused (1): 0xFE; bytes 4..5 unused
-  EXPECT_EQ(payload(make_est_diag(c, ConfigSource::kFile, 5)), (Bytes{0x03, 0x0C, 0xFF, 0xFE, 0xFF, 0xFF, 0xF5, 0xF1}));
+  c.frames_lost = 70000;       // 64255 = 0xFAFF, below the J1939 NotAvailable raws
+  // byte 3: ConfigSource 2 in bits 24..25, bits 26..31 unused (1): 0xFE; bytes 4..5 FramesLostCount
+  EXPECT_EQ(payload(make_est_diag(c, ConfigSource::kFile, 5)), (Bytes{0x03, 0x0C, 0xFF, 0xFE, 0xFF, 0xFA, 0xF5, 0x90}));
   expect_header(make_est_diag(c, ConfigSource::kFile, 5), 0x18FF2880u);
   EXPECT_EQ(payload(make_est_diag(estimator::FaultCounters{}, ConfigSource::kBuiltIn, 0)),
-            (Bytes{0x00, 0x00, 0x00, 0xFC, 0xFF, 0xFF, 0xF0, 0xB8}));
+            (Bytes{0x00, 0x00, 0x00, 0xFC, 0x00, 0x00, 0xF0, 0xF7}));
 }
 
 TEST(Outputs, EstRouteWithARoute) {
@@ -144,11 +145,11 @@ TEST(Outputs, EstStatusFlagsMasksSourceAndOverruns) {
                                estimator::fault_bit(Signal::kVehicleSpeed, SignalFault::kStale) |        // bit 6
                                estimator::fault_bit(Signal::kAuxInverterCurrent, SignalFault::kRange) |  // bit 2
                                estimator::fault_bit(Signal::kBatteryTemperature, SignalFault::kJump) |   // bit 7
-                               estimator::kFaultTimeBackwards;
+                               estimator::kFaultTimeBackwards | estimator::kFaultFramesLost;
   estimator::FaultCounters counters{};
   counters.overrun = 70000;  // saturates at 0xFFFF
   // byte 0: stale, out of range, jump, time backwards (bits 0..3), source 1 (bits 4..5),
-  // bits 6..7 unused: 0b1101'1111; byte 1 stale mask 0x41; byte 4 range mask 0x04; byte 5 jump 0x80
+  // frames lost (bit 6), bit 7 unused: 0b1101'1111; byte 1 stale mask 0x41; byte 4 range mask 0x04; byte 5 jump 0x80
   EXPECT_EQ(payload(make_est_status(o, faults, counters, 12)),
             (Bytes{0xDF, 0x41, 0xFF, 0xFF, 0x04, 0x80, 0xFC, 0x9E}));
 }
@@ -156,7 +157,7 @@ TEST(Outputs, EstStatusFlagsMasksSourceAndOverruns) {
 TEST(Outputs, EstStatusWithoutFaults) {
   const Outputs o{};  // battery current, no fault
   const Bytes b = payload(make_est_status(o, 0, estimator::FaultCounters{}, 0));
-  EXPECT_EQ(b[0], 0xC0u);  // no flag, source 0, unused bits 6..7
+  EXPECT_EQ(b[0], 0x80u);  // no flag, source 0, unused bit 7
   EXPECT_EQ(b[1], 0x00u);
   EXPECT_EQ(b[2], 0x00u);
   EXPECT_EQ(b[3], 0x00u);
