@@ -21,7 +21,9 @@ Checks
   frames   (real run) every Est_* frame of 8 bytes, Checksum = CRC-8 SAE J1850 over the 29-bit id
            (big-endian) and bytes 0..6, AliveCounter +1 mod 16 per message, every signal finite and
            in its DBC [min|max], no J1939 NotAvailable/Error raw (16-bit signals >= 0xFB00) once the
-           SoC is known, RouteCanComplete NotAvailable allowed (no route profile)
+           SoC is known, RouteCanComplete NotAvailable allowed (no route profile); Est_Diag
+           NonFiniteCount 0 (the encoder writes a NaN as 0 and saturates a value at its DBC range,
+           so the wire alone cannot show either: the estimator's sanitize counts what it caught)
   window   the common interval: from --skip seconds (default 0.5) after the first input to the last
            input, in log time
   order    the message ids in the window in the same order as the reference's: the fewest deletions
@@ -37,7 +39,9 @@ Checks
            flags, masks and counters (Est_Status, Est_FaultCounters, Est_Diag's counters): a
            stall makes an input really stale; check_sender_stops.py checks those against the
            recorded input instead.
-  --frames-only    only the frame checks (no reference: the flood run)
+  --frames-only    only the frame checks (no reference: the flood run); with --lost N (the ECU's
+           kernel drops + its own drops over the tick budget) also: when N > 0, FaultFramesLost in
+           at least one Est_Status, and the last Est_Diag's FramesLostCount = N (saturating at 64255)
   --self-test      builds a real-time bus from --virtual and --excerpt (the reference moved to an
            epoch, the inputs shifted), checks that it passes, then that each of these perturbations
            fails: a SocMeasured 1 pp off, the outputs lagging 2 s behind their times, two frames
@@ -156,6 +160,10 @@ def check_frames(msgs, est, fail):
         last_alive[cid] = alive
         if m.name == "Est_Soc" and v["SocMeasured_pct"][0] < 0xFB00:
             soc_known = True
+        if m.name == "Est_Diag" and v["NonFiniteCount"][0]:
+            # On the wire a NaN is encoded as 0 and a value beyond the DBC range saturates at it:
+            # sanitize's count is what shows a non-finite output.
+            fail.append("%.6f Est_Diag: %d non-finite outputs caught" % (t, v["NonFiniteCount"][0]))
         for s in m.signals:
             raw, phys = v[s.name]
             if s.name == "RouteCanComplete" and raw == 3:
@@ -308,6 +316,23 @@ def compare(msgs, real_bus, excerpt, virtual, skip_s=0.5, fail=None, quiet=False
     return figures
 
 
+def check_lost(msgs, est, lost, fail):
+    """Lost frames flagged (Est_Status FaultFramesLost) and counted (Est_Diag FramesLostCount)."""
+    by_name = {m.name: m for m in msgs.values()}
+    status, diag = by_name["Est_Status"], by_name["Est_Diag"]
+    flagged = sum(1 for t, c, d in est if c == status.id and decode(status, d)["FaultFramesLost"][0])
+    counts = [decode(diag, d)["FramesLostCount"][0] for t, c, d in est if c == diag.id]
+    last = counts[-1] if counts else None
+    print("lost frames: %d (the ECU's count); flagged in %d Est_Status, the last Est_Diag counts %s"
+          % (lost, flagged, last))
+    if lost > 0 and flagged == 0:
+        fail.append("%d frames lost and no Est_Status flags FaultFramesLost" % lost)
+    if lost == 0 and flagged:
+        fail.append("no frame lost and %d Est_Status flag FaultFramesLost" % flagged)
+    if last != min(lost, 64255):
+        fail.append("the last Est_Diag counts %s lost frames, not %d" % (last, min(lost, 64255)))
+
+
 def periods(msgs, est):
     """Each message's intervals: (count, mean, min, max) in seconds."""
     last, out = {}, {}
@@ -396,6 +421,7 @@ def main():
     ap.add_argument("--virtual", help="busrange-ecu --replay --out of the reference")
     ap.add_argument("--skip", type=float, default=0.5, help="seconds after the first input before the window")
     ap.add_argument("--frames-only", action="store_true", help="only the frame checks of --real's Est_* frames")
+    ap.add_argument("--lost", type=int, default=None, help="with --frames-only: the frames the ECU says it lost")
     ap.add_argument("--periods", action="store_true", help="print each Est_* message's period in --real")
     ap.add_argument("--self-test", action="store_true", help="perturb the reference and watch each check fail")
     try:
@@ -419,6 +445,8 @@ def main():
             print("%d Est_* frames checked (checksum, alive counter, DBC ranges)" % n)
             if n == 0:
                 fail.append("no Est_* frame recorded")
+            if a.lost is not None:
+                check_lost(msgs, est, a.lost, fail)
         else:
             if not a.excerpt or not a.virtual:
                 ap.error("--excerpt and --virtual are needed (or --frames-only)")

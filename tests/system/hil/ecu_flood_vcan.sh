@@ -15,17 +15,24 @@
 # too (it comes with the next frame delivered), then SIGTERM. Back on the host, from the
 # --json: frames_received + kernel_drops = the excerpt's frames + the flood's + the marker; the
 # unknown ids counted as such (frames_unknown, at most the flood and the marker), no decode
-# error; frames the app dropped are flagged (an overrun counted for them); the SoC finite. The figures (drops,
-# tick period p50/p99/max) are printed for docs/figures.md. Exit 0 pass, 1 fail, 77 no VM.
+# error; frames the app dropped are flagged (an overrun counted for them); the SoC finite. From the
+# Est_* frames recorded (candump -L with a filter on the Est_* ids, so that it drops none):
+# every frame whole and every signal finite and in its DBC range (compare_outputs.py
+# --frames-only); lost frames (kernel drops and the app's) flagged: FaultFramesLost in an
+# Est_Status, and the last Est_Diag's FramesLostCount = kernel_drops + frames_dropped. The
+# figures (drops, tick period p50/p99/max) are printed for docs/figures.md.
+# Exit 0 pass, 1 fail, 2 bad command line, 77 no VM.
 set -euo pipefail
 
 here=$(cd "$(dirname "$0")" && pwd)
-src=$(cd "$here/../../.." && pwd)
 
 if [ "${1:-}" = "--inside" ]; then
   set +e
   ecu=$2 work=$3
   cd /tmp
+  candump -L vcan0,18FF2080:1FFFF0FF > /tmp/est.log 2> /tmp/candump.err &
+  dump=$!
+  sleep 0.3
   "$ecu" --can vcan0 --json > /tmp/ecu.json 2> /tmp/ecu.err &
   pid=$!
   sleep 1
@@ -41,48 +48,35 @@ if [ "${1:-}" = "--inside" ]; then
   sleep 1
   cansend vcan0 7FD#00
   send_rc=$?
-  sleep 0.3
+  sleep 1.3  # an Est_Diag (1 s cycle) after the marker's drop count
   kill -TERM "$pid"
   wait "$pid"
   ecu_rc=$?
+  sleep 0.2
+  kill -INT "$dump"
+  wait "$dump"
   echo "play_rc=$play_rc send_rc=$send_rc ecu_rc=$ecu_rc play_s=$(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.2f", b - a }')" > "$work/inside.txt"
-  cp /tmp/ecu.json /tmp/ecu.err /tmp/canplayer.err /tmp/canplayer_unknown.err "$work/"
+  cp /tmp/ecu.json /tmp/ecu.err /tmp/est.log /tmp/canplayer.err /tmp/canplayer_unknown.err "$work/"
   [ "$play_rc" = 0 ] && [ "$send_rc" = 0 ] && [ "$ecu_rc" = 0 ]
   exit $?
 fi
 
-ecu="" workdir="" seconds=60 timeout_s=150 shares=()
-while [ $# -gt 0 ]; do
-  case "$1" in
-    --ecu) ecu="$2"; shift 2 ;;
-    --workdir) workdir="$2"; shift 2 ;;
-    --seconds) seconds="$2"; shift 2 ;;
-    --timeout) timeout_s="$2"; shift 2 ;;
-    --share) shares+=(--share "$2"); shift 2 ;;
-    *) echo "ecu_flood_vcan: unknown argument $1" >&2; exit 2 ;;
-  esac
-done
-[ -x "$ecu" ] && [ -n "$workdir" ] || { echo "usage: ecu_flood_vcan.sh --ecu BUSRANGE_ECU --workdir DIR [--seconds S]" >&2; exit 2; }
-ecu=$(cd "$(dirname "$ecu")" && pwd)/$(basename "$ecu")
-mkdir -p "$workdir/vm"
-workdir=$(cd "$workdir/vm" && pwd)
-rm -f "$workdir"/{excerpt.log,unknown.log,ecu.json,ecu.err,canplayer.err,inside.txt}
+seconds=60 name=ecu_flood_vcan
+# shellcheck source=hil_lib.sh
+source "$here/hil_lib.sh"
+hil_parse_args "$@"
+hil_setup
+rm -f "$workdir"/{excerpt.log,unknown.log,ecu.json,ecu.err,est.log,canplayer.err,inside.txt,check.txt}
 
-start=$(date +%s.%N)
-{ zcat "$src/data/logs/dyno_seed1.log.gz" || true; } |
-  awk -v end="$seconds" '{ t = substr($1, 2, length($1) - 2) - 1700000000; if (t > end) exit; print }' \
-  > "$workdir/excerpt.log"
+hil_excerpt "$workdir/excerpt.log"
 n_excerpt=$(wc -l < "$workdir/excerpt.log")
 # The unknown-id flood, played at the same time: ids no node of the DBC sends (0x7F0-0x7FB).
 n_unknown=20000
 awk -v n="$n_unknown" 'BEGIN { for (i = 0; i < n; i++) printf "(%d.%06d) can0 7F%X#%016X\n", 1700000000, i, i % 12, i }' \
   > "$workdir/unknown.log"
 
-set +e
-"$src/tests/system/hil/vm/run-in-vm.sh" --workdir "$workdir" --timeout "$timeout_s" \
-  --share "$src" "${shares[@]}" -- /bin/bash "$here/ecu_flood_vcan.sh" --inside "$ecu" "$workdir"
-rc=$?
-set -e
+rc=0
+hil_vm -- /bin/bash "$here/ecu_flood_vcan.sh" --inside "$ecu" "$workdir" || rc=$?
 [ "$rc" = 77 ] && exit 77
 cat "$workdir/inside.txt" 2>/dev/null || true
 [ -s "$workdir/canplayer.err" ] && { echo "canplayer stderr:"; cat "$workdir/canplayer.err"; }
@@ -94,7 +88,7 @@ if [ "$rc" != 0 ]; then
   exit 1
 fi
 
-field() { sed -n "s/.*\"$1\": \([-0-9.a-z]*\).*/\1/p" "$workdir/ecu.json" | head -1; }
+field() { hil_field "$workdir/ecu.json" "$1"; }
 received=$(field frames_received) kernel=$(field kernel_drops) app_dropped=$(field frames_dropped)
 overruns=$(field overrun_count) soc=$(field soc) unknown=$(field frames_unknown) decode_errors=$(field decode_errors)
 expected=$((n_excerpt + n_unknown + 1))
@@ -113,7 +107,10 @@ fi
 if ! awk -v s="${soc:-nan}" 'BEGIN { exit !(s + 0 == s && s >= 0 && s <= 1) }'; then
   echo "FAIL: SoC ${soc:-?} not a finite value in 0..1"; fail=1
 fi
+# The outputs under the flood: whole, finite, in their DBC ranges; the losses flagged and counted.
+/usr/bin/python3 "$here/compare_outputs.py" --dbc "$hil_src/dbc/busrange.dbc" --real "$workdir/est.log" --frames-only \
+  --lost $(( ${kernel:-0} + ${app_dropped:-0} )) > "$workdir/check.txt" 2>&1 || fail=1
+cat "$workdir/check.txt"
 echo "tick period: p50 $(field tick_period_p50_us) us, p99 $(field tick_period_p99_us) us, max $(field tick_period_max_us) us; overruns ${overruns:-?}"
-end=$(date +%s.%N)
-echo "ecu_flood_vcan: $(awk -v a="$start" -v b="$end" 'BEGIN { printf "%.1f", b - a }') s wall, $([ $fail = 0 ] && echo pass || echo FAIL)"
+echo "$name: $(hil_wall) s wall, $([ $fail = 0 ] && echo pass || echo FAIL)"
 exit $fail
