@@ -24,7 +24,7 @@ explain_skips() {
       echo "      (socket(PF_CAN) fails); they run in a VM in the release build (hal_contract_socketcan_vcan, label hil)"
     fi
   fi
-  for t in $(grep -E '^(hil_vm_kernel|hal_contract_socketcan_vcan|ecu_replay_vcan)$' <<< "$skipped"); do
+  for t in $(grep -E '^(hil_vm_kernel|hal_contract_socketcan_vcan|ecu_replay_vcan|ecu_flood_vcan|ecu_sender_stops_vcan|hil_under_load)$' <<< "$skipped"); do
     echo "note: $t skipped: the VM could not boot or get Debian's kernel (tools/fetch-vm-kernel.sh);"
     echo "      the reason is in its output: ctest --preset host-release -R $t -V"
   done
@@ -32,7 +32,7 @@ explain_skips() {
     echo "note: $t skipped: the BMW i3 trips are not at ../shared/data/bmw-i3-real-driving beside the"
     echo "      checkout (docs/real-data.md); they are not in the repository"
   done
-  n=$(grep -c -v -E '/socketcan$|^SocketCanInterop\.|^(hil_vm_kernel|hal_contract_socketcan_vcan|ecu_replay_vcan|real_data_checks|i3_crossval)$' <<< "$skipped" || true)
+  n=$(grep -c -v -E '/socketcan$|^SocketCanInterop\.|^(hil_vm_kernel|hal_contract_socketcan_vcan|ecu_replay_vcan|ecu_flood_vcan|ecu_sender_stops_vcan|hil_under_load|real_data_checks|i3_crossval)$' <<< "$skipped" || true)
   [ "$n" = 0 ] || echo "note: $n other skipped tests: see their output with ctest -V -R NAME"
 }
 

@@ -76,3 +76,15 @@ if(BUSRANGE_QEMU_X86_64)
   set_tests_properties(ecu_sender_stops_vcan PROPERTIES LABELS hil SKIP_RETURN_CODE 77 TIMEOUT 200
     FIXTURES_REQUIRED hil_vm_kernel ENVIRONMENT BUSRANGE_VM_KERNEL_DIR=${BUSRANGE_VM_KERNEL_DIR})
 endif()
+
+# The HIL suite once with a CPU hog on each core of the host (issue 16): the same scripts, the
+# same load-independent assertions; alone (RUN_SERIAL), so that the hogs slow no other test.
+if(BUSRANGE_QEMU_X86_64)
+  add_test(NAME hil_under_load
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/hil_under_load.sh --ecu $<TARGET_FILE:busrange-ecu>
+      --contract $<TARGET_FILE:test_hal_contract>
+      --workdir ${CMAKE_CURRENT_BINARY_DIR}/hil-under-load --seconds 20 --timeout 300
+      --share ${PROJECT_BINARY_DIR})
+  set_tests_properties(hil_under_load PROPERTIES LABELS hil SKIP_RETURN_CODE 77 TIMEOUT 1200 RUN_SERIAL TRUE
+    FIXTURES_REQUIRED hil_vm_kernel ENVIRONMENT BUSRANGE_VM_KERNEL_DIR=${BUSRANGE_VM_KERNEL_DIR})
+endif()

@@ -27,15 +27,11 @@ set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 
 if [ "${1:-}" = "--inside" ]; then
+  source "$here/hil_lib.sh"
   set +e
   ecu=$2 work=$3
   cd /tmp
-  candump -L vcan0,18FF2080:1FFFF0FF > /tmp/est.log 2> /tmp/candump.err &
-  dump=$!
-  sleep 0.3
-  "$ecu" --can vcan0 --json > /tmp/ecu.json 2> /tmp/ecu.err &
-  pid=$!
-  sleep 1
+  hil_ecu_start "$ecu" 18FF2080:1FFFF0FF  # the Est_* ids only: candump then keeps up
   t0=$(date +%s.%N)
   canplayer -t -I "$work/unknown.log" vcan0=can0 2> /tmp/canplayer_unknown.err &
   flood=$!
@@ -49,12 +45,8 @@ if [ "${1:-}" = "--inside" ]; then
   cansend vcan0 7FD#00
   send_rc=$?
   sleep 1.3  # an Est_Diag (1 s cycle) after the marker's drop count
-  kill -TERM "$pid"
-  wait "$pid"
-  ecu_rc=$?
-  sleep 0.2
-  kill -INT "$dump"
-  wait "$dump"
+  hil_ecu_stop
+  mv /tmp/bus.log /tmp/est.log
   echo "play_rc=$play_rc send_rc=$send_rc ecu_rc=$ecu_rc play_s=$(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.2f", b - a }')" > "$work/inside.txt"
   cp /tmp/ecu.json /tmp/ecu.err /tmp/est.log /tmp/canplayer.err /tmp/canplayer_unknown.err "$work/"
   [ "$play_rc" = 0 ] && [ "$send_rc" = 0 ] && [ "$ecu_rc" = 0 ]

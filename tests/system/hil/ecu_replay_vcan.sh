@@ -26,31 +26,23 @@
 set -euo pipefail
 name=ecu_replay_vcan
 
+here=$(cd "$(dirname "$0")" && pwd)
 if [ "${1:-}" = "--inside" ]; then
   # Inside the VM: $2 the ECU binary, $3 the work folder (read-write share), then the scenarios.
+  source "$here/hil_lib.sh"
   set +e
   ecu=$2 work=$3
   shift 3
   cd /tmp
   all=0
   for s in "$@"; do
-    candump -L vcan0 > /tmp/bus.log 2> /tmp/candump.err &
-    dump=$!
-    sleep 0.3
-    "$ecu" --can vcan0 --json > /tmp/ecu.json 2> /tmp/ecu.err &
-    pid=$!
-    sleep 1
+    hil_ecu_start "$ecu"
     t0=$(date +%s.%N)
     canplayer -I "$work/excerpt_$s.log" vcan0=can0
     play_rc=$?
     t1=$(date +%s.%N)
     sleep 0.3
-    kill -TERM "$pid"
-    wait "$pid"
-    ecu_rc=$?
-    sleep 0.2
-    kill -INT "$dump"
-    wait "$dump"
+    hil_ecu_stop
     echo "$s: play_rc=$play_rc ecu_rc=$ecu_rc play_s=$(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.2f", b - a }')" \
       > "$work/inside_$s.txt"
     cp /tmp/bus.log "$work/bus_$s.log"; cp /tmp/ecu.json "$work/ecu_$s.json"; cp /tmp/ecu.err "$work/ecu_$s.err"
@@ -59,7 +51,6 @@ if [ "${1:-}" = "--inside" ]; then
   exit $all
 fi
 
-here=$(cd "$(dirname "$0")" && pwd)
 scenarios=clean,dup,reorder
 hil_option() { case "$1" in --scenarios) scenarios=$2 ;; *) return 1 ;; esac; }
 # shellcheck source=hil_lib.sh

@@ -8,6 +8,10 @@
 #                         is an awk program run on it (t: seconds of log time, id: the frame's id)
 #   hil_vm -- ARGS...     one VM boot (vm/run-in-vm.sh) running ARGS; returns its exit code
 #   hil_field FILE KEY    a number from a busrange-ecu --json summary
+# Inside the VM (the scripts' --inside part):
+#   hil_ecu_start ECU [FILTER]  candump -L vcan0[,FILTER] into /tmp/bus.log, then busrange-ecu
+#                         --can vcan0 --json (/tmp/ecu.json, /tmp/ecu.err), a second to start
+#   hil_ecu_stop          SIGTERM to busrange-ecu (it saves and exits: ecu_rc), then stops candump
 hil_here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 hil_src=$(cd "$hil_here/../../.." && pwd)
 ecu="" workdir="" seconds=${seconds:-30} timeout_s=${timeout_s:-150} shares=() vm_kernel=()
@@ -56,6 +60,24 @@ hil_vm() {  # -- ARGS...
   local rc=$?
   set -e
   return $rc
+}
+
+hil_ecu_start() {
+  candump -L "vcan0${2:+,$2}" > /tmp/bus.log 2> /tmp/candump.err &
+  hil_dump=$!
+  sleep 0.3
+  "$1" --can vcan0 --json > /tmp/ecu.json 2> /tmp/ecu.err &
+  hil_ecu=$!
+  sleep 1
+}
+
+hil_ecu_stop() {
+  kill -TERM "$hil_ecu"
+  wait "$hil_ecu"
+  ecu_rc=$?
+  sleep 0.2  # the last frames reach candump
+  kill -INT "$hil_dump"
+  wait "$hil_dump"
 }
 
 hil_field() { sed -n "s/.*\"$2\": \([-0-9.a-z]*\).*/\1/p" "$1" | head -1; }
