@@ -202,10 +202,12 @@ void EcuApp::drain(std::int64_t now_us, bool& end_of_stream) {
     }
     ++taken;
     // The signal's age starts at the frame's timestamp (stale: 3 cycles from there): the
-    // frame waited for this tick, at most one period. Unstamped frames (timestamp <= 0),
-    // frames from the future and a receive clock off the tick clock's: 0, resp. one period.
+    // frame waited for this tick, one period, or longer when the tick came late (the task
+    // stalled: found on vcan under load, issue 16; clamped to one period, a frame 100 ms old
+    // counted as 10 ms and its silent sender was not flagged). Unstamped frames (timestamp
+    // <= 0) and frames from the future: 0; a receive clock far off the tick clock's: kMaxFrameAge_us.
     std::int64_t age_us = f.timestamp_us > 0 ? now_us - f.timestamp_us : 0;
-    age_us = age_us < 0 ? 0 : (age_us > kTickPeriod_us ? kTickPeriod_us : age_us);
+    age_us = age_us < 0 ? 0 : (age_us > kMaxFrameAge_us ? kMaxFrameAge_us : age_us);
     const float age_s = seconds_from_us(age_us);
     const Status d = bus::dispatch_to_Estimator(f.id, f.extended, f.data.data(), f.length, handler, age_s);
     if (d == Status::kUnknownId) {

@@ -34,6 +34,9 @@ using AppEstimator = estimator::Estimator<Scalar>;
 
 inline constexpr std::size_t kMaxFramesPerTick = 256;
 inline constexpr std::int64_t kTickPeriod_us = 10000;
+// A frame's age is taken as it is up to this (stale long before: 3 cycle times); beyond, the
+// receive clock is off the tick clock's. Within seconds_from_us's exact range.
+inline constexpr std::int64_t kMaxFrameAge_us = 1'000'000;
 // A tick more than this after the last is a gap, counted and flagged by the estimator
 // (FaultCounters::time_gaps, kFaultTimeBackwards); a replay jumps over it
 // (hal::ReplayOptions::max_gap_us) instead of ticking through it.

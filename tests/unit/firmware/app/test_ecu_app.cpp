@@ -379,6 +379,36 @@ TEST(EcuApp, RemoteAndErrorFramesAreCountedNeverDecoded) {
   EXPECT_EQ(app.counters().decode_errors, 1u);
 }
 
+// A tick that comes late (the task stalled) takes a frame older than one period: its age is
+// its own, so a sender silent for more than 3 cycle times is stale at once (issue 16: with the
+// age clamped to one period, a 100 ms old frame counted as 10 ms and nothing was flagged).
+TEST(EcuApp, AFrameTakenLateKeepsItsAge) {
+  Rig rig;
+  store_soc(rig.nv, 0.8);
+  EcuApp app(kXcelsiorCharge40, rig.ecu_side, rig.nv);
+  ASSERT_EQ(app.power_up(rig.now_us), Status::kOk);
+  for (int k = 0; k < 50; ++k) rig.tick(app);
+  const auto battery_stale = estimator::fault_bit(estimator::Signal::kBatteryCurrent, estimator::SignalFault::kStale);
+  ASSERT_EQ(app.estimator().outputs().faults & battery_stale, 0u);
+  // The current's last frame, stamped 80 ms before the next tick, which comes 80 ms late.
+  bus::BMS_BattCurrent c{};
+  c.BattCurrent_A = 100.0f;
+  hal::CanFrame f = frame_of(c);
+  f.timestamp_us = rig.now_us;
+  ASSERT_EQ(rig.test_side.send(f), Status::kOk);
+  rig.now_us += 80'000;
+  rig.send_current = false;
+  rig.tick(app);
+  EXPECT_NEAR(app.estimator().monitor(estimator::Signal::kBatteryCurrent).age_s(), 0.080f, 1e-6f);
+  EXPECT_NE(app.estimator().outputs().faults & battery_stale, 0u);
+  // A receive clock far off the tick clock's: the age is capped (stale, and finite).
+  f.timestamp_us = rig.now_us - 3'600'000'000;
+  ASSERT_EQ(rig.test_side.send(f), Status::kOk);
+  rig.tick(app);
+  EXPECT_NEAR(app.estimator().monitor(estimator::Signal::kBatteryCurrent).age_s(),
+              static_cast<float>(kMaxFrameAge_us) * 1e-6f, 1e-6f);
+}
+
 // A bus that reports frames it lost (as SocketCAN reports the kernel's drops, SO_RXQ_OVFL).
 class LossyBus final : public hal::CanBus {
  public:
