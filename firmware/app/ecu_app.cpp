@@ -208,6 +208,7 @@ void EcuApp::drain(std::int64_t now_us, bool& end_of_stream) {
     // <= 0) and frames from the future: 0; a receive clock far off the tick clock's: kMaxFrameAge_us.
     std::int64_t age_us = f.timestamp_us > 0 ? now_us - f.timestamp_us : 0;
     age_us = age_us < 0 ? 0 : (age_us > kMaxFrameAge_us ? kMaxFrameAge_us : age_us);
+    if (age_us > counters_.max_frame_age_us) counters_.max_frame_age_us = age_us;
     const float age_s = seconds_from_us(age_us);
     const Status d = bus::dispatch_to_Estimator(f.id, f.extended, f.data.data(), f.length, handler, age_s);
     if (d == Status::kUnknownId) {

@@ -75,6 +75,7 @@ struct AppCounters {
   std::uint32_t nv_writes = 0;
   std::uint32_t nv_errors = 0;              // failed saves (key-off or save())
   std::uint32_t key_off_save_errors = 0;    // of those, at key-off: nobody else sees their Status
+  std::int64_t max_frame_age_us = 0;  // the oldest a decoded frame was when its tick took it (its wait)
 };
 
 class EcuApp {

@@ -136,7 +136,8 @@ void print_json(const busrange::app::EcuApp& app, const Summary& s) {
       " \"time_backwards_count\": %u, \"time_gap_count\": %u, \"overrun_count\": %u, \"fallback_count\": %u,\n"
       " \"param_hash\": \"0x%08x\", \"config_source\": %u,\n"
       " \"regen\": \"%s\", \"regen_envelope_clamps\": %u, \"regen_non_finite\": %u, \"regen_saturations\": %u,\n"
-      " \"kernel_drops\": %u, \"tick_period_p50_us\": %.0f, \"tick_period_p99_us\": %.0f, \"tick_period_max_us\": %.0f}\n",
+      " \"kernel_drops\": %u, \"tick_period_p50_us\": %.0f, \"tick_period_p99_us\": %.0f, \"tick_period_max_us\": %.0f,"
+      " \"max_frame_age_us\": %lld}\n",
       s.mode.c_str(), static_cast<unsigned long long>(c.ticks), s.virtual_s, s.wall_s, s.max_tick_us,
       static_cast<unsigned long long>(c.frames_received), static_cast<unsigned long long>(c.frames_unknown),
       static_cast<unsigned long long>(c.frames_dropped), static_cast<unsigned long long>(c.frames_remote),
@@ -152,7 +153,7 @@ void print_json(const busrange::app::EcuApp& app, const Summary& s) {
       f.current_fallback, static_cast<unsigned>(app.param_hash()), static_cast<unsigned>(app.config_source()),
       regen.mode() == busrange::model::RegenMode::kNetwork ? "network" : "table", regen.counters().envelope_clamps,
       regen.counters().non_finite, regen.counters().saturations, s.kernel_drops, s.period_percentile(0.5),
-      s.period_percentile(0.99), s.max_period_us);
+      s.period_percentile(0.99), s.max_period_us, static_cast<long long>(c.max_frame_age_us));
 }
 
 std::int64_t wall_us() {

@@ -16,9 +16,14 @@ same Est_Status; no range or jump mask, FaultTimeBackwards, FaultFramesLost (unl
 KERNEL_DROPS, the ECU's count, is given and not 0), and no out-of-range, jump, time-backwards or
 decode-error count in Est_FaultCounters, no NonFiniteCount in Est_Diag.
 
-Usage: check_sender_stops.py BUS.log MAX_TICK_US [ID]    (exit 0 pass, 1 fail; ID: an input
-whose dropped frames must have been flagged in at least one Est_Status)
-       check_sender_stops.py --no-stop BUS.log MAX_TICK_US [KERNEL_DROPS]
+--max-age US (busrange-ecu's max_frame_age_us: the oldest a frame was when its tick took it):
+a frame stamped on the bus can reach the ECU late (a stalled task, the guest kernel's receive
+work deferred under load), so a stale flag is justified by a silence of more than 3 cycle times
+minus that age (found on vcan at load 9: flags after 24 ms of silence, every frame there).
+
+Usage: check_sender_stops.py BUS.log MAX_TICK_US [ID] [--max-age US]   (exit 0 pass, 1 fail, 2 bad
+       command line; ID: an input whose dropped frames must have been flagged in an Est_Status)
+       check_sender_stops.py --no-stop BUS.log MAX_TICK_US [KERNEL_DROPS] [--max-age US]
 """
 import sys
 
@@ -34,7 +39,7 @@ FLAG_WITHIN_S = 4 * CYCLE_S    # issue 16: flagged stale within 4 cycle times
 MARGIN_S = 0.001               # the recording's and the ECU's receive times
 
 
-def main(path, max_tick_s, no_stop=False, kernel_drops=0):
+def main(path, max_tick_s, no_stop=False, kernel_drops=0, max_age_s=0.0, need=None):
     times = {i: [] for i in INPUTS}
     status = []  # (t, stale mask, current source)
     other = []   # --no-stop: faults no recorded input can justify
@@ -128,9 +133,10 @@ def main(path, max_tick_s, no_stop=False, kernel_drops=0):
                 continue
             if cid == "0CFF10F3" and t >= t_stop:
                 continue  # flagged after its stop: right (checked above when it must be)
-            if silent_in(times[cid], window_start, t) <= STALE_S - MARGIN_S:
-                fail.append("Est_Status at %.3f s: %s flagged stale, its longest silence in the window %.1f ms"
-                            % (t - first_in, name, 1000 * silent_in(times[cid], window_start, t)))
+            if silent_in(times[cid], window_start, t) <= STALE_S - max_age_s - MARGIN_S:
+                fail.append("Est_Status at %.3f s: %s flagged stale, its longest silence in the window %.1f ms "
+                            "(the longest frame wait %.1f ms)"
+                            % (t - first_in, name, 1000 * silent_in(times[cid], window_start, t), 1000 * max_age_s))
     fail += other
     if no_stop:
         print("recorded: %d BMS_BattCurrent frames; %d Est_Status checked; Est_Status that had to flag a silent "
@@ -144,8 +150,7 @@ def main(path, max_tick_s, no_stop=False, kernel_drops=0):
           % (len(battery), t_stop - first_in, checked, 1000 * max_tick_s, 1000 * (flagged_after or -1)))
     print("Est_Status that had to flag a silent input, flagged: " +
           ", ".join("%s %d" % (INPUTS[c][1], n) for c, n in gaps_flagged.items() if c != "0CFF10F3"))
-    if len(sys.argv) > 3:
-        need = sys.argv[3]
+    if need:
         if gaps_flagged.get(need, 0) == 0:
             fail.append("the dropped frames of %s were not flagged in any Est_Status" % need)
     for m in fail[:20]:
@@ -159,15 +164,25 @@ def main(path, max_tick_s, no_stop=False, kernel_drops=0):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) > 1 and sys.argv[1] in ("-h", "--help"):
+    args = sys.argv[1:]
+    if args and args[0] in ("-h", "--help"):
         print(__doc__)
         sys.exit(0)
-    if len(sys.argv) > 1 and sys.argv[1] == "--no-stop":
-        if len(sys.argv) < 4:
-            print("usage: check_sender_stops.py --no-stop BUS.log MAX_TICK_US [KERNEL_DROPS]", file=sys.stderr)
+    max_age_s = 0.0
+    if "--max-age" in args:
+        k = args.index("--max-age")
+        if k + 1 >= len(args):
+            print("check_sender_stops: --max-age needs microseconds", file=sys.stderr)
             sys.exit(2)
-        sys.exit(main(sys.argv[2], float(sys.argv[3]) * 1e-6, True, int(sys.argv[4]) if len(sys.argv) > 4 else 0))
-    if len(sys.argv) < 3:
-        print("usage: check_sender_stops.py BUS.log MAX_TICK_US [ID]  (--help)", file=sys.stderr)
+        max_age_s = float(args[k + 1]) * 1e-6
+        del args[k:k + 2]
+    no_stop = bool(args) and args[0] == "--no-stop"
+    if no_stop:
+        args = args[1:]
+    if len(args) < 2:
+        print("usage: check_sender_stops.py [--no-stop] BUS.log MAX_TICK_US [ID | KERNEL_DROPS] [--max-age US]"
+              "  (--help)", file=sys.stderr)
         sys.exit(2)
-    sys.exit(main(sys.argv[1], float(sys.argv[2]) * 1e-6))
+    if no_stop:
+        sys.exit(main(args[0], float(args[1]) * 1e-6, True, int(args[2]) if len(args) > 2 else 0, max_age_s))
+    sys.exit(main(args[0], float(args[1]) * 1e-6, max_age_s=max_age_s, need=args[2] if len(args) > 2 else None))

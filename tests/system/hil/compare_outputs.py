@@ -28,8 +28,9 @@ Checks
            input, in log time
   order    the message ids in the window in the same order as the reference's: the fewest deletions
            and insertions that turn the one sequence into the other touch at most one frame of each
-           id (a swap costs two, so it fails)
-  counts   per id, the window's frame count within +-1 of the reference's
+           id (a swap costs two, so it fails); the reference's window is wider by the outputs'
+           worst offset and its frames beyond the real run's first and last are free
+  counts   per id, the window's frame count within +-1 of the reference's aligned span
   values   each real frame against the reference frame of its id nearest in log time: every
            compared signal within max|d/dt| x T + 1 LSB, max|d/dt| per signal from the reference's
            own frames (consecutive frames), T the measured timing offset: the inputs' worst
@@ -187,27 +188,31 @@ MAX_EDITS = 24  # the band of the alignment: far more than +-1 frame of each of 
 
 
 def indel_edits(a, b):
-    """The fewest deletions and insertions that turn sequence a into b, per element (a dict), or
-    None beyond MAX_EDITS. Banded dynamic programming (|i - j| <= MAX_EDITS): difflib's matcher
-    aligns periodic sequences such as these badly (a swap can cost it hundreds of edits)."""
+    """The fewest deletions and insertions that turn the reference sequence a into b, per element
+    (a dict), with a's frames before b's first and after b's last free (the reference's window is
+    the wider: real frames are up to the output offset off their reference), and the span of a
+    aligned (i0, i1); None beyond MAX_EDITS. Banded dynamic programming (|i - j| <= MAX_EDITS):
+    difflib's matcher aligns periodic sequences such as these badly (a swap can cost it hundreds)."""
     n, m, k = len(a), len(b), MAX_EDITS
-    if abs(n - m) > k:
-        return None
     inf = float("inf")
-    cost = [dict() for _ in range(n + 1)]  # cost[i][j]: edits to turn a[:i] into b[:j]
+    cost = [dict() for _ in range(n + 1)]  # cost[i][j]: edits to turn a[i0:i] into b[:j]
     for i in range(n + 1):
         for j in range(max(0, i - k), min(m, i + k) + 1):
-            if i == 0 or j == 0:
-                cost[i][j] = i + j
+            if j == 0:
+                cost[i][j] = 0  # a's leading frames: free
                 continue
-            best = cost[i - 1][j - 1] if a[i - 1] == b[j - 1] else inf
-            best = min(best, cost[i - 1].get(j, inf) + 1, cost[i].get(j - 1, inf) + 1)
+            best = cost[i - 1].get(j - 1, inf) if i > 0 and a[i - 1] == b[j - 1] else inf
+            if i > 0:
+                best = min(best, cost[i - 1].get(j, inf) + 1)
+            best = min(best, cost[i].get(j - 1, inf) + 1)
             cost[i][j] = best
-    if cost[n].get(m, inf) > k:
+    ends = [(cost[i][m], i) for i in range(n + 1) if m in cost[i]]  # a's trailing frames: free
+    if not ends or min(ends)[0] > k:
         return None
-    edits, i, j = {}, n, m
-    while i > 0 or j > 0:
-        if i > 0 and j > 0 and a[i - 1] == b[j - 1] and cost[i][j] == cost[i - 1][j - 1]:
+    _, i1 = min(ends)
+    edits, i, j = {}, i1, m
+    while j > 0:
+        if i > 0 and a[i - 1] == b[j - 1] and cost[i][j] == cost[i - 1].get(j - 1):
             i, j = i - 1, j - 1
         elif i > 0 and cost[i][j] == cost[i - 1].get(j, inf) + 1:
             edits[a[i - 1]] = edits.get(a[i - 1], 0) + 1
@@ -215,7 +220,7 @@ def indel_edits(a, b):
         else:
             edits[b[j - 1]] = edits.get(b[j - 1], 0) + 1
             j -= 1
-    return edits
+    return edits, (i, i1)
 
 
 def compared(msg, s):
@@ -247,23 +252,6 @@ def compare(msgs, real_bus, excerpt, virtual, skip_s=0.5, fail=None, quiet=False
     in_offset = max(abs(x) for x in late)
     a, b = excerpt[0][0] + skip_s, inputs[-1][0] - epoch
     win_real = [(t - epoch, c, d) for t, c, d in real if a <= t - epoch <= b]
-    win_ref = [(t, c, d) for t, c, d in ref if a <= t <= b]
-    # Order and counts.
-    seq_r, seq_v = [c for _, c, _ in win_real], [c for _, c, _ in win_ref]
-    edits = indel_edits(seq_v, seq_r)
-    if edits is None:
-        fail.append("order: more than %d frames deleted or inserted to match the reference's order" % MAX_EDITS)
-        edits = {}
-    for c, n in sorted(edits.items()):
-        if n > 1:
-            fail.append("order: %s's frames need %d edits (deleted or inserted) to match the reference's order"
-                        % (msgs[c].name if c in msgs else "%08X" % c, n))
-    counts = {}
-    for c in msgs:
-        nr, nv = seq_r.count(c), seq_v.count(c)
-        counts[c] = (nr, nv)
-        if abs(nr - nv) > 1:
-            fail.append("count: %s %d frames in the window, the reference %d" % (msgs[c].name, nr, nv))
     # Values: the reference's max |d/dt| per signal, the matched frames' offsets.
     by_id = {}
     for t, c, d in ref:
@@ -288,6 +276,26 @@ def compare(msgs, real_bus, excerpt, virtual, skip_s=0.5, fail=None, quiet=False
         j = min((k for k in (i - 1, i) if 0 <= k < len(frames)), key=lambda k: abs(frames[k][0] - t))
         out_offset = max(out_offset, abs(frames[j][0] - t))
         pairs.append((t, c, decode(msgs[c], d), frames[j][1]))
+    # Order and counts: the reference's window wider by the output offset, its ends free.
+    margin = out_offset + TICK_S
+    win_ref = [(t, c, d) for t, c, d in ref if a - margin <= t <= b + margin]
+    seq_r, seq_v = [c for _, c, _ in win_real], [c for _, c, _ in win_ref]
+    aligned = indel_edits(seq_v, seq_r)
+    if aligned is None:
+        fail.append("order: more than %d frames deleted or inserted to match the reference's order" % MAX_EDITS)
+        edits, (i0, i1) = {}, (0, len(seq_v))
+    else:
+        edits, (i0, i1) = aligned
+    for c, n in sorted(edits.items()):
+        if n > 1:
+            fail.append("order: %s's frames need %d edits (deleted or inserted) to match the reference's order"
+                        % (msgs[c].name if c in msgs else "%08X" % c, n))
+    counts = {}
+    for c in msgs:
+        nr, nv = seq_r.count(c), seq_v[i0:i1].count(c)
+        counts[c] = (nr, nv)
+        if abs(nr - nv) > 1:
+            fail.append("count: %s %d frames in the window, the reference %d" % (msgs[c].name, nr, nv))
     offset = in_offset + out_offset + TICK_S
     worst = {}
     for t, c, vr, vv in pairs:
@@ -312,9 +320,9 @@ def compare(msgs, real_bus, excerpt, virtual, skip_s=0.5, fail=None, quiet=False
     figures = {"epoch": epoch, "in_offset_s": in_offset, "out_offset_s": out_offset, "offset_s": offset,
                "window": (a, b), "frames": len(win_real), "counts": counts, "worst": worst}
     if not quiet:
-        print("window %.2f s (log time %.3f .. %.3f): %d Est_* frames real, %d reference; timing offset %.1f ms "
-              "= inputs' worst lateness %.1f ms + outputs' worst offset %.1f ms + one tick"
-              % (b - a, a, b, len(win_real), len(win_ref), 1e3 * offset, 1e3 * in_offset, 1e3 * out_offset))
+        print("window %.2f s (log time %.3f .. %.3f): %d Est_* frames real, %d reference aligned; timing offset "
+              "%.1f ms = inputs' worst lateness %.1f ms + outputs' worst offset %.1f ms + one tick"
+              % (b - a, a, b, len(win_real), i1 - i0, 1e3 * offset, 1e3 * in_offset, 1e3 * out_offset))
         print("counts (real/reference): " + ", ".join("%s %d/%d" % (msgs[c].name, *counts[c]) for c in msgs))
         top = sorted(worst.items(), key=lambda kv: -kv[1][0] / kv[1][1])[:6]
         print("closest to the tolerance: " + ", ".join("%s.%s %.4g of %.4g" % (k[0], k[1], e, tl)

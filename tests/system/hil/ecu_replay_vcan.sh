@@ -91,7 +91,8 @@ for s in "${runs[@]}"; do
   echo "busrange-ecu: ${received:-?} frames received + ${kernel:-?} kernel drops of $n_played played," \
        "${send_errors:-?} send errors; tick period p50 $(hil_field "$json" tick_period_p50_us) us," \
        "p99 $(hil_field "$json" tick_period_p99_us) us, max $(hil_field "$json" tick_period_max_us) us;" \
-       "longest tick ${max_tick:-?} us, overruns $(hil_field "$json" overrun_count) in $(hil_field "$json" wall_s) s"
+       "longest tick ${max_tick:-?} us, longest frame wait $(hil_field "$json" max_frame_age_us) us," \
+       "overruns $(hil_field "$json" overrun_count) in $(hil_field "$json" wall_s) s"
   if [ -z "$received" ] || [ -z "$kernel" ] || [ $((received + kernel)) != "$n_played" ] || [ "${send_errors:-1}" != 0 ]; then
     echo "FAIL: $s: received + kernel drops is not the $n_played frames played, or send errors"; fail=1
   fi
@@ -110,6 +111,7 @@ for s in "${runs[@]}"; do
   /usr/bin/python3 "$here/compare_outputs.py" --dbc "$hil_src/dbc/busrange.dbc" --real "$bus" \
     --excerpt "$workdir/excerpt_$s.log" --virtual "$workdir/virt_$s.log" --periods > "$workdir/check_$s.txt" 2>&1 || fail=1
   /usr/bin/python3 "$here/check_sender_stops.py" --no-stop "$bus" "${max_tick:-0}" "${kernel:-0}" \
+    --max-age "$(hil_field "$json" max_frame_age_us)" \
     >> "$workdir/check_$s.txt" 2>&1 || fail=1
   cat "$workdir/check_$s.txt"
 done

@@ -63,7 +63,9 @@ fail=0
 max_tick=$(hil_field "$workdir/ecu.json" max_tick_us)
 j=$workdir/ecu.json
 echo "busrange-ecu: longest tick ${max_tick:-?} us; tick period p50 $(hil_field "$j" tick_period_p50_us) us," \
-     "p99 $(hil_field "$j" tick_period_p99_us) us, max $(hil_field "$j" tick_period_max_us) us"
-/usr/bin/python3 "$here/check_sender_stops.py" "$workdir/bus.log" "${max_tick:-0}" 0CFF11EF || fail=1
+     "p99 $(hil_field "$j" tick_period_p99_us) us, max $(hil_field "$j" tick_period_max_us) us;" \
+     "longest frame wait $(hil_field "$j" max_frame_age_us) us"
+/usr/bin/python3 "$here/check_sender_stops.py" "$workdir/bus.log" "${max_tick:-0}" 0CFF11EF \
+  --max-age "$(hil_field "$j" max_frame_age_us)" || fail=1
 echo "$name: $(hil_wall) s wall, $([ $fail = 0 ] && echo pass || echo FAIL)"
 exit $fail
