@@ -159,7 +159,7 @@ Status EcuApp::save(std::int64_t now_us) {
 void EcuApp::drain(std::int64_t now_us, bool& end_of_stream) {
   RxHandler handler{*this};
   std::size_t taken = 0;
-  bool dropped = false;
+  std::uint32_t dropped = 0;  // this tick's, over the budget
   hal::CanFrame f;  // one for the tick: a frame is cleared (a memset call) only once
   for (;;) {
     if (have_pending_) {  // held over from the last tick: taken first
@@ -199,16 +199,19 @@ void EcuApp::drain(std::int64_t now_us, bool& end_of_stream) {
           break;
         }
         ++counters_.frames_dropped;
-        dropped = true;
+        ++dropped;
         continue;
       }
     }
     ++taken;
     // The signal's age starts at the frame's timestamp (stale: 3 cycles from there): the
-    // frame waited for this tick, at most one period. Unstamped frames (timestamp <= 0),
-    // frames from the future and a receive clock off the tick clock's: 0, resp. one period.
+    // frame waited for this tick, one period, or longer when the tick came late (the task
+    // stalled: found on vcan under load, issue 16; clamped to one period, a frame 100 ms old
+    // counted as 10 ms and its silent sender was not flagged). Unstamped frames (timestamp
+    // <= 0) and frames from the future: 0; a receive clock far off the tick clock's: kMaxFrameAge_us.
     std::int64_t age_us = f.timestamp_us > 0 ? now_us - f.timestamp_us : 0;
-    age_us = age_us < 0 ? 0 : (age_us > kTickPeriod_us ? kTickPeriod_us : age_us);
+    age_us = age_us < 0 ? 0 : (age_us > kMaxFrameAge_us ? kMaxFrameAge_us : age_us);
+    if (age_us > counters_.max_frame_age_us) counters_.max_frame_age_us = age_us;
     const float age_s = seconds_from_us(age_us);
     const Status d = bus::dispatch_to_Estimator(f.id, f.extended, f.data.data(), f.length, handler, age_s);
     if (d == Status::kUnknownId) {
@@ -218,7 +221,13 @@ void EcuApp::drain(std::int64_t now_us, bool& end_of_stream) {
     }
   }
   // Input the tick could not take is an overrun of the tick (kFaultOverrun, TickOverrunCount).
-  if (dropped) estimator_.note_overrun();
+  if (dropped != 0) estimator_.note_overrun();
+  // Lost input, the tick's own drops and the bus's (a full receive queue: the kernel's drops,
+  // reported with the frames received after them), is flagged (kFaultFramesLost): the inputs
+  // carry no alive counter, so the estimator cannot see it by itself.
+  const std::uint32_t bus_lost = bus_.frames_lost();
+  estimator_.note_frames_lost(dropped + static_cast<std::uint32_t>(bus_lost - bus_lost_seen_));
+  bus_lost_seen_ = bus_lost;
 }
 
 Status EcuApp::tick(std::int64_t now_us) {

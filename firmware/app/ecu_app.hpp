@@ -34,6 +34,9 @@ using AppEstimator = estimator::Estimator<Scalar>;
 
 inline constexpr std::size_t kMaxFramesPerTick = 256;
 inline constexpr std::int64_t kTickPeriod_us = 10000;
+// A frame's age is taken as it is up to this (stale long before: 3 cycle times); beyond, the
+// receive clock is off the tick clock's. Within seconds_from_us's exact range.
+inline constexpr std::int64_t kMaxFrameAge_us = 1'000'000;
 // A tick more than this after the last is a gap, counted and flagged by the estimator
 // (FaultCounters::time_gaps, kFaultTimeBackwards); a replay jumps over it
 // (hal::ReplayOptions::max_gap_us) instead of ticking through it.
@@ -72,6 +75,7 @@ struct AppCounters {
   std::uint32_t nv_writes = 0;
   std::uint32_t nv_errors = 0;              // failed saves (key-off or save())
   std::uint32_t key_off_save_errors = 0;    // of those, at key-off: nobody else sees their Status
+  std::int64_t max_frame_age_us = 0;  // the oldest a decoded frame was when its tick took it (its wait)
 };
 
 class EcuApp {
@@ -139,6 +143,7 @@ class EcuApp {
   std::uint32_t status_faults_ = 0;  // faults of every tick since the last Est_Status
   hal::CanFrame pending_{};          // received over the budget, stamped before the tick: held
   bool have_pending_ = false;
+  std::uint32_t bus_lost_seen_ = 0;  // bus_.frames_lost() at the last tick
 };
 
 }  // namespace busrange::app

@@ -69,6 +69,7 @@ class LogOutputBus final : public hal::CanBus {
   Status do_send(const hal::CanFrame& f) override { return out_.write(f, "can0"); }
   Status do_receive(hal::CanFrame& f, std::uint32_t timeout_us) override { return in_.receive(f, timeout_us); }
   Status do_set_filters(busrange::Span<const hal::CanFilter> filters) override { return in_.set_filters(filters); }
+  std::uint32_t do_frames_lost() const override { return in_.frames_lost(); }  // the socket's kernel drops
   hal::CanBus& in_;
   hal::CandumpWriter& out_;
 };
@@ -135,7 +136,8 @@ void print_json(const busrange::app::EcuApp& app, const Summary& s) {
       " \"time_backwards_count\": %u, \"time_gap_count\": %u, \"overrun_count\": %u, \"fallback_count\": %u,\n"
       " \"param_hash\": \"0x%08x\", \"config_source\": %u,\n"
       " \"regen\": \"%s\", \"regen_envelope_clamps\": %u, \"regen_non_finite\": %u, \"regen_saturations\": %u,\n"
-      " \"kernel_drops\": %u, \"tick_period_p50_us\": %.0f, \"tick_period_p99_us\": %.0f, \"tick_period_max_us\": %.0f}\n",
+      " \"kernel_drops\": %u, \"tick_period_p50_us\": %.0f, \"tick_period_p99_us\": %.0f, \"tick_period_max_us\": %.0f,"
+      " \"max_frame_age_us\": %lld}\n",
       s.mode.c_str(), static_cast<unsigned long long>(c.ticks), s.virtual_s, s.wall_s, s.max_tick_us,
       static_cast<unsigned long long>(c.frames_received), static_cast<unsigned long long>(c.frames_unknown),
       static_cast<unsigned long long>(c.frames_dropped), static_cast<unsigned long long>(c.frames_remote),
@@ -151,7 +153,7 @@ void print_json(const busrange::app::EcuApp& app, const Summary& s) {
       f.current_fallback, static_cast<unsigned>(app.param_hash()), static_cast<unsigned>(app.config_source()),
       regen.mode() == busrange::model::RegenMode::kNetwork ? "network" : "table", regen.counters().envelope_clamps,
       regen.counters().non_finite, regen.counters().saturations, s.kernel_drops, s.period_percentile(0.5),
-      s.period_percentile(0.99), s.max_period_us);
+      s.period_percentile(0.99), s.max_period_us, static_cast<long long>(c.max_frame_age_us));
 }
 
 std::int64_t wall_us() {
