@@ -13,7 +13,8 @@
 # after a second for the app to drain, one marker frame (cansend 7FD#00: an
 # id the ECU does not receive) so that the kernel's drop count after the last frame comes
 # too (it comes with the next frame delivered), then SIGTERM. Back on the host, from the
-# --json: frames_received + kernel_drops = the excerpt's frames + the flood's + the marker; the
+# --json: frames_received + kernel_drops (+ the frames the kernel's receive backlog dropped before
+# any socket, under load) = the excerpt's frames + the flood's + the marker; the
 # unknown ids counted as such (frames_unknown, at most the flood and the marker), no decode
 # error; frames the app dropped are flagged (an overrun counted for them); the SoC finite. From the
 # Est_* frames recorded (candump -L with a filter on the Est_* ids, so that it drops none):
@@ -26,12 +27,25 @@ set -euo pipefail
 
 here=$(cd "$(dirname "$0")" && pwd)
 
+# Frames the kernel dropped before any socket saw them (the receive backlog, net.core.
+# netdev_max_backlog, full while the sender writes faster than the softirq delivers: under load):
+# no socket's SO_RXQ_OVFL counts them, so the app cannot see or flag them. vcan0's rx_dropped
+# and the backlog's own count (softnet_stat, column 2, summed over the CPUs) are the same event
+# where both count it: the larger.
+netdev_drops() {
+  local dev backlog=0 d
+  dev=$(cat /sys/class/net/vcan0/statistics/rx_dropped 2>/dev/null || echo 0)
+  while read -r _ d _; do backlog=$((backlog + 16#$d)); done < /proc/net/softnet_stat
+  echo $((dev > backlog ? dev : backlog))
+}
+
 if [ "${1:-}" = "--inside" ]; then
   source "$here/hil_lib.sh"
   set +e
   ecu=$2 work=$3
   cd /tmp
   hil_ecu_start "$ecu" 18FF2080:1FFFF0FF  # the Est_* ids only: candump then keeps up
+  netdev_before=$(netdev_drops)
   t0=$(date +%s.%N)
   canplayer -t -I "$work/unknown.log" vcan0=can0 2> /tmp/canplayer_unknown.err &
   flood=$!
@@ -47,7 +61,8 @@ if [ "${1:-}" = "--inside" ]; then
   sleep 1.3  # an Est_Diag (1 s cycle) after the marker's drop count
   hil_ecu_stop
   mv /tmp/bus.log /tmp/est.log
-  echo "play_rc=$play_rc send_rc=$send_rc ecu_rc=$ecu_rc play_s=$(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.2f", b - a }')" > "$work/inside.txt"
+  echo "play_rc=$play_rc send_rc=$send_rc ecu_rc=$ecu_rc play_s=$(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.2f", b - a }')" \
+       "netdev_drops=$(($(netdev_drops) - netdev_before))" > "$work/inside.txt"
   cp /tmp/ecu.json /tmp/ecu.err /tmp/est.log /tmp/canplayer.err /tmp/canplayer_unknown.err "$work/"
   [ "$play_rc" = 0 ] && [ "$send_rc" = 0 ] && [ "$ecu_rc" = 0 ]
   exit $?
@@ -90,8 +105,11 @@ echo "frames: $n_excerpt in the excerpt + $n_unknown of unknown ids + 1 marker; 
 if [ -z "$unknown" ] || [ "$unknown" -lt 1 ] || [ "$unknown" -gt $((n_unknown + 1)) ] || [ "${decode_errors:-1}" != 0 ]; then
   echo "FAIL: ${unknown:-?} frames of unknown ids counted (1..$((n_unknown + 1)) expected), ${decode_errors:-?} decode errors"; fail=1
 fi
-if [ -z "$received" ] || [ -z "$kernel" ] || [ $((received + kernel)) != "$expected" ]; then
-  echo "FAIL: received + kernel drops = $((${received:-0} + ${kernel:-0})), not the $expected frames put on the bus"; fail=1
+netdev=$(sed -n 's/.*netdev_drops=\([0-9]*\).*/\1/p' "$workdir/inside.txt" 2>/dev/null)
+echo "dropped before any socket (the kernel's receive backlog, not visible to the app): ${netdev:-?}"
+if [ -z "$received" ] || [ -z "$kernel" ] || [ -z "$netdev" ] || [ $((received + kernel + netdev)) != "$expected" ]; then
+  echo "FAIL: received + kernel drops (socket and backlog) = $((${received:-0} + ${kernel:-0} + ${netdev:-0})), not the" \
+       "$expected frames put on the bus"; fail=1
 fi
 if [ "${app_dropped:-0}" != 0 ] && [ "${overruns:-0}" = 0 ]; then
   echo "FAIL: the app dropped $app_dropped frames and flagged no overrun"; fail=1
