@@ -1,0 +1,250 @@
+// Fixed<F>: the third scalar type of the core (numerics/scalar.hpp), for an ECU without
+// an FPU (Cortex-M3). A value is raw * 2^-F with raw an int32 in [-(2^31-1), 2^31-1].
+//
+// The rules (docs/numerics.md, Fixed point):
+//  - Arithmetic goes through int64 intermediates; every narrowing (the product's shift,
+//    a quotient, a square root, a double at construction) rounds to nearest, ties away
+//    from zero, the same rule as the network's integer kernels (nn/quantized.hpp).
+//  - A result outside the raw range saturates to +-(2^31-1) and counts one saturation in
+//    fixed_saturations(), which the application reports. -2^31 is never produced, so
+//    negation and abs never overflow.
+//  - No 64-bit division anywhere: the Cortex-M3 has none, and `/` on an int64 would call
+//    the library's __aeabi_ldivmod. A quotient is a 64-by-32 restoring division written
+//    out in shifts and subtractions (udiv64_32, 32 steps). Where the divisor is a
+//    parameter, precompute Reciprocal::of(divisor) at construction: one multiplication and
+//    a shift at run time.
+//  - sqrt by integer Newton iteration (numerics::sqrt(Fixed)).
+//  - A double enters only through the explicit constructor, at construction
+//    (from_double<Fixed<F>>); to_double() is for tests and host tools.
+#pragma once
+
+#include <cstdint>
+
+#include "firmware/numerics/scalar.hpp"
+
+namespace busrange::numerics {
+
+// Saturations of every Fixed operation since start-up (or the last reset by its reader).
+// One plain counter for all F: the model has one scalar type, and the count is a
+// diagnostic (an operation that saturated is wrong, whichever it was).
+inline std::uint32_t g_fixed_saturations = 0;
+inline std::uint32_t fixed_saturations() { return g_fixed_saturations; }
+inline void reset_fixed_saturations() { g_fixed_saturations = 0; }
+
+namespace fixed_detail {
+
+inline constexpr std::int64_t kRawMax = 2147483647;  // 2^31 - 1; -kRawMax is the minimum
+
+// Narrows an int64 to the raw range, counting a saturation.
+constexpr std::int32_t saturate(std::int64_t v) {
+  if (v > kRawMax) {
+    ++g_fixed_saturations;
+    return static_cast<std::int32_t>(kRawMax);
+  }
+  if (v < -kRawMax) {
+    ++g_fixed_saturations;
+    return static_cast<std::int32_t>(-kRawMax);
+  }
+  return static_cast<std::int32_t>(v);
+}
+
+// p / 2^s rounded to nearest, ties away from zero (s in [1, 62], |p| < 2^62). Only
+// non-negative values are shifted: >> of a negative value would round towards -inf.
+constexpr std::int64_t round_shift(std::int64_t p, int s) {
+  const std::int64_t half = std::int64_t{1} << (s - 1);
+  return p >= 0 ? (p + half) >> s : -((-p + half) >> s);
+}
+
+// n / d truncated, for d > 0 and (n >> 32) < d (the quotient fits 32 bits): a restoring
+// division, one quotient bit per step, in shifts, compares and subtractions only (no
+// __aeabi_uldivmod). `remainder` gets n - q d.
+constexpr std::uint32_t udiv64_32(std::uint64_t n, std::uint32_t d, std::uint64_t& remainder) {
+  std::uint64_t r = n >> 32;  // < d by the precondition
+  const auto low = static_cast<std::uint32_t>(n);
+  std::uint32_t q = 0;
+  for (int i = 31; i >= 0; --i) {
+    r = (r << 1) | ((low >> i) & 1u);  // r < 2d < 2^33
+    q <<= 1;
+    if (r >= d) {
+      r -= d;
+      q |= 1u;
+    }
+  }
+  remainder = r;
+  return q;
+}
+
+// n / d rounded to nearest, ties away from zero (up: n and d are magnitudes); the same
+// precondition. The result may be 2^32 (the rounding of 2^32 - 1/2), hence 64 bits.
+constexpr std::uint64_t udiv64_32_round(std::uint64_t n, std::uint32_t d) {
+  std::uint64_t r = 0;
+  const std::uint64_t q = udiv64_32(n, d, r);
+  return 2 * r >= d ? q + 1 : q;
+}
+
+// floor(sqrt(n)) for n < 2^62 by Newton's iteration x' = (x + n / x) / 2 from a power of
+// two at or above the root; the sequence falls monotonically to the floor root. n / x
+// meets udiv64_32's precondition: x >= floor(sqrt(n)) > n / 2^32 for n < 2^62.
+constexpr std::uint32_t isqrt_floor(std::uint64_t n) {
+  if (n == 0) return 0;
+  int bits = 0;
+  for (std::uint64_t m = n; m != 0; m >>= 1) ++bits;
+  std::uint64_t x = std::uint64_t{1} << ((bits + 1) / 2);  // >= sqrt(n), <= 2^31
+  for (;;) {
+    std::uint64_t unused = 0;
+    const std::uint64_t next = (x + udiv64_32(n, static_cast<std::uint32_t>(x), unused)) >> 1;
+    if (next >= x) return static_cast<std::uint32_t>(x);
+    x = next;
+  }
+}
+
+}  // namespace fixed_detail
+
+template <int F>
+class Fixed {
+  static_assert(F >= 1 && F <= 30, "Fixed<F>: 1 to 30 fractional bits of an int32");
+
+ public:
+  using Raw = std::int32_t;
+  static constexpr int kFractionBits = F;
+  static constexpr std::int64_t kOne = std::int64_t{1} << F;
+
+  constexpr Fixed() = default;
+  // An integer, exactly (saturated if it does not fit).
+  explicit constexpr Fixed(int v) : raw_(fixed_detail::saturate(std::int64_t{v} * kOne)) {}
+  // A double, rounded to nearest (ties away from zero) and saturated; NaN gives 0 and
+  // counts. At construction only (from_double): on the M3 a double is soft-float code.
+  explicit constexpr Fixed(double v) : raw_(from_double_raw(v)) {}
+
+  static constexpr Fixed from_raw(Raw r) {
+    Fixed f;
+    f.raw_ = r == INT32_MIN ? fixed_detail::saturate(std::int64_t{r}) : r;
+    return f;
+  }
+  constexpr Raw raw() const { return raw_; }
+  // For tests and host tools only.
+  constexpr double to_double() const { return static_cast<double>(raw_) / static_cast<double>(kOne); }
+
+  constexpr Fixed operator-() const { return from_raw(-raw_); }
+  friend constexpr Fixed operator+(Fixed a, Fixed b) {
+    return from_raw(fixed_detail::saturate(std::int64_t{a.raw_} + b.raw_));
+  }
+  friend constexpr Fixed operator-(Fixed a, Fixed b) {
+    return from_raw(fixed_detail::saturate(std::int64_t{a.raw_} - b.raw_));
+  }
+  friend constexpr Fixed operator*(Fixed a, Fixed b) {
+    return from_raw(fixed_detail::saturate(fixed_detail::round_shift(std::int64_t{a.raw_} * b.raw_, F)));
+  }
+  // a / b rounded to nearest. Division by zero saturates towards the sign of a (0 / 0
+  // gives 0) and counts. Costs a 32-step restoring division: where b is a parameter,
+  // multiply by a Reciprocal instead.
+  friend constexpr Fixed operator/(Fixed a, Fixed b) {
+    if (b.raw_ == 0) {
+      ++g_fixed_saturations;
+      return from_raw(a.raw_ > 0 ? static_cast<Raw>(fixed_detail::kRawMax)
+                                 : (a.raw_ < 0 ? static_cast<Raw>(-fixed_detail::kRawMax) : 0));
+    }
+    const bool negative = (a.raw_ < 0) != (b.raw_ < 0);
+    const std::uint64_t n = static_cast<std::uint64_t>(a.raw_ < 0 ? -std::int64_t{a.raw_} : a.raw_) << F;
+    const auto d = static_cast<std::uint32_t>(b.raw_ < 0 ? -std::int64_t{b.raw_} : b.raw_);
+    if ((n >> 32) >= d) {  // |a / b| >= 2^32 raw steps: far beyond the range
+      ++g_fixed_saturations;
+      return from_raw(negative ? static_cast<Raw>(-fixed_detail::kRawMax) : static_cast<Raw>(fixed_detail::kRawMax));
+    }
+    const auto q = static_cast<std::int64_t>(fixed_detail::udiv64_32_round(n, d));
+    return from_raw(fixed_detail::saturate(negative ? -q : q));
+  }
+  constexpr Fixed& operator+=(Fixed b) { return *this = *this + b; }
+  constexpr Fixed& operator-=(Fixed b) { return *this = *this - b; }
+  constexpr Fixed& operator*=(Fixed b) { return *this = *this * b; }
+  constexpr Fixed& operator/=(Fixed b) { return *this = *this / b; }
+
+  friend constexpr bool operator==(Fixed a, Fixed b) { return a.raw_ == b.raw_; }
+  friend constexpr bool operator!=(Fixed a, Fixed b) { return a.raw_ != b.raw_; }
+  friend constexpr bool operator<(Fixed a, Fixed b) { return a.raw_ < b.raw_; }
+  friend constexpr bool operator<=(Fixed a, Fixed b) { return a.raw_ <= b.raw_; }
+  friend constexpr bool operator>(Fixed a, Fixed b) { return a.raw_ > b.raw_; }
+  friend constexpr bool operator>=(Fixed a, Fixed b) { return a.raw_ >= b.raw_; }
+
+ private:
+  static constexpr Raw from_double_raw(double v) {
+    if (!(v == v)) {
+      ++g_fixed_saturations;
+      return 0;
+    }
+    const double scaled = v * static_cast<double>(kOne);
+    constexpr double kLimit = 2147483647.5;  // rounds to 2^31 and beyond
+    if (scaled >= kLimit) return fixed_detail::saturate(fixed_detail::kRawMax + 1);
+    if (scaled <= -kLimit) return fixed_detail::saturate(-fixed_detail::kRawMax - 1);
+    // Round half away from zero, exactly: the truncation and the fraction are exact.
+    auto t = static_cast<std::int64_t>(scaled);
+    const double fraction = scaled - static_cast<double>(t);
+    if (fraction >= 0.5) ++t;
+    if (fraction <= -0.5) --t;
+    return fixed_detail::saturate(t);
+  }
+
+  Raw raw_ = 0;
+};
+
+// Division by a divisor known at construction: 1/d as m * 2^-s with m in [2^30, 2^31),
+// computed once in integers (no double, no 64-bit divide); x / d is then
+// round(x.raw * m * 2^-s), within one raw step of x / d (exact when d is a power of two).
+template <int F>
+class Reciprocal {
+ public:
+  // d != 0; a zero divisor gives a reciprocal of 0 (x / 0 is then 0) and counts.
+  static constexpr Reciprocal of(Fixed<F> d) {
+    Reciprocal r;
+    if (d.raw() == 0) {
+      ++g_fixed_saturations;
+      return r;
+    }
+    r.negative_ = d.raw() < 0;
+    const auto magnitude = static_cast<std::uint32_t>(r.negative_ ? -std::int64_t{d.raw()} : d.raw());
+    // x_raw / d_raw * 2^F = x_raw * (2^(F + s) / d_raw) * 2^-s: choose s so that the
+    // quotient 2^(F + s) / d_raw lies in [2^30, 2^31).
+    int bits = 0;
+    for (std::uint32_t m = magnitude; m != 0; m >>= 1) ++bits;  // 2^(bits-1) <= d < 2^bits
+    r.shift_ = 30 + bits - F;  // >= 1; 2^(30+bits) / d in (2^30, 2^31]
+    std::uint64_t m = fixed_detail::udiv64_32_round(std::uint64_t{1} << (30 + bits), magnitude);
+    if (m >= (std::uint64_t{1} << 31)) {  // d a power of two: 2^31 exactly; halve both
+      m >>= 1;
+      --r.shift_;
+    }
+    r.multiplier_ = static_cast<std::uint32_t>(m);
+    return r;
+  }
+
+  // x / d.
+  constexpr Fixed<F> times(Fixed<F> x) const {
+    const std::int64_t p = std::int64_t{x.raw()} * multiplier_;  // |p| < 2^62
+    const std::int64_t q = shift_ >= 1 ? fixed_detail::round_shift(p, shift_) : p;  // shift 0: d = 2^-F, F = 30
+    return Fixed<F>::from_raw(fixed_detail::saturate(negative_ ? -q : q));
+  }
+
+  constexpr std::uint32_t multiplier() const { return multiplier_; }
+  constexpr int shift() const { return shift_; }
+
+ private:
+  std::uint32_t multiplier_ = 0;
+  int shift_ = 1;
+  bool negative_ = false;
+};
+
+// sqrt by integer Newton iteration: raw = round(sqrt(x.raw * 2^F)). A negative x has no
+// root: it gives 0 and counts a saturation (the model guards its one sqrt argument).
+template <int F>
+constexpr Fixed<F> sqrt(Fixed<F> x) {
+  if (x.raw() < 0) {
+    ++g_fixed_saturations;
+    return Fixed<F>{};
+  }
+  const std::uint64_t n = static_cast<std::uint64_t>(x.raw()) << F;  // < 2^61
+  const std::uint64_t y = fixed_detail::isqrt_floor(n);
+  // Round to nearest: sqrt(n) >= y + 1/2  <=>  n >= y^2 + y + 1/4  <=>  n > y^2 + y.
+  const std::uint64_t rounded = n > y * y + y ? y + 1 : y;
+  return Fixed<F>::from_raw(static_cast<std::int32_t>(rounded));  // <= 2^30.5: fits
+}
+
+}  // namespace busrange::numerics
