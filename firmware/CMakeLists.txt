@@ -8,11 +8,12 @@ add_library(busrange_common INTERFACE)
 target_include_directories(busrange_common INTERFACE ${PROJECT_SOURCE_DIR})
 
 # Templates over the scalar type live in headers; these sources instantiate them for
-# double and float so that both the host and the ECU build compile every line.
+# double and float (and the model for fixed point) so that both the host and the ECU build compile every line.
 # target/ is the ECU's start-up code: it builds only for the ECU (below).
 add_library(busrange_firmware STATIC
   common/version.cpp
   model/bus_model.cpp
+  model/bus_model_fixed.cpp
   estimator/estimator.cpp)
 target_link_libraries(busrange_firmware PUBLIC busrange_common PRIVATE busrange_core_flags)
 

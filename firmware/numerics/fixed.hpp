@@ -13,7 +13,7 @@
 //    out in shifts and subtractions (udiv64_32, 32 steps). Where the divisor is a
 //    parameter, precompute Reciprocal::of(divisor) at construction: one multiplication and
 //    a shift at run time.
-//  - sqrt by integer Newton iteration (numerics::sqrt(Fixed)).
+//  - sqrt by integer Newton iteration (numerics::sqrt(Fixed), through sqrt_of).
 //  - A double enters only through the explicit constructor, at construction
 //    (from_double<Fixed<F>>); to_double() is for tests and host tools.
 #pragma once
@@ -232,10 +232,11 @@ class Reciprocal {
   bool negative_ = false;
 };
 
-// sqrt by integer Newton iteration: raw = round(sqrt(x.raw * 2^F)). A negative x has no
-// root: it gives 0 and counts a saturation (the model guards its one sqrt argument).
+// numerics::sqrt(Fixed) (scalar.hpp) by integer Newton iteration: raw = round(sqrt(x.raw *
+// 2^F)). A negative x has no root: it gives 0 and counts a saturation (the model guards its
+// one sqrt argument).
 template <int F>
-constexpr Fixed<F> sqrt(Fixed<F> x) {
+constexpr Fixed<F> sqrt_of(Fixed<F> x) {
   if (x.raw() < 0) {
     ++g_fixed_saturations;
     return Fixed<F>{};

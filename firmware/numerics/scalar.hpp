@@ -2,7 +2,7 @@
 //
 // The model and the network are templates over a scalar type T: double (host
 // reference), float (ECU with an FPU) and, later, a fixed-point type (ECU without
-// one). Model code may use only what every such T provides:
+// one, numerics/fixed.hpp). Model code may use only what every such T provides:
 //   + - * /, comparisons, conversion from double at construction (from_double),
 //   numerics::sqrt, numerics::min/max/clamp.
 // No libm transcendental functions: host and ECU libraries differ, and so would the
@@ -21,6 +21,13 @@ constexpr T from_double(double v) {
 
 inline float sqrt(float v) { return std::sqrt(v); }
 inline double sqrt(double v) { return std::sqrt(v); }
+// Any other scalar (Fixed, numerics/fixed.hpp) gives its root as sqrt_of(v), found by
+// argument-dependent lookup where the model is instantiated: the model's qualified call
+// numerics::sqrt sees only what is declared before it, and the scalar's header may come later.
+template <typename T>
+constexpr T sqrt(T v) {
+  return sqrt_of(v);
+}
 
 template <typename T>
 constexpr T min(T a, T b) {
