@@ -89,8 +89,9 @@ struct ModelOutputs {
 template <typename T, typename Regen = RegenBlock<T>>
 class BusModel {
  public:
-  explicit BusModel(const VehicleParams& p) : BusModel(p, Regen(p)) {}
-  BusModel(const VehicleParams& p, const Regen& regen)
+  // constexpr: a fixed-point model can be built at compile time (no double in the image).
+  explicit constexpr BusModel(const VehicleParams& p) : BusModel(p, Regen(p)) {}
+  constexpr BusModel(const VehicleParams& p, const Regen& regen)
       : road_(p),
         driveline_(p),
         machine_(p),

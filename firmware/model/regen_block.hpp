@@ -85,9 +85,9 @@ template <typename T>
 class RegenBlock {
  public:
   // PBM: the table alone.
-  explicit RegenBlock(const VehicleParams& p) : table_(p) {}
+  explicit constexpr RegenBlock(const VehicleParams& p) : table_(p) {}
   // PIML: the network, the table kept for a non-finite output.
-  RegenBlock(const VehicleParams& p, RegenNetworkRef<T> network) : table_(p), network_(network) {}
+  constexpr RegenBlock(const VehicleParams& p, RegenNetworkRef<T> network) : table_(p), network_(network) {}
 
   RegenMode mode() const { return network_.valid() ? RegenMode::kNetwork : RegenMode::kTable; }
 

@@ -9,8 +9,9 @@
 //    fixed_saturations(), which the application reports. -2^31 is never produced, so
 //    negation and abs never overflow.
 //  - No 64-bit division anywhere: the Cortex-M3 has none, and `/` on an int64 would call
-//    the library's __aeabi_ldivmod. A quotient is a 64-by-32 restoring division written
-//    out in shifts and subtractions (udiv64_32, 32 steps). Where the divisor is a
+//    the library's __aeabi_ldivmod. A quotient is a 64-by-32 division written
+//    out in 32-bit operations (udiv64_32: two 16-bit digits, each one hardware UDIV on the
+//    M3). Where the divisor is a
 //    parameter, precompute Reciprocal::of(divisor) at construction: one multiplication and
 //    a shift at run time.
 //  - sqrt by integer Newton iteration (numerics::sqrt(Fixed), through sqrt_of).
@@ -55,23 +56,43 @@ constexpr std::int64_t round_shift(std::int64_t p, int s) {
   return p >= 0 ? (p + half) >> s : -((-p + half) >> s);
 }
 
-// n / d truncated, for d > 0 and (n >> 32) < d (the quotient fits 32 bits): a restoring
-// division, one quotient bit per step, in shifts, compares and subtractions only (no
-// __aeabi_uldivmod). `remainder` gets n - q d.
+// n / d truncated, for d > 0 and (n >> 32) < d (the quotient fits 32 bits), in 32-bit
+// operations only: Knuth's algorithm D with two 16-bit quotient digits on a normalised
+// divisor (Hacker's Delight, divlu). Each digit is one 32-by-32 division, which the M3 does
+// in hardware (UDIV); no __aeabi_uldivmod. `remainder` gets n - q d. The intermediate
+// products wrap modulo 2^32 by design: their true values differ from the wrapped ones only
+// in bits the algorithm discards.
 constexpr std::uint32_t udiv64_32(std::uint64_t n, std::uint32_t d, std::uint64_t& remainder) {
-  std::uint64_t r = n >> 32;  // < d by the precondition
+  constexpr std::uint32_t kBase = 65536;
+  const auto high = static_cast<std::uint32_t>(n >> 32);
   const auto low = static_cast<std::uint32_t>(n);
-  std::uint32_t q = 0;
-  for (int i = 31; i >= 0; --i) {
-    r = (r << 1) | ((low >> i) & 1u);  // r < 2d < 2^33
-    q <<= 1;
-    if (r >= d) {
-      r -= d;
-      q |= 1u;
-    }
+  const int s = __builtin_clz(d);  // 0..31: shift the divisor's top bit to bit 31
+  const std::uint32_t v = d << s;
+  const std::uint32_t v1 = v >> 16;
+  const std::uint32_t v0 = v & 0xFFFFu;
+  const std::uint32_t u32 = s == 0 ? high : (high << s) | (low >> (32 - s));
+  const std::uint32_t u10 = low << s;
+  const std::uint32_t u1 = u10 >> 16;
+  const std::uint32_t u0 = u10 & 0xFFFFu;
+  // First digit: estimate from the top two digits, then correct (at most twice).
+  std::uint32_t q1 = u32 / v1;
+  std::uint32_t rhat = u32 - q1 * v1;
+  while (q1 >= kBase || q1 * v0 > kBase * rhat + u1) {
+    --q1;
+    rhat += v1;
+    if (rhat >= kBase) break;
   }
-  remainder = r;
-  return q;
+  const std::uint32_t u21 = u32 * kBase + u1 - q1 * v;  // wraps by design
+  // Second digit.
+  std::uint32_t q0 = u21 / v1;
+  rhat = u21 - q0 * v1;
+  while (q0 >= kBase || q0 * v0 > kBase * rhat + u0) {
+    --q0;
+    rhat += v1;
+    if (rhat >= kBase) break;
+  }
+  remainder = (u21 * kBase + u0 - q0 * v) >> s;
+  return q1 * kBase + q0;
 }
 
 // n / d rounded to nearest, ties away from zero (up: n and d are magnitudes); the same
@@ -113,8 +134,10 @@ class Fixed {
   // An integer, exactly (saturated if it does not fit).
   explicit constexpr Fixed(int v) : raw_(fixed_detail::saturate(std::int64_t{v} * kOne)) {}
   // A double, rounded to nearest (ties away from zero) and saturated; NaN gives 0 and
-  // counts. At construction only (from_double): on the M3 a double is soft-float code.
-  explicit constexpr Fixed(double v) : raw_(from_double_raw(v)) {}
+  // counts. At construction only (from_double): on the M3 a double is soft-float code. A
+  // literal in model code (T(0.5)) is folded by the compiler: always inlined, so that -Os
+  // does not keep a call with a constant argument (ctest ecu_m3_no_float_helpers).
+  __attribute__((always_inline)) explicit constexpr Fixed(double v) : raw_(from_double_raw(v)) {}
 
   static constexpr Fixed from_raw(Raw r) {
     Fixed f;
@@ -136,8 +159,8 @@ class Fixed {
     return from_raw(fixed_detail::saturate(fixed_detail::round_shift(std::int64_t{a.raw_} * b.raw_, F)));
   }
   // a / b rounded to nearest. Division by zero saturates towards the sign of a (0 / 0
-  // gives 0) and counts. Costs a 32-step restoring division: where b is a parameter,
-  // multiply by a Reciprocal instead.
+  // gives 0) and counts. Costs two hardware 32-bit divisions and their corrections on the
+  // M3: where b is a parameter, multiply by a Reciprocal instead.
   friend constexpr Fixed operator/(Fixed a, Fixed b) {
     if (b.raw_ == 0) {
       ++g_fixed_saturations;
@@ -167,7 +190,7 @@ class Fixed {
   friend constexpr bool operator>=(Fixed a, Fixed b) { return a.raw_ >= b.raw_; }
 
  private:
-  static constexpr Raw from_double_raw(double v) {
+  __attribute__((always_inline)) static constexpr Raw from_double_raw(double v) {
     if (!(v == v)) {
       ++g_fixed_saturations;
       return 0;

@@ -4,7 +4,11 @@
 add_library(busrange_target_startup STATIC startup_m4.cpp semihosting.cpp float_int64.cpp)
 target_link_libraries(busrange_target_startup PUBLIC busrange_common PRIVATE busrange_core_flags)
 
-set(BUSRANGE_LINKER_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld CACHE INTERNAL "")
+if(BUSRANGE_ECU_NO_FPU)  # the arm-m3 preset: Cortex-M3 on mps2-an385, the fixed-point budgets
+  set(BUSRANGE_LINKER_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an385.ld CACHE INTERNAL "")
+else()
+  set(BUSRANGE_LINKER_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld CACHE INTERNAL "")
+endif()
 set(BUSRANGE_APP_LINKER_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/ecu_app_m4f.ld CACHE INTERNAL "")
 # Any use of the heap or of exceptions fails the link: the wrapped symbols are never
 # defined (notes: keeping the heap out).
@@ -23,6 +27,10 @@ set(BUSRANGE_APP_LINK_OPTIONS -T${BUSRANGE_APP_LINKER_SCRIPT} ${no_heap_options}
 add_library(busrange_target_replay STATIC semihost_replay_bus.cpp route_csv.cpp)
 target_link_libraries(busrange_target_replay PUBLIC busrange_hal busrange_firmware busrange_target_startup
                       PRIVATE busrange_core_flags)
+
+if(BUSRANGE_ECU_NO_FPU)
+  return()  # the application in fixed point comes later (issue 13); the model's self-test only
+endif()
 
 # The application image: EcuApp + estimator + bus model with the bundled network + the
 # generated DBC code + the generated settings table, on the replay backend.

@@ -28,10 +28,13 @@ void Reset_Handler() {
   }
   for (std::uint32_t *src = &_data_load, *dst = &_data_start; dst < &_data_end;) *dst++ = *src++;
   for (std::uint32_t* dst = &_bss_start; dst < &_bss_end;) *dst++ = 0;
+#if defined(__ARM_FP)
   // CPACR: full access to CP10 and CP11 (the FPU) before any floating-point instruction.
+  // (A core without an FPU, the M3 of the arm-m3 preset, has no CPACR.)
   volatile std::uint32_t* const cpacr = reinterpret_cast<volatile std::uint32_t*>(0xE000ED88u);
   *cpacr = *cpacr | (0xFu << 20);
   asm volatile("dsb\n isb" ::: "memory");
+#endif
   for (auto fn = __init_array_start; fn < __init_array_end; ++fn) (*fn)();
   busrange::target::semihost_exit(ecu_main());
 }

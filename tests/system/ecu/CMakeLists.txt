@@ -1,5 +1,15 @@
 # The float model must give the same bits on the host and on the ECU.
-if(CMAKE_CROSSCOMPILING)
+if(CMAKE_CROSSCOMPILING AND BUSRANGE_ECU_NO_FPU)
+  # The arm-m3 preset (issue 13): the model in fixed point on a Cortex-M3, no FPU.
+  add_executable(fixed_model_selftest.elf fixed_model_selftest.cpp)
+  target_link_libraries(fixed_model_selftest.elf PRIVATE busrange_firmware busrange_target_startup busrange_core_flags)
+  target_link_options(fixed_model_selftest.elf PRIVATE ${BUSRANGE_TARGET_LINK_OPTIONS})
+  # The same source counting instructions and stack per model step under qemu -icount.
+  add_executable(fixed_model_measure.elf fixed_model_selftest.cpp)
+  target_compile_definitions(fixed_model_measure.elf PRIVATE BUSRANGE_FIXED_SELFTEST_MEASURE)
+  target_link_libraries(fixed_model_measure.elf PRIVATE busrange_firmware busrange_target_startup busrange_core_flags)
+  target_link_options(fixed_model_measure.elf PRIVATE ${BUSRANGE_TARGET_LINK_OPTIONS})
+elseif(CMAKE_CROSSCOMPILING)
   add_executable(model_selftest.elf model_selftest.cpp)
   target_link_libraries(model_selftest.elf PRIVATE busrange_firmware busrange_target_startup busrange_core_flags)
   target_link_options(model_selftest.elf PRIVATE ${BUSRANGE_TARGET_LINK_OPTIONS})
@@ -30,6 +40,18 @@ else()
   add_test(NAME ecu_float_bit_exact
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/compare_host_ecu.sh $<TARGET_FILE:model_selftest> ${BUSRANGE_ECU_IMAGE})
   set_tests_properties(ecu_float_bit_exact PROPERTIES LABELS ecu SKIP_RETURN_CODE 77)
+  # The fixed-point model (issue 13): host = Cortex-M3 image of the arm-m3 preset, bit for bit,
+  # and the image links no soft-float helper and no 64-bit divide.
+  add_executable(fixed_model_selftest fixed_model_selftest.cpp)
+  target_link_libraries(fixed_model_selftest PRIVATE busrange_firmware)
+  set(BUSRANGE_M3_IMAGE ${PROJECT_SOURCE_DIR}/build/arm-m3/tests/system/ecu/fixed_model_selftest.elf)
+  add_test(NAME ecu_m3_fixed_bit_exact
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/compare_host_ecu.sh $<TARGET_FILE:fixed_model_selftest>
+                   ${BUSRANGE_M3_IMAGE} mps2-an385)
+  set_tests_properties(ecu_m3_fixed_bit_exact PROPERTIES LABELS ecu SKIP_RETURN_CODE 77)
+  add_test(NAME ecu_m3_no_float_helpers
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_no_float_helpers.sh ${BUSRANGE_M3_IMAGE})
+  set_tests_properties(ecu_m3_no_float_helpers PROPERTIES LABELS ecu SKIP_RETURN_CODE 77)
   add_executable(nn_selftest nn_selftest.cpp)
   target_link_libraries(nn_selftest PRIVATE busrange_nn)
   set(BUSRANGE_ECU_NN_IMAGE ${PROJECT_SOURCE_DIR}/build/arm-m4f/tests/system/ecu/nn_selftest.elf)

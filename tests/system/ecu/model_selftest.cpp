@@ -6,27 +6,9 @@
 
 #include "firmware/model/bus_model.hpp"
 #include "firmware/numerics/coulomb_counter.hpp"
-
-#if defined(__arm__)
-#include "firmware/target/semihosting.hpp"
-static void write_text(const char* s) { busrange::target::semihost_write(s); }
-#else
-#include <cstdio>
-static void write_text(const char* s) { std::fputs(s, stdout); }
-#endif
+#include "tests/system/ecu/selftest_io.hpp"
 
 namespace {
-
-std::uint32_t fnv1a(std::uint32_t h, const void* data, std::size_t n) {
-  const auto* p = static_cast<const unsigned char*>(data);
-  for (std::size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 16777619u;
-  return h;
-}
-
-template <typename T>
-std::uint32_t hash_value(std::uint32_t h, T v) {
-  return fnv1a(h, &v, sizeof v);
-}
 
 // A drive made of integer arithmetic only: 60 s cycles of accelerate, cruise, coast,
 // brake, stand, on a grade that changes sign every cycle.

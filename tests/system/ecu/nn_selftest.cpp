@@ -14,14 +14,7 @@
 #include "firmware/nn/bundled_regen.hpp"
 #include "firmware/nn/regen_shapes.hpp"
 #include "firmware/vehicle/vehicle_params.hpp"
-
-#if defined(__arm__)
-#include "firmware/target/semihosting.hpp"
-static void write_text(const char* s) { busrange::target::semihost_write(s); }
-#else
-#include <cstdio>
-static void write_text(const char* s) { std::fputs(s, stdout); }
-#endif
+#include "tests/system/ecu/selftest_io.hpp"
 
 namespace {
 
@@ -79,56 +72,8 @@ Input point_at(int k) {
   return x;
 }
 
-// Appends text or an unsigned number (decimal or 8 hex digits) to a line; no printf
-// (it reaches malloc on newlib).
-class Line {
- public:
-  Line& text(const char* s) {
-    while (*s != '\0' && n_ + 1 < sizeof buffer_) buffer_[n_++] = *s++;
-    buffer_[n_] = '\0';
-    return *this;
-  }
-  Line& decimal(std::uint32_t v) {
-    char digits[10];
-    int count = 0;
-    do {
-      digits[count++] = static_cast<char>('0' + v % 10u);
-      v /= 10u;
-    } while (v != 0u);
-    char s[11];
-    for (int i = 0; i < count; ++i) s[i] = digits[count - 1 - i];
-    s[count] = '\0';
-    return text(s);
-  }
-  Line& hex(std::uint32_t v) {
-    char s[9];
-    for (int i = 0; i < 8; ++i) s[i] = "0123456789abcdef"[(v >> (28 - 4 * i)) & 0xFu];
-    s[8] = '\0';
-    return text(s);
-  }
-  void write() {
-    text("\n");
-    write_text(buffer_);
-    n_ = 0;
-  }
-
- private:
-  char buffer_[128] = {};
-  std::size_t n_ = 0;
-};
 
 #if !defined(BUSRANGE_NN_SELFTEST_MEASURE)
-
-std::uint32_t fnv1a(std::uint32_t h, const void* data, std::size_t n) {
-  const auto* p = static_cast<const unsigned char*>(data);
-  for (std::size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 16777619u;
-  return h;
-}
-
-template <typename T>
-std::uint32_t hash_value(std::uint32_t h, T v) {
-  return fnv1a(h, &v, sizeof v);
-}
 
 // One integer kernel's hash, saturations and the points with at least one.
 struct QuantResult {

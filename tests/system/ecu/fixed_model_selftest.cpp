@@ -1,0 +1,164 @@
+// The bus model in fixed point (Q14.18, model/fixed_units.hpp) on a fixed input sequence,
+// hashed bit for bit. Built for the host and as a Cortex-M3 image (the arm-m3 preset, no FPU)
+// run under QEMU mps2-an385; the two lines must be equal (ctest ecu_m3_fixed_bit_exact). The
+// model is built at compile time (constexpr) and the inputs are integer arithmetic, so the
+// image needs no double and no float at all (ctest ecu_m3_no_float_helpers checks its symbols).
+//
+// Built a second time with BUSRANGE_FIXED_SELFTEST_MEASURE (fixed_model_measure.elf, not
+// compared): the instructions of each model step, counted with QEMU's -icount through
+// SysTick as nn_measure.elf does (docs/nn.md, On the ECU), and the stack of one step.
+#include <cstdint>
+
+#include "firmware/model/bus_model.hpp"
+#include "firmware/model/fixed_units.hpp"
+#include "firmware/numerics/fixed_coulomb_counter.hpp"
+#include "tests/system/ecu/selftest_io.hpp"
+
+namespace {
+
+using busrange::model::ModelFixed;
+using Q = ModelFixed;
+
+constexpr busrange::VehicleParams kFixedBus = busrange::model::in_fixed_units(busrange::kXcelsiorCharge40);
+static_assert(busrange::model::fits_fixed_units(kFixedBus), "the default bus fits Q14.18");
+// Every parameter converted by the compiler: a conversion at run time would be soft double.
+constexpr busrange::model::BusModel<ModelFixed> kBus(kFixedBus);
+constexpr std::int64_t kCapacity_uAs = static_cast<std::int64_t>(busrange::kXcelsiorCharge40.capacity_As() * 1e6 + 0.5);
+
+constexpr Q kAccel(1);
+constexpr Q kCoast(-0.2);
+constexpr Q kBrake(-1.4);
+constexpr Q kUphill(0.02);
+constexpr Q kDownhill(-0.015);
+constexpr Q kWind(-2);
+constexpr Q kAux(6);  // kW
+constexpr Q kDt(0.01);
+constexpr std::int32_t kDt_us = 10000;
+constexpr int kSteps = 60000;  // 10 simulated minutes
+
+// model_selftest's drive: 60 s cycles of accelerate, cruise, coast, brake, stand, on a grade
+// that changes sign every cycle, with a head wind and 6 kW of auxiliaries.
+busrange::model::ModelInputs<Q> input_at(int k) {
+  const int t = k % 6000;
+  busrange::model::ModelInputs<Q> in;
+  in.accel_m_s2 = t < 1500 ? kAccel : (t < 3000 ? Q(0) : (t < 3500 ? kCoast : (t < 4500 ? kBrake : Q(0))));
+  in.grade = (k / 6000) % 2 ? kUphill : kDownhill;
+  in.wind_m_s = kWind;
+  in.aux_power_W = kAux;
+  return in;
+}
+
+// One tick: the model, the charge, the speed that follows.
+struct Drive {
+  busrange::numerics::FixedCoulombCounter<ModelFixed::kFractionBits> charge{kCapacity_uAs, 100, kCapacity_uAs / 10 * 9};
+  Q speed{0};
+  busrange::model::ModelOutputs<Q> out{};
+
+  __attribute__((noinline)) void step(int k) {
+    auto in = input_at(k);
+    in.speed_m_s = speed;
+    out = kBus.step(in, charge.soc());
+    charge.add(out.battery_current_A, kDt_us);
+    speed = speed + out.accel_m_s2 * kDt;
+    if (speed < Q(0)) speed = Q(0);
+  }
+};
+
+#if !defined(BUSRANGE_FIXED_SELFTEST_MEASURE)
+
+int run() {
+  busrange::numerics::reset_fixed_saturations();
+  Drive d;
+  std::uint32_t h = 2166136261u;
+  for (int k = 0; k < kSteps; ++k) {
+    d.step(k);
+    h = hash_value(h, d.out.battery_current_A.raw());
+    h = hash_value(h, d.out.battery_voltage_V.raw());
+    h = hash_value(h, d.out.motor_torque_Nm.raw());
+    h = hash_value(h, d.out.flags);
+  }
+  h = hash_value(h, d.charge.counts());
+  const std::uint32_t saturations = busrange::numerics::fixed_saturations();
+  Line().text("model-fixed-hash: ").hex(h).text(" saturations: ").decimal(saturations).write();
+  return saturations == 0 ? 0 : 1;
+}
+
+#else  // BUSRANGE_FIXED_SELFTEST_MEASURE: the ECU only, under qemu-system-arm -icount shift=10
+
+// SysTick (ARMv7-M): CSR, RVR, CVR. Under -icount QEMU's clock follows the executed
+// instructions, so the 24-bit down-counter counts them (a calibrated number of ticks each).
+volatile std::uint32_t* const kSysTick = reinterpret_cast<volatile std::uint32_t*>(0xE000E010u);
+constexpr std::uint32_t kSysTickMask = 0x00FFFFFFu;
+volatile int g_sink = 0;
+
+__attribute__((noinline)) void nothing(Drive&, int k) { g_sink = k; }
+__attribute__((noinline)) void nops(Drive&, int k) {
+  asm volatile(".rept 1000\n nop\n .endr" ::: "memory");
+  g_sink = k;
+}
+__attribute__((noinline)) void model_step(Drive& d, int k) { d.step(k); }
+
+using Call = void (*)(Drive&, int);
+std::uint32_t ticks(Call call, Drive& d, int k) {
+  const std::uint32_t t0 = kSysTick[2];
+  call(d, k);
+  const std::uint32_t t1 = kSysTick[2];
+  return (t0 - t1) & kSysTickMask;
+}
+
+// Bytes of stack below this frame that one step wrote (the stack below painted first).
+__attribute__((noinline)) std::uint32_t stack_bytes(Drive& d) {
+  constexpr std::uint32_t kDepth = 2048;
+  constexpr std::uint32_t kPaint = 0xA5A5A5A5u;
+  std::uint32_t sp = 0;
+  asm volatile("mov %0, sp" : "=r"(sp));
+  auto* const low = reinterpret_cast<volatile std::uint32_t*>(sp - kDepth);
+  for (std::uint32_t i = 0; i < kDepth / 4 - 4; ++i) low[i] = kPaint;  // stops 16 B below sp
+  model_step(d, 0);
+  std::uint32_t untouched = 0;
+  while (untouched < kDepth / 4 && low[untouched] == kPaint) ++untouched;
+  return kDepth - 4 * untouched;
+}
+
+int run() {
+  kSysTick[1] = kSysTickMask;  // reload
+  kSysTick[2] = 0u;            // clear the current value
+  kSysTick[0] = 5u;            // enable, processor clock, no interrupt
+  Drive d;
+  std::uint32_t overhead = 0xFFFFFFFFu;
+  std::uint32_t per_1000 = 0xFFFFFFFFu;
+  for (int i = 0; i < 16; ++i) {
+    const std::uint32_t e = ticks(nothing, d, i);
+    const std::uint32_t n = ticks(nops, d, i);
+    overhead = e < overhead ? e : overhead;
+    per_1000 = n - e < per_1000 ? n - e : per_1000;
+  }
+  Line().text("icount: ").decimal(per_1000).text(" ticks per 1000 instructions, call overhead ").decimal(overhead).text(" ticks").write();
+  if (per_1000 == 0u || per_1000 == 0xFFFFFFFFu) {
+    Line().text("SysTick does not count: run under qemu-system-arm -icount shift=10").write();
+    return 1;
+  }
+  std::uint64_t sum = 0;
+  std::uint32_t max = 0;
+  for (int k = 0; k < kSteps; ++k) {
+    const std::uint32_t t = ticks(model_step, d, k);
+    const std::uint32_t net = t > overhead ? t - overhead : 0u;
+    const std::uint32_t instructions = (net * 1000u + per_1000 / 2u) / per_1000;  // 32-bit: net < 2^22
+    sum += instructions;
+    max = instructions > max ? instructions : max;
+  }
+  const auto mean = static_cast<std::uint32_t>(sum >> 4) / (kSteps >> 4);  // no 64-bit divide
+  Line().text("model step + charge count: instructions mean ").decimal(mean).text(" max ").decimal(max)
+      .text(", stack ").decimal(stack_bytes(d)).text(" B").write();
+  return 0;
+}
+
+#endif
+
+}  // namespace
+
+#if defined(__arm__)
+extern "C" int ecu_main() { return run(); }
+#else
+int main() { return run(); }
+#endif
