@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# The whole test suite: the ECU cross build of the core, the host build with its tests
-# (including hardware-in-the-loop on vcan in a QEMU VM), the tests again under AddressSanitizer +
-# UBSan, and the libFuzzer targets for a fixed time each. This is what .ci/run calls.
+# The whole test suite: the ECU cross builds of the core (the M4F, and the M3 in fixed point), the
+# host build with its tests (including hardware-in-the-loop on vcan in a QEMU VM), the tests again
+# under AddressSanitizer + UBSan, and the libFuzzer targets for a fixed time each. This is what
+# .ci/run calls.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=${BUSRANGE_JOBS:-2}
@@ -9,6 +10,9 @@ jobs=${BUSRANGE_JOBS:-2}
 echo "== ECU core: cross build for Cortex-M4F"
 cmake --preset arm-m4f >/dev/null
 cmake --build --preset arm-m4f -j "$jobs"
+echo "== ECU core in fixed point: cross build for Cortex-M3 (no FPU)"
+cmake --preset arm-m3 >/dev/null
+cmake --build --preset arm-m3 -j "$jobs"
 
 # After a ctest run: says which of its skips are expected here and why ($1: its output).
 explain_skips() {

@@ -104,13 +104,15 @@ constexpr std::uint64_t udiv64_32_round(std::uint64_t n, std::uint32_t d) {
 }
 
 // floor(sqrt(n)) for n < 2^62 by Newton's iteration x' = (x + n / x) / 2 from a power of
-// two at or above the root; the sequence falls monotonically to the floor root. n / x
+// two at or above the root; the sequence falls monotonically to the floor root (integer
+// Newton never steps below it from above: (x + n/x) / 2 >= sqrt(n) by AM-GM). n / x
 // meets udiv64_32's precondition: x >= floor(sqrt(n)) > n / 2^32 for n < 2^62.
 constexpr std::uint32_t isqrt_floor(std::uint64_t n) {
   if (n == 0) return 0;
-  int bits = 0;
-  for (std::uint64_t m = n; m != 0; m >>= 1) ++bits;
-  std::uint64_t x = std::uint64_t{1} << ((bits + 1) / 2);  // >= sqrt(n), <= 2^31
+  const int bits = 64 - __builtin_clzll(n);  // CLZ: 2^(bits-1) <= n < 2^bits
+  const int e = (bits + 1) / 2;
+  // From x = 2^e >= sqrt(n), the first step (x + n / x) / 2 divides by a power of two: a shift.
+  std::uint64_t x = ((std::uint64_t{1} << e) + (n >> e)) >> 1;  // still >= floor(sqrt(n))
   for (;;) {
     std::uint64_t unused = 0;
     const std::uint64_t next = (x + udiv64_32(n, static_cast<std::uint32_t>(x), unused)) >> 1;

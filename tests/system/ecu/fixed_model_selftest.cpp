@@ -97,6 +97,15 @@ __attribute__((noinline)) void nops(Drive&, int k) {
   g_sink = k;
 }
 __attribute__((noinline)) void model_step(Drive& d, int k) { d.step(k); }
+// One division and one root on operands like the model's (a power over a voltage sum,
+// eq. 14's discriminant), varied with k so that nothing folds.
+volatile std::int32_t g_raw_sink = 0;
+__attribute__((noinline)) void divide(Drive&, int k) {
+  g_raw_sink = (Q::from_raw(52428800 + 977 * k) / Q::from_raw(30408704 + 131 * k)).raw();
+}
+__attribute__((noinline)) void root(Drive&, int k) {
+  g_raw_sink = busrange::numerics::sqrt(Q::from_raw(906756096 + 7919 * k)).raw();
+}
 
 using Call = void (*)(Drive&, int);
 std::uint32_t ticks(Call call, Drive& d, int k) {
@@ -138,18 +147,27 @@ int run() {
     Line().text("SysTick does not count: run under qemu-system-arm -icount shift=10").write();
     return 1;
   }
-  std::uint64_t sum = 0;
-  std::uint32_t max = 0;
-  for (int k = 0; k < kSteps; ++k) {
-    const std::uint32_t t = ticks(model_step, d, k);
-    const std::uint32_t net = t > overhead ? t - overhead : 0u;
-    const std::uint32_t instructions = (net * 1000u + per_1000 / 2u) / per_1000;  // 32-bit: net < 2^22
-    sum += instructions;
-    max = instructions > max ? instructions : max;
+  struct Measured {
+    const char* name;
+    Call call;
+    int count;
+  };
+  const Measured calls[] = {{"model step + charge count", model_step, kSteps}, {"one division", divide, 1000},
+                            {"one sqrt", root, 1000}};
+  for (const Measured& m : calls) {
+    std::uint64_t sum = 0;
+    std::uint32_t max = 0;
+    for (int k = 0; k < m.count; ++k) {
+      const std::uint32_t t = ticks(m.call, d, k);
+      const std::uint32_t net = t > overhead ? t - overhead : 0u;
+      const std::uint32_t instructions = (net * 1000u + per_1000 / 2u) / per_1000;  // 32-bit: net < 2^22
+      sum += instructions;
+      max = instructions > max ? instructions : max;
+    }
+    const auto mean = static_cast<std::uint32_t>(sum >> 3) / static_cast<std::uint32_t>(m.count >> 3);  // no 64-bit divide
+    Line().text(m.name).text(": instructions mean ").decimal(mean).text(" max ").decimal(max).write();
   }
-  const auto mean = static_cast<std::uint32_t>(sum >> 4) / (kSteps >> 4);  // no 64-bit divide
-  Line().text("model step + charge count: instructions mean ").decimal(mean).text(" max ").decimal(max)
-      .text(", stack ").decimal(stack_bytes(d)).text(" B").write();
+  Line().text("stack of a model step: ").decimal(stack_bytes(d)).text(" B").write();
   return 0;
 }
 
