@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "firmware/model/bus_model.hpp"
@@ -146,4 +147,27 @@ TEST(FixedUnits, AVehicleBeyondTheFormatIsRefused) {
   stiff.r_charge_ohm = 0.5e-3;  // 592 V / 0.5 mOhm = 11,840 hA > 4,096
   EXPECT_FALSE(fits_fixed_units(in_fixed_units(stiff)));
   EXPECT_FALSE(fits_fixed_units(kBus));  // SI parameters are not the fixed units
+}
+
+// The OCV table both ways (eq. 13, and the rest correction's inverse) in Q14.18 against double.
+// Bounds from the format: a cell value rounds by up to half a raw step (19 uV), 2.7 mV for 141
+// cells; the SoC input by 1.9e-6, 3.4 mV on the steepest segment (0.62 V a cell over 0.05):
+// 8 mV. The inverse: the pack table's 2.7 mV over the flattest segment's slope (0.015 V a cell
+// over 0.05, 42 V per unit of SoC) is 6.4e-5: 1e-4 (0.01 pp).
+TEST(FixedUnits, OcvTableAndItsInverseFollowDouble) {
+  busrange::numerics::reset_fixed_saturations();
+  const Battery<double> ref(kBus);
+  const Battery<ModelFixed> fixed(in_fixed_units(kBus));
+  double worst_ocv_V = 0.0;
+  double worst_soc = 0.0;
+  for (int i = 0; i <= 1000; ++i) {
+    const double soc = i / 1000.0;
+    const double ocv = ref.ocv_V(soc);
+    worst_ocv_V = std::max(worst_ocv_V, std::abs(fixed.ocv_V(ModelFixed(soc)).to_double() * U::kVoltage_V - ocv));
+    worst_soc = std::max(worst_soc, std::abs(fixed.soc_at_ocv(ModelFixed(ocv / U::kVoltage_V)).to_double() - soc));
+  }
+  EXPECT_LT(worst_ocv_V, 0.008);
+  EXPECT_LT(worst_soc, 1e-4);
+  EXPECT_GT(worst_ocv_V, 0.0);  // Q14.18 is not double: the comparison sees its rounding
+  EXPECT_EQ(busrange::numerics::fixed_saturations(), 0u);
 }
