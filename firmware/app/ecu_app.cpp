@@ -1,5 +1,7 @@
 #include "firmware/app/ecu_app.hpp"
 
+#include <limits>
+
 #include "config/ecu_config.hpp"
 #include "dbc/busrange_dbc_bus.hpp"
 #include "firmware/common/version.hpp"
@@ -14,6 +16,13 @@ namespace {
 constexpr double cycle_s(std::uint32_t ms) { return static_cast<double>(ms) * 1e-3; }
 
 constexpr bool ok(dbc::Validity v) { return v == dbc::Validity::kValid; }
+
+// The Est_* messages' cycle times, in EcuApp::Output order.
+constexpr std::uint32_t kCycle_ms[] = {bus::Est_Soc::kCycleTime_ms,    bus::Est_Energy::kCycleTime_ms,
+                                       bus::Est_Consumption::kCycleTime_ms, bus::Est_Range::kCycleTime_ms,
+                                       bus::Est_Route::kCycleTime_ms,  bus::Est_Status::kCycleTime_ms,
+                                       bus::Est_FaultCounters::kCycleTime_ms, bus::Est_Version::kCycleTime_ms,
+                                       bus::Est_Diag::kCycleTime_ms};
 
 // Key states of Body_Status (docs/can.md): 2 Run, 3 Start.
 constexpr bool key_on(std::uint8_t k) { return k == 2 || k == 3; }
@@ -270,38 +279,50 @@ void EcuApp::transmit(hal::CanFrame frame, std::int64_t now_us) {
 
 // Each Est_* message when due (its DBC cycle time), in the DBC's order.
 void EcuApp::send_outputs(std::int64_t now_us) {
+  // Nine of ten ticks send nothing (the fastest message is every 10th tick): for them one
+  // comparison instead of nine slots' 64-bit arithmetic.
+  static_assert(sizeof kCycle_ms / sizeof kCycle_ms[0] == kOutputs, "a cycle time for each Est_* message");
+  if (now_us >= quiet_from_us_ && now_us < quiet_until_us_) return;
   const Outputs& o = estimator_.outputs();
-  if (slots_[kSoc].due(now_us, bus::Est_Soc::kCycleTime_ms)) {
+  if (slots_[kSoc].due(now_us, kCycle_ms[kSoc])) {
     transmit(make_est_soc(o, slots_[kSoc].take_alive_counter()), now_us);
   }
-  if (slots_[kEnergy].due(now_us, bus::Est_Energy::kCycleTime_ms)) {
+  if (slots_[kEnergy].due(now_us, kCycle_ms[kEnergy])) {
     transmit(make_est_energy(o, slots_[kEnergy].take_alive_counter()), now_us);
   }
-  if (slots_[kConsumption].due(now_us, bus::Est_Consumption::kCycleTime_ms)) {
+  if (slots_[kConsumption].due(now_us, kCycle_ms[kConsumption])) {
     transmit(make_est_consumption(o, slots_[kConsumption].take_alive_counter()), now_us);
   }
-  if (slots_[kRange].due(now_us, bus::Est_Range::kCycleTime_ms)) {
+  if (slots_[kRange].due(now_us, kCycle_ms[kRange])) {
     transmit(make_est_range(o, slots_[kRange].take_alive_counter()), now_us);
   }
-  if (slots_[kRoute].due(now_us, bus::Est_Route::kCycleTime_ms)) {
+  if (slots_[kRoute].due(now_us, kCycle_ms[kRoute])) {
     transmit(make_est_route(o, slots_[kRoute].take_alive_counter()), now_us);
   }
-  if (slots_[kStatus].due(now_us, bus::Est_Status::kCycleTime_ms)) {
+  if (slots_[kStatus].due(now_us, kCycle_ms[kStatus])) {
     // The faults of every tick since the last Est_Status: a jump or a bad sample lasts a
     // tick or two, the status frame comes every 100 ms.
     transmit(make_est_status(o, status_faults_ | o.faults, estimator_.counters(), slots_[kStatus].take_alive_counter()),
              now_us);
     status_faults_ = 0;
   }
-  if (slots_[kFaults].due(now_us, bus::Est_FaultCounters::kCycleTime_ms)) {
+  if (slots_[kFaults].due(now_us, kCycle_ms[kFaults])) {
     transmit(make_est_fault_counters(estimator_.counters(), counters_.decode_errors, slots_[kFaults].take_alive_counter()),
              now_us);
   }
-  if (slots_[kVersion].due(now_us, bus::Est_Version::kCycleTime_ms)) {
+  if (slots_[kVersion].due(now_us, kCycle_ms[kVersion])) {
     transmit(make_est_version(kFirmwareVersion, param_hash_, slots_[kVersion].take_alive_counter()), now_us);
   }
-  if (slots_[kDiag].due(now_us, bus::Est_Diag::kCycleTime_ms)) {
+  if (slots_[kDiag].due(now_us, kCycle_ms[kDiag])) {
     transmit(make_est_diag(estimator_.counters(), config_source_, slots_[kDiag].take_alive_counter()), now_us);
+  }
+  quiet_from_us_ = std::numeric_limits<std::int64_t>::min();
+  quiet_until_us_ = std::numeric_limits<std::int64_t>::max();
+  for (std::size_t k = 0; k < kOutputs; ++k) {
+    const std::int64_t next = slots_[k].next_us();
+    const std::int64_t from = next - static_cast<std::int64_t>(kCycle_ms[k]) * 1000;
+    quiet_from_us_ = from > quiet_from_us_ ? from : quiet_from_us_;
+    quiet_until_us_ = next < quiet_until_us_ ? next : quiet_until_us_;
   }
 }
 

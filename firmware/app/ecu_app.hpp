@@ -144,6 +144,9 @@ class EcuApp {
   hal::CanFrame pending_{};          // received over the budget, stamped before the tick: held
   bool have_pending_ = false;
   std::uint32_t bus_lost_seen_ = 0;  // bus_.frames_lost() at the last tick
+  // No message is due while quiet_from_us_ <= now < quiet_until_us_ (send_outputs).
+  std::int64_t quiet_from_us_ = 1;
+  std::int64_t quiet_until_us_ = 0;
 };
 
 }  // namespace busrange::app

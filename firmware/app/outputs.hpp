@@ -67,6 +67,8 @@ class OutputSlot {
   bool due(std::int64_t now_us, std::uint32_t cycle_ms);
   // This transmission's AliveCounter (0..15); the next one is one more, mod 16.
   std::uint8_t take_alive_counter();
+  // When it is next due: due() is false exactly while next_us() - cycle <= now < next_us().
+  std::int64_t next_us() const { return next_us_; }
 
  private:
   std::int64_t next_us_ = 0;
