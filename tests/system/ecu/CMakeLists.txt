@@ -22,6 +22,18 @@ elseif(CMAKE_CROSSCOMPILING)
   target_compile_definitions(nn_measure.elf PRIVATE BUSRANGE_NN_SELFTEST_MEASURE)
   target_link_libraries(nn_measure.elf PRIVATE busrange_nn busrange_target_startup busrange_core_flags)
   target_link_options(nn_measure.elf PRIVATE ${BUSRANGE_TARGET_LINK_OPTIONS})
+  # The thesis-size network (3-100-250-200-100-1, pseudo-random weights) measured the same way:
+  # its flash and instructions per inference (docs/figures.md; not a ctest: ~40 s of emulation).
+  set(thesis_weights ${CMAKE_CURRENT_BINARY_DIR}/generated/thesis_weights.hpp)
+  add_custom_command(OUTPUT ${thesis_weights}
+                     COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/generated
+                     COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/gen_thesis_weights.py ${thesis_weights}
+                     DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/gen_thesis_weights.py VERBATIM)
+  add_executable(nn_thesis_measure.elf nn_selftest.cpp ${thesis_weights})
+  target_compile_definitions(nn_thesis_measure.elf PRIVATE BUSRANGE_NN_SELFTEST_MEASURE BUSRANGE_NN_MEASURE_THESIS)
+  target_include_directories(nn_thesis_measure.elf PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+  target_link_libraries(nn_thesis_measure.elf PRIVATE busrange_nn busrange_target_startup busrange_core_flags)
+  target_link_options(nn_thesis_measure.elf PRIVATE ${BUSRANGE_TARGET_LINK_OPTIONS})
   # Deliberate heap / exception uses linked like the application image: each must fail to link
   # (ecu_app_heap_trap builds them on purpose; not part of `all`).
   set(number 0)

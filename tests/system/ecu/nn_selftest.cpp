@@ -15,6 +15,9 @@
 #include "firmware/nn/regen_shapes.hpp"
 #include "firmware/vehicle/vehicle_params.hpp"
 #include "tests/system/ecu/selftest_io.hpp"
+#if defined(BUSRANGE_NN_MEASURE_THESIS)
+#include "thesis_weights.hpp"
+#endif
 
 namespace {
 
@@ -172,6 +175,18 @@ __attribute__((noinline)) void forward_int8(const Input& x) {
   g_acc_sink = nn::kBundledRegenInt8.forward_quantised(as_quantised(x), g_saturations)[0];
 }
 
+#if defined(BUSRANGE_NN_MEASURE_THESIS)
+// The thesis-size network (generated weights, gen_thesis_weights.py): x's first three values.
+const nn::Mlp<float, nn::RegenThesisShape> kThesis(nn::MlpParams<float, nn::RegenThesisShape>{
+    {kThesisW0, kThesisW1, kThesisW2, kThesisW3, kThesisW4},
+    {kThesisB0, kThesisB1, kThesisB2, kThesisB3, kThesisB4},
+    0.01f,
+    {{0.0f, 0.0f, 0.0f}, {1.0f, 1.0f, 1.0f}, {1.0f}, {0.0f}}});
+__attribute__((noinline)) void forward_thesis(const Input& x) {
+  g_sink = kThesis.forward_normalised({x[0], x[1], x[2]})[0];
+}
+#endif
+
 std::uint32_t ticks(Kernel kernel, const Input& x) {
   const std::uint32_t t0 = systick_now();
   kernel(x);
@@ -222,13 +237,21 @@ int run() {
   struct Measured {
     const char* name;
     Kernel kernel;
+    int points;
   };
-  const Measured kernels[] = {{"float predict", infer_float}, {"int16 predict", infer_int16},
-                              {"int8 predict", infer_int8},   {"float forward", forward_float},
-                              {"int16 forward", forward_int16}, {"int8 forward", forward_int8}};
+  const Measured kernels[] = {
+      {"float predict", infer_float, kPoints},   {"int16 predict", infer_int16, kPoints},
+      {"int8 predict", infer_int8, kPoints},     {"float forward", forward_float, kPoints},
+      {"int16 forward", forward_int16, kPoints}, {"int8 forward", forward_int8, kPoints},
+#if defined(BUSRANGE_NN_MEASURE_THESIS)
+      // 95,400 multiply-adds an inference: a few points (the count does not depend on the
+      // input), each inside SysTick's 24 bits at shift 10 (655,000 instructions).
+      {"thesis float forward", forward_thesis, 8},
+#endif
+  };
   for (const Measured& m : kernels) {
     Count c;
-    for (int k = 0; k < kPoints; ++k) {
+    for (int k = 0; k < m.points; ++k) {
       Input x = point_at(k);
       const bool forward_only = m.kernel == forward_float || m.kernel == forward_int16 || m.kernel == forward_int8;
       if (forward_only) {  // the normalised (float) or quantised (integer) inputs
@@ -251,7 +274,8 @@ int run() {
       c.min = instructions < c.min ? instructions : c.min;
       c.max = instructions > c.max ? instructions : c.max;
     }
-    const auto mean_x10 = static_cast<std::uint32_t>((c.sum * 10u + kPoints / 2) / kPoints);
+    const auto n = static_cast<std::uint64_t>(m.points);
+    const auto mean_x10 = static_cast<std::uint32_t>((c.sum * 10u + n / 2) / n);
     Line()
         .text(m.name)
         .text(": instructions mean ")
