@@ -27,7 +27,7 @@
 //  6. the BMS charge limit and the heater;
 //  7. the tick's energy into the trip integrals, the window and today's SoC bands;
 //  8. the route look-ahead's time slice (7 and 8 not on the depot charger);
-//  9. the outputs, the range prediction, sanitize().
+//  9. the outputs, the range prediction (every window.range_period_s, held between), sanitize().
 #pragma once
 
 #include <cstddef>
