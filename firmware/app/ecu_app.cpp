@@ -127,12 +127,13 @@ Status EcuApp::power_up(std::int64_t now_us) {
   std::array<std::uint8_t, estimator::kNvRecordSize> buf{};
   std::size_t n = 0;
   const Status s = nv_.read(Span<std::uint8_t>(buf.data(), buf.size()), n);
-  if (s == Status::kBufferTooSmall) return estimator_.restore(Span<const std::uint8_t>(), 0.0);
+  if (s == Status::kBufferTooSmall) return estimator_.restore(Span<const std::uint8_t>(), 0.0f);
   if (s != Status::kOk) return s;
   const Span<const std::uint8_t> record(buf.data(), n);
-  const Result<estimator::PersistentState> r = estimator::decode_nv_record(record);
+  const Result<estimator::NvFields> r = estimator::decode_nv_fields(record);
   const std::int64_t off_us = r.ok() && now_us > r.value().saved_at_us ? now_us - r.value().saved_at_us : 0;
-  return estimator_.restore(record, static_cast<double>(off_us) * 1e-6);
+  // In float without double: an off time beyond 16.7 s is whole seconds and the rest.
+  return estimator_.restore(record, seconds_from_us(off_us));
 }
 
 Status EcuApp::shut_down(std::int64_t now_us) {
@@ -142,7 +143,7 @@ Status EcuApp::shut_down(std::int64_t now_us) {
 
 Status EcuApp::save(std::int64_t now_us) {
   std::array<std::uint8_t, estimator::kNvRecordSize> buf{};
-  const Result<std::size_t> n = estimator::encode_nv_record(estimator_.persistent_state(now_us), buf);
+  const Result<std::size_t> n = estimator::encode_nv_record(estimator_.nv_fields(now_us), buf);
   if (!n.ok()) {
     ++counters_.nv_errors;
     return n.status();

@@ -87,36 +87,43 @@ class Estimator {
   // (0 if unknown). Rested long enough: the first step with |I| < soc.power_up_current_A
   // sets the SoC from OCV at once (nothing has been shown yet, so nothing jumps).
   // Returns: kOk; kParseError (record unusable: the SoC will come from the first voltage).
-  Status restore(Span<const std::uint8_t> record, double off_time_s) {
-    const Result<PersistentState> r = decode_nv_record(record);
+  // The record's integers go into T directly: no double on the float ECU.
+  Status restore(Span<const std::uint8_t> record, T off_time_s) {
+    const Result<NvFields> r = decode_nv_fields(record);
     if (!r.ok()) {
       faults_.note_nv_invalid();
       return Status::kParseError;
     }
-    const PersistentState& s = r.value();
-    const OcvAnchor<T> anchor{numerics::from_double<T>(s.anchor_soc), numerics::from_double<T>(s.anchor_sigma)};
-    capacity_.restore(numerics::from_double<T>(s.capacity_As), numerics::from_double<T>(s.capacity_variance),
+    const NvFields& s = r.value();
+    constexpr std::uint64_t kE9 = 1'000'000'000u;
+    const OcvAnchor<T> anchor{s.anchor_soc_e9 < 0 ? T(-1) : nv_value<T>(s.anchor_soc_e9, kE9),
+                              nv_value<T>(s.anchor_sigma_e9, kE9)};
+    capacity_.restore(nv_value<T>(s.capacity_uAs, 1'000'000u), nv_value<T>(s.capacity_variance_e12, kE9 * 1000u),
                       s.charge_since_anchor_uAs, s.capacity_drift_uAs, anchor);
-    soc_.restore(s.soc, numerics::from_double<T>(s.soc_sigma), s.soc_drift_uAs, capacity_.capacity_As(), off_time_s);
+    soc_.restore(nv_value<T>(s.soc_e9, kE9), nv_value<T>(s.soc_sigma_e9, kE9), s.soc_drift_uAs,
+                 capacity_.capacity_As(), off_time_s);
     memory_.restore(s.learnt);
     return Status::kOk;
   }
-  // What to store; `now_us` is stamped into the record.
-  PersistentState persistent_state(std::int64_t now_us) const {
-    PersistentState s;
-    s.soc = static_cast<double>(soc_.soc());
-    s.capacity_As = static_cast<double>(capacity_.capacity_As());
+  // What to store, in the record's units; `now_us` is stamped into the record.
+  NvFields nv_fields(std::int64_t now_us) const {
+    constexpr std::uint64_t kE9 = 1'000'000'000u;
+    NvFields s;
+    s.soc_e9 = nv_fixed<T>(soc_.soc(), kE9);
+    s.capacity_uAs = nv_fixed<T>(capacity_.capacity_As(), 1'000'000u);
     s.charge_since_anchor_uAs = capacity_.charge_since_anchor_counts();
-    s.anchor_soc = capacity_.anchor().valid() ? static_cast<double>(capacity_.anchor().soc) : -1.0;
-    s.anchor_sigma = static_cast<double>(capacity_.anchor().sigma);
+    s.anchor_soc_e9 = capacity_.anchor().valid() ? nv_fixed<T>(capacity_.anchor().soc, kE9) : -1;
+    s.anchor_sigma_e9 = nv_fixed<T>(capacity_.anchor().sigma, kE9);
     s.saved_at_us = now_us;
-    s.capacity_variance = static_cast<double>(capacity_.variance());
+    s.capacity_variance_e12 = nv_fixed<T>(capacity_.variance(), kE9 * 1000u);
     s.soc_drift_uAs = soc_.drift_counts();
-    s.soc_sigma = static_cast<double>(soc_.point_sigma());
+    s.soc_sigma_e9 = nv_fixed<T>(soc_.point_sigma(), kE9);
     s.capacity_drift_uAs = capacity_.drift_counts();
     s.learnt = memory_.learnt();
     return s;
   }
+  // The same in SI doubles (host tools and tests).
+  PersistentState persistent_state(std::int64_t now_us) const { return to_persistent_state(nv_fields(now_us)); }
 
   // The end of a service day's driving (key-off): today's consumption per SoC band is
   // folded into what was learnt (ServiceMemory), before the record is saved.

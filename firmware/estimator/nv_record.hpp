@@ -2,7 +2,8 @@
 // estimate with its variance and open measurement, the consumption learnt per SoC band). A
 // fixed little-endian layout with a magic, a version and a CRC-32, so a blank or torn record
 // is recognised and not used; a version-1 record (before the learning in service) is read
-// for what it has.
+// for what it has. The ECU works on NvFields, the record's own integer units (no double);
+// PersistentState is the same in SI doubles for host tools and tests.
 //
 //   offset size  field
 //   0      4     magic "BRNV"
@@ -27,10 +28,13 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
+#include <type_traits>
 
 #include "firmware/common/span.hpp"
 #include "firmware/common/status.hpp"
 #include "firmware/estimator/service_memory.hpp"
+#include "firmware/numerics/scalar.hpp"
 
 namespace busrange::estimator {
 
@@ -42,6 +46,23 @@ inline constexpr std::size_t kNvRecordSizeV1 = 52;
 inline constexpr std::size_t kNvStorageSize = 128;
 static_assert(kNvRecordSize <= kNvStorageSize, "the record outgrew its storage");
 
+// The record's fields in its own integer units: what the ECU encodes and decodes, with no
+// double (a float ECU would emulate every double operation in software).
+struct NvFields {
+  std::int64_t soc_e9 = 0;                   // 1e-9 units, 0..1e9
+  std::int64_t capacity_uAs = 0;             // > 0
+  std::int64_t charge_since_anchor_uAs = 0;
+  std::int64_t anchor_soc_e9 = -1;           // < 0: no anchor yet
+  std::int64_t saved_at_us = 0;
+  std::int64_t capacity_variance_e12 = 0;    // relative^2; 0: unknown (the prior)
+  std::int64_t anchor_sigma_e9 = 0;
+  std::int64_t soc_drift_uAs = 0;
+  std::int64_t capacity_drift_uAs = 0;
+  LearntConsumption learnt{};
+  std::int64_t soc_sigma_e9 = 50'000'000;    // of the SoC's last OCV point; 5 pp: not known
+};
+
+// The same state in SI units and doubles, for host tools and tests (never on the ECU).
 struct PersistentState {
   double soc = 0.0;                    // 0..1
   double capacity_As = 0.0;            // > 0
@@ -78,23 +99,67 @@ inline std::int64_t to_fixed(double v, double scale) {
   const double s = v * scale;
   return static_cast<std::int64_t>(s < 0 ? s - 0.5 : s + 0.5);
 }
+// v x per_unit rounded half away from zero, exactly, in integers (v = m 2^e): a float into the
+// record's units without double. NaN: 0; beyond int64: its limit.
+inline std::int64_t fixed_of_float(float v, std::uint64_t per_unit) {
+  std::uint32_t bits = 0;
+  std::memcpy(&bits, &v, sizeof bits);
+  const bool negative = (bits >> 31) != 0;
+  const int biased = static_cast<int>((bits >> 23) & 0xFFu);
+  std::uint64_t m = bits & 0x7FFFFFu;
+  if (biased == 0xFF && m != 0) return 0;
+  constexpr std::uint64_t kMax = 0x7FFFFFFFFFFFFFFFu;
+  std::uint64_t r = kMax;
+  if (biased != 0xFF) {
+    if (biased != 0) m |= 0x800000u;
+    const int e = (biased != 0 ? biased : 1) - 150;
+    const std::uint64_t prod = m * per_unit;  // < 2^24 x 2^40: per_unit <= 1e12
+    if (e >= 0) {
+      if (e < 40 && prod <= (kMax >> e)) r = prod << e;
+    } else {
+      const int s = -e;
+      r = s > 64 ? 0u : s == 64 ? prod >> 63 : (prod >> s) + ((prod >> (s - 1)) & 1u);
+    }
+  }
+  const std::int64_t x = static_cast<std::int64_t>(r);
+  return negative ? -x : x;
+}
 }  // namespace nv_detail
 
+// A value of the scalar T into the record's units (per_unit of them per unit), and back.
+// double: the host reference's arithmetic; float: integer and float operations only.
+template <typename T>
+std::int64_t nv_fixed(T v, std::uint64_t per_unit) {
+  if constexpr (std::is_same_v<T, float>) {
+    return nv_detail::fixed_of_float(v, per_unit);
+  } else {
+    return nv_detail::to_fixed(static_cast<double>(v), static_cast<double>(per_unit));
+  }
+}
+template <typename T>
+T nv_value(std::int64_t v, std::uint64_t per_unit) {
+  if constexpr (std::is_same_v<T, float>) {
+    return numerics::from_count<float>(v) / numerics::from_count<float>(static_cast<std::int64_t>(per_unit));
+  } else {
+    return static_cast<T>(v) * (T(1) / static_cast<T>(per_unit));
+  }
+}
+
 // Writes the record into `out`. Returns: the size (kNvRecordSize); kBufferTooSmall.
-inline Result<std::size_t> encode_nv_record(const PersistentState& s, Span<std::uint8_t> out) {
+inline Result<std::size_t> encode_nv_record(const NvFields& s, Span<std::uint8_t> out) {
   using namespace nv_detail;
   if (out.size() < kNvRecordSize) return Status::kBufferTooSmall;
   std::uint8_t* p = out.data();
   p[0] = 'B'; p[1] = 'R'; p[2] = 'N'; p[3] = 'V';
   put(p + 4, kNvVersion, 2);
   put(p + 6, kNvPayloadSize, 2);
-  put(p + 8, static_cast<std::uint64_t>(to_fixed(s.soc, 1e9)), 8);
-  put(p + 16, static_cast<std::uint64_t>(to_fixed(s.capacity_As, 1e6)), 8);
+  put(p + 8, static_cast<std::uint64_t>(s.soc_e9), 8);
+  put(p + 16, static_cast<std::uint64_t>(s.capacity_uAs), 8);
   put(p + 24, static_cast<std::uint64_t>(s.charge_since_anchor_uAs), 8);
-  put(p + 32, static_cast<std::uint64_t>(s.anchor_soc < 0 ? -1 : to_fixed(s.anchor_soc, 1e9)), 8);
+  put(p + 32, static_cast<std::uint64_t>(s.anchor_soc_e9 < 0 ? -1 : s.anchor_soc_e9), 8);
   put(p + 40, static_cast<std::uint64_t>(s.saved_at_us), 8);
-  put(p + 48, static_cast<std::uint64_t>(to_fixed(s.capacity_variance, 1e12)), 8);
-  put(p + 56, static_cast<std::uint64_t>(to_fixed(s.anchor_sigma, 1e9)), 8);
+  put(p + 48, static_cast<std::uint64_t>(s.capacity_variance_e12), 8);
+  put(p + 56, static_cast<std::uint64_t>(s.anchor_sigma_e9), 8);
   put(p + 64, static_cast<std::uint64_t>(s.soc_drift_uAs), 8);
   put(p + 72, static_cast<std::uint64_t>(s.capacity_drift_uAs), 8);
   for (std::size_t b = 0; b < kSocBands; ++b) {
@@ -103,15 +168,15 @@ inline Result<std::size_t> encode_nv_record(const PersistentState& s, Span<std::
   }
   p[110] = 0;
   p[111] = 0;
-  put(p + 112, static_cast<std::uint64_t>(to_fixed(s.soc_sigma, 1e9)), 8);
+  put(p + 112, static_cast<std::uint64_t>(s.soc_sigma_e9), 8);
   put(p + 120, crc32(p, 120), 4);
   return kNvRecordSize;
 }
 
 // Reads a record (version 2, or a version-1 record for its SoC, capacity and window).
-// Returns: the state; kParseError (wrong magic, version, length or CRC, or a value out of
-// its range: the record is not used).
-inline Result<PersistentState> decode_nv_record(Span<const std::uint8_t> in) {
+// Returns: the fields; kParseError (wrong magic, version, length or CRC, or a value out of
+// its range: the record is not used). Integer checks only.
+inline Result<NvFields> decode_nv_fields(Span<const std::uint8_t> in) {
   using namespace nv_detail;
   const std::uint8_t* p = in.data();
   if (in.size() < 8 || p[0] != 'B' || p[1] != 'R' || p[2] != 'N' || p[3] != 'V') return Status::kParseError;
@@ -120,32 +185,76 @@ inline Result<PersistentState> decode_nv_record(Span<const std::uint8_t> in) {
   const bool v2 = version == kNvVersion && in.size() == kNvRecordSize && get(p + 6, 2) == kNvPayloadSize &&
                   get(p + 120, 4) == crc32(p, 120);
   if (!v1 && !v2) return Status::kParseError;
-  PersistentState s;
+  NvFields s;
   const auto i64 = [&](std::size_t off) { return static_cast<std::int64_t>(get(p + off, 8)); };
-  s.soc = static_cast<double>(i64(8)) * 1e-9;
-  s.capacity_As = static_cast<double>(i64(16)) * 1e-6;
+  s.soc_e9 = i64(8);
+  s.capacity_uAs = i64(16);
   s.charge_since_anchor_uAs = i64(24);
-  s.anchor_soc = i64(32) < 0 ? -1.0 : static_cast<double>(i64(32)) * 1e-9;
+  s.anchor_soc_e9 = i64(32) < 0 ? -1 : i64(32);
   s.saved_at_us = i64(40);
   if (v2) {
-    s.capacity_variance = static_cast<double>(i64(48)) * 1e-12;
-    s.anchor_sigma = static_cast<double>(i64(56)) * 1e-9;
+    s.capacity_variance_e12 = i64(48);
+    s.anchor_sigma_e9 = i64(56);
     s.soc_drift_uAs = i64(64);
     s.capacity_drift_uAs = i64(72);
     for (std::size_t b = 0; b < kSocBands; ++b) {
       s.learnt.J_m[b] = static_cast<std::uint16_t>(get(p + 80 + 2 * b, 2));
       s.learnt.km[b] = p[100 + b];
     }
-    s.soc_sigma = static_cast<double>(i64(112)) * 1e-9;
+    s.soc_sigma_e9 = i64(112);
   } else {
-    s.anchor_sigma = 0.01;  // version 1 kept no error: an OCV point's typical one
+    s.anchor_sigma_e9 = 10'000'000;  // version 1 kept no error: an OCV point's typical one (0.01)
   }
-  if (!(s.soc >= 0.0 && s.soc <= 1.0) || !(s.capacity_As > 0.0) || s.anchor_soc > 1.0 ||
-      !(s.capacity_variance >= 0.0 && s.capacity_variance < 1.0) || !(s.anchor_sigma >= 0.0 && s.anchor_sigma < 1.0) ||
-      s.soc_drift_uAs < 0 || s.capacity_drift_uAs < 0 || !(s.soc_sigma >= 0.0 && s.soc_sigma <= 1.0)) {
+  constexpr std::int64_t kOne_e9 = 1'000'000'000;
+  constexpr std::int64_t kOne_e12 = 1'000'000'000'000;
+  if (s.soc_e9 < 0 || s.soc_e9 > kOne_e9 || s.capacity_uAs <= 0 || s.anchor_soc_e9 > kOne_e9 ||
+      s.capacity_variance_e12 < 0 || s.capacity_variance_e12 >= kOne_e12 || s.anchor_sigma_e9 < 0 ||
+      s.anchor_sigma_e9 >= kOne_e9 || s.soc_drift_uAs < 0 || s.capacity_drift_uAs < 0 || s.soc_sigma_e9 < 0 ||
+      s.soc_sigma_e9 > kOne_e9) {
     return Status::kParseError;
   }
   return s;
+}
+
+// Host tools and tests: the same record through PersistentState (doubles).
+inline NvFields to_nv_fields(const PersistentState& s) {
+  using nv_detail::to_fixed;
+  NvFields f;
+  f.soc_e9 = to_fixed(s.soc, 1e9);
+  f.capacity_uAs = to_fixed(s.capacity_As, 1e6);
+  f.charge_since_anchor_uAs = s.charge_since_anchor_uAs;
+  f.anchor_soc_e9 = s.anchor_soc < 0 ? -1 : to_fixed(s.anchor_soc, 1e9);
+  f.saved_at_us = s.saved_at_us;
+  f.capacity_variance_e12 = to_fixed(s.capacity_variance, 1e12);
+  f.anchor_sigma_e9 = to_fixed(s.anchor_sigma, 1e9);
+  f.soc_drift_uAs = s.soc_drift_uAs;
+  f.capacity_drift_uAs = s.capacity_drift_uAs;
+  f.learnt = s.learnt;
+  f.soc_sigma_e9 = to_fixed(s.soc_sigma, 1e9);
+  return f;
+}
+inline PersistentState to_persistent_state(const NvFields& f) {
+  PersistentState s;
+  s.soc = static_cast<double>(f.soc_e9) * 1e-9;
+  s.capacity_As = static_cast<double>(f.capacity_uAs) * 1e-6;
+  s.charge_since_anchor_uAs = f.charge_since_anchor_uAs;
+  s.anchor_soc = f.anchor_soc_e9 < 0 ? -1.0 : static_cast<double>(f.anchor_soc_e9) * 1e-9;
+  s.saved_at_us = f.saved_at_us;
+  s.capacity_variance = static_cast<double>(f.capacity_variance_e12) * 1e-12;
+  s.anchor_sigma = static_cast<double>(f.anchor_sigma_e9) * 1e-9;
+  s.soc_drift_uAs = f.soc_drift_uAs;
+  s.capacity_drift_uAs = f.capacity_drift_uAs;
+  s.learnt = f.learnt;
+  s.soc_sigma = static_cast<double>(f.soc_sigma_e9) * 1e-9;
+  return s;
+}
+inline Result<std::size_t> encode_nv_record(const PersistentState& s, Span<std::uint8_t> out) {
+  return encode_nv_record(to_nv_fields(s), out);
+}
+inline Result<PersistentState> decode_nv_record(Span<const std::uint8_t> in) {
+  const Result<NvFields> f = decode_nv_fields(in);
+  if (!f.ok()) return f.status();
+  return to_persistent_state(f.value());
 }
 
 }  // namespace busrange::estimator

@@ -73,22 +73,21 @@ class SocTracker {
         rest_current_A_(numerics::from_double<T>(r.current_A)),
         rest_time_s_(numerics::from_double<T>(r.time_s)),
         blend_tau_s_(numerics::from_double<T>(r.ocv_blend_tau_s)),
-        rest_time_d_(r.time_s),
         soc_(p.capacity_As(), s.initial_soc),
         model_(p.capacity_As(), s.initial_soc) {}
 
   // Power-up from the NV record (soc in [0, 1], the error of its last OCV point, its drift
   // bound in uAs since) after `off_time_s` off.
-  void restore(double soc, T point_sigma, std::int64_t drift_uAs, T capacity_As, double off_time_s) {
+  void restore(T soc, T point_sigma, std::int64_t drift_uAs, T capacity_As, T off_time_s) {
     point_sigma_ = point_sigma;
     capacity_As_ = capacity_As;
-    soc_ = numerics::CoulombCounter<T>::from_scalar(capacity_As, numerics::from_double<T>(soc));
+    soc_ = numerics::CoulombCounter<T>::from_scalar(capacity_As, soc);
     model_ = soc_;
     known_ = true;
     drift_As_.reset();
     drift_As_.add_counts(drift_uAs > 0 ? drift_uAs : 0);
-    drift_As_.add(off_current_A_, numerics::from_double<T>(off_time_s > 0.0 && off_time_s < 1.0e8 ? off_time_s : 0.0));
-    power_up_snap_ = off_time_s >= rest_time_d_;
+    drift_As_.add(off_current_A_, off_time_s > T(0) && off_time_s < T(1.0e8f) ? off_time_s : T(0));
+    power_up_snap_ = off_time_s >= rest_time_s_;
     since_power_up_s_ = T(0);
   }
 
@@ -248,7 +247,6 @@ class SocTracker {
   T rest_current_A_;
   T rest_time_s_;
   T blend_tau_s_;
-  double rest_time_d_;  // power-up only
   numerics::CoulombCounter<T> soc_;
   numerics::CoulombCounter<T> model_;
   bool known_ = false;  // false: the first voltage sets it

@@ -6,9 +6,11 @@ qemu-system-arm -M mps2-an386 against busrange-ecu on the host.
   budgets  IMAGE ROUTE LOG...           flash <= 64 KiB, RAM (static + stack high-water) <= 16 KiB;
                                         instructions per tick (qemu -icount) reported, against the issue's
                                         targets as a known gap
-  doubles  IMAGE                        no __aeabi_d* helper reachable from the tick nor from the NV
-                                        store's slots (DualSlotNvStorage); the ones left in the
-                                        image (initialisation, NV record) listed as a known gap
+  doubles  IMAGE                        no __aeabi_d* helper reachable from the tick, from the NV
+                                        store's slots (DualSlotNvStorage), nor from power-up and the
+                                        record (power_up, save, restore, nv_fields, the record's codec);
+                                        the ones left in the image (construction, route file) listed
+                                        as a known gap
   heaptrap ARM_BUILD_DIR                the deliberate heap / exception uses fail to link, the image links
 
 Exit 77 (ctest: skipped) without qemu-system-arm, the arm-none-eabi tools or the image.
@@ -224,6 +226,29 @@ def cmd_doubles(image):
         print("FAIL: DualSlotNvStorage is not in the image")
     for h in nv_reached:
         print("NV STORE REACHES " + h)
+    # Power-up and the record (issue 12): restored and saved in the record's integers, so these
+    # and all they call must be free of double too, wherever in the image they are.
+    pu_roots = [f for f in graph if re.search(r"EcuApp::(power_up|save)\(|Estimator<.*>::(restore|nv_fields)\(|"
+                                              r"encode_nv_record|decode_nv_fields", nice.get(f, f))]
+    pu_seen, todo, pu_parent = set(pu_roots), list(pu_roots), {}
+    while todo:
+        f = todo.pop()
+        for g in graph.get(f, ()):
+            if g not in pu_seen:
+                pu_seen.add(g)
+                pu_parent[g] = f
+                todo.append(g)
+    pu_reached = [h for h in helpers if h in pu_seen]
+    print(f"power-up and NV record functions: {len(pu_roots)}; reachable from them: {len(pu_seen)}; "
+          f"__aeabi_d* among them: {len(pu_reached)}")
+    if len(pu_roots) < 4:
+        print("FAIL: power_up, save, restore, nv_fields, encode_nv_record or decode_nv_fields not found in the image")
+    for h in pu_reached:
+        chain, f = [h], h
+        while f in pu_parent:
+            f = pu_parent[f]
+            chain.append(nice.get(f, f)[:90])
+        print("POWER-UP REACHES " + " <- ".join(chain))
     callers = {}
     for f, calls in graph.items():
         if helper.match(f):
@@ -236,7 +261,7 @@ def cmd_doubles(image):
         print(f"KNOWN GAP (not asserted): {len(helpers)} __aeabi_d* helpers in the image, called from outside the tick:")
         for h in sorted(callers):
             print(f"  {h}: " + "; ".join(sorted(callers[h])))
-    return 1 if reached or nv_reached or not nv_roots else 0
+    return 1 if reached or nv_reached or not nv_roots or pu_reached or len(pu_roots) < 4 else 0
 
 
 def cmd_heaptrap(arm_build):
