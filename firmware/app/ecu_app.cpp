@@ -1,6 +1,6 @@
 #include "firmware/app/ecu_app.hpp"
 
-#include "config/ecu_config.hpp"
+#include "firmware/app/ecu_table.hpp"
 #include "dbc/busrange_dbc_bus.hpp"
 #include "firmware/common/version.hpp"
 
@@ -11,8 +11,6 @@ using estimator::Signal;
 
 namespace {
 
-constexpr double cycle_s(std::uint32_t ms) { return static_cast<double>(ms) * 1e-3; }
-
 constexpr bool ok(dbc::Validity v) { return v == dbc::Validity::kValid; }
 
 // Key states of Body_Status (docs/can.md): 2 Run, 3 Start.
@@ -21,23 +19,6 @@ constexpr bool key_on(std::uint8_t k) { return k == 2 || k == 3; }
 constexpr bool awake(std::uint8_t k) { return key_on(k) || k == 4; }
 
 }  // namespace
-
-estimator::EstimatorConfig dbc_estimator_config(estimator::EstimatorConfig base) {
-  estimator::EstimatorConfig c = base;
-  const auto set = [&c](Signal s, double cycle) { c.faults.signals[estimator::index(s)].cycle_s = cycle; };
-  set(Signal::kVehicleSpeed, cycle_s(bus::VehicleSpeed::kCycleTime_ms));
-  set(Signal::kBatteryCurrent, cycle_s(bus::BMS_BattCurrent::kCycleTime_ms));
-  set(Signal::kBatteryVoltage, cycle_s(bus::DcDc_Voltage::kCycleTime_ms));
-  set(Signal::kBatteryTemperature, cycle_s(bus::BMS_Temperature::kCycleTime_ms));
-  set(Signal::kMotorInverterCurrent, cycle_s(bus::TractionInverter_Current::kCycleTime_ms));
-  set(Signal::kAuxInverterCurrent, cycle_s(bus::AuxInverter_Current::kCycleTime_ms));
-  set(Signal::kRouteDistanceToGo, cycle_s(bus::Route_Command::kCycleTime_ms));
-  set(Signal::kPackVoltage, cycle_s(bus::PackMeter_Measure::kCycleTime_ms));
-  // The range and the consumption rates are seen only in their messages.
-  static_assert(bus::Est_Consumption::kCycleTime_ms == bus::Est_Range::kCycleTime_ms, "one range period");
-  c.window.range_period_s = cycle_s(bus::Est_Range::kCycleTime_ms);
-  return c;
-}
 
 // The estimator counts the measured current exactly in its steps (CoulombCounter::
 // measured_counts): every current it counts must come in those steps, offset included.
@@ -109,8 +90,16 @@ struct EcuApp::RxHandler {
   }
 };
 
+namespace {
+constexpr AppEstimator kTableEstimator = table_estimator();  // PBM
+}  // namespace
+
 EcuApp::EcuApp(hal::CanBus& can, hal::NvStorage& nv)
-    : EcuApp(generated::kEcuVehicle, generated::kEcuConfig, can, nv, ConfigSource::kGeneratedTable) {}
+    : EcuApp(kTableEstimator, kTableParamHash, ConfigSource::kGeneratedTable, can, nv) {}
+
+EcuApp::EcuApp(const AppEstimator& estimator, std::uint32_t param_hash, ConfigSource source, hal::CanBus& can,
+               hal::NvStorage& nv)
+    : bus_(can), nv_(nv), estimator_(estimator), param_hash_(param_hash), config_source_(source) {}
 
 EcuApp::EcuApp(const VehicleParams& params, hal::CanBus& can, hal::NvStorage& nv)
     : EcuApp(params, estimator::EstimatorConfig{}, can, nv, ConfigSource::kBuiltIn) {}

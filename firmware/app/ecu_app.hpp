@@ -22,6 +22,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "dbc/busrange_dbc_bus.hpp"
 #include "firmware/app/outputs.hpp"
 #include "firmware/common/status.hpp"
 #include "firmware/estimator/estimator.hpp"
@@ -58,9 +59,29 @@ constexpr float seconds_from_us(std::int64_t us) {
   return static_cast<float>(us / 1'000'000) + static_cast<float>(static_cast<std::int32_t>(us % 1'000'000)) / 1e6f;
 }
 
+namespace detail {
+constexpr double cycle_s(std::uint32_t ms) { return static_cast<double>(ms) * 1e-3; }
+}  // namespace detail
+
 // `base` (the defaults, a loaded file or the generated table) with each signal's cycle time
 // set from the DBC (the DBC is the one source of cycle times; a file cannot set them).
-estimator::EstimatorConfig dbc_estimator_config(estimator::EstimatorConfig base = {});
+// constexpr: the ECU's estimator is built from it at compile time (table_estimator).
+constexpr estimator::EstimatorConfig dbc_estimator_config(estimator::EstimatorConfig base = {}) {
+  estimator::EstimatorConfig c = base;
+  const auto set = [&c](estimator::Signal s, double cycle) { c.faults.signals[estimator::index(s)].cycle_s = cycle; };
+  set(estimator::Signal::kVehicleSpeed, detail::cycle_s(dbc::bus::VehicleSpeed::kCycleTime_ms));
+  set(estimator::Signal::kBatteryCurrent, detail::cycle_s(dbc::bus::BMS_BattCurrent::kCycleTime_ms));
+  set(estimator::Signal::kBatteryVoltage, detail::cycle_s(dbc::bus::DcDc_Voltage::kCycleTime_ms));
+  set(estimator::Signal::kBatteryTemperature, detail::cycle_s(dbc::bus::BMS_Temperature::kCycleTime_ms));
+  set(estimator::Signal::kMotorInverterCurrent, detail::cycle_s(dbc::bus::TractionInverter_Current::kCycleTime_ms));
+  set(estimator::Signal::kAuxInverterCurrent, detail::cycle_s(dbc::bus::AuxInverter_Current::kCycleTime_ms));
+  set(estimator::Signal::kRouteDistanceToGo, detail::cycle_s(dbc::bus::Route_Command::kCycleTime_ms));
+  set(estimator::Signal::kPackVoltage, detail::cycle_s(dbc::bus::PackMeter_Measure::kCycleTime_ms));
+  // The range and the consumption rates are seen only in their messages.
+  static_assert(dbc::bus::Est_Consumption::kCycleTime_ms == dbc::bus::Est_Range::kCycleTime_ms, "one range period");
+  c.window.range_period_s = detail::cycle_s(dbc::bus::Est_Range::kCycleTime_ms);
+  return c;
+}
 
 struct AppCounters {
   std::uint64_t ticks = 0;
@@ -81,8 +102,13 @@ struct AppCounters {
 class EcuApp {
  public:
   // The ECU's own settings: the constant table the build generates from the vehicle and
-  // configuration files (generated/config/ecu_config.hpp; ConfigSource::kGeneratedTable).
+  // configuration files (generated/config/ecu_config.hpp; ConfigSource::kGeneratedTable),
+  // its estimator built at compile time (ecu_table.hpp).
   EcuApp(hal::CanBus& bus, hal::NvStorage& nv);
+  // An estimator built beforehand (the ECU's: table_estimator(), made at compile time,
+  // ecu_table.hpp) and loaded_hash() of its vehicle and configuration.
+  EcuApp(const AppEstimator& estimator, std::uint32_t param_hash, ConfigSource source, hal::CanBus& bus,
+         hal::NvStorage& nv);
   // `params` and the built-in estimator defaults (EstimatorConfig{}).
   EcuApp(const VehicleParams& params, hal::CanBus& bus, hal::NvStorage& nv);
   // `config` as loaded (its cycle times are set from the DBC here). Est_Version carries

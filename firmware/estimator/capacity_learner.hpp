@@ -38,7 +38,7 @@ struct OcvAnchor {
 template <typename T>
 class CapacityLearner {
  public:
-  CapacityLearner(double nominal_As, const CapacityConfig& c, const SocConfig& s)
+  constexpr CapacityLearner(double nominal_As, const CapacityConfig& c, const SocConfig& s)
       : nominal_As_(numerics::from_double<T>(nominal_As)),
         lo_(numerics::from_double<T>(c.min)),
         hi_(numerics::from_double<T>(c.max)),

@@ -49,7 +49,7 @@ struct Segment {
 
 class EnergyWindow {
  public:
-  explicit EnergyWindow(const WindowConfig& c)
+  explicit constexpr EnergyWindow(const WindowConfig& c)
       : segment_um_(static_cast<std::int64_t>(c.length_m / static_cast<double>(kWindowSegments - 1) * 1e6)) {}
 
   // One tick's amounts.

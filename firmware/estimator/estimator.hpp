@@ -59,8 +59,8 @@ class Estimator {
  public:
   static constexpr double kMaxDt_s = FaultHandler<T>::kMaxDt_s;
 
-  Estimator(const VehicleParams& p, const EstimatorConfig& c) : Estimator(p, c, Regen(p)) {}
-  Estimator(const VehicleParams& p, const EstimatorConfig& c, const Regen& regen)
+  constexpr Estimator(const VehicleParams& p, const EstimatorConfig& c) : Estimator(p, c, Regen(p)) {}
+  constexpr Estimator(const VehicleParams& p, const EstimatorConfig& c, const Regen& regen)
       : bus_(p, regen),
         faults_(c.faults),
         speed_(c.speed),

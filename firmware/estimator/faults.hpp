@@ -53,7 +53,7 @@ class FaultHandler {
   // such a gap to the log's next frame (hal::ReplayOptions::max_gap_us, the same 60 s).
   static constexpr double kMaxTimeGap_s = 60.0;
 
-  explicit FaultHandler(const FaultConfig& c) {
+  explicit constexpr FaultHandler(const FaultConfig& c) {
     for (std::size_t i = 0; i < kSignalCount; ++i) monitors_[i] = SignalMonitor<T>(c.signals[i]);
   }
 

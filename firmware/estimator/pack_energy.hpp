@@ -17,7 +17,7 @@ class PackEnergy {
  public:
   using Table = numerics::Table1D<T, kOcvTableCapacity>;
 
-  explicit PackEnergy(const VehicleParams& p)
+  explicit constexpr PackEnergy(const VehicleParams& p)
       : ocv_(p.cell_ocv_vs_soc.as<T>()), reserve_soc_(numerics::from_double<T>(p.reserve_soc)) {
     const T n = numerics::from_double<T>(static_cast<double>(p.cells_series));
     for (std::size_t i = 0; i < ocv_.size; ++i) ocv_.y[i] = ocv_.y[i] * n;
@@ -42,7 +42,7 @@ class PackEnergy {
   // Down to the reserve SoC (range counts to it).
   T usable_J(T soc, T capacity_As) const { return between_J(reserve_soc_, soc, capacity_As); }
 
-  const Table& ocv() const { return ocv_; }
+  constexpr const Table& ocv() const { return ocv_; }
   T reserve_soc() const { return reserve_soc_; }
 
  private:

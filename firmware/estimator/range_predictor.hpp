@@ -90,7 +90,7 @@ struct RangePrediction {
 template <typename T>
 class RangePredictor {
  public:
-  RangePredictor(const VehicleParams& p, const EstimatorConfig& c)
+  constexpr RangePredictor(const VehicleParams& p, const EstimatorConfig& c)
       : pack_(p),
         lo_(from(c.window.min_consumption_J_m)),
         hi_(from(c.window.max_consumption_J_m)),
@@ -268,7 +268,7 @@ class RangePredictor {
     return o;
   }
 
-  const PackEnergy<T>& pack() const { return pack_; }
+  constexpr const PackEnergy<T>& pack() const { return pack_; }
 
  private:
   static constexpr T from(double v) { return numerics::from_double<T>(v); }

@@ -72,7 +72,7 @@ class RoutePredictor {
  public:
   static constexpr T kMinSpeed_m_s = T(0.5f);
 
-  explicit RoutePredictor(const RouteConfig& c)
+  explicit constexpr RoutePredictor(const RouteConfig& c)
       : step_m_(numerics::from_double<T>(c.step_m)), quota_(c.quota), every_ticks_(c.every_ticks) {}
 
   // Replaces the profile (the old prediction is dropped); positions become relative to its

@@ -35,7 +35,7 @@ struct LearntConsumption {
 template <typename T>
 class ServiceMemory {
  public:
-  explicit ServiceMemory(const ServiceConfig& c)
+  explicit constexpr ServiceMemory(const ServiceConfig& c)
       : min_band_um_(static_cast<std::int64_t>(c.min_band_m * 1e6)),
         learn_rate_(numerics::from_double<T>(c.learn_rate)),
         lo_J_m_(numerics::from_double<T>(c.min_J_m)),

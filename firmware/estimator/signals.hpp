@@ -85,7 +85,7 @@ class SignalMonitor {
   static constexpr int kStaleCycles = 3;
 
   SignalMonitor() = default;
-  explicit SignalMonitor(const SignalLimits& l)
+  explicit constexpr SignalMonitor(const SignalLimits& l)
       : min_(numerics::from_double<T>(l.min)),
         max_(numerics::from_double<T>(l.max)),
         max_jump_(numerics::from_double<T>(l.max_jump)),

@@ -56,7 +56,7 @@ class SocTracker {
  public:
   using PackOcv = numerics::Table1D<T, kOcvTableCapacity>;
 
-  SocTracker(const VehicleParams& p, const SocConfig& s, const RestConfig& r, const PackOcv& pack_ocv)
+  constexpr SocTracker(const VehicleParams& p, const SocConfig& s, const RestConfig& r, const PackOcv& pack_ocv)
       : pack_ocv_(pack_ocv),
         r0_ohm_(numerics::from_double<T>(p.r_discharge_ohm)),
         capacity_As_(numerics::from_double<T>(p.capacity_As())),

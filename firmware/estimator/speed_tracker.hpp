@@ -27,7 +27,7 @@ class SpeedTracker {
  public:
   static constexpr std::size_t kMaxWindow = 15;
 
-  explicit SpeedTracker(const SpeedConfig& c)
+  explicit constexpr SpeedTracker(const SpeedConfig& c)
       : window_(static_cast<std::size_t>(c.accel_window)),
         accel_gap_s_(numerics::from_double<T>(c.accel_gap_s)),
         bridge_max_s_(numerics::from_double<T>(c.bridge_max_s)) {}

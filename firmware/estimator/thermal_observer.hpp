@@ -37,7 +37,7 @@ struct HeaterState {
 template <typename T>
 class ThermalObserver {
  public:
-  explicit ThermalObserver(const ThermalConfig& c)
+  explicit constexpr ThermalObserver(const ThermalConfig& c)
       : enabled_(c.heater_W > 0.0),
         latch_below_C_(numerics::from_double<T>(c.heater_on_C + c.heater_temp_tol_C)),
         off_C_(numerics::from_double<T>(c.heater_off_C)),

@@ -61,7 +61,7 @@ struct CountsSaturations<Net, std::void_t<decltype(std::declval<const Net&>().pr
 }  // namespace detail
 
 template <typename T, typename Net>
-RegenNetworkRef<T> regen_network_ref(const Net& net) {
+constexpr RegenNetworkRef<T> regen_network_ref(const Net& net) {
   RegenNetworkRef<T> ref;
   ref.network = &net;
   ref.power_W = [](const void* n, const RegenInputs<T>& in, std::uint32_t& saturations) -> T {

@@ -15,7 +15,8 @@ kMinStack = 2K;
 SECTIONS
 {
   .vectors : { KEEP(*(.vectors)) } > FLASH
-  .text : { *(.text*) *(.rodata*) . = ALIGN(4); } > FLASH
+  /* .flash_const: constants the compiler would put in .data (a type with mutable members) */
+  .text : { *(.text*) *(.rodata*) *(.flash_const*) . = ALIGN(4); } > FLASH
   .ARM.exidx : { *(.ARM.exidx*) } > FLASH
   .init_array : {
     __init_array_start = .;

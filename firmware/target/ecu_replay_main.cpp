@@ -16,6 +16,7 @@
 
 #include "config/ecu_config.hpp"
 #include "firmware/app/ecu_app.hpp"
+#include "firmware/app/ecu_table.hpp"
 #include "firmware/nn/bundled_regen.hpp"
 #include "firmware/target/route_csv.hpp"
 #include "firmware/target/semihost_replay_bus.hpp"
@@ -31,6 +32,13 @@ namespace target = busrange::target;
 namespace app = busrange::app;
 
 constexpr int kExitOk = 0, kExitUsage = 2, kExitBadInput = 3, kExitIo = 4;
+
+// The ECU's estimator with the bundled network in float, made by the compiler from the
+// generated table: no double conversion runs on the ECU. EcuApp copies it into place. Its
+// type has mutable members (diagnostic counters), so the compiler would put it in .data: 8 KB
+// of RAM for a value only ever read. It is never written: its own section (.flash_const, ecu_app_m4f.ld) puts it in flash.
+__attribute__((section(".flash_const.ecu_estimator"))) constexpr app::AppEstimator kEcuEstimator =
+    app::table_estimator(busrange::model::regen_network_ref<app::Scalar>(busrange::nn::kBundledRegenFloat));
 
 // The NV store: the power-fail-safe DualSlotNvStorage, as on a real ECU, over an area that stands
 // for its data flash: it reads as erased and keeps nothing it is given (the image has no flash
@@ -229,9 +237,9 @@ int run() {
     target::Line().text("ecu_app_m4f: ").text(args.replay).text(": ").text(busrange::to_string(s)).write();
     return kExitIo;
   }
-  // The bundled network in float, as busrange-ecu --regen piml (the generated table's settings).
-  app::EcuApp ecu(busrange::generated::kEcuVehicle, busrange::generated::kEcuConfig, bus, nv,
-                  app::ConfigSource::kGeneratedTable, busrange::model::regen_network_ref<app::Scalar>(busrange::nn::kBundledRegenFloat));
+  // The bundled network in float, as busrange-ecu --regen piml (the generated table's settings);
+  // the estimator was built by the compiler (kEcuEstimator), this copies it into place.
+  app::EcuApp ecu(kEcuEstimator, app::kTableParamHash, app::ConfigSource::kGeneratedTable, bus, nv);
   std::int64_t t = bus.now_us();
   static_cast<void>(ecu.power_up(t));  // kNotFound: a blank NV area, a first start
   if (args.route != nullptr) {
