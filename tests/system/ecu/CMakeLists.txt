@@ -74,8 +74,9 @@ else()
   # No heap: the deliberate heap, malloc and exception uses fail to link (and the image links).
   add_test(NAME ecu_app_heap_trap COMMAND Python3::Interpreter ${ecu_app_test} heaptrap ${BUSRANGE_ECU_ARM_BUILD})
   set_tests_properties(ecu_app_heap_trap PROPERTIES LABELS ecu SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL ON)
-  # No soft double on the tick: no __aeabi_d* helper reachable from EcuApp::tick (the call graph of
-  # the image's disassembly); the ones left (initialisation, NV record) are listed.
+  # No soft double: no __aeabi_d* helper reachable from EcuApp::tick, the NV store, power-up or the
+  # record (the call graph of the image's disassembly), and every one nm finds in the image called
+  # only from the route file's loader (the known gap left, listed).
   add_test(NAME ecu_app_no_double_on_tick COMMAND Python3::Interpreter ${ecu_app_test} doubles ${BUSRANGE_ECU_APP_IMAGE})
   set_tests_properties(ecu_app_no_double_on_tick PROPERTIES LABELS ecu SKIP_RETURN_CODE 77)
   # Budgets: flash <= 64 KiB, RAM <= 16 KiB with the stack's high-water mark (painted), both logs

@@ -9,8 +9,8 @@ qemu-system-arm -M mps2-an386 against busrange-ecu on the host.
   doubles  IMAGE                        no __aeabi_d* helper reachable from the tick, from the NV
                                         store's slots (DualSlotNvStorage), nor from power-up and the
                                         record (power_up, save, restore, nv_fields, the record's codec);
-                                        the ones left in the image (construction, route file) listed
-                                        as a known gap
+                                        nm: every __aeabi_d* in the image called only from the route
+                                        file's loader (the known gap, listed)
   heaptrap ARM_BUILD_DIR                the deliberate heap / exception uses fail to link, the image links
 
 Exit 77 (ctest: skipped) without qemu-system-arm, the arm-none-eabi tools or the image.
@@ -27,6 +27,9 @@ import tempfile
 FLASH_BUDGET = 64 * 1024
 RAM_BUDGET = 16 * 1024
 TARGET_MEAN, TARGET_MAX = 5000, 20000  # the instructions per tick with PIML and a route
+# The only callers of __aeabi_d* the image may still have (ecu_app_m4f's route file, parsed into
+# double RoutePoints): the known gap of `doubles`.
+ROUTE_LOADER_GAP = re.compile(r"^(set_route|busrange::target::(add_route_line|parse_decimal))$")
 
 
 def skip(why):
@@ -257,11 +260,20 @@ def cmd_doubles(image):
             if helper.match(h):
                 name = nice.get(f, f).replace("(anonymous namespace)::", "")
                 callers.setdefault(h, set()).add(re.sub(r"\(.*", "", name))
-    if helpers:
-        print(f"KNOWN GAP (not asserted): {len(helpers)} __aeabi_d* helpers in the image, called from outside the tick:")
+    # The whole image (nm): every __aeabi_d* symbol must be called only from the route file's
+    # loader (ROUTE_LOADER_GAP: it still parses into double RoutePoints, a known gap); anything
+    # else that calls one (a double on a start-up path, in a constructor, anywhere) fails.
+    nm = subprocess.run(["arm-none-eabi-nm", image], capture_output=True, text=True, check=True).stdout
+    in_image = sorted({line.split()[-1] for line in nm.splitlines() if helper.match(line.split()[-1])})
+    print(f"nm: {len(in_image)} __aeabi_d* symbols in the image")
+    outside = sorted((h, c) for h in callers for c in callers[h] if not ROUTE_LOADER_GAP.search(c))
+    for h, c in outside:
+        print(f"DOUBLE OUTSIDE THE ROUTE LOADER: {h} <- {c}")
+    if in_image:
+        print(f"KNOWN GAP (not asserted): {len(in_image)} __aeabi_d* helpers left, all for the route file's loader:")
         for h in sorted(callers):
             print(f"  {h}: " + "; ".join(sorted(callers[h])))
-    return 1 if reached or nv_reached or not nv_roots or pu_reached or len(pu_roots) < 4 else 0
+    return 1 if reached or nv_reached or not nv_roots or pu_reached or len(pu_roots) < 4 or outside else 0
 
 
 def cmd_heaptrap(arm_build):
