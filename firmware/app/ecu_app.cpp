@@ -2,7 +2,7 @@
 
 #include <limits>
 
-#include "config/ecu_config.hpp"
+#include "firmware/app/ecu_table.hpp"
 #include "dbc/busrange_dbc_bus.hpp"
 #include "firmware/common/version.hpp"
 
@@ -12,8 +12,6 @@ namespace bus = dbc::bus;
 using estimator::Signal;
 
 namespace {
-
-constexpr double cycle_s(std::uint32_t ms) { return static_cast<double>(ms) * 1e-3; }
 
 constexpr bool ok(dbc::Validity v) { return v == dbc::Validity::kValid; }
 
@@ -30,23 +28,6 @@ constexpr bool key_on(std::uint8_t k) { return k == 2 || k == 3; }
 constexpr bool awake(std::uint8_t k) { return key_on(k) || k == 4; }
 
 }  // namespace
-
-estimator::EstimatorConfig dbc_estimator_config(estimator::EstimatorConfig base) {
-  estimator::EstimatorConfig c = base;
-  const auto set = [&c](Signal s, double cycle) { c.faults.signals[estimator::index(s)].cycle_s = cycle; };
-  set(Signal::kVehicleSpeed, cycle_s(bus::VehicleSpeed::kCycleTime_ms));
-  set(Signal::kBatteryCurrent, cycle_s(bus::BMS_BattCurrent::kCycleTime_ms));
-  set(Signal::kBatteryVoltage, cycle_s(bus::DcDc_Voltage::kCycleTime_ms));
-  set(Signal::kBatteryTemperature, cycle_s(bus::BMS_Temperature::kCycleTime_ms));
-  set(Signal::kMotorInverterCurrent, cycle_s(bus::TractionInverter_Current::kCycleTime_ms));
-  set(Signal::kAuxInverterCurrent, cycle_s(bus::AuxInverter_Current::kCycleTime_ms));
-  set(Signal::kRouteDistanceToGo, cycle_s(bus::Route_Command::kCycleTime_ms));
-  set(Signal::kPackVoltage, cycle_s(bus::PackMeter_Measure::kCycleTime_ms));
-  // The range and the consumption rates are seen only in their messages.
-  static_assert(bus::Est_Consumption::kCycleTime_ms == bus::Est_Range::kCycleTime_ms, "one range period");
-  c.window.range_period_s = cycle_s(bus::Est_Range::kCycleTime_ms);
-  return c;
-}
 
 // The estimator counts the measured current exactly in its steps (CoulombCounter::
 // measured_counts): every current it counts must come in those steps, offset included.
@@ -118,8 +99,16 @@ struct EcuApp::RxHandler {
   }
 };
 
+namespace {
+constexpr AppEstimator kTableEstimator = table_estimator();  // PBM
+}  // namespace
+
 EcuApp::EcuApp(hal::CanBus& can, hal::NvStorage& nv)
-    : EcuApp(generated::kEcuVehicle, generated::kEcuConfig, can, nv, ConfigSource::kGeneratedTable) {}
+    : EcuApp(kTableEstimator, kTableParamHash, ConfigSource::kGeneratedTable, can, nv) {}
+
+EcuApp::EcuApp(const AppEstimator& estimator, std::uint32_t param_hash, ConfigSource source, hal::CanBus& can,
+               hal::NvStorage& nv)
+    : bus_(can), nv_(nv), estimator_(estimator), param_hash_(param_hash), config_source_(source) {}
 
 EcuApp::EcuApp(const VehicleParams& params, hal::CanBus& can, hal::NvStorage& nv)
     : EcuApp(params, estimator::EstimatorConfig{}, can, nv, ConfigSource::kBuiltIn) {}
@@ -136,12 +125,13 @@ Status EcuApp::power_up(std::int64_t now_us) {
   std::array<std::uint8_t, estimator::kNvRecordSize> buf{};
   std::size_t n = 0;
   const Status s = nv_.read(Span<std::uint8_t>(buf.data(), buf.size()), n);
-  if (s == Status::kBufferTooSmall) return estimator_.restore(Span<const std::uint8_t>(), 0.0);
+  if (s == Status::kBufferTooSmall) return estimator_.restore(Span<const std::uint8_t>(), 0.0f);
   if (s != Status::kOk) return s;
   const Span<const std::uint8_t> record(buf.data(), n);
-  const Result<estimator::PersistentState> r = estimator::decode_nv_record(record);
+  const Result<estimator::NvFields> r = estimator::decode_nv_fields(record);
   const std::int64_t off_us = r.ok() && now_us > r.value().saved_at_us ? now_us - r.value().saved_at_us : 0;
-  return estimator_.restore(record, static_cast<double>(off_us) * 1e-6);
+  // In float without double: an off time beyond 16.7 s is whole seconds and the rest.
+  return estimator_.restore(record, seconds_from_us(off_us));
 }
 
 Status EcuApp::shut_down(std::int64_t now_us) {
@@ -151,7 +141,7 @@ Status EcuApp::shut_down(std::int64_t now_us) {
 
 Status EcuApp::save(std::int64_t now_us) {
   std::array<std::uint8_t, estimator::kNvRecordSize> buf{};
-  const Result<std::size_t> n = estimator::encode_nv_record(estimator_.persistent_state(now_us), buf);
+  const Result<std::size_t> n = estimator::encode_nv_record(estimator_.nv_fields(now_us), buf);
   if (!n.ok()) {
     ++counters_.nv_errors;
     return n.status();
