@@ -38,3 +38,10 @@ add_executable(ecu_app_m4f.elf ecu_replay_main.cpp)
 target_link_libraries(ecu_app_m4f.elf PRIVATE busrange_app busrange_nn busrange_target_replay busrange_core_flags)
 target_link_options(ecu_app_m4f.elf PRIVATE ${BUSRANGE_APP_LINK_OPTIONS})
 set_target_properties(ecu_app_m4f.elf PROPERTIES LINK_DEPENDS ${BUSRANGE_APP_LINKER_SCRIPT})
+
+# The real-time configuration: the same app, ticked every 10 ms by SysTick, the replay backend
+# paced by SysTick time (realtime_main.cpp); the application's budgets (ecu_app_m4f.ld).
+add_executable(ecu_realtime_m4f.elf realtime_main.cpp)
+target_link_libraries(ecu_realtime_m4f.elf PRIVATE busrange_app busrange_nn busrange_target_replay busrange_core_flags)
+target_link_options(ecu_realtime_m4f.elf PRIVATE ${BUSRANGE_APP_LINK_OPTIONS})
+set_target_properties(ecu_realtime_m4f.elf PROPERTIES LINK_DEPENDS ${BUSRANGE_APP_LINKER_SCRIPT})

@@ -17,12 +17,13 @@
 #include "config/ecu_config.hpp"
 #include "firmware/app/ecu_app.hpp"
 #include "firmware/nn/bundled_regen.hpp"
+#include "firmware/target/command_line.hpp"
 #include "firmware/target/route_csv.hpp"
 #include "firmware/target/semihost_replay_bus.hpp"
 #include "firmware/target/semihosting.hpp"
 #include "firmware/target/stack_paint.hpp"
 #include "firmware/target/text_line.hpp"
-#include "hal/nv/dual_slot_nv_storage.hpp"
+#include "firmware/target/unkept_nv_area.hpp"
 
 namespace {
 
@@ -31,27 +32,6 @@ namespace target = busrange::target;
 namespace app = busrange::app;
 
 constexpr int kExitOk = 0, kExitUsage = 2, kExitBadInput = 3, kExitIo = 4;
-
-// The NV store: the power-fail-safe DualSlotNvStorage, as on a real ECU, over an area that stands
-// for its data flash: it reads as erased and keeps nothing it is given (the image has no flash
-// driver, and a RAM copy would cost 280 B of the 16 KiB that a real ECU keeps in flash). So every
-// run is a first start (busrange-ecu without --nv), and key-off saves run the slots' code on the
-// target: the heap trap and the no-double check cover it.
-class UnkeptNvArea final : public busrange::hal::NvArea {
- public:
-  static void operator delete(void*) {}  // as SemihostReplayBus's: never on the heap
-  std::size_t size() const override {
-    return busrange::hal::DualSlotNvStorage::area_size_for(busrange::estimator::kNvRecordSize);
-  }
-
- private:
-  Status do_read(std::size_t, busrange::Span<std::uint8_t> out) override {
-    if (!out.empty()) std::memset(out.data(), busrange::hal::kNvErased, out.size());
-    return Status::kOk;
-  }
-  Status do_erase(std::size_t, std::size_t) override { return Status::kOk; }
-  Status do_write(std::size_t, busrange::Span<const std::uint8_t>) override { return Status::kOk; }
-};
 
 struct Args {
   const char* replay = nullptr;
@@ -67,17 +47,8 @@ char g_command_line[384];
 bool parse_args(Args& a) {
   if (!target::semihost_command_line(g_command_line, sizeof g_command_line)) return false;
   const char* words[16] = {};
-  int n = 0;
-  for (char* p = g_command_line; *p != '\0' && n < 16;) {
-    while (*p == ' ') *p++ = '\0';
-    if (*p == '\0') break;
-    words[n++] = p;
-    while (*p != '\0' && *p != ' ') ++p;
-  }
-  const auto is = [](const char* w, const char* s) {
-    while (*w != '\0' && *w == *s) ++w, ++s;
-    return *w == *s;
-  };
+  const int n = target::split_words(g_command_line, words, 16);
+  const auto is = target::same_text;
   for (int i = 1; i < n; i += 2) {
     if (is(words[i], "--count")) {
       a.count = true;
@@ -211,7 +182,7 @@ int run() {
   }
   // The objects live in this frame (no static destructors to register): their size is in the
   // stack's high-water mark.
-  UnkeptNvArea nv_area;
+  target::UnkeptNvArea nv_area;
   busrange::hal::DualSlotNvStorage nv(nv_area, busrange::estimator::kNvRecordSize);
   target::SemihostReplayBus bus;
   if (args.count) {

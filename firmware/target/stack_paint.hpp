@@ -1,7 +1,7 @@
 // Stack painting: Reset_Handler (startup_m4.cpp) fills the stack, from the end of .bss to just
 // below its own frame, with kStackPaint before anything else runs; stack_report() finds the
-// lowest word no longer painted: the stack's high-water mark since reset. No interrupt is
-// enabled in the emulation images, so nothing else writes below.
+// lowest word no longer painted: the stack's high-water mark since reset. The only interrupt
+// (SysTick, in the real-time image) runs on the same stack, so its frames are in the mark too.
 #pragma once
 
 #include <cstdint>

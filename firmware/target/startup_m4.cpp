@@ -14,6 +14,8 @@ extern void (*__init_array_end[])();
 int ecu_main();
 void Reset_Handler();
 void Default_Handler();
+// The real-time image's 10 ms interrupt (realtime_main.cpp); elsewhere SysTick never interrupts.
+void SysTick_Handler() __attribute__((weak, alias("Default_Handler")));
 }
 
 void Default_Handler() { busrange::target::semihost_exit(100); }  // any fault: a failing status
@@ -58,8 +60,8 @@ __attribute__((noinline)) void busrange::target::stack_repaint() {
   for (volatile std::uint32_t* p = &_bss_end; reinterpret_cast<std::uint32_t>(p) + 32u < sp;) *p++ = kStackPaint;
 }
 
-// Initial stack pointer, reset, then the fault handlers (NMI .. SysTick).
+// Initial stack pointer, reset, then the fault handlers (NMI .. PendSV) and SysTick.
 __attribute__((section(".vectors"), used)) void (*const kVectorTable[16])() = {
     reinterpret_cast<void (*)()>(&_stack_top), Reset_Handler, Default_Handler, Default_Handler,
     Default_Handler, Default_Handler, Default_Handler, nullptr, nullptr, nullptr, nullptr,
-    Default_Handler, Default_Handler, nullptr, Default_Handler, Default_Handler};
+    Default_Handler, Default_Handler, nullptr, Default_Handler, SysTick_Handler};

@@ -1,13 +1,26 @@
-// A line of text with decimal and hex numbers, written through semihosting: no printf (it
-// reaches malloc on newlib). For emulation images only.
+// A line of text with decimal and hex numbers, written through semihosting on the ECU (no
+// printf: it reaches malloc on newlib) and to standard output on the host, so that the self-tests
+// print the same lines on both. For emulation images and their host twins only.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 
+#if defined(__arm__)
 #include "firmware/target/semihosting.hpp"
+#else
+#include <cstdio>
+#endif
 
 namespace busrange::target {
+
+inline void write_text(const char* s) {
+#if defined(__arm__)
+  semihost_write(s);
+#else
+  std::fputs(s, stdout);
+#endif
+}
 
 class Line {
  public:
@@ -36,7 +49,7 @@ class Line {
   }
   void write() {
     text("\n");
-    semihost_write(buffer_);
+    write_text(buffer_);
     n_ = 0;
   }
 

@@ -22,6 +22,37 @@ elseif(CMAKE_CROSSCOMPILING)
   target_compile_definitions(nn_measure.elf PRIVATE BUSRANGE_NN_SELFTEST_MEASURE)
   target_link_libraries(nn_measure.elf PRIVATE busrange_nn busrange_target_startup busrange_core_flags)
   target_link_options(nn_measure.elf PRIVATE ${BUSRANGE_TARGET_LINK_OPTIONS})
+  # The core's unit tests on the ECU (docs/firmware.md, The unit tests on the ECU): the host's
+  # test sources, unchanged, against the no-heap GoogleTest subset of tests/support/target_gtest,
+  # linked with the heap trap. Left out (they need the heap, files or 128-bit integers):
+  # numerics/test_scalar (std::vector, <random>), numerics/test_fixed (__int128), model/test_regen_block
+  # (std::vector), nn/test_generated and nn/test_bundled_regen (files, std::string, the build's
+  # trained network), estimator/test_no_heap and app/test_app_no_heap (host malloc counting),
+  # app/test_ecu_app (std::vector), app/test_ecu_config_table (host loaders), vehicle/test_param_hash
+  # (std::set), app/test_app_nv_errors (a LoopbackCanBus<4096> of 360 KB on the stack).
+  set(unit ${PROJECT_SOURCE_DIR}/tests/unit/firmware)
+  set(target_gtest ${PROJECT_SOURCE_DIR}/tests/support/target_gtest)
+  add_library(busrange_target_gtest STATIC ${target_gtest}/target_gtest_main.cpp)
+  target_include_directories(busrange_target_gtest BEFORE PUBLIC ${target_gtest})
+  target_link_libraries(busrange_target_gtest PUBLIC busrange_target_startup PRIVATE busrange_core_flags)
+  add_executable(unit_tests_m4f.elf
+    ${unit}/numerics/test_lookup_table.cpp ${unit}/numerics/test_coulomb_counter.cpp
+    ${unit}/numerics/test_sample_window.cpp ${unit}/numerics/test_fixed_coulomb_counter.cpp
+    ${unit}/model/test_road_load.cpp ${unit}/model/test_driveline_machine.cpp ${unit}/model/test_battery.cpp
+    ${unit}/model/test_bus_model.cpp ${unit}/model/test_fixed_units.cpp
+    ${unit}/nn/test_mlp.cpp ${unit}/nn/test_quantized.cpp
+    ${unit}/estimator/test_estimator.cpp ${unit}/estimator/test_faults.cpp ${unit}/estimator/test_power_cycle.cpp
+    ${unit}/estimator/test_energy_window.cpp ${unit}/estimator/test_range_predictor.cpp
+    ${unit}/estimator/test_soc_tracker.cpp ${unit}/estimator/test_capacity_learner.cpp
+    ${unit}/estimator/test_thermal_observer.cpp ${unit}/estimator/test_speed_tracker.cpp
+    ${unit}/estimator/test_service_memory.cpp
+    ${unit}/app/test_outputs.cpp)
+  target_link_libraries(unit_tests_m4f.elf PRIVATE busrange_target_gtest busrange_app busrange_nn busrange_firmware)
+  target_link_options(unit_tests_m4f.elf PRIVATE ${BUSRANGE_TARGET_LINK_OPTIONS})
+  # The subset's failure path: a tiny image whose tests fail on purpose (must exit 1).
+  add_executable(unit_tests_fail_m4f.elf target_gtest_fails.cpp)
+  target_link_libraries(unit_tests_fail_m4f.elf PRIVATE busrange_target_gtest)
+  target_link_options(unit_tests_fail_m4f.elf PRIVATE ${BUSRANGE_TARGET_LINK_OPTIONS})
   # Deliberate heap / exception uses linked like the application image: each must fail to link
   # (ecu_app_heap_trap builds them on purpose; not part of `all`).
   set(number 0)
@@ -78,6 +109,20 @@ else()
   # the image's disassembly); the ones left (initialisation, NV record) are listed.
   add_test(NAME ecu_app_no_double_on_tick COMMAND Python3::Interpreter ${ecu_app_test} doubles ${BUSRANGE_ECU_APP_IMAGE})
   set_tests_properties(ecu_app_no_double_on_tick PROPERTIES LABELS ecu SKIP_RETURN_CODE 77)
+  # The core's unit tests on the ECU (the GoogleTest subset): 160 tests, as GoogleTest counts these
+  # sources on the host (153 TEST/TEST_F + a TEST_P over 7 signals), less the long simulations; the
+  # subset's failure path exits 1.
+  set(BUSRANGE_ECU_UNIT_DIR ${BUSRANGE_ECU_ARM_BUILD}/tests/system/ecu)
+  add_test(NAME ecu_unit_tests
+           COMMAND Python3::Interpreter ${ecu_app_test} unit ${BUSRANGE_ECU_UNIT_DIR}/unit_tests_m4f.elf
+                   ${BUSRANGE_ECU_UNIT_DIR}/unit_tests_fail_m4f.elf 160)
+  set_tests_properties(ecu_unit_tests PROPERTIES LABELS ecu SKIP_RETURN_CODE 77 TIMEOUT 300)
+  # The SysTick-driven 10 ms loop of the real-time image under qemu -icount (deterministic).
+  add_test(NAME ecu_realtime_loop
+           COMMAND Python3::Interpreter ${ecu_app_test} realtime
+                   ${BUSRANGE_ECU_ARM_BUILD}/firmware/target/ecu_realtime_m4f.elf
+                   ${PROJECT_SOURCE_DIR}/data/logs/dyno_seed1.log.gz)
+  set_tests_properties(ecu_realtime_loop PROPERTIES LABELS ecu SKIP_RETURN_CODE 77 TIMEOUT 300)
   # Budgets: flash <= 64 KiB, RAM <= 16 KiB with the stack's high-water mark (painted), both logs
   # with the route under qemu -icount; instructions per tick reported (docs/figures.md).
   add_test(NAME ecu_app_budgets

@@ -10,8 +10,14 @@ qemu-system-arm -M mps2-an386 against busrange-ecu on the host.
                                         store's slots (DualSlotNvStorage); the ones left in the
                                         image (initialisation, NV record) listed as a known gap
   heaptrap ARM_BUILD_DIR                the deliberate heap / exception uses fail to link, the image links
+  unit     IMAGE FAIL_IMAGE COUNT       the core's unit tests on the ECU (the GoogleTest subset): `COUNT passed,
+                                        0 failed` less the long simulations left out (LONG_UNIT_TESTS), and
+                                        the subset's own failing tests make FAIL_IMAGE exit 1
+  realtime IMAGE LOG                    the SysTick-driven 10 ms loop under qemu -icount: 300 ticks in 3 s of
+                                        SysTick time, no overrun, the FPGA's 100 Hz clock agrees; with 12 ms
+                                        of load a tick, every tick is an overrun and the app counts them
 
-Exit 77 (ctest: skipped) without qemu-system-arm, the arm-none-eabi tools or the image.
+Exit 0 passed, 1 failed, 2 usage, 77 (ctest: skipped) without qemu-system-arm, the arm-none-eabi tools or the image.
 """
 import gzip
 import os
@@ -44,8 +50,10 @@ def need_image(image):
 
 
 def qemu(image, args, icount=False, timeout=600):
+    """icount: False, True (shift=10: instruction counts) or the -icount option itself."""
     sh = "enable=on,target=native,chardev=sh0," + ",".join("arg=" + a for a in ["ecu_app_m4f"] + args)
-    cmd = ["qemu-system-arm", "-M", "mps2-an386"] + (["-icount", "shift=10"] if icount else []) + [
+    icount_opts = "shift=10" if icount is True else icount
+    cmd = ["qemu-system-arm", "-M", "mps2-an386"] + (["-icount", icount_opts] if icount_opts else []) + [
         "-display", "none", "-monitor", "none", "-serial", "none", "-chardev", "stdio,id=sh0",
         "-semihosting-config", sh, "-kernel", image]
     r = subprocess.run(cmd, stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=timeout)
@@ -263,7 +271,90 @@ def cmd_heaptrap(arm_build):
     return 0 if ok else 1
 
 
+# The unit tests that simulate hours of driving in double: soft double on the M4F takes 2-66 s of
+# emulation each (180 s of the 190 s of the whole set). They run on the host; on the ECU when the
+# image is run without a filter (docs/firmware.md).
+LONG_UNIT_TESTS = [
+    "EstimatorRange.CyclingHeaterMeanPowerFromItsSlopes", "EstimatorRange.ClippedRegenComesBackBelowTheFreeSoc",
+    "EstimatorRange.HeaterEnergyIsSpentFirstThenTheBaseRate", "EstimatorCapacity.RecoversAKnownCapacity",
+    "EstimatorRange.ColdPackThatDoesNotWarmHasNoHeater", "EstimatorSoc.RestCorrectionConvergesWithoutAJump",
+    "EstimatorSoc.RestCorrectionInhibitedOutsideTheTableTemperature",
+    "EstimatorRange.BandContainsThePointEstimateThroughAVaryingDrive",
+    "PowerCycle.RestoresTheStoredSocAndCorrectsItByOcvAfterARest", "EstimatorCapacity.SmallSocSwingsDoNotUpdateIt",
+    "EstimatorRange.BlendOfMeasuredAndModelRate", "EstimatorSoc.CoulombCountingByHand",
+]
+
+
+def cmd_unit(image, fail_image, count):
+    need("qemu-system-arm")
+    need_image(image)
+    need_image(fail_image)
+    ok = True
+    rc, text = qemu(image, ["--gtest_filter=-" + ":".join(LONG_UNIT_TESTS)], timeout=300)
+    print("\n".join(l for l in text.splitlines() if not l.startswith("[ RUN")))
+    expected = int(count) - len(LONG_UNIT_TESTS)
+    if rc != 0 or f"\n{expected} passed, 0 failed\n" not in "\n" + text:
+        print(f"FAIL: expected exit 0 and `{expected} passed, 0 failed` ({count} tests less "
+              f"{len(LONG_UNIT_TESTS)} left out), got exit {rc}")
+        ok = False
+    if f"{len(LONG_UNIT_TESTS)} filtered out" not in text:
+        print("FAIL: the filter did not leave the long tests out")
+        ok = False
+    rc, text = qemu(fail_image, [], timeout=60)
+    print(text.strip())
+    if rc != 1 or "2 passed, 2 failed" not in text or "deliberate 42 1.500000" not in text:
+        print(f"FAIL: the failing tests must give exit 1 and `2 passed, 2 failed`, got exit {rc}")
+        ok = False
+    return 0 if ok else 1
+
+
+def realtime_figures(text):
+    m = re.search(r"realtime: ticks (\d+) periods (\d+) overruns (\d+) missed (\d+) estimator_overruns (\d+) "
+                  r"clk100hz (\d+)", text)
+    return None if m is None else dict(zip(["ticks", "periods", "overruns", "missed", "est_overruns", "clk"],
+                                           map(int, m.groups())))
+
+
+def cmd_realtime(image, log):
+    need("qemu-system-arm")
+    need_image(image)
+    # shift=6: 64 ns an instruction, about a 25 MHz M4F's pace; sleep=off: idle time is skipped, so
+    # the emulated time, and every count, are the same from run to run whatever the host's load.
+    icount = "shift=6,sleep=off"
+    ok = True
+    with tempfile.TemporaryDirectory() as tmp:
+        plain = unpack([log], tmp)[0]
+        out = os.path.join(tmp, "out.log")
+        rc, text = qemu(image, ["--replay", plain, "--out", out, "--seconds", "3"], icount=icount, timeout=120)
+        print(text.strip())
+        f = realtime_figures(text)
+        if rc != 0 or f is None:
+            print(f"FAIL: exit {rc}")
+            return 1
+        if not (f["ticks"] == f["periods"] == 300 and f["overruns"] == f["missed"] == f["est_overruns"] == 0):
+            print("FAIL: expected 300 ticks in 300 SysTick periods (3 s), no overrun, none missed")
+            ok = False
+        if abs(f["clk"] - 300) > 1:
+            print(f"FAIL: the FPGA's 100 Hz counter gave {f['clk']}, not 300 +- 1: SysTick is not at 10 ms")
+            ok = False
+        with open(out) as sent:
+            if sum(1 for _ in sent) == 0:
+                print("FAIL: no frame sent")
+                ok = False
+        # 12 ms of work a tick: each tick finds the next SysTick come, the app is told.
+        rc, text = qemu(image, ["--replay", plain, "--seconds", "1", "--load-us", "12000"], icount=icount, timeout=120)
+        print("with 12 ms of load: " + text.strip())
+        f = realtime_figures(text)
+        if rc != 0 or f is None or f["overruns"] != f["ticks"] or f["est_overruns"] != f["overruns"] or f["missed"] == 0:
+            print("FAIL: with 12 ms of load every tick must be an overrun, counted by the estimator, periods missed")
+            ok = False
+    return 0 if ok else 1
+
+
 def main(argv):
+    if len(argv) >= 2 and argv[1] in ("-h", "--help"):
+        print(__doc__)
+        return 0
     if len(argv) < 2:
         print(__doc__)
         return 2
@@ -276,6 +367,10 @@ def main(argv):
         return cmd_doubles(args[0])
     if cmd == "heaptrap":
         return cmd_heaptrap(args[0])
+    if cmd == "unit" and len(args) == 3:
+        return cmd_unit(args[0], args[1], args[2])
+    if cmd == "realtime" and len(args) == 2:
+        return cmd_realtime(args[0], args[1])
     print(__doc__)
     return 2
 
