@@ -16,7 +16,6 @@ namespace busrange::hal {
 
 class CanBus {
  public:
-  virtual ~CanBus() = default;
 
   // Queues one data or remote frame for transmission; does not wait.
   // Returns:
@@ -66,6 +65,11 @@ class CanBus {
   virtual Status do_send(const CanFrame& frame) = 0;
   virtual Status do_receive(CanFrame& frame, std::uint32_t timeout_us) = 0;
   virtual Status do_set_filters(Span<const CanFilter> filters) = 0;
+
+ protected:
+  // Never deleted through the interface: no virtual destructor, so no deleting destructor that
+  // names operator delete (the ECU links none). A backend's own destructor is public.
+  ~CanBus() = default;
 };
 
 // A fixed set of filters with the CanBus semantics (empty: accept all); for backends that

@@ -7,12 +7,16 @@ namespace busrange::hal {
 
 class Clock {
  public:
-  virtual ~Clock() = default;
   // Microseconds since an arbitrary origin; never goes backwards.
   std::int64_t now_us() { return do_now_us(); }
 
  private:
   virtual std::int64_t do_now_us() = 0;
+
+ protected:
+  // Never deleted through the interface: no virtual destructor, so no deleting destructor that
+  // names operator delete (the ECU links none). A backend's own destructor is public.
+  ~Clock() = default;
 };
 
 // A clock that moves only when told: unit tests and simulations in virtual time.

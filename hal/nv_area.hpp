@@ -16,7 +16,6 @@ inline constexpr std::uint8_t kNvErased = 0xFF;  // what an erased byte reads as
 
 class NvArea {
  public:
-  virtual ~NvArea() = default;
 
   virtual std::size_t size() const = 0;
 
@@ -45,6 +44,11 @@ class NvArea {
   virtual Status do_read(std::size_t offset, Span<std::uint8_t> out) = 0;
   virtual Status do_erase(std::size_t offset, std::size_t count) = 0;
   virtual Status do_write(std::size_t offset, Span<const std::uint8_t> bytes) = 0;
+
+ protected:
+  // Never deleted through the interface: no virtual destructor, so no deleting destructor that
+  // names operator delete (the ECU links none). A backend's own destructor is public.
+  ~NvArea() = default;
 };
 
 // An area in RAM, erased at construction. `bytes()` is the raw content (tests tear and

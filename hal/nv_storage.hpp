@@ -15,7 +15,6 @@ namespace busrange::hal {
 
 class NvStorage {
  public:
-  virtual ~NvStorage() = default;
 
   // Reads the stored blob into `buffer`; its size goes to `length`.
   // Returns: kOk; kNotFound (nothing stored yet); kParseError (something was stored and none
@@ -30,6 +29,11 @@ class NvStorage {
  private:
   virtual Status do_read(Span<std::uint8_t> buffer, std::size_t& length) = 0;
   virtual Status do_write(Span<const std::uint8_t> blob) = 0;
+
+ protected:
+  // Never deleted through the interface: no virtual destructor, so no deleting destructor that
+  // names operator delete (the ECU links none). A backend's own destructor is public.
+  ~NvStorage() = default;
 };
 
 template <std::size_t kCapacity>

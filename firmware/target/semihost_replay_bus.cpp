@@ -1,6 +1,8 @@
 #include "firmware/target/semihost_replay_bus.hpp"
 
+#include <cstddef>
 #include <cstring>
+#include <type_traits>
 #include <string_view>
 
 #include "firmware/target/semihosting.hpp"
@@ -8,21 +10,17 @@
 namespace busrange::target {
 
 namespace {
-// The frame without the unused part of its 64-byte FD buffer: a classic frame's 8 bytes are two
-// word copies, where the whole 88-byte struct is a memcpy call (~90 instructions on the M4F, for
-// each frame, in the counted tick). Bytes past `length` are left as they were: a decoder reads
-// only [0, length).
-static_assert(sizeof(hal::CanFrame) == 88, "copy_frame copies each field of CanFrame: add the new one");
+// The frame without the unused part of its 64-byte FD buffer: the header and a classic frame's
+// 8 bytes are fixed-size copies the compiler inlines, where the whole 88-byte struct is a memcpy
+// call (~90 instructions on the M4F, for each frame, in the counted tick). Bytes past `length`
+// are left as they were: a decoder reads only [0, length).
+static_assert(std::is_trivially_copyable_v<hal::CanFrame> && std::is_standard_layout_v<hal::CanFrame>,
+              "CanFrame is copied as bytes");
+constexpr std::size_t kHeaderBytes = offsetof(hal::CanFrame, data);  // every field before the payload
+static_assert(sizeof(hal::CanFrame) - (kHeaderBytes + hal::kMaxFdLength) < alignof(hal::CanFrame),
+              "the payload is CanFrame's last field (nothing but padding after it)");
 void copy_frame(hal::CanFrame& to, const hal::CanFrame& from) {
-  to.timestamp_us = from.timestamp_us;
-  to.id = from.id;
-  to.length = from.length;
-  to.extended = from.extended;
-  to.fd = from.fd;
-  to.bit_rate_switch = from.bit_rate_switch;
-  to.error_passive = from.error_passive;
-  to.remote = from.remote;
-  to.error = from.error;
+  std::memcpy(static_cast<void*>(&to), &from, kHeaderBytes);
   std::memcpy(to.data.data(), from.data.data(), hal::kMaxClassicLength);
   if (from.length > hal::kMaxClassicLength) {
     std::memcpy(to.data.data() + hal::kMaxClassicLength, from.data.data() + hal::kMaxClassicLength,

@@ -47,10 +47,6 @@ class SemihostReplayBus final : public hal::CanBus {
   // Flushes and closes both files. Returns kOk or kIoError (a write failed).
   Status close();
 
-  // Never on the heap (operator new is not linked): the vtable's deleting destructor needs a
-  // deallocation function, this one, not the global one the no-heap link traps.
-  static void operator delete(void*) {}
-
   std::int64_t now_us() const { return now_us_; }
   void advance_to(std::int64_t now_us) {
     if (now_us > now_us_) now_us_ = now_us;

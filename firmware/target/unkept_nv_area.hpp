@@ -17,7 +17,6 @@ namespace busrange::target {
 // target: the heap trap and the no-double check cover it.
 class UnkeptNvArea final : public hal::NvArea {
  public:
-  static void operator delete(void*) {}  // as SemihostReplayBus's: never on the heap
   std::size_t size() const override {
     return hal::DualSlotNvStorage::area_size_for(estimator::kNvRecordSize);
   }

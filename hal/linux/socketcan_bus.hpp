@@ -19,7 +19,7 @@ namespace busrange::hal {
 class SocketCanBus final : public CanBus {
  public:
   SocketCanBus() = default;
-  ~SocketCanBus() override { close(); }
+  ~SocketCanBus() { close(); }
   SocketCanBus(const SocketCanBus&) = delete;
   SocketCanBus& operator=(const SocketCanBus&) = delete;
 

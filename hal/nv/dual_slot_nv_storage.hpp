@@ -40,8 +40,6 @@ class DualSlotNvStorage final : public NvStorage {
   int newest_slot() const { return newest_; }
   std::uint32_t sequence() const { return sequence_; }
 
-  static void operator delete(void*) {}  // never on the heap (the ECU image defines no delete)
-
  private:
   // read(): kOk; kNotFound (both slots blank: nothing stored yet); kParseError (no valid
   // slot, and one is not blank: what was stored cannot be read); kBufferTooSmall; kIoError.

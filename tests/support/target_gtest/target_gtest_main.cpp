@@ -2,7 +2,7 @@
 // every registered test, prints each failure and `N passed, N failed` through semihosting, and
 // exits 1 if a test failed. --gtest_filter=-PATTERN:... (semihosting command line) leaves tests
 // out, as GoogleTest's negative filter does. Exit 2: the registry overflowed (tests would be left
-// out silently); 3: operator delete was called.
+// out silently).
 #include <gtest/gtest.h>
 
 #include "firmware/target/semihosting.hpp"
@@ -114,16 +114,6 @@ int filter_patterns(char** patterns, int max) {
 }
 
 }  // namespace testing::internal
-
-// The test sources' HAL doubles (MemoryNvStorage, LoopbackCanBus, ...) have virtual destructors,
-// whose deleting variants name operator delete although nothing is ever deleted. The link
-// wraps it (BUSRANGE_NO_HEAP_WRAPS): here the wrap is a trap that fails the run. Every way onto
-// the heap (new, malloc, _sbrk) still fails the link, so nothing can reach it but a bug.
-extern "C" [[noreturn]] void __wrap__ZdlPv(void*) {
-  busrange::target::write_text("operator delete called: no heap on the ECU\n");
-  busrange::target::semihost_exit(3);
-}
-extern "C" [[noreturn]] void __wrap__ZdlPvj(void* p, std::size_t) { __wrap__ZdlPv(p); }
 
 extern "C" int ecu_main() {
   using namespace testing::internal;
