@@ -418,6 +418,24 @@ TEST(EstimatorRange, HeaterSeenThroughAnOffsetSensor) {
   EXPECT_FALSE(drv0.run(est0, bus, 10.0).heater_on);
 }
 
+// An estimator at SoC 0.5 on a flat 10 km route at 8 m/s, and the bus standing 6000 m before
+// its end (the route tests below).
+Estimator<double> on_flat_route(const EstimatorConfig& c) {
+  auto est = restored<double>(0.5, c);
+  RouteProfile route;
+  EXPECT_EQ(route.add({0.0, 8.0, 0.0}), Status::kOk);
+  EXPECT_EQ(route.add({10000.0, 8.0, 0.0}), Status::kOk);
+  EXPECT_EQ(est.set_route(route), Status::kOk);
+  return est;
+}
+BusState standing_6000_m_before_the_end() {
+  BusState bus;
+  bus[Signal::kVehicleSpeed] = 0.0;
+  bus[Signal::kBatteryVoltage] = 550.0;
+  bus[Signal::kRouteDistanceToGo] = 6000.0;
+  return bus;
+}
+
 // The route's time slice: route.quota steps on one tick in route.every_ticks. 6000 m to go is
 // 300 steps of 20 m: with 1 step every 3rd tick the pass ends on tick 900, not before.
 TEST(EstimatorRoute, OneSliceEveryFewTicks) {
@@ -425,15 +443,8 @@ TEST(EstimatorRoute, OneSliceEveryFewTicks) {
     EstimatorConfig c;
     c.route.quota = 1;
     c.route.every_ticks = every;
-    auto est = restored<double>(0.5, c);
-    RouteProfile route;
-    ASSERT_EQ(route.add({0.0, 8.0, 0.0}), Status::kOk);
-    ASSERT_EQ(route.add({10000.0, 8.0, 0.0}), Status::kOk);
-    ASSERT_EQ(est.set_route(route), Status::kOk);
-    BusState bus;
-    bus[Signal::kVehicleSpeed] = 0.0;
-    bus[Signal::kBatteryVoltage] = 550.0;
-    bus[Signal::kRouteDistanceToGo] = 6000.0;
+    auto est = on_flat_route(c);
+    const BusState bus = standing_6000_m_before_the_end();
     Driver<double> drv(c);
     const int ticks = 300 * static_cast<int>(every);
     EXPECT_FALSE(drv.run(est, bus, (ticks - 1) * kDt).route_valid) << "every " << every;
@@ -443,16 +454,9 @@ TEST(EstimatorRoute, OneSliceEveryFewTicks) {
 
 TEST(EstimatorRoute, FlatConstantSpeedByHand) {
   EstimatorConfig c;
-  auto est = restored<double>(0.5, c);
-  RouteProfile route;
-  ASSERT_EQ(route.add({0.0, 8.0, 0.0}), Status::kOk);
-  ASSERT_EQ(route.add({10000.0, 8.0, 0.0}), Status::kOk);
-  ASSERT_EQ(est.set_route(route), Status::kOk);
-  BusState bus;
-  bus[Signal::kVehicleSpeed] = 0.0;
-  bus[Signal::kBatteryVoltage] = 550.0;
+  auto est = on_flat_route(c);
+  BusState bus = standing_6000_m_before_the_end();
   bus[Signal::kAuxInverterCurrent] = 10.0;  // aux: 10 A x 550 V = 5.5 kW
-  bus[Signal::kRouteDistanceToGo] = 6000.0;
   Driver<double> drv(c);
   // 6000 m / 20 m = 300 steps, route.quota (1) every route.every_ticks (2): 600 ticks. Give it 8 s.
   const auto out = drv.run(est, bus, 8.0);
