@@ -147,8 +147,8 @@ class Estimator {
       step_route(m.aux_power_W);
     }
     publish(m, mo, speed, dt);
-    out_ = raw_;
-    faults_.note_non_finite(sanitize(out_));
+    const std::uint32_t caught = guard_.pass(raw_, out_, range_fresh_);
+    faults_.note_non_finite(caught, guard_.holding_caught());
     out_.faults = faults_.faults();
     return out_;
   }
@@ -163,6 +163,8 @@ class Estimator {
   const FaultCounters& counters() const { return faults_.counters(); }
   const SignalMonitor<T>& monitor(Signal s) const { return faults_.monitor(s); }
   const model::BusModel<T, Regen>& bus() const { return bus_; }
+  // The regen block's evaluations by the tick's model (the route look-ahead's not counted).
+  std::uint32_t regen_evaluations() const { return regen_hold_.evaluations(); }
   T capacity_As() const { return capacity_.capacity_As(); }
   const CapacityLearner<T>& capacity() const { return capacity_; }
   const ServiceMemory<T>& memory() const { return memory_; }
@@ -207,7 +209,7 @@ class Estimator {
     // The BMS's charge limit while it is fresh: the model's regen stops where the bus's does.
     mi.charge_limit_A = charge_limit_known() ? charge_limit_A_ : T(-1);
     aux_power_W_ = mi.aux_power_W;
-    return bus_.step(mi, soc);
+    return bus_.step(mi, soc, &regen_hold_);
   }
 
   Measured measure(const model::ModelOutputs<T>& mo) const {
@@ -317,6 +319,7 @@ class Estimator {
     range_age_s_ += dt;
     const bool due = !have_range_ || !(range_age_s_ < range_period_s_) ||
                      !(numerics::abs(soc - range_soc_) < T(kRangeSocJump));
+    range_fresh_ = due;
     if (!due) return range_prediction_;
     RangeInputs<T> ri;
     ri.trip_m = distance_.value();
@@ -400,6 +403,8 @@ class Estimator {
   ThermalObserver<T> thermal_;
   EnergyWindow window_;
   RoutePredictor<T, Regen> route_;
+  model::RegenHold<T> regen_hold_;  // the network once per speed sample, not every tick
+  OutputGuard<T> guard_;            // raw_ -> out_, each value checked
   T default_aux_power_W_;
   T free_charge_limit_A_;
   T charge_limit_timeout_s_;
@@ -428,6 +433,7 @@ class Estimator {
   T range_age_s_ = T(0);
   T range_soc_ = T(0);
   bool have_range_ = false;
+  bool range_fresh_ = false;  // predicted this tick (else held: OutputGuard checks it once)
   EstimatorOutputs<T> raw_{};
   EstimatorOutputs<T> out_{};
 };

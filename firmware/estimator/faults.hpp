@@ -116,11 +116,11 @@ class FaultHandler {
     if (flagged_now) ++counters_.speed_gaps_flagged;
     if (in_long_gap) faults_ |= kFaultSpeedGap;
   }
-  // n NaN/inf outputs were caught this tick.
-  void note_non_finite(std::uint32_t n) {
-    if (n == 0) return;
+  // n NaN/inf outputs were caught this tick; `held`: a held output caught earlier is still
+  // out (flagged again, not counted again).
+  void note_non_finite(std::uint32_t n, bool held = false) {
     counters_.non_finite += n;
-    faults_ |= kFaultNonFinite;
+    if (n != 0 || held) faults_ |= kFaultNonFinite;
   }
 
   const SignalMonitor<T>& monitor(Signal s) const { return monitors_[index(s)]; }
@@ -160,40 +160,76 @@ template <typename T>
 }  // namespace detail
 
 // The last line: every output into a finite, plausible range, the band around the range.
-// Returns how many NaN/inf values it caught (a caught range makes range_valid false).
+// OutputGuard::pass(raw, out, range_fresh) writes the parts' outputs `raw` into `out`, each
+// value checked (detail::checked); the range group (the range, its band, its rates and
+// energies: what RangePredictor gives, held between predictions) only when `range_fresh`,
+// else `out` keeps the values checked when it was predicted. Returns how many NaN/inf values
+// it caught; a caught range makes range_valid false until the next prediction.
+template <typename T>
+class OutputGuard {
+ public:
+  std::uint32_t pass(const EstimatorOutputs<T>& raw, EstimatorOutputs<T>& out, bool range_fresh) {
+    using detail::checked;
+    std::uint32_t n = 0;
+    out.soc = checked(raw.soc, T(0), T(1), n);
+    out.soc_valid = raw.soc_valid;
+    out.soc_model = checked(raw.soc_model, T(0), T(1), n);
+    out.capacity_Ah = checked(raw.capacity_Ah, T(0), T(10000), n);
+    out.soh = checked(raw.soh, T(0), T(2), n);
+    out.soc_uncertainty = checked(raw.soc_uncertainty, T(0), T(1), n);
+    out.resting = raw.resting;
+    out.ocv_correcting = raw.ocv_correcting;
+    out.battery_current_A = checked(raw.battery_current_A, T(-3000), T(3000), n);
+    out.current_source = raw.current_source;
+    out.model_current_A = checked(raw.model_current_A, T(-3000), T(3000), n);
+    out.battery_voltage_V = checked(raw.battery_voltage_V, T(0), T(2000), n);
+    out.accel_m_s2 = checked(raw.accel_m_s2, T(-20), T(20), n);
+    out.consumed_kWh = checked(raw.consumed_kWh, T(0), T(1e7f), n);
+    out.regenerated_kWh = checked(raw.regenerated_kWh, T(0), T(1e7f), n);
+    out.distance_km = checked(raw.distance_km, T(0), T(1e7f), n);
+    out.heater_on = raw.heater_on;
+    if (range_fresh) {
+      const std::uint32_t before = n;
+      out.trip_kWh_per_km = checked(raw.trip_kWh_per_km, T(0), T(10), n);
+      out.window_kWh_per_km = checked(raw.window_kWh_per_km, T(0), T(10), n);
+      out.model_kWh_per_km = checked(raw.model_kWh_per_km, T(0), T(10), n);
+      out.expected_kWh_per_km = checked(raw.expected_kWh_per_km, T(0), T(10), n);
+      out.regen_clipped_kWh_per_km = checked(raw.regen_clipped_kWh_per_km, T(0), T(10), n);
+      out.regen_clip_ratio = checked(raw.regen_clip_ratio, T(0), T(10), n);
+      out.heater_remaining_kWh = checked(raw.heater_remaining_kWh, T(0), T(10000), n);
+      out.heater_cycle_kW = checked(raw.heater_cycle_kW, T(0), T(1000), n);
+      out.usable_kWh = checked(raw.usable_kWh, T(0), T(10000), n);
+      const std::uint32_t before_range = n;
+      out.range_km = checked(raw.range_km, T(0), T(5000), n);
+      out.range_low_km = checked(raw.range_low_km, T(0), out.range_km, n);
+      out.range_high_km = checked(raw.range_high_km, out.range_km, T(5000), n);
+      out.range_basis = raw.range_basis;
+      range_caught_ = n != before_range;
+      range_group_caught_ = n != before;
+    }
+    out.range_valid = raw.range_valid && !range_caught_;
+    out.route_valid = raw.route_valid;
+    out.route_can_complete = raw.route_can_complete;
+    out.route_end_soc = checked(raw.route_end_soc, T(0), T(1), n);
+    out.route_energy_kWh = checked(raw.route_energy_kWh, T(-10000), T(10000), n);
+    out.faults = raw.faults;
+    return n;
+  }
+
+  // The range group that `out` holds had a NaN/inf caught when it was predicted.
+  bool holding_caught() const { return range_group_caught_; }
+
+ private:
+  bool range_caught_ = false;        // in the range or its band: range_valid false
+  bool range_group_caught_ = false;  // anywhere in the group
+};
+// OutputGuard::pass copies field by field: a new EstimatorOutputs field must be added there.
+static_assert(sizeof(EstimatorOutputs<float>) == 32 * sizeof(float), "a new EstimatorOutputs field: add it to OutputGuard::pass");
+
+// Every output checked in place (tests, host tools). Returns the NaN/inf values caught.
 template <typename T>
 std::uint32_t sanitize(EstimatorOutputs<T>& o) {
-  using detail::checked;
-  std::uint32_t n = 0;
-  o.soc = checked(o.soc, T(0), T(1), n);
-  o.soc_model = checked(o.soc_model, T(0), T(1), n);
-  o.capacity_Ah = checked(o.capacity_Ah, T(0), T(10000), n);
-  o.soh = checked(o.soh, T(0), T(2), n);
-  o.soc_uncertainty = checked(o.soc_uncertainty, T(0), T(1), n);
-  o.battery_current_A = checked(o.battery_current_A, T(-3000), T(3000), n);
-  o.model_current_A = checked(o.model_current_A, T(-3000), T(3000), n);
-  o.battery_voltage_V = checked(o.battery_voltage_V, T(0), T(2000), n);
-  o.accel_m_s2 = checked(o.accel_m_s2, T(-20), T(20), n);
-  o.consumed_kWh = checked(o.consumed_kWh, T(0), T(1e7f), n);
-  o.regenerated_kWh = checked(o.regenerated_kWh, T(0), T(1e7f), n);
-  o.distance_km = checked(o.distance_km, T(0), T(1e7f), n);
-  o.trip_kWh_per_km = checked(o.trip_kWh_per_km, T(0), T(10), n);
-  o.window_kWh_per_km = checked(o.window_kWh_per_km, T(0), T(10), n);
-  o.model_kWh_per_km = checked(o.model_kWh_per_km, T(0), T(10), n);
-  o.expected_kWh_per_km = checked(o.expected_kWh_per_km, T(0), T(10), n);
-  o.regen_clipped_kWh_per_km = checked(o.regen_clipped_kWh_per_km, T(0), T(10), n);
-  o.regen_clip_ratio = checked(o.regen_clip_ratio, T(0), T(10), n);
-  o.heater_remaining_kWh = checked(o.heater_remaining_kWh, T(0), T(10000), n);
-  o.heater_cycle_kW = checked(o.heater_cycle_kW, T(0), T(1000), n);
-  o.usable_kWh = checked(o.usable_kWh, T(0), T(10000), n);
-  const std::uint32_t before_range = n;
-  o.range_km = checked(o.range_km, T(0), T(5000), n);
-  o.range_low_km = checked(o.range_low_km, T(0), o.range_km, n);
-  o.range_high_km = checked(o.range_high_km, o.range_km, T(5000), n);
-  if (n != before_range) o.range_valid = false;
-  o.route_end_soc = checked(o.route_end_soc, T(0), T(1), n);
-  o.route_energy_kWh = checked(o.route_energy_kWh, T(-10000), T(10000), n);
-  return n;
+  return OutputGuard<T>{}.pass(o, o, true);
 }
 
 }  // namespace busrange::estimator

@@ -156,8 +156,12 @@ class SocTracker {
       return r;
     }
     const T abs_i = numerics::abs(m.current_A);
-    const T soc_ocv = ocv_soc(m.ocv_voltage_V, m.current_A);
-    const T sigma_ocv = ocv_sigma(soc_ocv, m.pack_meter_usable, m.current_A, m.temp_offset_K);
+    // The OCV point of this measurement, computed only where it is used (a power-up snap, a
+    // rest): under way it is not, and its two table lookups and a sqrt were a tenth of a tick.
+    const auto ocv_point = [&]() -> OcvAnchor<T> {
+      const T soc_ocv = ocv_soc(m.ocv_voltage_V, m.current_A);
+      return {soc_ocv, ocv_sigma(soc_ocv, m.pack_meter_usable, m.current_A, m.temp_offset_K)};
+    };
     since_power_up_s_ = numerics::min(since_power_up_s_ + dt, T(1.0e6f));
     // The first measurement after a rested key-off (the pack meter's, if it comes within
     // soc.init_refine_s): count and OCV by their variances. A bus already drawing more than
@@ -165,6 +169,9 @@ class SocTracker {
     if (power_up_snap_ && !(abs_i < power_up_current_A_ && m.temp_ok)) power_up_snap_ = false;
     if (power_up_snap_ && (m.pack_meter_usable || !(since_power_up_s_ <= init_refine_s_))) {
       power_up_snap_ = false;
+      const OcvAnchor<T> p = ocv_point();
+      const T soc_ocv = p.soc;
+      const T sigma_ocv = p.sigma;
       const T d = soc_ocv - soc_.soc();
       const T var_c = count_sigma * count_sigma;
       const T var_o = sigma_ocv * sigma_ocv;
@@ -185,6 +192,9 @@ class SocTracker {
     }
     rest_s_ = numerics::min(rest_s_ + dt, T(1.0e6f));
     if (!rested() || !m.temp_ok) return r;
+    const OcvAnchor<T> p = ocv_point();
+    const T soc_ocv = p.soc;
+    const T sigma_ocv = p.sigma;
     if (!resting_) {
       resting_ = true;
       r.anchor = {soc_ocv, sigma_ocv};

@@ -85,6 +85,8 @@ struct ModelOutputs {
   T regen_efficiency;
   std::uint16_t flags;
 };
+// BusModel::step does not zero its outputs: a new field must be assigned there.
+static_assert(sizeof(ModelOutputs<float>) == 27 * sizeof(float), "a new ModelOutputs field: assign it in BusModel::step");
 
 template <typename T, typename Regen = RegenBlock<T>>
 class BusModel {
@@ -110,8 +112,10 @@ class BusModel {
     return regen_inputs_at(op);
   }
 
-  ModelOutputs<T> step(const ModelInputs<T>& in, T soc_in) const {
-    ModelOutputs<T> out{};
+  // `hold`: the caller's RegenHold, which answers a regen request whose operating point has
+  // not moved since the last (regen_block.hpp); nullptr evaluates the block every step.
+  ModelOutputs<T> step(const ModelInputs<T>& in, T soc_in, RegenHold<T>* hold = nullptr) const {
+    ModelOutputs<T> out;  // every field is assigned below (no zeroing of 27 fields a step)
     const OperatingPoint op = operating_point(in, soc_in);
     std::uint16_t flags = op.flags;
     T a = op.accel;
@@ -148,7 +152,7 @@ class BusModel {
       }
     } else {
       RegenInputs<T> r = regen_inputs_at(op);
-      em = regen_.electric_power_W(r);
+      em = hold != nullptr ? hold->electric_power_W(regen_, r) : regen_.electric_power_W(r);
       if (!(em <= T(0))) em = T(0);  // a regen block never makes the machine motor
       em_unlimited = em;
       const T p_batt = em * inverter_efficiency_ + aux;
@@ -234,7 +238,6 @@ class BusModel {
   };
 
   OperatingPoint operating_point(const ModelInputs<T>& in, T soc) const {
-    OperatingPoint op{};
     std::uint16_t flags = 0;
     T v = in.speed_m_s;
     T a = in.accel_m_s2;
@@ -277,19 +280,8 @@ class BusModel {
       flags |= kTorqueLimited;
       limited = true;
     }
-    op.speed = v;
-    op.accel = a;
-    op.aux_power_W = aux;
-    op.soc = soc;
-    op.battery_temperature_C = temp;
-    op.forces = f;
-    op.force_req = force_req;
-    op.wheel_speed = wheel_speed;
-    op.motor_speed = motor_speed;
-    op.motor_torque = motor_torque;
-    op.torque_limited = limited;
-    op.flags = flags;
-    return op;
+    return OperatingPoint{v,           a,           aux,          soc,     temp,  f, force_req,
+                          wheel_speed, motor_speed, motor_torque, limited, flags};
   }
 
   RegenInputs<T> regen_inputs_at(const OperatingPoint& op) const {

@@ -22,6 +22,7 @@
 
 #include "firmware/model/regen.hpp"
 #include "firmware/nn/regen_shapes.hpp"
+#include "firmware/numerics/scalar.hpp"
 #include "firmware/vehicle/vehicle_params.hpp"
 
 namespace busrange::model {
@@ -67,8 +68,16 @@ constexpr RegenNetworkRef<T> regen_network_ref(const Net& net) {
   ref.power_W = [](const void* n, const RegenInputs<T>& in, std::uint32_t& saturations) -> T {
     using Value = typename Net::Input::value_type;
     const auto x_T = regen_features<T, Net::NetShape::kInputs>(in);
-    typename Net::Input x{};
-    for (std::size_t i = 0; i < x.size(); ++i) x[i] = static_cast<Value>(x_T[i]);
+    // The features as the network's value type: the same array when the types agree (no copy).
+    const auto& x = [&]() -> decltype(auto) {
+      if constexpr (std::is_same_v<Value, T>) {
+        return (x_T);
+      } else {
+        typename Net::Input converted;
+        for (std::size_t i = 0; i < converted.size(); ++i) converted[i] = static_cast<Value>(x_T[i]);
+        return converted;
+      }
+    }();
     const Net& network = *static_cast<const Net*>(n);
     if constexpr (detail::CountsSaturations<Net>::value) {
       return static_cast<T>(network.predict(x, saturations)[nn::kRegenPowerOutput]);
@@ -123,6 +132,45 @@ class RegenBlock {
   RegenEfficiencyTable<T> table_;
   RegenNetworkRef<T> network_{};
   mutable Counters counters_{};  // the model's step is const; the counts are diagnostics
+};
+
+// RegenHold: one caller's last regen result, reused while its operating point stands still.
+// The estimator runs the model every 10 ms tick, but the regen block's inputs change only with
+// a new speed sample (100 ms: speed and acceleration are held between samples), a new battery
+// temperature (1 s) or the SoC, which drifts by less than 1e-4 in 100 ms even at the charge
+// limit. So the block (the network: most of a regen tick) is evaluated again only when the
+// torque, speed, machine efficiency or temperature change, or the SoC has moved more than
+// kSocStep from the held result's: once per speed sample, not every tick.
+template <typename T>
+class RegenHold {
+ public:
+  static constexpr T kSocStep = numerics::from_double<T>(1e-4);  // 0.01 pp of SoC
+
+  template <typename Regen>
+  T electric_power_W(const Regen& block, const RegenInputs<T>& in) {
+    if (!(held_ && holds(in))) {
+      power_W_ = block.electric_power_W(in);
+      key_ = in;
+      held_ = true;
+      ++evaluations_;
+    }
+    return power_W_;
+  }
+
+  // The block's evaluations so far (the rest of the calls were answered from the hold).
+  std::uint32_t evaluations() const { return evaluations_; }
+
+ private:
+  bool holds(const RegenInputs<T>& in) const {  // NaN inputs never hold: evaluated each call
+    return in.motor_torque_Nm == key_.motor_torque_Nm && in.motor_speed_rad_s == key_.motor_speed_rad_s &&
+           in.willans_efficiency == key_.willans_efficiency &&
+           in.battery_temperature_C == key_.battery_temperature_C && numerics::abs(in.soc - key_.soc) <= kSocStep;
+  }
+
+  RegenInputs<T> key_{};
+  T power_W_ = T(0);
+  bool held_ = false;
+  std::uint32_t evaluations_ = 0;
 };
 
 }  // namespace busrange::model

@@ -4,8 +4,8 @@ qemu-system-arm -M mps2-an386 against busrange-ecu on the host.
 
   replay   HOST_ECU IMAGE ROUTE LOG...  both demo logs (gunzipped to a temp folder), outputs bit for bit
   budgets  IMAGE ROUTE LOG...           flash <= 64 KiB, RAM (static + stack high-water) <= 16 KiB;
-                                        instructions per tick (qemu -icount) reported, against the issue's
-                                        targets as a known gap
+                                        instructions per tick (qemu -icount: exact counts) over both
+                                        logs: mean <= 5,000, max <= 20,000
   doubles  IMAGE                        no __aeabi_d* helper reachable from the tick, from the NV
                                         store's slots (DualSlotNvStorage), nor from power-up and the
                                         record (power_up, save, restore, nv_fields, the record's codec);
@@ -167,9 +167,11 @@ def cmd_budgets(image, route, logs):
     mean = sum(all_counts) / len(all_counts)
     print(f"both logs: {len(all_counts)} ticks, p50 {percentile(all_counts, 0.5)} p99 {percentile(all_counts, 0.99)} "
           f"max {all_counts[-1]} mean {mean:.0f}")
-    if mean > TARGET_MEAN or all_counts[-1] > TARGET_MAX:
-        print(f"KNOWN GAP (not asserted): the issue's target is mean <= {TARGET_MEAN} and max <= {TARGET_MAX} "
-              f"instructions per tick: mean {mean / TARGET_MEAN:.1f}x, max {all_counts[-1] / TARGET_MAX:.1f}x over")
+    # Instruction counts under -icount are exact and repeatable (not a timing): asserted.
+    within = mean <= TARGET_MEAN and all_counts[-1] <= TARGET_MAX
+    print(f"instructions per tick: mean {mean:.0f} of {TARGET_MEAN}, max {all_counts[-1]} of {TARGET_MAX} "
+          f"({'ok' if within else 'OVER'})")
+    ok &= within
     return 0 if ok else 1
 
 

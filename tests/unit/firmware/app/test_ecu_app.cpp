@@ -142,7 +142,8 @@ TEST(EcuApp, ANonFiniteRangeIsNotAvailableAndCountedInEstDiag) {
   }
   const auto diag = rig.received<bus::Est_Diag>();
   ASSERT_EQ(diag.size(), 2u);
-  EXPECT_EQ(diag.back().NonFiniteCount, 255u);  // 3 a tick, saturated
+  // 3 a prediction (range, low, high), once a second: the last Est_Diag went out before the second.
+  EXPECT_EQ(diag.back().NonFiniteCount, 3u);
   EXPECT_EQ(diag.back().ConfigSource, 2u);
   EXPECT_EQ(rig.received<bus::Est_Version>().back().ParamHash,
             estimator::loaded_hash(kXcelsiorCharge40, dbc_estimator_config(c)));

@@ -224,8 +224,15 @@ TEST(EstimatorFaults, ANonFiniteRangeIsCaughtCountedAndInvalid) {
   EXPECT_FALSE(std::isfinite(est.raw_outputs().range_km));
   EXPECT_FALSE(out.range_valid);
   EXPECT_NE(out.faults & kFaultNonFinite, 0u);
-  EXPECT_EQ(est.counters().non_finite, 5u * 3u);  // range, low and high, each tick
+  // The range, low and high, caught once: the range is predicted on the first tick and held
+  // for window.range_period_s (1 s); the flag stays up while the caught range is held.
+  EXPECT_EQ(est.counters().non_finite, 3u);
   expect_finite(out);
+  // Predicted again once a period: caught again each time.
+  const auto later = drv.run(est, bus, 1.0);
+  EXPECT_FALSE(later.range_valid);
+  EXPECT_NE(later.faults & kFaultNonFinite, 0u);
+  EXPECT_EQ(est.counters().non_finite, 6u);
   // A sound configuration: nothing caught, the range valid.
   auto good = restored(0.8);
   Driver<double> drv2;
@@ -285,6 +292,98 @@ TEST(EstimatorFaults, CurrentFallsBackToInvertersThenModel) {
   bus.present.fill(true);
   out = drv.run(est, bus, 0.05);
   EXPECT_EQ(out.current_source, CurrentSource::kBattery);
+}
+
+// OutputGuard: the tick's values pass through checked every tick; the range group only when
+// the range was predicted again, else the values checked at its prediction stay out.
+TEST(OutputGuard, HeldRangeStaysOutAsCheckedAndTheTicksValuesPass) {
+  OutputGuard<float> guard;
+  EstimatorOutputs<float> raw;
+  raw.soc = 0.5f;
+  raw.range_km = 80.0f;
+  raw.range_low_km = 70.0f;
+  raw.range_high_km = 90.0f;
+  raw.usable_kWh = 300.0f;
+  EstimatorOutputs<float> out;
+  EXPECT_EQ(guard.pass(raw, out, true), 0u);
+  EXPECT_EQ(out.range_km, 80.0f);
+  // Held: a NaN the parts now show in the range group is not looked at (it was not predicted).
+  raw.soc = 0.4f;
+  raw.range_km = std::nanf("");
+  raw.usable_kWh = 1.0f;
+  EXPECT_EQ(guard.pass(raw, out, false), 0u);
+  EXPECT_EQ(out.soc, 0.4f);
+  EXPECT_EQ(out.range_km, 80.0f);
+  EXPECT_EQ(out.usable_kWh, 300.0f);
+  EXPECT_TRUE(out.range_valid);
+  EXPECT_FALSE(guard.holding_caught());
+  // Predicted again: caught, and invalid until the next prediction, while held.
+  EXPECT_EQ(guard.pass(raw, out, true), 1u);
+  EXPECT_FALSE(out.range_valid);
+  EXPECT_EQ(guard.pass(raw, out, false), 0u);
+  EXPECT_FALSE(out.range_valid);
+  EXPECT_TRUE(guard.holding_caught());
+  raw.range_km = 85.0f;
+  EXPECT_EQ(guard.pass(raw, out, true), 0u);
+  EXPECT_TRUE(out.range_valid);
+  EXPECT_FALSE(guard.holding_caught());
+}
+
+// Every output reaches `out`: each field set to an in-range value unlike its default.
+TEST(OutputGuard, EveryFieldPassesThrough) {
+  EstimatorOutputs<float> raw;
+  float v = 0.01f;
+  for (float* f : {&raw.soc, &raw.soc_model, &raw.capacity_Ah, &raw.soh, &raw.soc_uncertainty, &raw.battery_current_A,
+                   &raw.model_current_A, &raw.battery_voltage_V, &raw.accel_m_s2, &raw.consumed_kWh,
+                   &raw.regenerated_kWh, &raw.distance_km, &raw.trip_kWh_per_km, &raw.window_kWh_per_km,
+                   &raw.model_kWh_per_km, &raw.expected_kWh_per_km, &raw.regen_clipped_kWh_per_km,
+                   &raw.regen_clip_ratio, &raw.heater_remaining_kWh, &raw.heater_cycle_kW, &raw.usable_kWh,
+                   &raw.route_end_soc, &raw.route_energy_kWh}) {
+    *f = v;
+    v += 0.01f;
+  }
+  raw.range_km = 50.0f;
+  raw.range_low_km = 40.0f;
+  raw.range_high_km = 60.0f;
+  raw.soc_valid = false;
+  raw.resting = true;
+  raw.ocv_correcting = true;
+  raw.current_source = CurrentSource::kInverters;
+  raw.heater_on = true;
+  raw.range_valid = false;
+  raw.range_basis = 3;
+  raw.route_valid = true;
+  raw.route_can_complete = true;
+  raw.faults = 0x12345u;
+  EstimatorOutputs<float> out;
+  OutputGuard<float> guard;
+  EXPECT_EQ(guard.pass(raw, out, true), 0u);
+  for (float EstimatorOutputs<float>::*f :
+       {&EstimatorOutputs<float>::soc, &EstimatorOutputs<float>::soc_model, &EstimatorOutputs<float>::capacity_Ah,
+        &EstimatorOutputs<float>::soh, &EstimatorOutputs<float>::soc_uncertainty,
+        &EstimatorOutputs<float>::battery_current_A, &EstimatorOutputs<float>::model_current_A,
+        &EstimatorOutputs<float>::battery_voltage_V, &EstimatorOutputs<float>::accel_m_s2,
+        &EstimatorOutputs<float>::consumed_kWh, &EstimatorOutputs<float>::regenerated_kWh,
+        &EstimatorOutputs<float>::distance_km, &EstimatorOutputs<float>::trip_kWh_per_km,
+        &EstimatorOutputs<float>::window_kWh_per_km, &EstimatorOutputs<float>::model_kWh_per_km,
+        &EstimatorOutputs<float>::expected_kWh_per_km, &EstimatorOutputs<float>::regen_clipped_kWh_per_km,
+        &EstimatorOutputs<float>::regen_clip_ratio, &EstimatorOutputs<float>::heater_remaining_kWh,
+        &EstimatorOutputs<float>::heater_cycle_kW, &EstimatorOutputs<float>::usable_kWh,
+        &EstimatorOutputs<float>::range_km, &EstimatorOutputs<float>::range_low_km,
+        &EstimatorOutputs<float>::range_high_km, &EstimatorOutputs<float>::route_end_soc,
+        &EstimatorOutputs<float>::route_energy_kWh}) {
+    EXPECT_EQ(out.*f, raw.*f);
+  }
+  EXPECT_EQ(out.soc_valid, raw.soc_valid);
+  EXPECT_EQ(out.resting, raw.resting);
+  EXPECT_EQ(out.ocv_correcting, raw.ocv_correcting);
+  EXPECT_EQ(out.current_source, raw.current_source);
+  EXPECT_EQ(out.heater_on, raw.heater_on);
+  EXPECT_EQ(out.range_valid, raw.range_valid);
+  EXPECT_EQ(out.range_basis, raw.range_basis);
+  EXPECT_EQ(out.route_valid, raw.route_valid);
+  EXPECT_EQ(out.route_can_complete, raw.route_can_complete);
+  EXPECT_EQ(out.faults, raw.faults);
 }
 
 }  // namespace

@@ -148,3 +148,64 @@ TEST(RegenBlock, TheNetworkIsNotAskedInTraction) {
   EXPECT_EQ(net.calls, 1);
   EXPECT_EQ(o.em_power_W, -1.0);
 }
+
+// RegenHold: the block is asked again only when its operating point moves; the SoC's drift
+// within kSocStep (0.01 pp: more than 100 ms of regen moves it) is held.
+TEST(RegenHold, AsksTheBlockOnlyWhenTheOperatingPointMoves) {
+  const RecordingRegen block(kBus);
+  RegenHold<double> hold;
+  RegenInputs<double> in = braking(-500.0, 150.0);
+  const double first = hold.electric_power_W(block, in);
+  EXPECT_EQ(first, block.table.electric_power_W(in));
+  for (int k = 0; k < 9; ++k) {  // the ticks until the next speed sample, the SoC drifting
+    in.soc += 0.5e-5;
+    EXPECT_EQ(hold.electric_power_W(block, in), first);
+  }
+  EXPECT_EQ(block.calls.size(), 1u);
+  EXPECT_EQ(hold.evaluations(), 1u);
+  // Each input moving asks again, with the new inputs.
+  const auto moved = [&](RegenInputs<double> x) {
+    const std::size_t before = block.calls.size();
+    static_cast<void>(hold.electric_power_W(block, x));
+    return block.calls.size() == before + 1 && block.calls.back().motor_torque_Nm == x.motor_torque_Nm &&
+           block.calls.back().soc == x.soc;
+  };
+  RegenInputs<double> x = in;
+  x.motor_torque_Nm = -480.0;
+  EXPECT_TRUE(moved(x));
+  x.motor_speed_rad_s = 149.0;
+  EXPECT_TRUE(moved(x));
+  x.willans_efficiency = 0.91;
+  EXPECT_TRUE(moved(x));
+  x.battery_temperature_C = 13.0;
+  EXPECT_TRUE(moved(x));
+  x.soc += 1.5e-4;  // past kSocStep
+  EXPECT_TRUE(moved(x));
+  EXPECT_FALSE(moved(x));  // and then held again
+  // A NaN input is never held: asked every time.
+  x.motor_torque_Nm = std::numeric_limits<double>::quiet_NaN();
+  const std::size_t before = block.calls.size();
+  static_cast<void>(hold.electric_power_W(block, x));
+  static_cast<void>(hold.electric_power_W(block, x));
+  EXPECT_EQ(block.calls.size(), before + 2);
+}
+
+// Through the model: a braking bus between two speed samples (speed and acceleration held,
+// the SoC counting down) asks its network once, and gets the same step as without the hold.
+TEST(RegenHold, TheModelsStepWithAndWithoutTheHold) {
+  const BusModel<double, RecordingRegen> model(kBus, RecordingRegen(kBus));
+  RegenHold<double> hold;
+  ModelInputs<double> in;
+  in.speed_m_s = 9.0;
+  in.accel_m_s2 = -1.2;
+  in.aux_power_W = 6000.0;
+  double soc = 0.6;
+  for (int k = 0; k < 10; ++k, soc -= 2e-6) {
+    in.aux_power_W += 10.0;  // the aux moves every tick: not a regen input
+    const ModelOutputs<double> held = model.step(in, soc, &hold);
+    const ModelOutputs<double> plain = model.step(in, soc);
+    EXPECT_NEAR(held.battery_current_A, plain.battery_current_A, 1e-9);  // the table is flat in SoC here
+    EXPECT_EQ(held.aux_power_W, plain.aux_power_W);
+  }
+  EXPECT_EQ(hold.evaluations(), 1u);
+}
