@@ -219,32 +219,30 @@ class Estimator {
     const SignalMonitor<T>& voltage = monitor(Signal::kBatteryVoltage);
     const SignalMonitor<T>& pack = monitor(Signal::kPackVoltage);
     const SignalMonitor<T>& temp = monitor(Signal::kBatteryTemperature);
-    Measured m{mo.battery_current_A, CurrentSource::kModel, T(0), aux_power_W_, {}};
+    T current_A = mo.battery_current_A;
+    CurrentSource source = CurrentSource::kModel;
     if (battery.usable()) {
-      m.current_A = battery.value();
-      m.source = CurrentSource::kBattery;
+      current_A = battery.value();
+      source = CurrentSource::kBattery;
     } else if (motor.usable() && aux.usable()) {
-      m.current_A = motor.value() + aux.value();
-      m.source = CurrentSource::kInverters;
+      current_A = motor.value() + aux.value();
+      source = CurrentSource::kInverters;
     } else if (charging_ && battery.age_s() <= T(kChargeHold_s) && battery.value() < T(0)) {
       // On the charger the inverters are off and the model knows no charger; the charge
       // current changes over minutes (CC-CV): the last one is held across a sensor gap.
-      m.current_A = battery.value();
-      m.source = CurrentSource::kBattery;
+      current_A = battery.value();
+      source = CurrentSource::kBattery;
     }
-    m.volts = voltage.usable() ? voltage.value() : mo.battery_voltage_V;
-    SocMeasurement<T>& s = m.soc;
-    s.current_A = m.current_A;
-    s.current_measured = m.source != CurrentSource::kModel;
+    const T volts = voltage.usable() ? voltage.value() : mo.battery_voltage_V;
     // For the OCV: the pack meter where there is one (0.05 % class), else the link voltage.
-    s.pack_meter_usable = pack.usable();
-    s.pack_meter_accepted = pack.accepted();
-    s.pack_meter_V = pack.value();
-    s.ocv_voltage_measured = pack.usable() || voltage.usable();
-    s.ocv_voltage_V = pack.usable() ? pack.value() : m.volts;
-    s.temp_ok = !temp.usable() || (temp.value() >= rest_min_temp_C_ && temp.value() <= rest_max_temp_C_);
-    s.temp_offset_K = temp.usable() ? numerics::abs(temp.value() - T(25)) : T(10);
-    return m;
+    const bool pack_usable = pack.usable();
+    const bool temp_ok = !temp.usable() || (temp.value() >= rest_min_temp_C_ && temp.value() <= rest_max_temp_C_);
+    const T temp_offset_K = temp.usable() ? numerics::abs(temp.value() - T(25)) : T(10);
+    // Built whole, field by field (a value-initialised Measured was a memset call a tick).
+    return Measured{current_A, source, volts, aux_power_W_,
+                    SocMeasurement<T>{current_A, source != CurrentSource::kModel, pack_usable ? pack.value() : volts,
+                                      pack_usable || voltage.usable(), pack_usable, pack.accepted(), pack.value(),
+                                      temp_ok, temp_offset_K}};
   }
 
   void track_soc(const Measured& m, const model::ModelOutputs<T>& mo, T dt) {

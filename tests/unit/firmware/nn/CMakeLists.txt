@@ -18,7 +18,7 @@ add_library(busrange_test_nn_generated STATIC generated_network.cpp ${BUSRANGE_N
 target_include_directories(busrange_test_nn_generated PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(busrange_test_nn_generated PUBLIC busrange_nn PRIVATE busrange_core_flags)
 
-add_executable(test_nn test_mlp.cpp test_quantized.cpp test_generated.cpp test_bundled_regen.cpp)
+add_executable(test_nn test_mlp.cpp test_quantized.cpp test_generated.cpp test_bundled_regen.cpp test_fixed_quantized.cpp)
 target_compile_definitions(test_nn PRIVATE BUSRANGE_NN_TEST_DIR="${BUSRANGE_NN_TEST_GEN}"
                                            BUSRANGE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 target_link_libraries(test_nn PRIVATE busrange_test_nn_generated busrange_nn_file GTest::gtest_main)
