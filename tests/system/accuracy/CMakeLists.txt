@@ -37,7 +37,7 @@ set_tests_properties(soak_one_day PROPERTIES LABELS soak TIMEOUT 600)
 # The bus model in fixed point against double (issue 13): both demo logs and a range run,
 # SoC within 0.05 pp, battery current within 1 A RMS, no saturation (docs/figures.md).
 add_executable(fixed_model_report fixed_model_report.cpp)
-target_link_libraries(fixed_model_report PRIVATE busrange_firmware busrange_sim_cycles busrange_host_warnings)
+target_link_libraries(fixed_model_report PRIVATE busrange_firmware busrange_nn busrange_sim_cycles busrange_host_warnings)
 target_compile_definitions(fixed_model_report PRIVATE BUSRANGE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 add_test(NAME fixed_model_accuracy COMMAND fixed_model_report --check)
 set_tests_properties(fixed_model_accuracy PROPERTIES LABELS accuracy TIMEOUT 300)

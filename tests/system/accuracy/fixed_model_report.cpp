@@ -30,7 +30,9 @@
 #include <vector>
 
 #include "firmware/model/bus_model.hpp"
+#include "firmware/model/fixed_regen.hpp"
 #include "firmware/model/fixed_units.hpp"
+#include "firmware/nn/bundled_regen.hpp"
 #include "firmware/numerics/coulomb_counter.hpp"
 #include "firmware/numerics/fixed_coulomb_counter.hpp"
 #include "sim/cycles/drive_cycle.hpp"
@@ -200,13 +202,22 @@ struct RunResult {
 
 // Runs the ticks from `soc0`; stops at the end or when the double SoC reaches `stop_soc`
 // (the source repeats while `repeat`).
+// piml: both models with the bundled network's int16 kernel as their regen block: the
+// reference through its float boundary (QuantMlp::predict), the fixed model through the
+// integer rescales (model::kBundledRegenFixed); else the efficiency table (PBM).
 RunResult run(const std::string& name, const VehicleParams& si, const std::vector<Tick>& lap, double soc0,
-              double stop_soc, bool repeat, bool ranges) {
+              double stop_soc, bool repeat, bool ranges, bool piml = false) {
+  using busrange::model::RegenBlock;
   const VehicleParams fu = busrange::model::in_fixed_units(si);
-  const BusModel<double> ref(si);
+  const BusModel<double> ref =
+      piml ? BusModel<double>(si, RegenBlock<double>(si, busrange::model::regen_network_ref<double>(
+                                                             busrange::nn::kBundledRegenInt16)))
+           : BusModel<double>(si);
   const BusModel<double> scaled(fu);
+  ranges = ranges && !piml;  // the ranges are the table's runs
   busrange::numerics::reset_fixed_saturations();
-  const BusModel<ModelFixed> fixed(fu);
+  const BusModel<ModelFixed> fixed =
+      piml ? BusModel<ModelFixed>(fu, busrange::model::fixed_piml_regen(fu)) : BusModel<ModelFixed>(fu);
   busrange::numerics::CoulombCounter<double> soc_ref(si.capacity_As(), soc0);
   busrange::numerics::FixedCoulombCounter<ModelFixed::kFractionBits> soc_fixed(soc_ref.capacity_counts(), static_cast<std::int32_t>(U::kCurrent_A),
                                                          soc_ref.counts());
@@ -281,6 +292,9 @@ int main(int argc, char** argv) {
   results.push_back(run("drive_cbd_seed1 (demo log)", bus, drive, 0.85, 0.0, false, ranges));
   const auto uddshdv = cycle_ticks(data + "/cycles/advisor/CYC_UDDSHDV.csv", bus.aux_power_W, 0.0, 0.0);
   results.push_back(run("range run: CYC_UDDSHDV laps, full load, 0.95 -> 0.10", full, uddshdv, 0.95, 0.10, true, ranges));
+  results.push_back(run("PIML dyno_seed1 (demo log)", bus, dyno, 0.85, 0.0, false, ranges, true));
+  results.push_back(run("PIML drive_cbd_seed1 (demo log)", bus, drive, 0.85, 0.0, false, ranges, true));
+  results.push_back(run("PIML range run: CYC_UDDSHDV laps, 0.95 -> 0.10", full, uddshdv, 0.95, 0.10, true, ranges, true));
   if (ranges) {
     const auto us06 = cycle_ticks(data + "/cycles/fastsim/us06.csv", 25e3, -10.0, 0.08);
     results.push_back(run("US06, 8 % hill, 10 m/s head wind, 25 kW aux, full load", full, us06, 0.99, 0.0, false, true));

@@ -10,6 +10,7 @@
 #include <cstdint>
 
 #include "firmware/model/bus_model.hpp"
+#include "firmware/model/fixed_regen.hpp"
 #include "firmware/model/fixed_units.hpp"
 #include "firmware/numerics/fixed_coulomb_counter.hpp"
 #include "tests/system/ecu/selftest_io.hpp"
@@ -23,6 +24,8 @@ constexpr busrange::VehicleParams kFixedBus = busrange::model::in_fixed_units(bu
 static_assert(busrange::model::fits_fixed_units(kFixedBus), "the default bus fits Q14.18");
 // Every parameter converted by the compiler: a conversion at run time would be soft double.
 constexpr busrange::model::BusModel<ModelFixed> kBus(kFixedBus);
+// PIML: the bundled network's int16 kernel with its integer rescales (model/fixed_regen.hpp).
+constexpr busrange::model::BusModel<ModelFixed> kBusPiml(kFixedBus, busrange::model::fixed_piml_regen(kFixedBus));
 constexpr std::int64_t kCapacity_uAs = static_cast<std::int64_t>(busrange::kXcelsiorCharge40.capacity_As() * 1e6 + 0.5);
 
 constexpr Q kAccel(1);
@@ -50,6 +53,7 @@ busrange::model::ModelInputs<Q> input_at(int k) {
 
 // One tick: the model, the charge, the speed that follows.
 struct Drive {
+  const busrange::model::BusModel<ModelFixed>& bus = kBus;
   busrange::numerics::FixedCoulombCounter<ModelFixed::kFractionBits> charge{kCapacity_uAs, 100, kCapacity_uAs / 10 * 9};
   Q speed{0};
   busrange::model::ModelOutputs<Q> out{};
@@ -57,7 +61,7 @@ struct Drive {
   __attribute__((noinline)) void step(int k) {
     auto in = input_at(k);
     in.speed_m_s = speed;
-    out = kBus.step(in, charge.soc());
+    out = bus.step(in, charge.soc());
     charge.add(out.battery_current_A, kDt_us);
     speed = speed + out.accel_m_s2 * kDt;
     if (speed < Q(0)) speed = Q(0);
@@ -66,9 +70,8 @@ struct Drive {
 
 #if !defined(BUSRANGE_FIXED_SELFTEST_MEASURE)
 
-int run() {
-  busrange::numerics::reset_fixed_saturations();
-  Drive d;
+std::uint32_t drive_hash(const busrange::model::BusModel<ModelFixed>& bus) {
+  Drive d{bus};
   std::uint32_t h = 2166136261u;
   for (int k = 0; k < kSteps; ++k) {
     d.step(k);
@@ -77,9 +80,15 @@ int run() {
     h = hash_value(h, d.out.motor_torque_Nm.raw());
     h = hash_value(h, d.out.flags);
   }
-  h = hash_value(h, d.charge.counts());
+  return hash_value(h, d.charge.counts());
+}
+
+int run() {
+  busrange::numerics::reset_fixed_saturations();
+  const std::uint32_t h = drive_hash(kBus);
+  const std::uint32_t h_piml = drive_hash(kBusPiml);
   const std::uint32_t saturations = busrange::numerics::fixed_saturations();
-  Line().text("model-fixed-hash: ").hex(h).text(" saturations: ").decimal(saturations).write();
+  Line().text("model-fixed-hash: ").hex(h).text(" piml: ").hex(h_piml).text(" saturations: ").decimal(saturations).write();
   return saturations == 0 ? 0 : 1;
 }
 
@@ -97,6 +106,16 @@ __attribute__((noinline)) void nops(Drive&, int k) {
   g_sink = k;
 }
 __attribute__((noinline)) void model_step(Drive& d, int k) { d.step(k); }
+Drive g_piml{kBusPiml};
+__attribute__((noinline)) void piml_step(Drive&, int k) { g_piml.step(k); }
+// One inference of the fixed network at a regen point varied with k.
+volatile std::int32_t g_net_sink = 0;
+__attribute__((noinline)) void inference(Drive&, int k) {
+  const busrange::model::FixedRegenNetwork::Input x{Q::from_raw(-131072 - 37 * k), Q::from_raw(26214400 + 911 * k),
+                                                    Q(0.9), Q::from_raw(196608 - 3 * k)};
+  std::uint32_t saturations = 0;
+  g_net_sink = busrange::model::kBundledRegenFixed.predict(x, saturations)[0].raw();
+}
 // One division and one root on operands like the model's (a power over a voltage sum,
 // eq. 14's discriminant), varied with k so that nothing folds.
 volatile std::int32_t g_raw_sink = 0;
@@ -152,7 +171,10 @@ int run() {
     Call call;
     int count;
   };
-  const Measured calls[] = {{"model step + charge count", model_step, kSteps}, {"one division", divide, 1000},
+  const Measured calls[] = {{"model step + charge count", model_step, kSteps},
+                            {"PIML model step + charge count", piml_step, kSteps},
+                            {"one network inference (int16, integer rescales)", inference, 1000},
+                            {"one division", divide, 1000},
                             {"one sqrt", root, 1000}};
   for (const Measured& m : calls) {
     std::uint64_t sum = 0;

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "firmware/model/fixed_regen.hpp"
 #include "firmware/model/fixed_units.hpp"
 #include "firmware/nn/bundled_regen.hpp"
 #include "firmware/nn/regen_shapes.hpp"
@@ -19,13 +20,9 @@ using model::ModelFixed;
 
 namespace {
 using Shape = nn::BundledRegenShape;
-using FixedNet = nn::FixedQuantMlp<std::int16_t, Shape, ModelFixed::kFractionBits>;
-
-// Torque in kNm, speed rad/s, efficiency and SoC fractions; P_EM in kW.
-constexpr std::array<double, Shape::kInputs> kUnitsIn{FixedUnits::kTorque_Nm, 1.0, 1.0, 1.0};
-constexpr std::array<double, Shape::kOutputs> kUnitsOut{FixedUnits::kPower_W};
-constexpr FixedNet kFixedNet(nn::kBundledRegenInt16, kUnitsIn, kUnitsOut);
-static_assert(kFixedNet.valid(), "every rescale of the bundled network is representable");
+using FixedNet = model::FixedRegenNetwork;
+const FixedNet& kFixedNet = model::kBundledRegenFixed;  // torque kNm, speed rad/s, fractions; P_EM kW
+constexpr std::array<double, Shape::kInputs> kUnitsIn = model::fixed_regen_input_units();
 
 // The rule's steps 1 and 4 in double at the Fixed inputs' own values (the independent
 // reference): normalise, scale, round to nearest, the integer layers, de-quantise.
