@@ -9,10 +9,9 @@
 // parameters and the SI value of one fixed unit of each input and output (kNm for a torque in
 // the model's fixed units, kW for a power: model/fixed_units.hpp):
 //
-//   input i:  q = clamp(round_shift(raw * m_i - B_i, k_i), -Amax, Amax)
-//             m_i 2^-k_i = unit_i 2^-F * scale_i / s_a[0][i]      29-bit m_i (2^28 <= |m_i| < 2^29)
-//             B_i = round(offset_i / (unit_i 2^-F) * m_i)         the offset at the product's scale
-//             (|raw| < 2^31 and |offset| within the Fixed range: each term < 2^60)
+//   input i:  q = clamp(round(raw * a_i + b_i), -Amax, Amax)          numerics::AffineRescale
+//             a_i = unit_i 2^-F * scale_i / s_a[0][i]     (29-bit multiplier for the raw int32, the offset at the
+//             b_i = -offset_i / (unit_i 2^-F) * a_i        product's scale: rounded once)
 //   output j: raw_y = saturate(round_shift(acc_j * m_j, k_j) + D_j)
 //             m_j 2^-k_j = c_j * out_scale_j * 2^F / unit_j       16-bit m_j (|acc| < 2^46)
 //             D_j = round(out_offset_j * 2^F / unit_j)
@@ -31,44 +30,9 @@
 
 #include "firmware/nn/quantized.hpp"
 #include "firmware/numerics/fixed.hpp"
+#include "firmware/numerics/rescale.hpp"
 
 namespace busrange::nn {
-
-// A positive real factor as m * 2^-k with m of `bits` bits (2^(bits-1) <= m < 2^bits) and k in
-// [0, 62]; m = 0 for a factor too small to hold (below 2^-(62 - bits + 1)). Negative factors
-// keep the sign in m. Constexpr: at compile time on the ECU.
-struct WideMultiplier {
-  std::int64_t multiplier = 0;
-  int shift = 0;
-};
-
-constexpr WideMultiplier wide_multiplier_of(double factor, int bits) {
-  const bool negative = factor < 0.0;
-  double a = negative ? -factor : factor;
-  if (!(a > 0.0)) return {};  // 0 and NaN
-  const double lo = static_cast<double>(std::int64_t{1} << (bits - 1));
-  int k = 0;
-  while (a < lo && k < 62) {
-    a *= 2.0;
-    ++k;
-  }
-  while (a >= 2.0 * lo && k > 0) {  // a factor too large for k = 0 is not representable
-    a /= 2.0;
-    --k;
-  }
-  if (a < lo || a >= 2.0 * lo) return {};
-  auto m = static_cast<std::int64_t>(a + 0.5);
-  if (m == (std::int64_t{1} << bits)) {  // rounded up to the next power of two
-    m /= 2;
-    --k;
-  }
-  return {negative ? -m : m, k};
-}
-
-// round(v) for a double at construction, ties away from zero.
-constexpr std::int64_t round_to_int64(double v) {
-  return static_cast<std::int64_t>(v < 0.0 ? v - 0.5 : v + 0.5);
-}
 
 template <typename W, typename S, int F>
 class FixedQuantMlp {
@@ -79,7 +43,6 @@ class FixedQuantMlp {
   using Output = std::array<Value, S::kOutputs>;
   using Net = QuantMlp<W, S>;
 
-  static constexpr int kInputBits = 29;   // |raw * m| < 2^60 and |B| < 2^60: the sum < 2^61
   static constexpr int kOutputBits = 16;  // |acc| < 2^46 (int16 weights): the product < 2^62
 
   // unit_in[i], unit_out[j]: the SI value of one unit of input i and output j as Fixed holds
@@ -92,26 +55,24 @@ class FixedQuantMlp {
     constexpr double kRaw = 1.0 / static_cast<double>(std::int64_t{1} << F);
     for (std::size_t i = 0; i < S::kInputs; ++i) {
       const double step = unit_in[i] * kRaw;  // the SI value of one raw count
-      in_[i].scale = wide_multiplier_of(
-          step * static_cast<double>(n.input_scale[i]) * static_cast<double>(p.input_inv_scale[i]), kInputBits);
-      const double offset_raw = static_cast<double>(n.input_offset[i]) / step;
-      in_[i].offset_ok = offset_raw > -kRawLimit && offset_raw < kRawLimit;
-      // The offset at the product's scale: rounded once, after the multiplier (rounding it to a
-      // raw count first moved a fine input, the machine efficiency, by up to a fifth of a step).
-      in_[i].offset_raw = in_[i].offset_ok ? round_to_int64(offset_raw * static_cast<double>(in_[i].scale.multiplier)) : 0;
+      const double a = step * static_cast<double>(n.input_scale[i]) * static_cast<double>(p.input_inv_scale[i]);
+      // q = raw a - offset / step * a. The offset goes in at the product's scale, rounded once
+      // (rounded to a raw count first it moved a fine input, the machine efficiency, by up to a
+      // fifth of a step).
+      in_[i] = numerics::AffineRescale(a, -static_cast<double>(n.input_offset[i]) / step * a, 32);  // a raw int32
     }
     for (std::size_t j = 0; j < S::kOutputs; ++j) {
       const double per_raw = 1.0 / (unit_out[j] * kRaw);  // raw counts per SI unit
-      out_[j].scale = wide_multiplier_of(
+      out_[j].scale = numerics::wide_multiplier_of(
           static_cast<double>(p.output_scale[j]) * static_cast<double>(n.output_scale[j]) * per_raw, kOutputBits);
-      out_[j].offset_raw = round_to_int64(static_cast<double>(n.output_offset[j]) * per_raw);
+      out_[j].offset_raw = numerics::round_to_int64(static_cast<double>(n.output_offset[j]) * per_raw);
     }
   }
 
   // Every rescale representable (a factor that rounds to no multiplier would silence an input).
   constexpr bool valid() const {
     for (const auto& r : in_) {
-      if (r.scale.multiplier == 0 || !r.offset_ok) return false;
+      if (!r.valid()) return false;
     }
     for (const auto& r : out_) {
       if (r.scale.multiplier == 0) return false;
@@ -122,12 +83,14 @@ class FixedQuantMlp {
   // Fixed inputs in, Fixed outputs out; `saturations` counts this call's clamps.
   Output predict(const Input& x, std::uint32_t& saturations) const {
     QuantInput q;
-    for (std::size_t i = 0; i < S::kInputs; ++i) q[i] = quantise(x[i], in_[i], saturations);
+    for (std::size_t i = 0; i < S::kInputs; ++i) q[i] = quantise(in_[i](x[i].raw()), saturations);
     const typename Net::AccOutput acc = net_.forward_quantised(q, saturations);
     Output y;
     for (std::size_t j = 0; j < S::kOutputs; ++j) {
-      const Rescale& r = out_[j];
-      const std::int64_t v = shifted(static_cast<std::int64_t>(acc[j]) * r.scale.multiplier, r.scale.shift) + r.offset_raw;
+      const OutputRescale& r = out_[j];
+      const std::int64_t v =
+          numerics::round_shift_signed(static_cast<std::int64_t>(acc[j]) * r.scale.multiplier, r.scale.shift) +
+          r.offset_raw;
       y[j] = Value::from_raw(numerics::fixed_detail::saturate(v));
     }
     return y;
@@ -139,17 +102,15 @@ class FixedQuantMlp {
 
  private:
   using QuantInput = typename Net::QuantInput;
-  struct Rescale {
-    WideMultiplier scale;
-    std::int64_t offset_raw = 0;  // inputs: B_i, at the product's scale; outputs: D_j, in raw counts
-    bool offset_ok = true;
+  // The output's offset is added after the rounding: at the product's scale it could
+  // overflow (|acc m| is up to 2^62 already).
+  struct OutputRescale {
+    numerics::WideMultiplier scale;
+    std::int64_t offset_raw = 0;  // D_j, in raw counts
   };
-  static constexpr double kRawLimit = 2147483648.0;  // 2^31
 
-  static constexpr std::int64_t shifted(std::int64_t p, int k) { return k > 0 ? round_shift(p, k) : p; }
-
-  static Activation quantise(Value x, const Rescale& r, std::uint32_t& saturations) {
-    const std::int64_t v = shifted(static_cast<std::int64_t>(x.raw()) * r.scale.multiplier - r.offset_raw, r.scale.shift);
+  // The rescaled input, clamped to the activation range (a clamp is one saturation).
+  static Activation quantise(std::int64_t v, std::uint32_t& saturations) {
     if (v > kActivationMax) {
       ++saturations;
       return static_cast<Activation>(kActivationMax);
@@ -162,8 +123,8 @@ class FixedQuantMlp {
   }
 
   const Net& net_;
-  std::array<Rescale, S::kInputs> in_{};
-  std::array<Rescale, S::kOutputs> out_{};
+  std::array<numerics::AffineRescale, S::kInputs> in_{};
+  std::array<OutputRescale, S::kOutputs> out_{};
 };
 
 }  // namespace busrange::nn

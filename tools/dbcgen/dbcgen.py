@@ -30,7 +30,7 @@ RESERVED_MEMBERS = {"Raw", "Validity", "Meta", "kId", "kExtended", "kLength", "k
 # Names the generated code looks up inside a message struct: a signal so named would hide them.
 CLASS_SCOPE_NAMES = {"Phys", "std", "busrange"}
 # Members of each Meta::<Signal> struct: a signal so named would be a member named as its class.
-META_MEMBERS = {"RawType", "PhysType", "kUnit", "kFactor", "kOffset", "kMinimum", "kMaximum",
+META_MEMBERS = {"RawType", "PhysType", "kUnit", "kFactor", "kOffset", "kFactorExact", "kOffsetExact", "kMinimum", "kMaximum",
                 "kHasRange", "kStartBit", "kBitSize", "kBigEndian", "kSigned", "kValueType",
                 "kRawMin", "kRawMax", "kHasNotAvailable", "kNotAvailable", "kHasError", "kError"}
 # Names of the generated namespace (and its reflect and detail parts), template parameters
@@ -502,6 +502,10 @@ def emit_header(db, gens, ns, header_name, source_name, phys, fill):
             out(f'      static constexpr const char* kUnit = "{cpp_string(s.unit)}";')
             out(f"      static constexpr Phys kFactor = {flit(s.factor, phys)};")
             out(f"      static constexpr Phys kOffset = {flit(s.offset, phys)};")
+            # The DBC's factor and offset in double whatever Phys is: for a decoder that does not
+            # go through Phys (the integer one into fixed point, dbc/fixed_decode.hpp).
+            out(f"      static constexpr double kFactorExact = {flit(s.factor, 'double')};")
+            out(f"      static constexpr double kOffsetExact = {flit(s.offset, 'double')};")
             out(f"      static constexpr Phys kMinimum = {flit(s.minimum, phys)};")
             out(f"      static constexpr Phys kMaximum = {flit(s.maximum, phys)};")
             out(f"      static constexpr bool kHasRange = {str(s.has_range).lower()};")

@@ -2,12 +2,12 @@
 if(CMAKE_CROSSCOMPILING AND BUSRANGE_ECU_NO_FPU)
   # The arm-m3 preset (issue 13): the model in fixed point on a Cortex-M3, no FPU.
   add_executable(fixed_model_selftest.elf fixed_model_selftest.cpp)
-  target_link_libraries(fixed_model_selftest.elf PRIVATE busrange_firmware busrange_target_startup busrange_core_flags)
+  target_link_libraries(fixed_model_selftest.elf PRIVATE busrange_firmware busrange_dbc_bus busrange_target_startup busrange_core_flags)
   target_link_options(fixed_model_selftest.elf PRIVATE ${BUSRANGE_TARGET_LINK_OPTIONS})
   # The same source counting instructions and stack per model step under qemu -icount.
   add_executable(fixed_model_measure.elf fixed_model_selftest.cpp)
   target_compile_definitions(fixed_model_measure.elf PRIVATE BUSRANGE_FIXED_SELFTEST_MEASURE)
-  target_link_libraries(fixed_model_measure.elf PRIVATE busrange_firmware busrange_target_startup busrange_core_flags)
+  target_link_libraries(fixed_model_measure.elf PRIVATE busrange_firmware busrange_dbc_bus busrange_target_startup busrange_core_flags)
   target_link_options(fixed_model_measure.elf PRIVATE ${BUSRANGE_TARGET_LINK_OPTIONS})
 elseif(CMAKE_CROSSCOMPILING)
   add_executable(model_selftest.elf model_selftest.cpp)
@@ -86,7 +86,7 @@ else()
   # The fixed-point model (issue 13): host = Cortex-M3 image of the arm-m3 preset, bit for bit,
   # and the image links no soft-float helper and no 64-bit divide.
   add_executable(fixed_model_selftest fixed_model_selftest.cpp)
-  target_link_libraries(fixed_model_selftest PRIVATE busrange_firmware)
+  target_link_libraries(fixed_model_selftest PRIVATE busrange_firmware busrange_dbc_bus)
   set(BUSRANGE_M3_IMAGE ${PROJECT_SOURCE_DIR}/build/arm-m3/tests/system/ecu/fixed_model_selftest.elf)
   add_test(NAME ecu_m3_fixed_bit_exact
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/compare_host_ecu.sh $<TARGET_FILE:fixed_model_selftest>

@@ -9,6 +9,8 @@
 // SysTick as nn_measure.elf does (docs/nn.md, On the ECU), and the stack of one step.
 #include <cstdint>
 
+#include "dbc/busrange_dbc_bus.hpp"
+#include "dbc/fixed_decode.hpp"
 #include "firmware/model/bus_model.hpp"
 #include "firmware/model/fixed_regen.hpp"
 #include "firmware/model/fixed_units.hpp"
@@ -83,12 +85,29 @@ std::uint32_t drive_hash(const busrange::model::BusModel<ModelFixed>& bus) {
   return hash_value(h, d.charge.counts());
 }
 
+// The battery current's every raw value decoded in integers into hA (dbc/fixed_decode.hpp):
+// value and validity hashed.
+std::uint32_t decode_hash() {
+  using Meta = busrange::dbc::bus::BMS_BattCurrent::Meta::BattCurrent_A;
+  constexpr busrange::dbc::FixedSignal<Meta, ModelFixed::kFractionBits> kCurrent(busrange::model::FixedUnits::kCurrent_A);
+  static_assert(kCurrent.valid(), "the battery current in hA");
+  std::uint32_t h = 2166136261u;
+  for (std::uint32_t r = 0; r <= 0xFFFFu; ++r) {
+    const auto raw = static_cast<Meta::RawType>(r);
+    h = hash_value(h, kCurrent.value(raw).raw());
+    h = hash_value(h, static_cast<std::int32_t>(kCurrent.validity(raw)));
+  }
+  return h;
+}
+
 int run() {
   busrange::numerics::reset_fixed_saturations();
   const std::uint32_t h = drive_hash(kBus);
   const std::uint32_t h_piml = drive_hash(kBusPiml);
+  const std::uint32_t h_decode = decode_hash();
   const std::uint32_t saturations = busrange::numerics::fixed_saturations();
-  Line().text("model-fixed-hash: ").hex(h).text(" piml: ").hex(h_piml).text(" saturations: ").decimal(saturations).write();
+  Line().text("model-fixed-hash: ").hex(h).text(" piml: ").hex(h_piml).text(" decode: ").hex(h_decode)
+      .text(" saturations: ").decimal(saturations).write();
   return saturations == 0 ? 0 : 1;
 }
 

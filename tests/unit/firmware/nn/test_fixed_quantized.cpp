@@ -51,19 +51,6 @@ void over_the_envelope(F&& f) {
 }
 }  // namespace
 
-TEST(WideMultiplier, HoldsTheFactorToItsBits) {
-  for (double f : {1.0, 3.0e-7, 0.7071, 12345.678, -0.25, 1.0 / 3.0}) {
-    const nn::WideMultiplier m = nn::wide_multiplier_of(f, 30);
-    ASSERT_NE(m.multiplier, 0) << f;
-    EXPECT_GE(std::llabs(m.multiplier), std::int64_t{1} << 29) << f;
-    EXPECT_LT(std::llabs(m.multiplier), std::int64_t{1} << 30) << f;
-    EXPECT_NEAR(std::ldexp(double(m.multiplier), -m.shift) / f, 1.0, 1.0 / (1 << 29)) << f;
-  }
-  EXPECT_EQ(nn::wide_multiplier_of(0.0, 16).multiplier, 0);
-  EXPECT_EQ(nn::wide_multiplier_of(std::nan(""), 16).multiplier, 0);
-  EXPECT_EQ(nn::wide_multiplier_of(1.0e6, 16).multiplier, 0);  // needs a left shift: not held
-}
-
 // Over the regen envelope at three SoCs: the integer rescales give the rule's network at the
 // Fixed inputs within 0.1 W (an input step of the network is worth 10-60 W: one flipped step
 // would show), with no saturation.

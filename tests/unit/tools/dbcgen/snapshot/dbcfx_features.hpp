@@ -58,6 +58,8 @@ struct Mixed {
       static constexpr const char* kUnit = "";
       static constexpr Phys kFactor = 0.5;
       static constexpr Phys kOffset = -10.0;
+      static constexpr double kFactorExact = 0.5;
+      static constexpr double kOffsetExact = -10.0;
       static constexpr Phys kMinimum = 0.0;
       static constexpr Phys kMaximum = 0.0;
       static constexpr bool kHasRange = false;
@@ -79,6 +81,8 @@ struct Mixed {
       static constexpr const char* kUnit = "";
       static constexpr Phys kFactor = 1.0;
       static constexpr Phys kOffset = 0.0;
+      static constexpr double kFactorExact = 1.0;
+      static constexpr double kOffsetExact = 0.0;
       static constexpr Phys kMinimum = 0.0;
       static constexpr Phys kMaximum = 1000.0;
       static constexpr bool kHasRange = true;
@@ -100,6 +104,8 @@ struct Mixed {
       static constexpr const char* kUnit = "";
       static constexpr Phys kFactor = -0.25;
       static constexpr Phys kOffset = 100.0;
+      static constexpr double kFactorExact = -0.25;
+      static constexpr double kOffsetExact = 100.0;
       static constexpr Phys kMinimum = -1000.0;
       static constexpr Phys kMaximum = 1000.0;
       static constexpr bool kHasRange = true;
@@ -121,6 +127,8 @@ struct Mixed {
       static constexpr const char* kUnit = "";
       static constexpr Phys kFactor = 1.0;
       static constexpr Phys kOffset = 0.0;
+      static constexpr double kFactorExact = 1.0;
+      static constexpr double kOffsetExact = 0.0;
       static constexpr Phys kMinimum = 0.0;
       static constexpr Phys kMaximum = 3.0;
       static constexpr bool kHasRange = true;
@@ -216,6 +224,8 @@ struct ExtFloat {
       static constexpr const char* kUnit = "degC";
       static constexpr Phys kFactor = 1.0;
       static constexpr Phys kOffset = 0.0;
+      static constexpr double kFactorExact = 1.0;
+      static constexpr double kOffsetExact = 0.0;
       static constexpr Phys kMinimum = -50.0;
       static constexpr Phys kMaximum = 150.0;
       static constexpr bool kHasRange = true;
@@ -237,6 +247,8 @@ struct ExtFloat {
       static constexpr const char* kUnit = "";
       static constexpr Phys kFactor = 1.0;
       static constexpr Phys kOffset = 0.0;
+      static constexpr double kFactorExact = 1.0;
+      static constexpr double kOffsetExact = 0.0;
       static constexpr Phys kMinimum = 0.0;
       static constexpr Phys kMaximum = 0.0;
       static constexpr bool kHasRange = false;
@@ -309,6 +321,8 @@ struct StdSameId {
       static constexpr const char* kUnit = "";
       static constexpr Phys kFactor = 1.0;
       static constexpr Phys kOffset = 0.0;
+      static constexpr double kFactorExact = 1.0;
+      static constexpr double kOffsetExact = 0.0;
       static constexpr Phys kMinimum = 0.0;
       static constexpr Phys kMaximum = 0.0;
       static constexpr bool kHasRange = false;
@@ -379,6 +393,8 @@ struct DoubleMsg {
       static constexpr const char* kUnit = "";
       static constexpr Phys kFactor = 1.0;
       static constexpr Phys kOffset = 0.0;
+      static constexpr double kFactorExact = 1.0;
+      static constexpr double kOffsetExact = 0.0;
       static constexpr Phys kMinimum = 0.0;
       static constexpr Phys kMaximum = 0.0;
       static constexpr bool kHasRange = false;
@@ -458,6 +474,8 @@ struct SimpleMux {
       static constexpr const char* kUnit = "";
       static constexpr Phys kFactor = 1.0;
       static constexpr Phys kOffset = 0.0;
+      static constexpr double kFactorExact = 1.0;
+      static constexpr double kOffsetExact = 0.0;
       static constexpr Phys kMinimum = 0.0;
       static constexpr Phys kMaximum = 0.0;
       static constexpr bool kHasRange = false;
@@ -479,6 +497,8 @@ struct SimpleMux {
       static constexpr const char* kUnit = "";
       static constexpr Phys kFactor = 0.1;
       static constexpr Phys kOffset = 0.0;
+      static constexpr double kFactorExact = 0.1;
+      static constexpr double kOffsetExact = 0.0;
       static constexpr Phys kMinimum = 0.0;
       static constexpr Phys kMaximum = 0.0;
       static constexpr bool kHasRange = false;
@@ -500,6 +520,8 @@ struct SimpleMux {
       static constexpr const char* kUnit = "";
       static constexpr Phys kFactor = 1.0;
       static constexpr Phys kOffset = 0.0;
+      static constexpr double kFactorExact = 1.0;
+      static constexpr double kOffsetExact = 0.0;
       static constexpr Phys kMinimum = 0.0;
       static constexpr Phys kMaximum = 0.0;
       static constexpr bool kHasRange = false;
@@ -521,6 +543,8 @@ struct SimpleMux {
       static constexpr const char* kUnit = "";
       static constexpr Phys kFactor = 1.0;
       static constexpr Phys kOffset = 0.0;
+      static constexpr double kFactorExact = 1.0;
+      static constexpr double kOffsetExact = 0.0;
       static constexpr Phys kMinimum = 0.0;
       static constexpr Phys kMaximum = 0.0;
       static constexpr bool kHasRange = false;
@@ -606,6 +630,8 @@ struct ExtMux {
       static constexpr const char* kUnit = "";
       static constexpr Phys kFactor = 1.0;
       static constexpr Phys kOffset = 0.0;
+      static constexpr double kFactorExact = 1.0;
+      static constexpr double kOffsetExact = 0.0;
       static constexpr Phys kMinimum = 0.0;
       static constexpr Phys kMaximum = 0.0;
       static constexpr bool kHasRange = false;
@@ -627,6 +653,8 @@ struct ExtMux {
       static constexpr const char* kUnit = "";
       static constexpr Phys kFactor = 1.0;
       static constexpr Phys kOffset = 0.0;
+      static constexpr double kFactorExact = 1.0;
+      static constexpr double kOffsetExact = 0.0;
       static constexpr Phys kMinimum = 0.0;
       static constexpr Phys kMaximum = 0.0;
       static constexpr bool kHasRange = false;
@@ -648,6 +676,8 @@ struct ExtMux {
       static constexpr const char* kUnit = "";
       static constexpr Phys kFactor = 1.0;
       static constexpr Phys kOffset = 0.0;
+      static constexpr double kFactorExact = 1.0;
+      static constexpr double kOffsetExact = 0.0;
       static constexpr Phys kMinimum = 0.0;
       static constexpr Phys kMaximum = 0.0;
       static constexpr bool kHasRange = false;
@@ -669,6 +699,8 @@ struct ExtMux {
       static constexpr const char* kUnit = "";
       static constexpr Phys kFactor = 1.0;
       static constexpr Phys kOffset = 0.0;
+      static constexpr double kFactorExact = 1.0;
+      static constexpr double kOffsetExact = 0.0;
       static constexpr Phys kMinimum = 0.0;
       static constexpr Phys kMaximum = 0.0;
       static constexpr bool kHasRange = false;
@@ -751,6 +783,8 @@ struct FdLong {
       static constexpr const char* kUnit = "";
       static constexpr Phys kFactor = 1.0;
       static constexpr Phys kOffset = 0.0;
+      static constexpr double kFactorExact = 1.0;
+      static constexpr double kOffsetExact = 0.0;
       static constexpr Phys kMinimum = 0.0;
       static constexpr Phys kMaximum = 0.0;
       static constexpr bool kHasRange = false;
@@ -772,6 +806,8 @@ struct FdLong {
       static constexpr const char* kUnit = "";
       static constexpr Phys kFactor = 0.01;
       static constexpr Phys kOffset = 0.0;
+      static constexpr double kFactorExact = 0.01;
+      static constexpr double kOffsetExact = 0.0;
       static constexpr Phys kMinimum = 0.0;
       static constexpr Phys kMaximum = 0.0;
       static constexpr bool kHasRange = false;
@@ -793,6 +829,8 @@ struct FdLong {
       static constexpr const char* kUnit = "";
       static constexpr Phys kFactor = 1.0;
       static constexpr Phys kOffset = 0.0;
+      static constexpr double kFactorExact = 1.0;
+      static constexpr double kOffsetExact = 0.0;
       static constexpr Phys kMinimum = 0.0;
       static constexpr Phys kMaximum = 0.0;
       static constexpr bool kHasRange = false;
