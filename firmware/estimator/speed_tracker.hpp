@@ -5,8 +5,9 @@
 //    behind the bus with its speed and acceleration in phase. A causal low-pass lagged the
 //    acceleration behind the speed by ~0.5 s and lost 9 % of the regen energy on the dyno
 //    log; the regen network is trained on this same estimate (busrange extract). Held
-//    between samples; an interval over speed.accel_gap_s restarts the window, and until it
-//    is full the newest speed and the slope of what there is are used.
+//    between samples; the samples are placed at their frames' own times (the tick's time
+//    less the frame's age); an interval over speed.accel_gap_s restarts the window, and until
+//    it is full the newest speed and the slope of what there is are used.
 //    0 while the signal is not usable.
 //  - The speed for distance: the measured speed while the signal is usable; over a gap (the
 //    signal stale) the last speed, for up to speed.bridge_max_s from the last sample (a
@@ -42,8 +43,14 @@ class SpeedTracker {
   Gap update(const SignalMonitor<T>& speed, T dt, T max_dt_s) {
     since_speed_s_ = numerics::min(since_speed_s_ + dt, max_dt_s);
     if (speed.accepted()) {
-      if (!have_prev_ || since_speed_s_ > accel_gap_s_) window_.clear();
-      window_.push(speed.value(), since_speed_s_);
+      // The interval between the two frames' own times: the ticks' interval corrected by each
+      // frame's age when its tick took it (a frame taken late, after a stalled tick, keeps its
+      // time; with tick times the slope jumped after a stall). A duplicate or a frame stamped
+      // before the last one gives no interval: the window restarts.
+      const T interval = since_speed_s_ + last_age_s_ - speed.age_s();
+      if (!have_prev_ || interval > accel_gap_s_ || !(interval > T(0))) window_.clear();
+      window_.push(speed.value(), interval > T(0) ? interval : T(0));
+      last_age_s_ = speed.age_s();
       accel_ = window_.slope();
       model_speed_ = window_.full() ? window_.middle() : window_.newest();
       since_speed_s_ = T(0);
@@ -84,6 +91,7 @@ class SpeedTracker {
   T bridge_max_s_;
   T accel_ = T(0);
   T since_speed_s_ = T(0);
+  T last_age_s_ = T(0);  // the last accepted frame's age when its tick took it
   bool have_prev_ = false;
   bool seen_ = false;
   bool in_gap_ = false;

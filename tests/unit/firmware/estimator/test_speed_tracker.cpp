@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 namespace busrange::estimator {
 namespace {
 
@@ -80,6 +83,27 @@ TEST(SpeedTracker, AccelerationAtTheSignalsRateHeldBetweenSamples) {
     prev = tracker.accel();
   }
   EXPECT_NEAR(prev, 1.0, 1e-3);
+}
+
+// Frames every 100 ms of their own time on a 1 m/s^2 ramp, each taken by a tick 0 to 70 ms
+// late (a stalled task, a loaded bus): the samples sit at the frames' times (tick time less
+// age), so the slope is the ramp's. At the ticks' times the late frames bent it by up to 50 %.
+TEST(SpeedTracker, SamplesAtTheirFramesTimesNotTheTicks) {
+  SpeedTracker<double> tracker(SpeedConfig{});
+  SignalMonitor<double> monitor{SignalLimits{0.5, 0.0, 40.0, 5.0}};
+  const int delays_ticks[] = {0, 3, 7, 1, 0, 5, 2, 6, 0, 4};
+  int next = 0;  // the next frame: time 0.1 next, taken at tick 10 next + delay
+  double worst = 0.0;
+  for (int k = 0; k < 3000; ++k) {
+    const int due = 10 * next + delays_ticks[next % 10];
+    const bool fresh = k == due;
+    const double frame_t = 0.1 * next;
+    monitor.update(SignalSample<double>{1.0 + frame_t, fresh, true, fresh ? (k - 10 * next) * kDt : 0.0}, kDt);
+    if (fresh) ++next;
+    tracker.update(monitor, kDt, 1.0);
+    if (k > 200) worst = std::max(worst, std::abs(tracker.accel() - 1.0));
+  }
+  EXPECT_LT(worst, 1e-9);
 }
 
 }  // namespace
