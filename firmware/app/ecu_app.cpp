@@ -94,6 +94,7 @@ struct EcuApp::RxHandler {
   void on_Route_Command(const bus::Route_Command& m, const bus::Route_Command::Validity& v, float age_s) {
     // RouteId 0 is "no route": a valid message meaning nothing to go (not a fault).
     const bool no_route = m.RouteId == 0 && ok(v.RouteId);
+    if (ok(v.RouteId)) app.select_route(static_cast<std::uint16_t>(m.RouteId));
     store(Signal::kRouteDistanceToGo, no_route ? 0.0f : m.RouteDistanceToGo_km * 1000.0f,
           no_route || (ok(v.RouteDistanceToGo_km) && ok(v.RouteId)), age_s);
   }
@@ -132,6 +133,27 @@ Status EcuApp::power_up(std::int64_t now_us) {
   const std::int64_t off_us = r.ok() && now_us > r.value().saved_at_us ? now_us - r.value().saved_at_us : 0;
   // In float without double: an off time beyond 16.7 s is whole seconds and the rest.
   return estimator_.restore(record, seconds_from_us(off_us));
+}
+
+void EcuApp::select_route(std::uint16_t id) {
+  if (routes_ == nullptr || id == route_id_ || id == 0) return;
+  route_id_ = id;
+  const RouteTableRef<Scalar>& t = *routes_;
+  for (std::size_t i = block_cursor_; i < t.block_size; ++i) {
+    if (t.block_ids[i] != id) continue;
+    block_cursor_ = i;
+    const std::size_t later = t.block_size - i - 1;
+    if (estimator_.set_route(t.block[i], later > 0 ? &t.block[i + 1] : nullptr, later) != Status::kOk) {
+      estimator_.clear_route();
+    }
+    return;
+  }
+  for (std::size_t k = 0; k < t.route_count; ++k) {
+    if (t.route_ids[k] != id) continue;
+    if (estimator_.set_route(t.routes[k], nullptr, 0) != Status::kOk) estimator_.clear_route();
+    return;
+  }
+  estimator_.clear_route();
 }
 
 Status EcuApp::shut_down(std::int64_t now_us) {

@@ -24,6 +24,7 @@
 
 #include "dbc/busrange_dbc_bus.hpp"
 #include "firmware/app/outputs.hpp"
+#include "firmware/app/route_table.hpp"
 #include "firmware/common/status.hpp"
 #include "firmware/estimator/estimator.hpp"
 #include "hal/can_bus.hpp"
@@ -137,6 +138,22 @@ class EcuApp {
   // Returns what save() returns.
   Status shut_down(std::int64_t now_us);
 
+  // The route table and block (owned by the caller, alive while the app runs; nullptr: none).
+  // With a table, Route_Command.RouteId picks the route: a RouteId found in the block at or
+  // after the block's last route sets that route and the block's later ones (the look-ahead
+  // runs to the block's end); a RouteId of the table not in the rest of the block sets that
+  // route alone (a change off the block: it is driven, in laps, to the distance to go); an
+  // unknown RouteId clears the route (nothing is predicted); RouteId 0 (no route) changes
+  // nothing. Each change starts a new pass at once, and nothing is published for the new route
+  // before it ends. Without a table the estimator's one route (set_route) is used whatever the
+  // RouteId, as before the table.
+  void set_route_table(const RouteTableRef<Scalar>* table) {
+    routes_ = table;
+    route_id_ = 0;
+    block_cursor_ = 0;
+  }
+  std::uint16_t route_id() const { return route_id_; }
+
   // The tick that just ran took longer than its period (measured by the caller).
   void note_overrun() { estimator_.note_overrun(); }
 
@@ -152,6 +169,7 @@ class EcuApp {
   enum Output : std::size_t { kSoc, kEnergy, kConsumption, kRange, kRoute, kStatus, kFaults, kVersion, kDiag, kOutputs };
 
   void drain(std::int64_t now_us, bool& end_of_stream);
+  void select_route(std::uint16_t id);
   void send_outputs(std::int64_t now_us);
   void transmit(hal::CanFrame frame, std::int64_t now_us);
 
@@ -170,6 +188,9 @@ class EcuApp {
   hal::CanFrame pending_{};          // received over the budget, stamped before the tick: held
   bool have_pending_ = false;
   std::uint32_t bus_lost_seen_ = 0;  // bus_.frames_lost() at the last tick
+  const RouteTableRef<Scalar>* routes_ = nullptr;  // the route table and block (none: the one route)
+  std::size_t block_cursor_ = 0;                    // the block's route driven now (or last)
+  std::uint16_t route_id_ = 0;                      // the RouteId in use (0: none yet)
   // No message is due while quiet_from_us_ <= now < quiet_until_us_ (send_outputs).
   std::int64_t quiet_from_us_ = 1;
   std::int64_t quiet_until_us_ = 0;

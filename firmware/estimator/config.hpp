@@ -141,6 +141,10 @@ struct RouteConfig {
   double step_m = 20.0;
   std::uint32_t quota = 1;        // profile steps per slice (each runs the model once)
   std::uint32_t every_ticks = 2;  // a slice every this many ticks (1: every tick)
+  double back_m = 2000.0;         // the road behind the bus the look-ahead is checked against
+  double ratio_min = 0.5;         // measured / modelled traction behind, bounds
+  double ratio_max = 3.0;
+  double lookback_ratio = 0.3;    // |ratio / the route's first ratio - 1| beyond this: the look-ahead is wrong
 };
 
 struct EstimatorConfig {
@@ -235,6 +239,10 @@ constexpr void visit_estimator_config(Config& c, Visitor&& v) {
   v("route", "step_m", c.route.step_m);
   v("route", "quota", c.route.quota);
   v("route", "every_ticks", c.route.every_ticks);
+  v("route", "back_m", c.route.back_m);
+  v("route", "ratio_min", c.route.ratio_min);
+  v("route", "ratio_max", c.route.ratio_max);
+  v("route", "lookback_ratio", c.route.lookback_ratio);
 }
 
 // A field added to a group changes its size: add it to visit_estimator_config() above (and
@@ -243,7 +251,8 @@ static_assert(sizeof(SocConfig) == 11 * sizeof(double) && sizeof(RestConfig) == 
                   sizeof(CapacityConfig) == 5 * sizeof(double) && sizeof(SpeedConfig) == 3 * sizeof(double) &&
                   sizeof(WindowConfig) == 8 * sizeof(double) && sizeof(RegenClipConfig) == 5 * sizeof(double) &&
                   sizeof(ThermalConfig) == 8 * sizeof(double) && sizeof(BandConfig) == 4 * sizeof(double) &&
-                  sizeof(SignalLimits) == 5 * sizeof(double) && sizeof(ServiceConfig) == 5 * sizeof(double),
+                  sizeof(SignalLimits) == 5 * sizeof(double) && sizeof(ServiceConfig) == 5 * sizeof(double) &&
+                  sizeof(RouteConfig) == 6 * sizeof(double),
               "EstimatorConfig changed: update visit_estimator_config()");
 
 // Checks what a configuration file could get wrong. Returns "group.key" of the first bad
@@ -315,6 +324,10 @@ constexpr const char* first_invalid_config_field(const EstimatorConfig& c) {
   if (!(c.route.step_m > 0.0)) return "route.step_m";
   if (!(c.route.quota >= 1 && c.route.quota <= 10000)) return "route.quota";
   if (!(c.route.every_ticks >= 1 && c.route.every_ticks <= 1000)) return "route.every_ticks";
+  if (!(c.route.back_m >= 0.0 && c.route.back_m <= 1.0e5)) return "route.back_m";
+  if (!(c.route.ratio_min > 0.0 && c.route.ratio_min <= 1.0)) return "route.ratio_min";
+  if (!(c.route.ratio_max >= 1.0 && c.route.ratio_max <= 10.0)) return "route.ratio_max";
+  if (!(c.route.lookback_ratio > 0.0)) return "route.lookback_ratio";
   return nullptr;
 }
 

@@ -67,6 +67,16 @@ class EnergyWindow {
   // Over the whole ring: the last (kWindowSegments - 1) full segments and the open one.
   const Segment& sum() const { return sum_; }
 
+  // The newest stretch of at least min_um: the open segment and as many of the newest full
+  // ones as it takes (all of the ring if it holds less). For the route look-ahead's road behind.
+  Segment tail(std::int64_t min_um) const {
+    Segment t = ring_[head_];
+    for (std::size_t k = 1; k < kWindowSegments && t.distance_um < min_um; ++k) {
+      t += ring_[(head_ + kWindowSegments - k) % kWindowSegments];
+    }
+    return t;
+  }
+
  private:
   std::int64_t segment_um_;
   std::array<Segment, kWindowSegments> ring_{};

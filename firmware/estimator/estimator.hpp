@@ -129,8 +129,17 @@ class Estimator {
   // folded into what was learnt (ServiceMemory), before the record is saved.
   void end_of_drive() { memory_.fold(); }
 
-  // Replaces the route profile. Returns: kOk; kInvalidArgument (fewer than two points).
+  // Replaces the route profile (no later routes). Returns: kOk; kInvalidArgument (fewer than two points).
   Status set_route(const RouteProfile& profile) { return route_.set_profile(profile); }
+  // The active route (copied) and the block's later routes (views the caller keeps alive):
+  // the look-ahead runs to the block's end. A new pass starts at once; nothing is published for
+  // it until that pass ends. Returns: kOk; kInvalidArgument (RoutePredictor::set_block).
+  Status set_route(const RouteView<T>& active, const RouteView<T>* later, std::size_t n_later) {
+    return route_.set_block(active, later, n_later);
+  }
+  // No route known (a RouteId the table does not have): nothing is predicted.
+  void clear_route() { route_.clear(); }
+  const RoutePredictor<T, Regen>& route() const { return route_; }
 
   const EstimatorOutputs<T>& step(const EstimatorInputs<T>& in, T dt_s) {
     const T dt = faults_.begin_tick(in, dt_s);
@@ -306,7 +315,7 @@ class Estimator {
     const SignalMonitor<T>& to_go = monitor(Signal::kRouteDistanceToGo);
     const bool on_route = to_go.usable() && to_go.value() > T(0);  // 0 m: no route
     if (route_.has_profile() && on_route) {
-      route_.step(bus_, to_go.value(), soc_.soc(), capacity_.capacity_As(), aux_power_W);
+      route_.step(bus_, to_go.value(), soc_.soc(), capacity_.capacity_As(), aux_power_W, window_);
     }
   }
 
@@ -316,7 +325,8 @@ class Estimator {
   const RangePrediction<T>& predict_range(T soc, T soc_uncertainty, const RoutePrediction<T>& route, T dt) {
     range_age_s_ += dt;
     const bool due = !have_range_ || !(range_age_s_ < range_period_s_) ||
-                     !(numerics::abs(soc - range_soc_) < T(kRangeSocJump));
+                     !(numerics::abs(soc - range_soc_) < T(kRangeSocJump)) || route.generation != range_route_generation_ ||
+                     route.valid != range_route_valid_;
     if (!due) return range_prediction_;
     RangeInputs<T> ri;
     ri.trip_m = distance_.value();
@@ -338,7 +348,12 @@ class Estimator {
       ri.learnt_ratio = today.ratio;
       ri.learnt_ratio_m = today.distance_m;
     }
+    const SignalMonitor<T>& to_go = monitor(Signal::kRouteDistanceToGo);
+    ri.block = route;
+    ri.block_to_go_m = numerics::max(to_go.value(), T(0));  // the last accepted (a stale one is shown as not valid)
     range_prediction_ = range_(ri);
+    range_route_generation_ = route.generation;
+    range_route_valid_ = route.valid;
     range_soc_ = soc;
     range_age_s_ = T(0);
     have_range_ = true;
@@ -384,9 +399,12 @@ class Estimator {
     o.range_basis = static_cast<std::uint8_t>(r.basis);
     const SignalMonitor<T>& to_go = monitor(Signal::kRouteDistanceToGo);
     o.route_valid = route.valid && to_go.usable() && to_go.value() > T(0);  // 0 m: no route
-    o.route_end_soc = route.end_soc;
-    o.route_energy_kWh = route.energy_J / kJ_per_kWh;
-    o.route_can_complete = o.route_valid && route.end_soc >= range_.pack().reserve_soc();
+    o.route_valid = o.route_valid && r.block_valid;
+    o.route_end_soc = r.block_end_soc;
+    o.route_energy_kWh = r.block_energy_J / kJ_per_kWh;
+    o.route_can_complete = o.route_valid && r.block_end_soc >= range_.pack().reserve_soc();
+    o.route_lookback = r.block_lookback;
+    o.route_ratio = route.ratio;
     o.faults = faults_.faults();
   }
 
@@ -427,6 +445,8 @@ class Estimator {
   RangePrediction<T> range_prediction_{};
   T range_age_s_ = T(0);
   T range_soc_ = T(0);
+  std::uint32_t range_route_generation_ = 0;
+  bool range_route_valid_ = false;
   bool have_range_ = false;
   EstimatorOutputs<T> raw_{};
   EstimatorOutputs<T> out_{};

@@ -69,12 +69,14 @@ struct EstimatorOutputs {
   T range_low_km = T(0);      // band: consumption + spread, SoC - uncertainty
   T range_high_km = T(0);     // consumption - spread, SoC + uncertainty
   bool range_valid = true;    // false: a non-finite range was caught (sent as NotAvailable)
-  std::uint8_t range_basis = 0;  // RangeBasis (range_predictor.hpp): default, window, route, learnt
-  // Route (RoutePredictor)
+  std::uint8_t range_basis = 0;  // RangeBasis (range_predictor.hpp): default, window, route, learnt, block, block_lookback
+  // Route and block (RoutePredictor; corrected by RangePredictor): to the end of the block
   bool route_valid = false;
   bool route_can_complete = false;
   T route_end_soc = T(0);
-  T route_energy_kWh = T(0);  // battery energy over the rest of the route
+  T route_energy_kWh = T(0);  // battery energy to the block's end
+  bool route_lookback = false;  // the look-ahead found wrong: the rate measured behind the bus
+  T route_ratio = T(1);         // measured / modelled traction over the road behind
   // Faults (faults.hpp)
   std::uint32_t faults = 0;
 };

@@ -193,6 +193,7 @@ std::uint32_t sanitize(EstimatorOutputs<T>& o) {
   if (n != before_range) o.range_valid = false;
   o.route_end_soc = checked(o.route_end_soc, T(0), T(1), n);
   o.route_energy_kWh = checked(o.route_energy_kWh, T(-10000), T(10000), n);
+  o.route_ratio = checked(o.route_ratio, T(0), T(10), n);
   return n;
 }
 

@@ -32,13 +32,18 @@
 #include "firmware/estimator/config.hpp"
 #include "firmware/estimator/energy_window.hpp"
 #include "firmware/estimator/pack_energy.hpp"
+#include "firmware/estimator/route_predictor.hpp"
 #include "firmware/estimator/thermal_observer.hpp"
 #include "firmware/numerics/scalar.hpp"
 
 namespace busrange::estimator {
 
 // Which prediction the range comes from (Est_Diag RangeBasis).
-enum class RangeBasis : std::uint8_t { kDefault = 0, kWindow, kRoute, kLearnt };
+// kBlock: the route look-ahead to the block's end, the look-back (learnt or window) beyond it;
+// kBlockLookBack: the same, with the look-ahead not (yet) trusted: before the road behind has
+// given the route's ratio, the block at the look-back's rate; found wrong (the road behind
+// disagrees with the profile), the block's road at the rate measured behind the bus.
+enum class RangeBasis : std::uint8_t { kDefault = 0, kWindow, kRoute, kLearnt, kBlock, kBlockLookBack };
 
 constexpr const char* to_string(RangeBasis b) {
   switch (b) {
@@ -46,6 +51,8 @@ constexpr const char* to_string(RangeBasis b) {
     case RangeBasis::kWindow: return "window";
     case RangeBasis::kRoute: return "route";
     case RangeBasis::kLearnt: return "learnt";
+    case RangeBasis::kBlock: return "block";
+    case RangeBasis::kBlockLookBack: return "block_lookback";
   }
   return "unknown";
 }
@@ -68,6 +75,8 @@ struct RangeInputs {
   T learnt_range_m = T(0);       // its bands' distance to the reserve at ratio 1
   T learnt_ratio = T(1);         // today / learnt, over today's bands
   T learnt_ratio_m = T(0);       // the distance that ratio rests on
+  RoutePrediction<T> block{};    // the route look-ahead's last pass (to the block's end)
+  T block_to_go_m = T(0);        // the route message's distance to go now
 };
 
 template <typename T>
@@ -85,6 +94,12 @@ struct RangePrediction {
   T range_low_km = T(0);
   T range_high_km = T(0);
   RangeBasis basis = RangeBasis::kDefault;
+  // The block's end (when the look-ahead has a pass): the SoC there and the energy to it,
+  // corrected by what the trip measured (RangePredictor::block_energy).
+  bool block_valid = false;
+  bool block_lookback = false;  // the look-ahead found wrong: the rate measured behind
+  T block_end_soc = T(0);
+  T block_energy_J = T(0);
 };
 
 template <typename T>
@@ -215,6 +230,8 @@ class RangePredictor {
         range_m = range_of(above_J, below_J, heater_W_ / v_mean);
       }
     }
+    const T heater_now_J = heater_J;  // for the block ahead (the learnt days below drop them)
+    const T cycle_now_W = cycle_W;
     RangeBasis basis = in.route_valid && in.route_distance_m > kMinDistance_m ? RangeBasis::kRoute
                        : have_trip                                            ? RangeBasis::kWindow
                                                                               : RangeBasis::kDefault;
@@ -232,12 +249,25 @@ class RangePredictor {
       learnt_u = numerics::max(T(0.5f) * numerics::abs(ratio - T(1)), (T(1) - wl) * T(0.1f));
       basis = RangeBasis::kLearnt;
     }
+    // The block ahead: the look-ahead to its end, then the look-back's rate (as above) beyond.
+    const RangeBasis look_back = basis;
+    const T lb_rate = range_m > T(1) ? usable_J / range_m : numerics::max(blended - clip, lo_);
+    // The heater's energy ahead where it is known; else what it drew is left in the aux power.
+    const bool heater_known = heater_now_J > T(0) || cycle_now_W > T(0);
+    const Block block = block_energy(in, w, have_trip && have_time, v_mean, window_s,
+                                     heater_known ? window_aux_J - window_heater_J : window_aux_J, heater_now_J,
+                                     cycle_now_W, lb_rate);
+    if (block.valid) {
+      range_m = block.energy_J < usable_J ? block.distance_m + (usable_J - block.energy_J) / lb_rate
+                                          : block.distance_m * usable_J / numerics::max(block.energy_J, T(1));
+      basis = block.lookback ? RangeBasis::kBlockLookBack : RangeBasis::kBlock;
+    }
     // The expected rate over the remaining range (= usable / range).
     const T expected = range_m > T(1) ? clamp(usable_J / range_m) : numerics::max(blended - clip, lo_);
 
     // Band: consumption spread u and the SoC's stated uncertainty.
     T u = band_min_rate_;
-    if (basis == RangeBasis::kLearnt) {
+    if (look_back == RangeBasis::kLearnt) {
       u = numerics::max(u, learnt_u);
     } else {
       if (have_trip && have_window) u = numerics::max(u, numerics::abs(window_rate - trip_rate) / expected);
@@ -245,7 +275,7 @@ class RangePredictor {
       if (!have_trip) u = numerics::max(u, band_no_trip_rate_);
       u = numerics::max(u, band_clip_share_ * clip / expected);
     }
-    const T cycle_J = basis == RangeBasis::kLearnt ? T(0) : cycle_rate * range_m;
+    const T cycle_J = look_back == RangeBasis::kLearnt ? T(0) : cycle_rate * range_m;
     if (usable_J > T(1)) u += band_heater_share_ * (heater_J + cycle_J) / usable_J;
     const T rate_max = numerics::min(expected * (T(1) + u), hi_);
     const T rate_min = numerics::max(expected * (T(1) - u), lo_);
@@ -265,12 +295,65 @@ class RangePredictor {
     o.range_low_km = pack_.usable_J(soc_now - du, in.capacity_As) / rate_max * T(1e-3f);
     o.range_high_km = pack_.usable_J(soc_now + du, in.capacity_As) / rate_min * T(1e-3f);
     o.basis = basis;
+    o.block_valid = block.valid;
+    o.block_lookback = block.lookback;
+    if (block.valid) {
+      o.block_energy_J = block.energy_J;
+      o.block_end_soc = soc_now - block_delta_soc(in, block.energy_J);
+    }
     return o;
   }
 
   constexpr const PackEnergy<T>& pack() const { return pack_; }
 
  private:
+  struct Block {
+    bool valid = false;
+    bool lookback = false;
+    T distance_m = T(0);
+    T energy_J = T(0);
+  };
+
+  // The energy to the block's end: the pass's road less what the bus has driven since it
+  // started (the share to_go / covered of it); before the road behind has given this route's
+  // ratio, at the look-back's rate; then its traction x the measured / modelled ratio
+  // of the road behind (or, the look-ahead found wrong, at the rate measured behind), the aux
+  // power measured (without the heater) over the time it takes (the trip's mean speed with its
+  // stops and layovers, blended in with the measured weight w from the profile's own time), and
+  // the heater: what is left of its phase and its cycles' mean power.
+  Block block_energy(const RangeInputs<T>& in, T w, bool measured, T v_mean, T window_s, T window_aux_J,
+                     T heater_J, T cycle_W, T look_back_J_m) const {
+    Block b;
+    const RoutePrediction<T>& rp = in.block;
+    if (!rp.valid || !(rp.distance_m > T(1))) return b;
+    const T f = numerics::clamp(in.block_to_go_m / rp.distance_m, T(0), T(1));
+    b.valid = true;
+    b.distance_m = rp.distance_m * f;
+    if (!rp.ratio_measured) {
+      // The road behind has not confirmed this route's profile yet: the look-back's rate.
+      b.lookback = true;
+      b.energy_J = look_back_J_m * b.distance_m;
+      return b;
+    }
+    b.lookback = rp.lookahead_wrong;
+    const T t_model = rp.time_s * f;
+    const T t = measured ? w * b.distance_m / v_mean + (T(1) - w) * t_model : t_model;
+    const T aux_W = measured ? numerics::max(window_aux_J, T(0)) / window_s
+                             : (rp.time_s > T(1) ? (rp.energy_J - rp.traction_J) / rp.time_s : T(0));
+    const T traction = b.lookback ? rp.back_rate_J_m * b.distance_m : rp.ratio * rp.traction_J * f;
+    b.energy_J = traction + aux_W * t + numerics::min(heater_J, heater_W_ * t) + cycle_W * t;
+    return b;
+  }
+  // The SoC the block's energy takes: the model's own SoC change over the pass scaled by the
+  // energy (its voltage under load), else at the OCV slope below the SoC.
+  T block_delta_soc(const RangeInputs<T>& in, T energy_J) const {
+    const RoutePrediction<T>& rp = in.block;
+    const T model_dsoc = rp.start_soc - rp.end_soc;
+    if (rp.energy_J > T(1.0e5f) && model_dsoc > T(0)) return model_dsoc * energy_J / rp.energy_J;
+    const T per_soc = pack_.between_J(in.soc - T(0.01f), in.soc, in.capacity_As) * T(100);
+    return per_soc > T(1) ? energy_J / per_soc : T(0);
+  }
+
   static constexpr T from(double v) { return numerics::from_double<T>(v); }
   T clamp(T rate) const { return numerics::clamp(rate, lo_, hi_); }
 

@@ -6,6 +6,8 @@
 //   --nv FILE     the non-volatile store (SoC record); read at start, written at key-off,
 //                 every minute and at exit; two alternating slots in FILE (power-fail safe)
 //   --route CSV   a route profile: lines "distance_m,speed_m_s,grade" (# comments)
+//   --routes F    a route table and block (TOML, data/routes/; sim/config/route_table_toml.hpp):
+//                 Route_Command.RouteId picks the route, the look-ahead runs to the block's end
 //   --vehicle F   the vehicle's datasheet values (TOML, data/vehicles/; docs/config.md)
 //   --config F    the estimator's settings (TOML, data/config/); without these two, the
 //                 build's own (the constant table generated from the default files). Est_Version
@@ -44,6 +46,7 @@
 #include "hal/nv_storage.hpp"
 #include "hal/replay/replay_can_bus.hpp"
 #include "sim/config/estimator_config_toml.hpp"
+#include "sim/config/route_table_toml.hpp"
 #include "sim/config/vehicle_toml.hpp"
 #include "tools/common/exit_code.hpp"
 #include "tools/common/output_path.hpp"
@@ -165,7 +168,7 @@ std::int64_t wall_us() {
 
 static int run(int argc, char** argv) {  // main, with the exit code before stdout is flushed
   CLI::App cli{"busrange-ecu: the range estimator's 10 ms task on Linux (SocketCAN or a replayed candump log)"};
-  std::string can_iface, replay_log, out_log, nv_path, route_path, vehicle_path, config_path;
+  std::string can_iface, replay_log, out_log, nv_path, route_path, routes_path, vehicle_path, config_path;
   std::string regen = "table", weights_path, kernel_name;
   bool json = false;
   auto* can_opt = cli.add_option("--can", can_iface, "SocketCAN interface (e.g. vcan0); real-time ticks");
@@ -174,6 +177,7 @@ static int run(int argc, char** argv) {  // main, with the exit code before stdo
   cli.add_option("--out", out_log, "write output frames to this candump log instead of the bus");
   cli.add_option("--nv", nv_path, "non-volatile store file (the SoC record)");
   cli.add_option("--route", route_path, "route profile CSV: distance_m,speed_m_s,grade");
+  cli.add_option("--routes", routes_path, "route table and block (TOML, data/routes/): RouteId picks the route");
   cli.add_option("--vehicle", vehicle_path, "vehicle TOML file (data/vehicles/); default: the build's");
   cli.add_option("--config", config_path, "estimator configuration TOML (data/config/); default: the build's");
   cli.add_option("--regen", regen, "regen block: table (the vehicle's efficiency table, PBM) or piml (a network)")
@@ -198,7 +202,7 @@ static int run(int argc, char** argv) {  // main, with the exit code before stdo
   // also replace a device node by a regular file).
   for (const std::string& output : {out_log, nv_path}) {
     if (std::string why;
-        !output_path_is_safe(output, {replay_log, route_path, weights_path, vehicle_path, config_path}, why)) {
+        !output_path_is_safe(output, {replay_log, route_path, routes_path, weights_path, vehicle_path, config_path}, why)) {
       std::cerr << "busrange-ecu: " << why << "\n";
       return kExitIo;
     }
@@ -255,6 +259,20 @@ static int run(int argc, char** argv) {  // main, with the exit code before stdo
   if (!route_path.empty()) {
     if (const int rc = load_route(route_path, route); rc != kExitOk) return rc;
   }
+  if (!route_path.empty() && !routes_path.empty()) {
+    std::cerr << "busrange-ecu: give one of --route CSV or --routes TABLE\n";
+    return kExitUsage;
+  }
+  busrange::sim::RouteTable<busrange::app::Scalar> route_table;
+  if (!routes_path.empty()) {
+    busrange::sim::RouteTableFile file;
+    std::string error;
+    if (const Status s = busrange::sim::load_route_table_file(routes_path, file, error); s != Status::kOk) {
+      std::cerr << error << "\n";  // the loader names the file and line
+      return exit_code_for(s);
+    }
+    route_table.assign(file);
+  }
   // --nv: two alternating slots in one file, each in its own 4 KiB page (power-fail safe).
   std::optional<hal::FileNvArea> file_nv;
   std::optional<hal::DualSlotNvStorage> slot_nv;
@@ -295,6 +313,7 @@ static int run(int argc, char** argv) {  // main, with the exit code before stdo
       std::cerr << route_path << ": route refused by the estimator\n";
       return false;
     }
+    if (!routes_path.empty()) app.set_route_table(route_table.ref());
     return true;
   };
 

@@ -116,7 +116,8 @@ class ServiceRun {
       mo.initial_passengers = passengers;
       Mission m(*leg.cycle, bus_, mo);
       RouteInfo route;
-      route.route_id = o_.announce_route_changes ? leg.route_id : legs.front().route_id;
+      const bool announce = o_.announce_route_changes && d != o_.unannounced_day;
+      route.route_id = announce ? leg.route_id : legs.front().route_id;
       bool more = true;
       while (more) {
         const double t_before = bus_.state().time_s;

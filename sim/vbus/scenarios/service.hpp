@@ -21,8 +21,8 @@
 //
 // CAN: Body_Status.KeyState is 2 Run with the key on, 4 Charging while the charger is connected
 // (ecu_awake_while_charging; else 0 Off), 0 Off otherwise. Route_Command (key on only) carries
-// the leg's RouteId (announce_route_changes; else the day's first leg's all day), the distance
-// to go of the day's planned legs (laps x cycle distance, never below 0) and TripReset in the
+// the leg's RouteId (announce_route_changes, and not unannounced_day; else the day's first
+// leg's all day), the distance to go of the day's planned legs (to the end of the block) (laps x cycle distance, never below 0) and TripReset in the
 // first second after each key-on.
 #pragma once
 
@@ -46,6 +46,7 @@ struct ServiceOptions {
   std::vector<std::vector<RouteLeg>> day_legs;   // the legs of each duty day; a day index past the end reuses the last
   double layover_s = 300;                         // at the terminus after each lap
   bool announce_route_changes = true;             // false: Route_Command keeps the first leg's RouteId all day
+  int unannounced_day = -1;                       // this day (0-based) only, as announce_route_changes = false
   bool last_day_to_reserve = false;               // the last day drives laps of its last leg until the true SoC reaches VehicleParams::reserve_soc (then ends)
   int reserve_day = -1;                           // this day (0-based) drives laps of its last leg until the reserve, then the depot and the night follow as on any day
   double depot_rest_before_charge_s = 1800;       // key-off at the depot before the charger connects

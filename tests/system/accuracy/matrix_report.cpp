@@ -9,6 +9,9 @@
 //   band coverage                    at least 80 % in 90 % of the draws (its p10 >= 0.80)
 //   max |SoC error| on day 2         p90 <= 1 pp
 //   |SoH - true| on day 2            p90 <= 0.02
+//   the block with a route change announced through RouteId (day 2): max |route-end SoC
+//     error| from the block's first 10 % on   p90 <= 2 pp
+//   the same block, the change unannounced (day 3): the same from 1 km after the change   p90 <= 2 pp
 // Seeds 1-20 run in CI (ctest matrix_seeds_1_20, label accuracy); 101-120 by hand:
 //   build/host-release/tests/system/accuracy/matrix_report --seeds 101-120 --jobs 2 --check
 // Exit codes: 0 ok, 1 a bound failed (--check), 2 usage, 3/4 a setup file malformed/missing.
@@ -107,6 +110,10 @@ int main(int argc, char** argv) {
       spec.true_soh = draws[i].capacity_factor;
       spec.seed = draws[i].seed;
       spec.ecu_awake_while_charging = a.awake_while_charging;
+      spec.block_cycle = "CYC_CBDBUS";
+      spec.block_laps = 3;
+      spec.block_routes = "routes/block_occ_cbd.toml";
+      spec.plan_routes = "routes/plan_occ.toml";
       try {
         scores[i] = run_service_streamed(spec);
       } catch (const SetupError& e) {
@@ -124,10 +131,12 @@ int main(int argc, char** argv) {
       if (!a.csv_dir.empty()) {
         const std::string path = a.csv_dir + "/" + spec.name + ".csv";
         if (std::FILE* f = std::fopen(path.c_str(), "w")) {
-          std::fputs("day,t_s,distance_km,true_soc,soc,soh,range_km,range_low_km,range_high_km,basis\n", f);
+          std::fputs("day,t_s,distance_km,true_soc,soc,soh,range_km,range_low_km,range_high_km,basis,route_id,"
+                     "route_valid,route_end_soc,route_lookback\n", f);
           for (const ServiceSample& x : r.samples) {
-            std::fprintf(f, "%d,%.0f,%.3f,%.5f,%.5f,%.4f,%.2f,%.2f,%.2f,%d\n", x.day, x.t_s, x.distance_m * 1e-3,
-                         x.true_soc, x.soc, x.soh, x.range_km, x.range_low_km, x.range_high_km, x.basis);
+            std::fprintf(f, "%d,%.0f,%.3f,%.5f,%.5f,%.4f,%.2f,%.2f,%.2f,%d,%d,%d,%.5f,%d\n", x.day, x.t_s,
+                         x.distance_m * 1e-3, x.true_soc, x.soc, x.soh, x.range_km, x.range_low_km, x.range_high_km,
+                         x.basis, x.route_id, x.route_valid ? 1 : 0, x.route_end_soc, x.route_lookback ? 1 : 0);
           }
           std::fclose(f);
         }
@@ -136,16 +145,18 @@ int main(int argc, char** argv) {
       if (a.json) {
         std::printf("{\"seed\": %llu, \"range_total_km\": %.3f, \"max_range_error_pct\": %.3f, \"mean_range_error_pct\": "
                     "%.3f, \"band_coverage\": %.4f, \"max_soc_error_after_pp\": %.4f, \"true_soh\": %.4f, \"soh_end\": "
-                    "%.4f, \"max_soh_error_after\": %.4f, \"wall_s\": %.1f}\n",
+                    "%.4f, \"max_soh_error_after\": %.4f, \"block_announced_pp\": %.3f, \"block_unannounced_pp\": %.3f, "
+                    "\"wall_s\": %.1f}\n",
                     static_cast<unsigned long long>(draws[i].seed), r.range_total_km, r.max_range_error_pct,
                     r.mean_range_error_pct, r.band_coverage, r.max_soc_error_after_pp, r.true_soh, r.soh_end,
-                    r.max_soh_error_after, r.wall_s);
+                    r.max_soh_error_after, r.block_announced_pp, r.block_unannounced_pp, r.wall_s);
       } else {
         std::printf("%s\n  range %.1f km: max |err| %.2f %% (mean %+.2f %%), band %.1f %% | day 2: SoC max err %.2f pp, "
-                    "SoH %.3f (true %.3f, max err %.3f) | %.1f s wall\n",
+                    "SoH %.3f (true %.3f, max err %.3f) | block %.1f km: route-end SoC err %.2f pp announced, %.2f pp "
+                    "unannounced (change at %.1f km) | %.1f s wall\n",
                     draws[i].describe().c_str(), r.range_total_km, r.max_range_error_pct, r.mean_range_error_pct,
                     100 * r.band_coverage, r.max_soc_error_after_pp, r.soh_end, r.true_soh, r.max_soh_error_after,
-                    r.wall_s);
+                    r.block_km, r.block_announced_pp, r.block_unannounced_pp, r.block_change_km, r.wall_s);
       }
       std::fflush(stdout);
     }
@@ -158,8 +169,10 @@ int main(int argc, char** argv) {
     return failure_code;
   }
 
-  std::vector<double> range, coverage, soc, soh;
+  std::vector<double> range, coverage, soc, soh, announced, unannounced;
   for (const ServiceScore& r : scores) {
+    announced.push_back(r.block_announced_pp);
+    unannounced.push_back(r.block_unannounced_pp);
     range.push_back(r.max_range_error_pct);
     coverage.push_back(r.band_coverage);
     soc.push_back(r.max_soc_error_after_pp);
@@ -175,6 +188,11 @@ int main(int argc, char** argv) {
               static_cast<unsigned long long>(a.last), n, percentile(range, 0.5), range_p90, range_max,
               100 * percentile(coverage, 0.5), 100 * cov_p10, 100 * *std::min_element(coverage.begin(), coverage.end()),
               percentile(soc, 0.5), soc_p90, percentile(soc, 1.0), percentile(soh, 0.5), soh_p90, percentile(soh, 1.0));
+  const double ann_p90 = percentile(announced, 0.9), unann_p90 = percentile(unannounced, 0.9);
+  std::printf("%s block route-end SoC error: announced (from 10 %%) p50 %.2f p90 %.2f max %.2f pp | unannounced (from "
+              "1 km after the change) p50 %.2f p90 %.2f max %.2f pp\n",
+              a.json ? "#" : "summary:", percentile(announced, 0.5), ann_p90, percentile(announced, 1.0),
+              percentile(unannounced, 0.5), unann_p90, percentile(unannounced, 1.0));
   if (!a.check) return 0;
   bool ok = true;
   const auto bound = [&](bool holds, const char* what) {
@@ -188,5 +206,7 @@ int main(int argc, char** argv) {
   bound(cov_p10 >= 0.80, "band coverage >= 80 % in 90 % of the draws");
   bound(soc_p90 <= 1.0, "day-2 SoC error p90 <= 1 pp");
   bound(soh_p90 <= 0.02, "SoH error p90 <= 0.02");
+  bound(ann_p90 <= 2.0, "block route-end SoC error, announced, p90 <= 2 pp");
+  bound(unann_p90 <= 2.0, "block route-end SoC error, unannounced, p90 <= 2 pp");
   return ok ? 0 : 1;
 }

@@ -7,6 +7,7 @@
 
 #include "firmware/app/ecu_app.hpp"
 #include "hal/nv_storage.hpp"
+#include "sim/config/route_table_toml.hpp"
 #include "sim/cycles/drive_cycle.hpp"
 #include "sim/vbus/scenarios/service.hpp"
 
@@ -22,8 +23,27 @@ constexpr double kSampleEvery_s = 1.0;
 
 ServiceScore run_service_streamed(const ServiceRunSpec& spec) {
   const auto wall0 = std::chrono::steady_clock::now();
-  sim::DriveCycle cycle;
+  sim::DriveCycle cycle, block_cycle;
   std::string error;
+  const bool blocks = !spec.block_cycle.empty() && spec.day_laps.empty();
+  if (blocks) {
+    if (const Status st = sim::load_drive_cycle(std::string(BUSRANGE_DATA_DIR) + "/cycles/advisor/" + spec.block_cycle +
+                                                    ".csv",
+                                                block_cycle, error);
+        st != Status::kOk) {
+      throw SetupError(error, st);
+    }
+  }
+  sim::RouteTableFile block_file, plan_file;
+  if (blocks) {
+    for (auto [name, file] : {std::pair{&spec.block_routes, &block_file}, std::pair{&spec.plan_routes, &plan_file}}) {
+      if (const Status st = sim::load_route_table_file(std::string(BUSRANGE_DATA_DIR) + "/" + *name, *file, error);
+          st != Status::kOk) {
+        throw SetupError(error, st);
+      }
+    }
+  }
+  const sim::RouteTable<app::Scalar> block_table(block_file), plan_table(plan_file);
   if (const Status st = sim::load_drive_cycle(std::string(BUSRANGE_DATA_DIR) + "/cycles/advisor/" + spec.cycle + ".csv",
                                               cycle, error);
       st != Status::kOk) {
@@ -43,6 +63,12 @@ ServiceScore run_service_streamed(const ServiceRunSpec& spec) {
     o.days = 3;
     o.day_legs = {{{&cycle, spec.learn_laps, 1}}, {{&cycle, 1, 1}}, {{&cycle, spec.check_laps, 1}}};
     o.reserve_day = 1;
+    if (blocks) {
+      o.days = 4;
+      o.day_legs[2] = {{&cycle, 1, 1}, {&block_cycle, spec.block_laps, 2}};
+      o.day_legs.push_back(o.day_legs[2]);
+      o.unannounced_day = 3;
+    }
   } else {
     o.days = static_cast<int>(spec.day_laps.size());
     for (const int laps : spec.day_laps) o.day_legs.push_back({{&cycle, laps, 1}});
@@ -71,6 +97,7 @@ ServiceScore run_service_streamed(const ServiceRunSpec& spec) {
     const std::int64_t now_us = kEpoch_us + std::llround(s.time_s * 1e6) - kAppLag_us;
     if (m.ecu_powered && !ecu) {
       ecu.emplace(setup.vehicle, setup.config, can, nv);
+      if (blocks) ecu->set_route_table(m.day == 2 ? block_table.ref() : plan_table.ref());
       const Status restored = ecu->power_up(now_us);  // kNotFound on the first morning: the SoC from the first voltage
       ++r.power_ups;
       if (hooks.powered_up) hooks.powered_up(*ecu, now_us, restored);
@@ -111,6 +138,10 @@ ServiceScore run_service_streamed(const ServiceRunSpec& spec) {
     x.range_high_km = out.range_high_km;
     x.basis = out.range_basis;
     x.soc_valid = out.soc_valid && out.range_valid;
+    x.route_valid = out.route_valid;
+    x.route_lookback = out.route_lookback;
+    x.route_end_soc = out.route_end_soc;
+    x.route_id = m.route_id;
     if (x.soc_valid && m.day >= 0 && m.day < o.days) {
       ServiceDayScore& d = r.days[static_cast<std::size_t>(m.day)];
       const double e = std::fabs(x.soc - x.true_soc);
@@ -166,6 +197,36 @@ ServiceScore run_service_streamed(const ServiceRunSpec& spec) {
     r.band_coverage = static_cast<double>(inside) / static_cast<double>(r.range_points);
   }
   if (!d1.reached_reserve) r.max_range_error_pct = 1e9;  // no range run: fails every bound
+  if (blocks) {
+    // The blocks: the route-end SoC against the true SoC at the day's key-off (the block's end).
+    r.have_blocks = true;
+    for (const int day : {2, 3}) {
+      const sim::ServiceDay& d = res.days.at(static_cast<std::size_t>(day));
+      double start = -1, change = -1;
+      std::uint64_t points = 0;
+      double worst = 0;
+      for (const ServiceSample& x : r.samples) {
+        if (x.day != day) continue;
+        if (start < 0) start = x.distance_m;
+        if (change < 0 && x.route_id == 2) change = x.distance_m;
+        const double driven = x.distance_m - start;
+        const bool scored = day == 2 ? driven >= 0.1 * d.distance_m : change >= 0 && x.distance_m >= change + 1000.0;
+        if (!scored || !x.soc_valid) continue;
+        ++points;
+        // Not shown (NotAvailable: a new pass after a RouteId change, before it ends) is counted apart.
+        if (!x.route_valid) {
+          ++(day == 2 ? r.block_announced_unshown : r.block_unannounced_unshown);
+          continue;
+        }
+        worst = std::max(worst, 100 * std::fabs(x.route_end_soc - d.soc_at_key_off));
+      }
+      if (points == 0 || (day == 2 ? r.block_announced_unshown : r.block_unannounced_unshown) * 2 > points) worst = 1e9;
+      (day == 2 ? r.block_announced_points : r.block_unannounced_points) = points;
+      (day == 2 ? r.block_announced_pp : r.block_unannounced_pp) = worst;
+      if (day == 3) r.block_change_km = change >= 0 && start >= 0 ? (change - start) * 1e-3 : -1;
+      if (day == 2) r.block_km = d.distance_m * 1e-3;
+    }
+  }
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return r;
 }

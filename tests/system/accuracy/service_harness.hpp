@@ -58,6 +58,15 @@ struct ServiceRunSpec {
   // Empty: the matrix's three days (learn_laps, laps to the reserve, check_laps). Else one
   // entry a day (laps of `cycle`), no reserve day; the last day ends after its duty.
   std::vector<int> day_laps;
+  // The matrix's blocks (issue 11), days 2 and 3 after the range run (empty: day 2 is check_laps
+  // laps of `cycle`, no day 3): one lap of `cycle` (RouteId 1), then block_laps laps of
+  // block_cycle (RouteId 2). Day 2 announces the change through RouteId and the ECU has the
+  // block [1, 2 x block_laps] (block_routes); day 3 drives the same and announces nothing, and
+  // the ECU has only its plan, route 1 (laps of it, plan_routes). Both files list routes 1 and 2.
+  std::string block_cycle;
+  int block_laps = 3;
+  std::string block_routes;  // route table file (data/routes/...)
+  std::string plan_routes;
   bool keep_samples = true;          // false: only the per-day scores (a week in constant memory)
   sim::LogMode log_mode = sim::LogMode::kDrive;  // kDyno: a clean bus (no drops, gaps, jitter or late sources)
   const ServiceHooks* hooks = nullptr;
@@ -69,6 +78,10 @@ struct ServiceSample {
   double range_km = 0, range_low_km = 0, range_high_km = 0;
   int basis = 0;
   bool soc_valid = true;    // false: the bus shows NotAvailable (not scored)
+  bool route_valid = false;  // Est_Route: a route-end SoC is shown
+  bool route_lookback = false;
+  double route_end_soc = 0;
+  int route_id = 0;          // the route driven (the truth)
 };
 
 // One service day's scores over its samples with the SoC shown (duty and layovers).
@@ -92,6 +105,15 @@ struct ServiceScore {
   double max_soc_error_after_pp = 0; // day 2
   double max_soh_error_after = 0;    // day 2, |soh - true| (fraction)
   double soh_end = 0;
+  // The blocks (ServiceRunSpec::block_cycle): max |route-end SoC - the true SoC at the block's
+  // end| (pp), announced from 10 % of the block's distance, unannounced from 1 km after the change.
+  bool have_blocks = false;
+  double block_announced_pp = 0;
+  double block_unannounced_pp = 0;
+  double block_km = 0;
+  double block_change_km = 0;  // day 3: where the change came
+  std::uint64_t block_announced_points = 0, block_unannounced_points = 0;    // samples scored (1 s)
+  std::uint64_t block_announced_unshown = 0, block_unannounced_unshown = 0;  // of them NotAvailable (more than half: fails)
   double wall_s = 0;
   int power_ups = 0;
   std::vector<ServiceDayScore> days;

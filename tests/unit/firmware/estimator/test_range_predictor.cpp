@@ -176,3 +176,71 @@ TEST(RangePredictor, BandHoldsTheRangeBeforeAnySanitize) {
 
 }  // namespace
 }  // namespace busrange::estimator
+
+namespace busrange::estimator {
+namespace {
+
+// The block ahead (issue 11), by hand: 8 km of the last pass's 10 km still to go (f = 0.8);
+// its traction 25 MJ x the road behind's ratio 1.2 x f, plus the measured aux (10 kW over the
+// window's 2000 s) over 8 km at the trip's mean speed (10 m/s, the trip > 5 km: all measured):
+// 24 + 8 = 32 MJ. Its SoC: the model's own 3 pp for its 35 MJ, scaled. The range: the 8 km, then
+// the rest of the usable energy at the look-back's rate (the same inputs without the block).
+TEST(RangePredictorBlock, EnergyToTheBlocksEndCorrectedByWhatTheTripMeasured) {
+  const RangePredictor<double> p(kXcelsiorCharge40, EstimatorConfig{});
+  RangeInputs<double> in = drive(20000.0, 4000.0, 3800.0);
+  in.window.aux_mJ = static_cast<std::int64_t>(10000.0 * 2000.0 * 1e3);
+  const RangePrediction<double> look_back = p(in);
+  in.block.valid = true;
+  in.block.distance_m = 10000.0;
+  in.block.traction_J = 25e6;
+  in.block.energy_J = 35e6;
+  in.block.time_s = 1000.0;
+  in.block.ratio = 1.2;
+  in.block.ratio_measured = true;
+  in.block.start_soc = 0.8;
+  in.block.end_soc = 0.77;
+  in.block_to_go_m = 8000.0;
+  const RangePrediction<double> r = p(in);
+  ASSERT_TRUE(r.block_valid);
+  EXPECT_EQ(r.basis, RangeBasis::kBlock);
+  EXPECT_NEAR(r.block_energy_J, 32e6, 1.0);
+  EXPECT_NEAR(r.block_end_soc, 0.8 - 0.03 * 32.0 / 35.0, 1e-9);
+  const double usable_J = r.usable_kWh * 3.6e6;
+  const double lb_rate = usable_J / (look_back.range_km * 1e3);
+  EXPECT_NEAR(r.range_km, 8.0 + (usable_J - 32e6) / lb_rate * 1e-3, 1e-6);
+  EXPECT_LE(r.range_low_km, r.range_km);
+  EXPECT_GE(r.range_high_km, r.range_km);
+
+  // The look-ahead found wrong: the block's 8 km at the rate measured behind (3500 J/m) + aux.
+  in.block.lookahead_wrong = true;
+  in.block.back_rate_J_m = 3500.0;
+  const RangePrediction<double> w = p(in);
+  EXPECT_EQ(w.basis, RangeBasis::kBlockLookBack);
+  EXPECT_TRUE(w.block_lookback);
+  EXPECT_NEAR(w.block_energy_J, 3500.0 * 8000.0 + 8e6, 1.0);
+
+  // More than the pack holds: the range ends inside the block, at its rate.
+  in.block.lookahead_wrong = false;
+  in.soc = 0.12;
+  const RangePrediction<double> low = p(in);
+  const double usable_low_J = low.usable_kWh * 3.6e6;
+  ASSERT_LT(usable_low_J, 32e6);
+  EXPECT_NEAR(low.range_km, 8.0 * usable_low_J / 32e6, 1e-6);
+
+  // The route's ratio not measured yet: the block at the look-back's rate.
+  in.block.ratio_measured = false;
+  const RangePrediction<double> unconfirmed = p(in);
+  EXPECT_EQ(unconfirmed.basis, RangeBasis::kBlockLookBack);
+  EXPECT_NEAR(unconfirmed.block_energy_J, 8000.0 * lb_rate, 1e-6 * 8000.0 * lb_rate);
+  in.block.ratio_measured = true;
+
+  // No pass yet: the look-back alone.
+  in.block.valid = false;
+  in.soc = 0.8;
+  const RangePrediction<double> none = p(in);
+  EXPECT_FALSE(none.block_valid);
+  EXPECT_NEAR(none.range_km, look_back.range_km, 1e-9);
+}
+
+}  // namespace
+}  // namespace busrange::estimator

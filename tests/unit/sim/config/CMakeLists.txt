@@ -1,4 +1,4 @@
-add_executable(test_sim_config test_vehicle_toml.cpp test_estimator_config_toml.cpp)
+add_executable(test_sim_config test_vehicle_toml.cpp test_estimator_config_toml.cpp test_route_table_toml.cpp)
 target_link_libraries(test_sim_config PRIVATE busrange_sim_config busrange_host_warnings GTest::gtest_main)
 target_compile_definitions(test_sim_config PRIVATE BUSRANGE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 gtest_discover_tests(test_sim_config)
