@@ -537,3 +537,96 @@ TEST(EcuApp, SecondsFromMicrosecondsIsTheDoubleExpressionsFloat) {
   EXPECT_EQ(busrange::app::seconds_from_us(busrange::app::kMaxTickGap_us + 2), old_way(busrange::app::kMaxTickGap_us + 2));
   EXPECT_GT(busrange::app::seconds_from_us(busrange::app::kMaxTickGap_us + 2), gap_s);
 }
+
+namespace busrange::app {
+namespace {
+
+// A route table and block (issue 11): RouteId 1 (3 km flat) and 2 (3 km, 4 % up) in the block
+// [1, 2], and 5 (1 km flat) off it. The RouteId picks the route and its place in the block; a
+// change drops the old prediction at once (Est_Route NotAvailable until the new route's pass).
+TEST(EcuApp, TheRouteIdPicksTheRouteAndItsPlaceInTheBlock) {
+  static const estimator::RouteSample<float> flat[] = {{0.0f, 8.0f, 0.0f}, {3000.0f, 8.0f, 0.0f}};
+  static const estimator::RouteSample<float> up[] = {{0.0f, 8.0f, 0.04f}, {3000.0f, 8.0f, 0.04f}};
+  static const estimator::RouteSample<float> short_flat[] = {{0.0f, 8.0f, 0.0f}, {1000.0f, 8.0f, 0.0f}};
+  static const std::uint16_t ids[] = {1, 2, 5};
+  static const estimator::RouteView<float> routes[] = {{flat, 2}, {up, 2}, {short_flat, 2}};
+  static const std::uint16_t block_ids[] = {1, 2};
+  static const estimator::RouteView<float> block[] = {{flat, 2}, {up, 2}};
+  const RouteTableRef<float> table{ids, routes, 3, block_ids, block, 2};
+
+  Rig rig;
+  store_soc(rig.nv, 0.8);
+  EcuApp app(kXcelsiorCharge40, rig.ecu_side, rig.nv);
+  ASSERT_EQ(app.power_up(rig.now_us), Status::kOk);
+  app.set_route_table(&table);
+  std::uint16_t id = 1;
+  float to_go_km = 4.5f;
+  const auto run = [&](int ticks) {
+    for (int k = 0; k < ticks; ++k) {
+      if (rig.tick_count % 100 == 0) {
+        bus::Route_Command r{};
+        r.RouteId = id;
+        r.RouteDistanceToGo_km = to_go_km;
+        EXPECT_EQ(rig.test_side.send(frame_of(r)), Status::kOk);
+      }
+      rig.tick(app);
+    }
+  };
+  const auto est_route_not_available = [&] {
+    const hal::CanFrame* last = nullptr;
+    for (const auto& f : rig.out) {
+      if (f.id == bus::Est_Route::kId) last = &f;
+    }
+    bus::Est_Route::Raw raw{};
+    EXPECT_NE(last, nullptr);
+    if (last == nullptr) return false;
+    EXPECT_EQ(bus::unpack(Span<const std::uint8_t>(last->data.data(), last->length), raw), Status::kOk);
+    return raw.RouteCanComplete == bus::Est_Route::Meta::RouteCanComplete::kNotAvailable;
+  };
+  const auto& route = app.estimator().route();
+  // Route 1, the first of the block: its 1.5 km left and route 2 after it (4.5 km to the block's end).
+  run(1000);  // 225 steps, one every 2nd tick: the pass ends within 5 s
+  EXPECT_EQ(app.route_id(), 1);
+  EXPECT_EQ(route.later_routes(), 1u);
+  ASSERT_TRUE(app.estimator().outputs().route_valid);
+  EXPECT_NEAR(route.prediction().distance_m, 4500.0f, 1.0f);
+  EXPECT_FALSE(est_route_not_available());
+  const float block_J = route.prediction().traction_J;
+
+  // RouteId 2: the block's second route, nothing after it; the old result is gone on that tick.
+  id = 2;
+  to_go_km = 2.5f;
+  while (rig.tick_count % 100 != 0) run(1);
+  run(1);
+  EXPECT_EQ(app.route_id(), 2);
+  EXPECT_EQ(route.later_routes(), 0u);
+  EXPECT_FALSE(route.prediction().valid);
+  EXPECT_FALSE(app.estimator().outputs().route_valid);
+  run(150);  // Est_Route (1 s) sent since: NotAvailable, the pass not done
+  EXPECT_TRUE(est_route_not_available());
+  run(1000);
+  ASSERT_TRUE(app.estimator().outputs().route_valid);
+  EXPECT_NEAR(route.prediction().distance_m, 2500.0f, 1.0f);
+  // 2.5 km uphill against 1.5 km flat + 3 km uphill: per metre more than the mix.
+  EXPECT_GT(route.prediction().traction_J / 2500.0f, 1.1f * block_J / 4500.0f);
+
+  // RouteId 5: in the table, not in the rest of the block: alone, in laps for the distance to go.
+  id = 5;
+  run(1000);
+  EXPECT_EQ(route.later_routes(), 0u);
+  ASSERT_TRUE(app.estimator().outputs().route_valid);
+  EXPECT_NEAR(route.prediction().distance_m, 2500.0f, 1.0f);
+  // RouteId 1 again: the block's cursor is past it (at route 2): alone as well.
+  id = 1;
+  run(1000);
+  EXPECT_EQ(route.later_routes(), 0u);
+  // An unknown RouteId: no route, nothing predicted.
+  id = 9;
+  run(300);
+  EXPECT_FALSE(route.has_profile());
+  EXPECT_FALSE(app.estimator().outputs().route_valid);
+  EXPECT_TRUE(est_route_not_available());
+}
+
+}  // namespace
+}  // namespace busrange::app
