@@ -137,6 +137,9 @@ class Estimator {
   Status set_route(const RouteView<T>& active, const RouteView<T>* later, std::size_t n_later) {
     return route_.set_block(active, later, n_later);
   }
+  // The route profile sample by sample (RoutePredictor::add_sample): the ECU's start-up loader.
+  void begin_route() { route_.begin_profile(); }
+  Status add_route_sample(const RouteSample<T>& s) { return route_.add_sample(s); }
   // No route known (a RouteId the table does not have): nothing is predicted.
   void clear_route() { route_.clear(); }
   const RoutePredictor<T, Regen>& route() const { return route_; }

@@ -163,6 +163,17 @@ class RoutePredictor {
     set_later(later, n);
     return Status::kOk;
   }
+  // The active route built sample by sample, for a loader with no RouteProfile of its own (the
+  // ECU's start-up reads its route file into the estimator: no 3 KB of doubles on its stack):
+  // begin_profile(), then each sample from the route's first point, in T, distances increasing
+  // (the loader's check, as RouteProfile::add's). Returns kOk; kFull (kRouteCapacity samples).
+  void begin_profile() { clear(); }
+  Status add_sample(const RouteSample<T>& s) {
+    if (size_ == kRouteCapacity) return Status::kFull;
+    points_[size_++] = s;
+    if (size_ >= 2) set_later(nullptr, 0);  // a new profile: nothing predicted for it yet
+    return Status::kOk;
+  }
   // No route: nothing is predicted (has_profile() false).
   void clear() {
     size_ = 0;

@@ -73,7 +73,7 @@ bool parse_args(Args& a) {
   return a.replay != nullptr;
 }
 
-int load_route(const char* path, busrange::estimator::RouteProfile& route) {
+int load_route(const char* path, app::AppEstimator& estimator) {
   const int h = target::semihost_open(path, target::kOpenReadBinary);
   if (h < 0) {
     target::Line().text("ecu_app_m4f: ").text(path).text(": cannot open").write();
@@ -85,10 +85,16 @@ int load_route(const char* path, busrange::estimator::RouteProfile& route) {
   std::uint32_t number = 0;
   bool too_long = false;
   int rc = kExitOk;
-  // One line of the file, as busrange-ecu's std::getline loop sees it.
+  target::RouteLoad load;
+  estimator.begin_route();
+  // One line of the file, as busrange-ecu's std::getline loop sees it; a point straight into
+  // the estimator's profile.
   const auto take_line = [&]() {
     ++number;
-    const Status s = too_long ? Status::kParseError : target::add_route_line(line, n, number, route);
+    busrange::estimator::RouteSample<float> sample{};
+    bool is_point = false;
+    Status s = too_long ? Status::kParseError : target::add_route_line(line, n, number, load, sample, is_point);
+    if (s == Status::kOk && is_point) s = estimator.add_route_sample(sample);
     if (s != Status::kOk) {
       target::Line().text(path).text(":").decimal(number).text(": ").text(busrange::to_string(s)).write();
       rc = kExitBadInput;
@@ -115,14 +121,14 @@ int load_route(const char* path, busrange::estimator::RouteProfile& route) {
   return rc;
 }
 
-// The route file into the estimator; the profile (3 KB of doubles) lives in this frame only.
+// The route file into the estimator, point by point (no RouteProfile of 3 KB of doubles on the
+// start-up stack, issue 11); a file of one point leaves no route, as busrange-ecu's.
 __attribute__((noinline)) int set_route(const char* path, app::EcuApp& ecu) {
-  busrange::estimator::RouteProfile route;
-  if (const int rc = load_route(path, route); rc != kExitOk) return rc;
-  if (route.size >= 2 && ecu.estimator().set_route(route) != Status::kOk) {
-    target::Line().text(path).text(": route refused by the estimator").write();
-    return kExitBadInput;
+  if (const int rc = load_route(path, ecu.estimator()); rc != kExitOk) {
+    ecu.estimator().clear_route();
+    return rc;
   }
+  if (!ecu.estimator().route().has_profile()) ecu.estimator().clear_route();
   return kExitOk;
 }
 

@@ -69,8 +69,9 @@ bool parse_decimal(const char*& p, const char* end, double& value) {
   return true;
 }
 
-Status add_route_line(const char* line, std::size_t length, std::uint32_t line_number,
-                      estimator::RouteProfile& route) {
+Status add_route_line(const char* line, std::size_t length, std::uint32_t line_number, RouteLoad& load,
+                      estimator::RouteSample<float>& sample, bool& is_point) {
+  is_point = false;
   if (length == 0 || line[0] == '#') return Status::kOk;
   const char* p = line;
   const char* const end = line + length;
@@ -86,7 +87,20 @@ Status add_route_line(const char* line, std::size_t length, std::uint32_t line_n
         parse_decimal(p, end, point.grade))) {
     return line_number == 1 ? Status::kOk : Status::kParseError;  // a header line
   }
-  return route.add(point);
+  // RouteProfile::add's checks and order of results.
+  if (load.points == estimator::kRouteCapacity) return Status::kFull;
+  if (!(point.speed_m_s >= 0.0 && point.speed_m_s < 100.0) || !(point.grade > -1.0 && point.grade < 1.0) ||
+      !(point.distance_m >= 0.0 && point.distance_m < 1.0e7) || (load.points > 0 && !(point.distance_m > load.last_m))) {
+    return Status::kInvalidArgument;
+  }
+  if (load.points == 0) load.first_m = point.distance_m;
+  load.last_m = point.distance_m;
+  ++load.points;
+  // estimator::to_samples's conversion: the same float as busrange-ecu's.
+  sample = {static_cast<float>(point.distance_m - load.first_m), static_cast<float>(point.speed_m_s),
+            static_cast<float>(point.grade)};
+  is_point = true;
+  return Status::kOk;
 }
 
 }  // namespace busrange::target

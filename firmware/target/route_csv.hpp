@@ -17,10 +17,19 @@ namespace busrange::target {
 // is no number or it is outside the exact subset above.
 bool parse_decimal(const char*& p, const char* end, double& value);
 
-// Feeds one line (without '\n') of a route file into `route`, as busrange-ecu's load_route.
-// Returns: kOk (a point added, or a comment, blank or header line skipped); kParseError (not
-// "distance,speed,grade"); route.add's kFull / kInvalidArgument.
-Status add_route_line(const char* line, std::size_t length, std::uint32_t line_number,
-                      estimator::RouteProfile& route);
+// What the lines of one route file have given so far (the checks of RouteProfile::add).
+struct RouteLoad {
+  double first_m = 0.0;  // the first point's distance: samples are from it
+  double last_m = 0.0;   // the last point's
+  std::size_t points = 0;
+};
+
+// One line (without '\n') of a route file, as busrange-ecu's load_route reads it. A point
+// becomes `sample` (from the first point, in float: the conversion busrange-ecu's set_route
+// makes) with `is_point` true, to go into the estimator (Estimator::add_route_sample).
+// Returns: kOk (a point, or a comment, blank or header line: is_point false); kParseError (not
+// "distance,speed,grade"); RouteProfile::add's kFull / kInvalidArgument.
+Status add_route_line(const char* line, std::size_t length, std::uint32_t line_number, RouteLoad& load,
+                      estimator::RouteSample<float>& sample, bool& is_point);
 
 }  // namespace busrange::target
