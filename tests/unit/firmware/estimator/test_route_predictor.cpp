@@ -54,7 +54,7 @@ double power_W(const Bus& b, double v, double grade = 0.0, double aux_W = 0.0) {
 const EnergyWindow kEmptyWindow{WindowConfig{}};
 
 // The block [A, B]: 1000 m of A left (flat, 8 m/s) and all 3000 m of B (2 % up, 10 m/s): the
-// distance to go of the block is 4000 m; the pass is the sum of the two by hand.
+// distance to go of the block is 4000 m; the pass is the sum of the two by hand. Then 2000 m to go.
 TEST(RoutePredictorBlock, TheRestOfTheActiveRouteAndTheLaterRoutes) {
   const Bus b = bus();
   const auto a = flat(2000.0, 8.0);
@@ -72,21 +72,12 @@ TEST(RoutePredictorBlock, TheRestOfTheActiveRouteAndTheLaterRoutes) {
   // With aux: its energy is the energy less the traction, aux power x time.
   const RoutePrediction<double>& r2 = run_pass(p, b, 4000.0, kEmptyWindow, 5000.0);
   EXPECT_NEAR(r2.energy_J - r2.traction_J, 5000.0 * r2.time_s, 1e-3 * r2.energy_J);
-}
-
-// The message further along than the RouteId says (2000 m to go, all of it in B): the pass
-// starts inside the later routes.
-TEST(RoutePredictorBlock, ToGoInsideTheLaterRoutes) {
-  const Bus b = bus();
-  const auto a = flat(2000.0, 8.0);
-  const auto later = flat(3000.0, 10.0, 0.02);
-  const RouteView<double> lv = view(later);
-  Predictor p(every_tick());
-  ASSERT_EQ(p.set_block(view(a), &lv, 1), Status::kOk);
-  const RoutePrediction<double>& r = run_pass(p, b, 2000.0, kEmptyWindow);
-  EXPECT_NEAR(r.distance_m, 2000.0, 1e-6);
-  const double want_J = power_W(b, 10.0, 0.02) * 2000.0 / 10.0;
-  EXPECT_NEAR(r.energy_J, want_J, 1e-3 * want_J);
+  // The message further along than the active route (2000 m to go, all of it in B): the pass
+  // starts inside the later routes.
+  const RoutePrediction<double>& r3 = run_pass(p, b, 2000.0, kEmptyWindow);
+  EXPECT_NEAR(r3.distance_m, 2000.0, 1e-6);
+  const double b_J = power_W(b, 10.0, 0.02) * 2000.0 / 10.0;
+  EXPECT_NEAR(r3.energy_J, b_J, 1e-3 * b_J);
 }
 
 // One route and more to go than it is long: laps of it (2.5 laps of 2000 m, half of it uphill).
