@@ -212,6 +212,8 @@ class OutputGuard {
     out.route_can_complete = raw.route_can_complete;
     out.route_end_soc = checked(raw.route_end_soc, T(0), T(1), n);
     out.route_energy_kWh = checked(raw.route_energy_kWh, T(-10000), T(10000), n);
+    out.route_lookback = raw.route_lookback;
+    out.route_ratio = checked(raw.route_ratio, T(0), T(10), n);
     out.faults = raw.faults;
     return n;
   }
@@ -224,7 +226,7 @@ class OutputGuard {
   bool range_group_caught_ = false;  // anywhere in the group
 };
 // OutputGuard::pass copies field by field: a new EstimatorOutputs field must be added there.
-static_assert(sizeof(EstimatorOutputs<float>) == 32 * sizeof(float), "a new EstimatorOutputs field: add it to OutputGuard::pass");
+static_assert(sizeof(EstimatorOutputs<float>) == 34 * sizeof(float), "a new EstimatorOutputs field: add it to OutputGuard::pass");
 
 // Every output checked in place (tests, host tools). Returns the NaN/inf values caught.
 template <typename T>

@@ -338,7 +338,7 @@ TEST(OutputGuard, EveryFieldPassesThrough) {
                    &raw.regenerated_kWh, &raw.distance_km, &raw.trip_kWh_per_km, &raw.window_kWh_per_km,
                    &raw.model_kWh_per_km, &raw.expected_kWh_per_km, &raw.regen_clipped_kWh_per_km,
                    &raw.regen_clip_ratio, &raw.heater_remaining_kWh, &raw.heater_cycle_kW, &raw.usable_kWh,
-                   &raw.route_end_soc, &raw.route_energy_kWh}) {
+                   &raw.route_end_soc, &raw.route_energy_kWh, &raw.route_ratio}) {
     *f = v;
     v += 0.01f;
   }
@@ -354,6 +354,7 @@ TEST(OutputGuard, EveryFieldPassesThrough) {
   raw.range_basis = 3;
   raw.route_valid = true;
   raw.route_can_complete = true;
+  raw.route_lookback = true;
   raw.faults = 0x12345u;
   EstimatorOutputs<float> out;
   OutputGuard<float> guard;
@@ -371,7 +372,7 @@ TEST(OutputGuard, EveryFieldPassesThrough) {
         &EstimatorOutputs<float>::heater_cycle_kW, &EstimatorOutputs<float>::usable_kWh,
         &EstimatorOutputs<float>::range_km, &EstimatorOutputs<float>::range_low_km,
         &EstimatorOutputs<float>::range_high_km, &EstimatorOutputs<float>::route_end_soc,
-        &EstimatorOutputs<float>::route_energy_kWh}) {
+        &EstimatorOutputs<float>::route_energy_kWh, &EstimatorOutputs<float>::route_ratio}) {
     EXPECT_EQ(out.*f, raw.*f);
   }
   EXPECT_EQ(out.soc_valid, raw.soc_valid);
@@ -383,6 +384,7 @@ TEST(OutputGuard, EveryFieldPassesThrough) {
   EXPECT_EQ(out.range_basis, raw.range_basis);
   EXPECT_EQ(out.route_valid, raw.route_valid);
   EXPECT_EQ(out.route_can_complete, raw.route_can_complete);
+  EXPECT_EQ(out.route_lookback, raw.route_lookback);
   EXPECT_EQ(out.faults, raw.faults);
 }
 
