@@ -16,6 +16,13 @@
 //   K = P / (P + R);  C += K (measured - C);  P = (1 - K) P + capacity.ageing_sigma^2
 // P starts at capacity.prior_sigma^2 (a bus of unknown age). Saved in the NV record with
 // its variance and the open window.
+// Partial windows (issue 11): a layover's OCV point (layover_ocv.hpp) is weaker and comes
+// every lap, a few pp of SoC apart. It does not close the window: at_point() keeps the
+// anchor and holds the window to it with the least variance R so far (on a discharging day,
+// the longest) as pending. The pending window is committed at the end of the drive
+// (commit_pending(), key-off) or before the next anchor, and its point becomes the anchor
+// (with the charge counted after it). So a day with the ECU off while the bus charges still
+// gives one window from the morning's key-on OCV to the last layover.
 #pragma once
 
 #include <cstdint>
@@ -70,27 +77,15 @@ class CapacityLearner {
 
   // An OCV point. Returns true if the capacity changed (the SoC counters follow it).
   bool at_anchor(OcvAnchor<T> b) {
-    bool changed = false;
+    bool changed = commit_pending();
     if (anchor_.valid() && b.valid()) {
-      const T dsoc = anchor_.soc - b.soc;  // > 0 after a discharge
-      const T dq = static_cast<T>(charge_.counts()) * charge_.unit() / nominal_As_;  // x nominal
-      const T drift = drift_.value() / nominal_As_;
-      const bool same_sign = (dsoc > T(0)) == (dq > T(0));
-      if (numerics::abs(dsoc) >= min_delta_soc_ && same_sign && numerics::abs(dq) > T(0)) {
-        const T measured = dq / dsoc;
-        if (measured >= lo_ && measured <= hi_) {
-          const T r = (anchor_.sigma * anchor_.sigma + b.sigma * b.sigma) / (dsoc * dsoc) +
-                      (drift * drift) / (dq * dq);
-          const T k = variance_ / (variance_ + r);
-          relative_ = numerics::clamp(relative_ + k * (measured - relative_), lo_, hi_);
-          variance_ = (T(1) - k) * variance_ + ageing_var_;
-          changed = true;
-          ++updates_;
-        } else {
-          ++rejected_;
-        }
-      } else if (numerics::abs(dsoc) >= min_delta_soc_) {
-        ++rejected_;  // a swing with the wrong sign: charge the ECU did not count
+      T measured = T(0);
+      T r = T(0);
+      if (measurement(b, charge_.counts(), drift_.counts(), measured, r)) {
+        update(measured, r);
+        changed = true;
+      } else if (numerics::abs(anchor_.soc - b.soc) >= min_delta_soc_) {
+        ++rejected_;  // a swing with the wrong sign (charge the ECU did not count), or absurd
       }
     }
     anchor_ = b;
@@ -99,11 +94,44 @@ class CapacityLearner {
     return changed;
   }
 
+  // A partial-window point (a layover's OCV): the window to it is held as pending if it is
+  // usable (as at_anchor's rules) and has less variance than the pending one; the anchor stays.
+  // Without an anchor the point opens the window.
+  void at_point(OcvAnchor<T> b) {
+    if (!b.valid()) return;
+    if (!anchor_.valid()) {
+      anchor_ = b;
+      charge_.reset();
+      drift_.reset();
+      pending_ = Pending{};
+      return;
+    }
+    T measured = T(0);
+    T r = T(0);
+    if (!measurement(b, charge_.counts(), drift_.counts(), measured, r)) return;
+    if (pending_.valid && !(r < pending_.r)) return;
+    pending_ = Pending{true, b, charge_.counts(), drift_.counts(), measured, r};
+  }
+
+  // The pending partial window into the estimate; its point becomes the anchor. Returns true
+  // if the capacity changed.
+  bool commit_pending() {
+    if (!pending_.valid) return false;
+    const Pending p = pending_;
+    pending_ = Pending{};
+    update(p.measured, p.r);
+    anchor_ = p.point;
+    charge_.add_counts(-p.charge_counts);
+    drift_.add_counts(-p.drift_counts);
+    return true;
+  }
+
   // The open window is broken (a charge while the ECU was off): the next anchor opens the next window.
   void drop_window() {
     anchor_ = OcvAnchor<T>{};
     charge_.reset();
     drift_.reset();
+    pending_ = Pending{};
   }
 
   T capacity_As() const { return relative_ * nominal_As_; }
@@ -117,8 +145,40 @@ class CapacityLearner {
   const OcvAnchor<T>& anchor() const { return anchor_; }
   std::uint32_t updates() const { return updates_; }
   std::uint32_t rejected() const { return rejected_; }
+  bool has_pending() const { return pending_.valid; }
 
  private:
+  struct Pending {
+    bool valid = false;
+    OcvAnchor<T> point{};
+    std::int64_t charge_counts = 0;  // counted from the anchor to the point
+    std::int64_t drift_counts = 0;
+    T measured = T(0);
+    T r = T(0);
+  };
+
+  // The window from the anchor to b with `charge` counted: a usable measurement and its
+  // relative variance (at_anchor's rules, without counting a refusal).
+  bool measurement(OcvAnchor<T> b, std::int64_t charge, std::int64_t drift_counts, T& measured, T& r) const {
+    const T dsoc = anchor_.soc - b.soc;
+    const T dq = static_cast<T>(charge) * charge_.unit() / nominal_As_;
+    const T drift = numerics::from_count<T>(drift_counts) * drift_.unit() / nominal_As_;
+    if (!(numerics::abs(dsoc) >= min_delta_soc_) || (dsoc > T(0)) != (dq > T(0)) || !(numerics::abs(dq) > T(0))) {
+      return false;
+    }
+    measured = dq / dsoc;
+    if (!(measured >= lo_ && measured <= hi_)) return false;
+    r = (anchor_.sigma * anchor_.sigma + b.sigma * b.sigma) / (dsoc * dsoc) + (drift * drift) / (dq * dq);
+    return true;
+  }
+
+  void update(T measured, T r) {
+    const T k = variance_ / (variance_ + r);
+    relative_ = numerics::clamp(relative_ + k * (measured - relative_), lo_, hi_);
+    variance_ = (T(1) - k) * variance_ + ageing_var_;
+    ++updates_;
+  }
+
   T nominal_As_;
   T lo_;
   T hi_;
@@ -131,6 +191,7 @@ class CapacityLearner {
   Integral<T> charge_{numerics::CoulombCounter<T>::kUnit_As};  // since the anchor
   Integral<T> drift_{numerics::CoulombCounter<T>::kUnit_As};   // the sensor's error bound, same window
   OcvAnchor<T> anchor_{};
+  Pending pending_{};
   std::uint32_t updates_ = 0;
   std::uint32_t rejected_ = 0;
 };

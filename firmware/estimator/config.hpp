@@ -52,6 +52,14 @@ struct RestConfig {
   double max_temp_C = 55.0;   // distance (soc.ocv_temp_sigma_V_per_K); not used beyond these
 };
 
+// [layover] OCV points from layovers under the aux load (layover_ocv.hpp): partial windows.
+struct LayoverConfig {
+  double current_A = 60.0;   // quasi-rest: |I| below this (aux, HVAC, compressor at a terminus)
+  double time_s = 180.0;     // a quasi-rest this long gives a point (three blocks)
+  double block_s = 60.0;     // the relaxation's block means (Aitken over the last three)
+  double max_ratio = 0.9;    // a block-to-block ratio above this is no exponential: not extrapolated
+};
+
 // [capacity] The capacity learner: charge over OCV SoC between OCV points, weighted.
 struct CapacityConfig {
   double min = 0.70;  // x nominal
@@ -146,6 +154,7 @@ struct RouteConfig {
 struct EstimatorConfig {
   SocConfig soc;
   RestConfig rest;
+  LayoverConfig layover;
   CapacityConfig capacity;
   SpeedConfig speed;
   WindowConfig window;
@@ -182,6 +191,10 @@ constexpr void visit_estimator_config(Config& c, Visitor&& v) {
   v("rest", "ocv_blend_tau_s", c.rest.ocv_blend_tau_s);
   v("rest", "min_temp_C", c.rest.min_temp_C);
   v("rest", "max_temp_C", c.rest.max_temp_C);
+  v("layover", "current_A", c.layover.current_A);
+  v("layover", "time_s", c.layover.time_s);
+  v("layover", "block_s", c.layover.block_s);
+  v("layover", "max_ratio", c.layover.max_ratio);
   v("capacity", "min", c.capacity.min);
   v("capacity", "max", c.capacity.max);
   v("capacity", "prior_sigma", c.capacity.prior_sigma);
@@ -240,6 +253,7 @@ constexpr void visit_estimator_config(Config& c, Visitor&& v) {
 // A field added to a group changes its size: add it to visit_estimator_config() above (and
 // to data/config/estimator_default.toml and docs/config.md), then update these numbers.
 static_assert(sizeof(SocConfig) == 11 * sizeof(double) && sizeof(RestConfig) == 5 * sizeof(double) &&
+                  sizeof(LayoverConfig) == 4 * sizeof(double) &&
                   sizeof(CapacityConfig) == 5 * sizeof(double) && sizeof(SpeedConfig) == 3 * sizeof(double) &&
                   sizeof(WindowConfig) == 8 * sizeof(double) && sizeof(RegenClipConfig) == 5 * sizeof(double) &&
                   sizeof(ThermalConfig) == 8 * sizeof(double) && sizeof(BandConfig) == 4 * sizeof(double) &&
@@ -264,6 +278,10 @@ constexpr const char* first_invalid_config_field(const EstimatorConfig& c) {
   if (!(c.rest.time_s > 0.0)) return "rest.time_s";
   if (!(c.rest.ocv_blend_tau_s >= 0.0)) return "rest.ocv_blend_tau_s";
   if (!(c.rest.max_temp_C > c.rest.min_temp_C)) return "rest.max_temp_C";
+  if (!(c.layover.current_A >= 0.0 && c.layover.current_A <= 1000.0)) return "layover.current_A";
+  if (!(c.layover.block_s > 0.0 && c.layover.block_s <= 3600.0)) return "layover.block_s";
+  if (!(c.layover.time_s >= 3.0 * c.layover.block_s && c.layover.time_s <= 86400.0)) return "layover.time_s";
+  if (!(c.layover.max_ratio >= 0.0 && c.layover.max_ratio < 1.0)) return "layover.max_ratio";
   if (!(c.capacity.min > 0.0 && c.capacity.min <= 1.0)) return "capacity.min";
   if (!(c.capacity.max >= 1.0 && c.capacity.max < 2.0)) return "capacity.max";
   if (!(c.capacity.prior_sigma > 0.0 && c.capacity.prior_sigma <= 0.5)) return "capacity.prior_sigma";

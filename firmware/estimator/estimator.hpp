@@ -7,6 +7,7 @@
 //   speed_tracker.hpp     SpeedTracker: acceleration; distance speed bridged over short gaps
 //   soc_tracker.hpp       SocTracker: Coulomb count, rest blend, power-up, stated uncertainty
 //   capacity_learner.hpp  CapacityLearner: capacity from charge between OCV points, weighted
+//   layover_ocv.hpp       LayoverOcv: OCV points from layovers under the aux load (partial windows)
 //   service_memory.hpp    ServiceMemory: consumption per SoC band, learnt over service days
 //   thermal_observer.hpp  ThermalObserver: the battery heater from the pack temperature
 //   energy_window.hpp     EnergyWindow: the last window.length_m of energy (Segment += / -=)
@@ -23,7 +24,8 @@
 //  4. the current source: battery sensor, else motor + aux inverter currents (eq. 17), else
 //     the model; voltage: measured, else the model's;
 //  5. SoC and capacity: count, then the rest correction, whose OCV points anchor the
-//     capacity learner (a power-up OCV that contradicts the count drops its window);
+//     capacity learner (a power-up OCV that contradicts the count drops its window); a
+//     layover's OCV point is a partial-window point;
 //  6. the BMS charge limit and the heater;
 //  7. the tick's energy into the trip integrals, the window and today's SoC bands;
 //  8. the route look-ahead's time slice (7 and 8 not on the depot charger);
@@ -41,6 +43,7 @@
 #include "firmware/estimator/estimator_io.hpp"
 #include "firmware/estimator/faults.hpp"
 #include "firmware/estimator/integral.hpp"
+#include "firmware/estimator/layover_ocv.hpp"
 #include "firmware/estimator/nv_record.hpp"
 #include "firmware/estimator/range_predictor.hpp"
 #include "firmware/estimator/route_predictor.hpp"
@@ -67,6 +70,7 @@ class Estimator {
         range_(p, c),
         soc_(p, c.soc, c.rest, range_.pack().ocv()),
         capacity_(p.capacity_As(), c.capacity, c.soc),
+        layover_(c.layover),
         memory_(c.service),
         thermal_(c.thermal),
         window_(c.window),
@@ -126,8 +130,13 @@ class Estimator {
   PersistentState persistent_state(std::int64_t now_us) const { return to_persistent_state(nv_fields(now_us)); }
 
   // The end of a service day's driving (key-off): today's consumption per SoC band is
-  // folded into what was learnt (ServiceMemory), before the record is saved.
-  void end_of_drive() { memory_.fold(); }
+  // folded into what was learnt (ServiceMemory), a layover in progress gives its OCV point
+  // and the pending partial window goes into the capacity, before the record is saved.
+  void end_of_drive() {
+    memory_.fold();
+    at_layover_point(layover_.finish());
+    if (capacity_.commit_pending()) soc_.set_capacity(capacity_.capacity_As());
+  }
 
   // Replaces the route profile. Returns: kOk; kInvalidArgument (fewer than two points).
   Status set_route(const RouteProfile& profile) { return route_.set_profile(profile); }
@@ -256,6 +265,24 @@ class Estimator {
     if (r.count_broken) capacity_.drop_window();  // charged while off: the window is not whole
     const OcvAnchor<T> anchor = first.valid() ? first : r.anchor;
     if (anchor.valid() && capacity_.at_anchor(anchor)) soc_.set_capacity(capacity_.capacity_As());
+    // A layover: quiet while the measured current stays low (a gap in it breaks nothing).
+    const bool broken = charging_ || !soc_.known() || soc_.snap_pending() || !m.soc.temp_ok ||
+                        (m.soc.current_measured && !layover_.quiet_current(m.current_A));
+    if (!broken && m.soc.pack_meter_accepted && m.soc.current_measured) {
+      layover_.add_sample(soc_.ocv_soc(m.soc.pack_meter_V, m.current_A) - soc_.soc(), m.current_A);
+    }
+    at_layover_point(layover_.update(broken, dt));
+  }
+
+  // A layover's point: its SoC (the count now + the OCV's offset from it) and its error, the
+  // OCV's (pack meter, R0 I, temperature) and the relaxation's, into the capacity learner.
+  void at_layover_point(const LayoverPoint<T>& p) {
+    if (!p.valid) return;
+    const SignalMonitor<T>& temp = monitor(Signal::kBatteryTemperature);
+    const T dT = temp.usable() ? numerics::abs(temp.value() - T(25)) : T(10);
+    const T soc = numerics::clamp(soc_.soc() + p.offset, T(0), T(1));
+    const T s_ocv = soc_.ocv_sigma(soc, true, p.current_A, dT);
+    capacity_.at_point({soc, numerics::sqrt(s_ocv * s_ocv + p.relax_sigma * p.relax_sigma)});
   }
 
   bool charge_limit_known() const { return have_charge_limit_ && charge_limit_age_s_ <= charge_limit_timeout_s_; }
@@ -396,6 +423,7 @@ class Estimator {
   RangePredictor<T> range_;
   SocTracker<T> soc_;
   CapacityLearner<T> capacity_;
+  LayoverOcv<T> layover_;
   ServiceMemory<T> memory_;
   ThermalObserver<T> thermal_;
   EnergyWindow window_;

@@ -24,6 +24,11 @@ add_executable(matrix_report matrix_report.cpp)
 target_link_libraries(matrix_report PRIVATE busrange_accuracy busrange_host_warnings Threads::Threads)
 add_test(NAME matrix_seeds_1_20 COMMAND matrix_report --seeds 1-20 --jobs 2 --check)
 set_tests_properties(matrix_seeds_1_20 PROPERTIES LABELS accuracy TIMEOUT 1500 PROCESSORS 2)
+# The same with the ECU off while the bus charges (no charge counted: the capacity from the
+# layovers' partial windows), seeds 1-10 (~1.7 min); 1-20 and 101-120 by the same command with
+# --seeds (docs/figures.md).
+add_test(NAME matrix_ecu_off_seeds_1_10 COMMAND matrix_report --seeds 1-10 --jobs 2 --ecu-off-while-charging --check)
+set_tests_properties(matrix_ecu_off_seeds_1_10 PROPERTIES LABELS accuracy TIMEOUT 900 PROCESSORS 2)
 
 # The soak (issue 16): service days through the firmware app, streamed; the charge counter
 # against the exact sum of what the app received, no heap in a tick, peak RSS, no fault the

@@ -1,6 +1,6 @@
 // matrix_report: the matrix of unseen buses (issue 11; service_harness.hpp, plant_draw.hpp).
 //
-//   matrix_report [--seeds A-B] [--jobs N] [--ecu-off-while-charging] [--json] [--check]
+//   matrix_report [--seeds A-B] [--jobs N] [--ecu-off-while-charging] [--config FILE] [--json] [--check]
 //
 // For each seed, a plant drawn from the stated distributions and a three-day service run
 // through the firmware app at its defaults with the nominal vehicle file. Prints each draw and
@@ -39,11 +39,12 @@ struct Args {
   bool json = false;
   bool check = false;
   std::string csv_dir;  // --csv DIR: each draw's samples
+  std::string config_file;  // --config FILE: empty, the default configuration
 };
 
 int usage(const char* msg) {
   std::fprintf(stderr, "matrix_report: %s\nusage: matrix_report [--seeds A-B] [--jobs N] [--ecu-off-while-charging] "
-               "[--json] [--check] [--csv DIR]\n", msg);
+               "[--config FILE] [--json] [--check] [--csv DIR]\n", msg);
   return 2;
 }
 
@@ -84,6 +85,8 @@ int main(int argc, char** argv) {
       a.json = true;
     } else if (s == "--check") {
       a.check = true;
+    } else if (s == "--config" && i + 1 < argc) {
+      a.config_file = argv[++i];
     } else if (s == "--csv" && i + 1 < argc) {
       a.csv_dir = argv[++i];
     } else {
@@ -107,6 +110,7 @@ int main(int argc, char** argv) {
       spec.true_soh = draws[i].capacity_factor;
       spec.seed = draws[i].seed;
       spec.ecu_awake_while_charging = a.awake_while_charging;
+      if (!a.config_file.empty()) spec.estimator.config_file = a.config_file;
       try {
         scores[i] = run_service_streamed(spec);
       } catch (const SetupError& e) {

@@ -106,5 +106,69 @@ TEST(CapacityLearner, AbsurdMeasurementsAreRefused) {
   EXPECT_DOUBLE_EQ(l.variance(), 0.01);
 }
 
+// Partial windows: a day of layovers 5 pp apart (the morning's key-on OCV at 0.95, then points
+// down to 0.30), a pack of 0.85 x nominal. No window between two layovers reaches
+// min_delta_soc (0.2), so closing the window at each point would learn nothing; the window from
+// the morning's anchor to the point with the least variance (the last, at 0.30) is held as
+// pending, goes in at the end of the drive, and its point becomes the anchor.
+TEST(CapacityLearner, LayoverPointsHoldOnePartialWindowUntilTheEndOfTheDrive) {
+  const CapacityConfig c;
+  const SocConfig s;
+  CapacityLearner<double> l(kNominalAs, c, s);
+  l.at_anchor({0.95, 0.012});
+  double counted = 0;
+  for (int i = 1; i <= 13; ++i) {
+    counted += count(l, 0.05 * 0.85 * kNominalAs);
+    l.at_point({0.95 - 0.05 * i, 0.004});
+    EXPECT_DOUBLE_EQ(l.soh(), 1.0);  // nothing moves before the end of the drive
+    if (i <= 3) {
+      EXPECT_FALSE(l.has_pending());  // within 0.2 of the anchor
+    }
+    if (i >= 5) {
+      EXPECT_TRUE(l.has_pending());
+    }
+  }
+  const double after = count(l, 0.01 * 0.85 * kNominalAs);  // the run back to the depot
+  EXPECT_DOUBLE_EQ(l.anchor().soc, 0.95);
+  ASSERT_TRUE(l.commit_pending());
+  // The window 0.95 -> 0.30: measured = counted / 0.65, R = (0.012^2 + 0.004^2) / 0.65^2 + drift^2.
+  const double measured = counted / kNominalAs / 0.65;
+  const double drift = (s.current_sensor_offset_A * 13000.0 + s.current_sensor_gain * counted) / kNominalAs;
+  const double dq = counted / kNominalAs;
+  const double r = (0.012 * 0.012 + 0.004 * 0.004) / (0.65 * 0.65) + (drift / dq) * (drift / dq);
+  const double p = c.prior_sigma * c.prior_sigma;
+  EXPECT_NEAR(l.soh(), 1.0 + p / (p + r) * (measured - 1.0), 1e-9);
+  EXPECT_NEAR(l.soh(), 0.85, 0.01);
+  EXPECT_DOUBLE_EQ(l.anchor().soc, 0.30);
+  EXPECT_NEAR(static_cast<double>(l.charge_since_anchor_counts()) * 1e-6, after, 1e-3);
+  EXPECT_FALSE(l.commit_pending());
+  EXPECT_EQ(l.updates(), 1u);
+}
+
+// The pending window goes in before the next anchor (a rest, the charge's start), which then
+// opens a window of its own from the pending point; a broken window loses it; a point with no
+// anchor opens the window.
+TEST(CapacityLearner, APendingWindowBeforeTheNextAnchorAndNoneAfterABreak) {
+  CapacityLearner<double> l(kNominalAs, CapacityConfig{}, SocConfig{});
+  l.at_point({0.9, 0.004});  // no anchor yet: this one opens the window
+  EXPECT_FALSE(l.has_pending());
+  EXPECT_DOUBLE_EQ(l.anchor().soc, 0.9);
+  count(l, 0.4 * 0.9 * kNominalAs);
+  l.at_point({0.5, 0.004});
+  ASSERT_TRUE(l.has_pending());
+  count(l, 0.02 * 0.9 * kNominalAs);
+  EXPECT_TRUE(l.at_anchor({0.48, 0.004}));  // the pending window, then 0.50 -> 0.48 (too small)
+  EXPECT_NEAR(l.soh(), 0.9, 0.01);
+  EXPECT_EQ(l.updates(), 1u);
+  EXPECT_DOUBLE_EQ(l.anchor().soc, 0.48);
+  count(l, 0.3 * 0.9 * kNominalAs);
+  l.at_point({0.18, 0.004});
+  ASSERT_TRUE(l.has_pending());
+  l.drop_window();  // charged while the ECU was off
+  EXPECT_FALSE(l.has_pending());
+  EXPECT_FALSE(l.commit_pending());
+  EXPECT_EQ(l.updates(), 1u);
+}
+
 }  // namespace
 }  // namespace busrange::estimator

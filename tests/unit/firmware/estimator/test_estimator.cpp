@@ -142,6 +142,48 @@ TEST(EstimatorCapacity, RecoversAKnownCapacity) {
   EXPECT_NEAR(est.outputs().soc, true_soc, 0.003);
 }
 
+// Issue 11: the ECU off while the bus charges, so no charge is counted and a day has no rest.
+// A pack of 0.85 x nominal with twice the datasheet's R0 and an RC branch (1.6 mOhm, 80 s: a
+// pack not the estimator's) drives laps of 25 min at 200 A with 5 min layovers at 15-25 A
+// (the compressor switching) from SoC 0.95; the SoC starts from the key-on OCV. The layovers'
+// OCV points hold the window from the key-on OCV open, and the end of the drive commits it:
+// the capacity is learnt within 2 %. With layover points off (layover.current_A 0) nothing is.
+TEST(EstimatorCapacity, LearntFromLayoversWithoutARestOrACountedCharge) {
+  const auto day = [](const EstimatorConfig& c) {
+    const double true_As = 0.85 * kCapacityAs;
+    Estimator<float> est(kXcelsiorCharge40, c);
+    const double dt = 0.1;
+    Driver<float> drv(c, dt);
+    BusState bus;
+    double true_soc = 0.95, v_rc = 0.0;
+    const auto run = [&](double current, double seconds) {
+      const auto n = static_cast<int>(seconds / dt + 0.5);
+      for (int k = 0; k < n; ++k) {
+        const double i = current + ((k / 600) % 2 == 1 && current < 100.0 ? 10.0 : 0.0);  // a load step
+        true_soc -= i * dt / true_As;
+        v_rc += dt / 80.0 * (1.6e-3 * i - v_rc);
+        bus[Signal::kBatteryCurrent] = i;
+        bus[Signal::kBatteryVoltage] = pack_ocv(true_soc) - i * 3.0e-3 - v_rc;
+        bus[Signal::kPackVoltage] = bus[Signal::kBatteryVoltage];
+        est.step(drv.inputs(bus), static_cast<float>(dt));
+      }
+    };
+    run(15.0, 10.0);  // key-on: the first voltage at rest is the window's anchor
+    for (int lap = 0; lap < 6; ++lap) {
+      run(200.0, 1500.0);
+      run(15.0, 300.0);
+    }
+    EXPECT_FLOAT_EQ(est.outputs().soh, 1.0f);  // nothing before the end of the drive
+    est.end_of_drive();
+    EXPECT_LT(true_soc, 0.3);
+    return static_cast<double>(est.capacity().soh());
+  };
+  EXPECT_NEAR(day(EstimatorConfig{}), 0.85, 0.02);
+  EstimatorConfig off;
+  off.layover.current_A = 0.0;
+  EXPECT_DOUBLE_EQ(day(off), 1.0);
+}
+
 TEST(EstimatorCapacity, SmallSocSwingsDoNotUpdateIt) {
   EstimatorConfig c;
   c.rest.time_s = 60.0;

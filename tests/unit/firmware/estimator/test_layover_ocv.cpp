@@ -1,0 +1,98 @@
+// LayoverOcv on its own: a quasi-rest's block means, the extrapolation of an exponential
+// relaxation (Aitken), the shortest quasi-rest that gives a point, and what resets it. The
+// relaxation is a geometric series made by hand (no libm): x_k = x_inf + A q^k, one sample a
+// second, q per second.
+#include "firmware/estimator/layover_ocv.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace busrange::estimator {
+namespace {
+
+// `seconds` of quiet ticks (10 ms), a pack-meter sample every second with x_k = x_inf + a q^k;
+// `k` carries the sample index over calls. Returns the point if one came (it should not).
+LayoverPoint<double> relax(LayoverOcv<double>& l, int seconds, double x_inf, double a, double q, int& k,
+                           double current_A = 15.0) {
+  LayoverPoint<double> p;
+  for (int s = 0; s < seconds; ++s) {
+    double qk = 1.0;
+    for (int j = 0; j < k; ++j) qk *= q;
+    for (int t = 0; t < 100; ++t) {
+      if (t == 50) l.add_sample(x_inf + a * qk, current_A);  // mid-second: block edges are on whole seconds
+      const LayoverPoint<double> r = l.update(false, 0.01);
+      if (r.valid) p = r;
+    }
+    ++k;
+  }
+  return p;
+}
+
+// A relaxation with a time constant of ~100 s (q = 0.99 a second) seen for 5 min: the last
+// block's mean is still 0.2 pp from the end value; the point is the end value, and its
+// relaxation error is what was extrapolated.
+TEST(LayoverOcv, ExtrapolatesAnExponentialRelaxation) {
+  LayoverOcv<double> l(LayoverConfig{});
+  int k = 0;
+  EXPECT_FALSE(relax(l, 305, 0.004, -0.02, 0.99, k).valid);  // five whole blocks
+  const LayoverPoint<double> p = l.update(true, 0.01);  // the bus drives off
+  ASSERT_TRUE(p.valid);
+  EXPECT_NEAR(p.offset, 0.004, 1e-9);
+  // The last block (samples 240-299) is about -0.02 x 0.99^270 = -0.13 pp from the end.
+  double last = 0, qk = 1.0;
+  for (int j = 0; j < 300; ++j, qk *= 0.99) {
+    if (j >= 240) last += (0.004 - 0.02 * qk) / 60.0;
+  }
+  EXPECT_GT(std::abs(last - 0.004), 1e-3);
+  EXPECT_NEAR(p.relax_sigma, std::abs(0.004 - last), 1e-9);
+  EXPECT_NEAR(p.current_A, 15.0, 1e-12);
+}
+
+// No decay to extrapolate (a flat, noisy offset: the block means go up and down): the point
+// is the last block's mean, and its relaxation error the last step between blocks.
+TEST(LayoverOcv, NotAnExponentialIsNotExtrapolated) {
+  LayoverOcv<double> l(LayoverConfig{});
+  const double means[] = {0.010, 0.012, 0.011};
+  for (double m : means) {
+    for (int s = 0; s < 60; ++s) {
+      for (int t = 0; t < 100; ++t) {
+        if (t == 50) l.add_sample(m, 20.0);
+        ASSERT_FALSE(l.update(false, 0.01).valid);
+      }
+    }
+  }
+  for (int t = 0; t < 50; ++t) l.update(false, 0.01);  // past the third block's end
+  const LayoverPoint<double> p = l.finish();
+  ASSERT_TRUE(p.valid);
+  EXPECT_NEAR(p.offset, 0.011, 1e-12);
+  EXPECT_NEAR(p.relax_sigma, 0.001, 1e-12);
+}
+
+// layover.time_s (180 s): a stop of 170 s gives nothing, one of 180 s a point.
+TEST(LayoverOcv, OnlyALongEnoughQuasiRestGivesAPoint) {
+  LayoverOcv<double> l(LayoverConfig{});
+  int k = 0;
+  relax(l, 170, 0.0, 0.01, 0.95, k);
+  EXPECT_FALSE(l.update(true, 0.01).valid);
+  EXPECT_EQ(l.blocks(), 0);
+  k = 0;
+  relax(l, 181, 0.0, 0.01, 0.95, k);
+  EXPECT_TRUE(l.update(true, 0.01).valid);
+}
+
+// A block without a single pack-meter sample (the meter gone for a minute) starts again.
+TEST(LayoverOcv, ABlockWithoutAPackMeterSampleStartsAgain) {
+  LayoverOcv<double> l(LayoverConfig{});
+  int k = 0;
+  relax(l, 125, 0.0, 0.01, 0.95, k);
+  EXPECT_EQ(l.blocks(), 2);
+  for (int t = 0; t < 5700; ++t) l.update(false, 0.01);  // 57 s quiet, no sample: block 3 has 5
+  EXPECT_EQ(l.blocks(), 3);
+  for (int t = 0; t < 6000; ++t) l.update(false, 0.01);  // block 4 has none
+  EXPECT_EQ(l.blocks(), 0);
+  EXPECT_FALSE(l.finish().valid);
+}
+
+}  // namespace
+}  // namespace busrange::estimator
