@@ -70,7 +70,7 @@ class Estimator {
         range_(p, c),
         soc_(p, c.soc, c.rest, range_.pack().ocv()),
         capacity_(p.capacity_As(), c.capacity, c.soc),
-        layover_(c.layover),
+        layover_(c.layover, c.faults.signals[index(Signal::kPackVoltage)].cycle_s),
         memory_(c.service),
         thermal_(c.thermal),
         window_(c.window),
@@ -268,10 +268,14 @@ class Estimator {
     // A layover: quiet while the measured current stays low (a gap in it breaks nothing).
     const bool broken = charging_ || !soc_.known() || soc_.snap_pending() || !m.soc.temp_ok ||
                         (m.soc.current_measured && !layover_.quiet_current(m.current_A));
-    if (!broken && m.soc.pack_meter_accepted && m.soc.current_measured) {
-      layover_.add_sample(soc_.ocv_soc(m.soc.pack_meter_V, m.current_A) - soc_.soc(), m.current_A);
+    if (broken) {
+      if (layover_.active()) at_layover_point(layover_.finish());
+    } else {
+      layover_.add_time(dt);
+      if (m.soc.pack_meter_accepted && m.soc.current_measured) {
+        layover_.add_sample(soc_.ocv_soc(m.soc.pack_meter_V, m.current_A) - soc_.soc(), m.current_A);
+      }
     }
-    at_layover_point(layover_.update(broken, dt));
   }
 
   // A layover's point: its SoC (the count now + the OCV's offset from it) and its error, the

@@ -17,7 +17,7 @@
 // when it ends (the current rises, the charger connects, the key goes off: finish()); the
 // estimator adds its OCV error (voltage, R0 I at the last block's current, temperature over
 // the OCV slope) and hands it to the capacity learner as a partial-window point.
-// Integrations and the OCV inverse run at the pack meter's rate (1 s); a tick only counts time.
+// The blocks and the OCV inverse run at the pack meter's rate (1 s); a quiet tick adds its dt.
 #pragma once
 
 #include <cstdint>
@@ -38,51 +38,47 @@ struct LayoverPoint {
 template <typename T>
 class LayoverOcv {
  public:
-  constexpr explicit LayoverOcv(const LayoverConfig& c)
+  // pack_meter_cycle_s: PackMeter_Measure's cycle time (the DBC's), the samples' spacing.
+  constexpr LayoverOcv(const LayoverConfig& c, double pack_meter_cycle_s)
       : current_A_(numerics::from_double<T>(c.current_A)),
         time_s_(numerics::from_double<T>(c.time_s)),
         block_s_(numerics::from_double<T>(c.block_s)),
-        max_ratio_(numerics::from_double<T>(c.max_ratio)) {}
+        max_ratio_(numerics::from_double<T>(c.max_ratio)),
+        per_block_(samples_per_block(c.block_s, pack_meter_cycle_s)) {}
 
-  // Each tick: is the pack quiet (|I| below layover.current_A with a measured current, the
-  // SoC known, not on the charger, inside the OCV table's temperatures)? `broken`: something
-  // says it is not (a current above, the charger, the temperature). Neither (a current from
-  // the model only, in a sensor gap): time goes on, nothing is sampled. Returns the point of
-  // a quasi-rest that has just ended, if it lasted layover.time_s.
-  LayoverPoint<T> update(bool broken, T dt) {
-    if (broken) return finish();
-    quiet_s_ = numerics::min(quiet_s_ + dt, T(1.0e6f));
-    block_t_ += dt;
-    if (!(block_t_ < block_s_)) {
-      if (block_n_ == 0) return reset_without_point();  // a block without a pack-meter sample
-      const T n = static_cast<T>(block_n_);
-      m_[0] = m_[1];
-      m_[1] = m_[2];
-      m_[2] = block_x_ / n;
-      last_current_A_ = block_i_ / n;
-      blocks_ = blocks_ < 255 ? static_cast<std::uint8_t>(blocks_ + 1) : blocks_;
-      block_t_ = T(0);
-      block_x_ = T(0);
-      block_i_ = T(0);
-      block_n_ = 0;
-    }
-    return LayoverPoint<T>{};
-  }
-
-  // The current is below layover.current_A: quiet (the estimator decides with update()).
+  // The estimator decides, each tick, whether the pack is quiet: |I| below layover.current_A
+  // with a measured current (quiet_current()), the SoC known, not on the charger, inside the OCV
+  // table's temperatures. Not quiet: finish() (if active()). Quiet: add_time(dt), and
+  // add_sample() on a pack-meter sample. A current from the model only (a sensor gap) is quiet:
+  // time goes on, nothing is sampled.
   bool quiet_current(T current_A) const { return numerics::abs(current_A) < current_A_; }
+  bool active() const { return since_s_ > T(0) || quiet_s_ > T(0) || block_n_ > 0; }
+  void add_time(T dt) { since_s_ = numerics::min(since_s_ + dt, T(1.0e6f)); }
 
-  // A pack-meter sample while quiet: x (OCV SoC - counted SoC) and the current.
+  // A pack-meter sample while quiet: x (OCV SoC - counted SoC) and the current. A block is
+  // layover.block_s of the meter's samples (60 at 1 s); a gap longer than a block with no
+  // sample starts the quasi-rest again.
   void add_sample(T x, T current_A) {
+    if (!advance()) return;
     block_x_ += x;
     block_i_ += current_A;
-    if (block_n_ < 60000) ++block_n_;
+    if (++block_n_ < per_block_) return;
+    const T n = static_cast<T>(block_n_);
+    m_[0] = m_[1];
+    m_[1] = m_[2];
+    m_[2] = block_x_ / n;
+    last_current_A_ = block_i_ / n;
+    blocks_ = blocks_ < 255 ? static_cast<std::uint8_t>(blocks_ + 1) : blocks_;
+    block_x_ = T(0);
+    block_i_ = T(0);
+    block_n_ = 0;
   }
 
-  // The quasi-rest ends now (the key goes off): its point, if it lasted long enough.
+  // The quasi-rest ends now (the current rises, the charger, the key goes off): its point, if it
+  // lasted layover.time_s with three whole blocks.
   LayoverPoint<T> finish() {
     LayoverPoint<T> p;
-    if (blocks_ >= 3 && !(quiet_s_ < time_s_)) {
+    if (advance() && blocks_ >= 3 && !(quiet_s_ < time_s_)) {
       const T d1 = m_[1] - m_[0];
       const T d2 = m_[2] - m_[1];
       T extra = T(0);
@@ -95,7 +91,7 @@ class LayoverOcv {
       p.relax_sigma = extra != T(0) ? numerics::abs(extra) : numerics::abs(d2);
       p.current_A = last_current_A_;
     }
-    reset_without_point();
+    reset();
     return p;
   }
 
@@ -103,28 +99,45 @@ class LayoverOcv {
   std::uint8_t blocks() const { return blocks_; }
 
  private:
-  LayoverPoint<T> reset_without_point() {
+  // The time since the last sample into the quasi-rest; false (and reset) after a gap longer
+  // than a block.
+  bool advance() {
+    if (since_s_ > block_s_) {
+      reset();
+      return false;
+    }
+    quiet_s_ = numerics::min(quiet_s_ + since_s_, T(1.0e6f));
+    since_s_ = T(0);
+    return true;
+  }
+
+  void reset() {
+    since_s_ = T(0);
     quiet_s_ = T(0);
-    block_t_ = T(0);
     block_x_ = T(0);
     block_i_ = T(0);
     block_n_ = 0;
     blocks_ = 0;
-    return LayoverPoint<T>{};
   }
 
   T current_A_;
   T time_s_;
   T block_s_;
   T max_ratio_;
+  std::uint16_t per_block_;  // samples a block
+  T since_s_ = T(0);  // quiet time since the last sample (a tick only adds here)
   T quiet_s_ = T(0);
-  T block_t_ = T(0);
   T block_x_ = T(0);  // sums of this block's samples
   T block_i_ = T(0);
   std::uint16_t block_n_ = 0;
   std::uint8_t blocks_ = 0;  // complete blocks in this quasi-rest
   T m_[3] = {T(0), T(0), T(0)};  // the last three block means of x, oldest first
   T last_current_A_ = T(0);
+
+  static constexpr std::uint16_t samples_per_block(double block_s, double cycle_s) {
+    const double n = cycle_s > 0.0 ? block_s / cycle_s + 0.5 : 1.0;
+    return n < 1.0 ? 1 : n > 60000.0 ? 60000 : static_cast<std::uint16_t>(n);
+  }
 };
 
 }  // namespace busrange::estimator
