@@ -71,10 +71,12 @@ struct EcuApp::RxHandler {
   void on_DcDc_Voltage(const bus::DcDc_Voltage& m, const bus::DcDc_Voltage::Validity& v, float age_s) {
     store(Signal::kBatteryVoltage, m.DcDcVoltage_V, ok(v.DcDcVoltage_V), age_s);
   }
-  // PackAbsCurrent_A (a magnitude) is not used: the BMS current has the sign.
+  // PackAbsCurrent_A (a magnitude, sampled with the voltage): the resistance learner's steps;
+  // the BMS current gives its sign.
   void on_PackMeter_Measure(const bus::PackMeter_Measure& m, const bus::PackMeter_Measure::Validity& v,
                             float age_s) {
     store(Signal::kPackVoltage, m.PackVoltage_V, ok(v.PackVoltage_V), age_s);
+    app.inputs_.pack_abs_current_A = ok(v.PackAbsCurrent_A) ? m.PackAbsCurrent_A : -1.0f;
   }
   void on_VehicleSpeed(const bus::VehicleSpeed& m, const bus::VehicleSpeed::Validity& v, float age_s) {
     store(Signal::kVehicleSpeed, m.VehicleSpeed_kph / 3.6f, ok(v.VehicleSpeed_kph), age_s);

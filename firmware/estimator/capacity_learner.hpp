@@ -110,7 +110,7 @@ class CapacityLearner {
     T r = T(0);
     if (!measurement(b, charge_.counts(), drift_.counts(), measured, r)) return;
     if (pending_.valid && !(r < pending_.r)) return;
-    pending_ = Pending{true, b, charge_.counts(), drift_.counts(), measured, r};
+    pending_ = Pending{charge_.counts(), drift_.counts(), b, r, true};
   }
 
   // The pending partial window into the estimate; its point becomes the anchor. Returns true
@@ -119,7 +119,9 @@ class CapacityLearner {
     if (!pending_.valid) return false;
     const Pending p = pending_;
     pending_ = Pending{};
-    update(p.measured, p.r);
+    T measured = T(0);
+    T r = T(0);
+    if (measurement(p.point, p.charge_counts, p.drift_counts, measured, r)) update(measured, r);
     anchor_ = p.point;
     charge_.add_counts(-p.charge_counts);
     drift_.add_counts(-p.drift_counts);
@@ -149,12 +151,11 @@ class CapacityLearner {
 
  private:
   struct Pending {
-    bool valid = false;
-    OcvAnchor<T> point{};
     std::int64_t charge_counts = 0;  // counted from the anchor to the point
     std::int64_t drift_counts = 0;
-    T measured = T(0);
+    OcvAnchor<T> point{};
     T r = T(0);
+    bool valid = false;
   };
 
   // The window from the anchor to b with `charge` counted: a usable measurement and its

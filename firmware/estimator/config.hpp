@@ -60,6 +60,16 @@ struct LayoverConfig {
   double max_ratio = 0.9;    // a block-to-block ratio above this is no exponential: not extrapolated
 };
 
+// [resistance] R0 from current steps at the pack meter (resistance_learner.hpp).
+struct ResistanceConfig {
+  double step_A = 100.0;         // a current step between two pack-meter samples
+  double sign_current_A = 30.0;  // a sample's sign from the BMS current: both above this
+  double min_factor = 0.3;       // a step's R outside these x the datasheet's R0 is refused
+  double max_factor = 10.0;
+  double memory_steps = 200.0;   // the fit forgets with this many steps
+  double min_steps = 20.0;       // the datasheet's R0 until this many
+};
+
 // [capacity] The capacity learner: charge over OCV SoC between OCV points, weighted.
 struct CapacityConfig {
   double min = 0.70;  // x nominal
@@ -155,6 +165,7 @@ struct EstimatorConfig {
   SocConfig soc;
   RestConfig rest;
   LayoverConfig layover;
+  ResistanceConfig resistance;
   CapacityConfig capacity;
   SpeedConfig speed;
   WindowConfig window;
@@ -195,6 +206,12 @@ constexpr void visit_estimator_config(Config& c, Visitor&& v) {
   v("layover", "time_s", c.layover.time_s);
   v("layover", "block_s", c.layover.block_s);
   v("layover", "max_ratio", c.layover.max_ratio);
+  v("resistance", "step_A", c.resistance.step_A);
+  v("resistance", "sign_current_A", c.resistance.sign_current_A);
+  v("resistance", "min_factor", c.resistance.min_factor);
+  v("resistance", "max_factor", c.resistance.max_factor);
+  v("resistance", "memory_steps", c.resistance.memory_steps);
+  v("resistance", "min_steps", c.resistance.min_steps);
   v("capacity", "min", c.capacity.min);
   v("capacity", "max", c.capacity.max);
   v("capacity", "prior_sigma", c.capacity.prior_sigma);
@@ -253,7 +270,7 @@ constexpr void visit_estimator_config(Config& c, Visitor&& v) {
 // A field added to a group changes its size: add it to visit_estimator_config() above (and
 // to data/config/estimator_default.toml and docs/config.md), then update these numbers.
 static_assert(sizeof(SocConfig) == 11 * sizeof(double) && sizeof(RestConfig) == 5 * sizeof(double) &&
-                  sizeof(LayoverConfig) == 4 * sizeof(double) &&
+                  sizeof(LayoverConfig) == 4 * sizeof(double) && sizeof(ResistanceConfig) == 6 * sizeof(double) &&
                   sizeof(CapacityConfig) == 5 * sizeof(double) && sizeof(SpeedConfig) == 3 * sizeof(double) &&
                   sizeof(WindowConfig) == 8 * sizeof(double) && sizeof(RegenClipConfig) == 5 * sizeof(double) &&
                   sizeof(ThermalConfig) == 8 * sizeof(double) && sizeof(BandConfig) == 4 * sizeof(double) &&
@@ -282,6 +299,12 @@ constexpr const char* first_invalid_config_field(const EstimatorConfig& c) {
   if (!(c.layover.block_s > 0.0 && c.layover.block_s <= 3600.0)) return "layover.block_s";
   if (!(c.layover.time_s >= 3.0 * c.layover.block_s && c.layover.time_s <= 86400.0)) return "layover.time_s";
   if (!(c.layover.max_ratio >= 0.0 && c.layover.max_ratio < 1.0)) return "layover.max_ratio";
+  if (!(c.resistance.step_A > 0.0 && c.resistance.step_A <= 2000.0)) return "resistance.step_A";
+  if (!(c.resistance.sign_current_A >= 0.0 && c.resistance.sign_current_A <= 1000.0)) return "resistance.sign_current_A";
+  if (!(c.resistance.min_factor > 0.0 && c.resistance.min_factor <= 1.0)) return "resistance.min_factor";
+  if (!(c.resistance.max_factor >= 1.0 && c.resistance.max_factor <= 100.0)) return "resistance.max_factor";
+  if (!(c.resistance.memory_steps >= 2.0 && c.resistance.memory_steps <= 1.0e6)) return "resistance.memory_steps";
+  if (!(c.resistance.min_steps >= 1.0 && c.resistance.min_steps <= c.resistance.memory_steps)) return "resistance.min_steps";
   if (!(c.capacity.min > 0.0 && c.capacity.min <= 1.0)) return "capacity.min";
   if (!(c.capacity.max >= 1.0 && c.capacity.max < 2.0)) return "capacity.max";
   if (!(c.capacity.prior_sigma > 0.0 && c.capacity.prior_sigma <= 0.5)) return "capacity.prior_sigma";

@@ -8,6 +8,7 @@
 //   soc_tracker.hpp       SocTracker: Coulomb count, rest blend, power-up, stated uncertainty
 //   capacity_learner.hpp  CapacityLearner: capacity from charge between OCV points, weighted
 //   layover_ocv.hpp       LayoverOcv: OCV points from layovers under the aux load (partial windows)
+//   resistance_learner.hpp ResistanceLearner: R0 from current steps at the pack meter
 //   service_memory.hpp    ServiceMemory: consumption per SoC band, learnt over service days
 //   thermal_observer.hpp  ThermalObserver: the battery heater from the pack temperature
 //   energy_window.hpp     EnergyWindow: the last window.length_m of energy (Segment += / -=)
@@ -46,6 +47,7 @@
 #include "firmware/estimator/layover_ocv.hpp"
 #include "firmware/estimator/nv_record.hpp"
 #include "firmware/estimator/range_predictor.hpp"
+#include "firmware/estimator/resistance_learner.hpp"
 #include "firmware/estimator/route_predictor.hpp"
 #include "firmware/estimator/service_memory.hpp"
 #include "firmware/estimator/signals.hpp"
@@ -71,6 +73,7 @@ class Estimator {
         soc_(p, c.soc, c.rest, range_.pack().ocv()),
         capacity_(p.capacity_As(), c.capacity, c.soc),
         layover_(c.layover, c.faults.signals[index(Signal::kPackVoltage)].cycle_s),
+        resistance_(p.r_discharge_ohm, c.resistance),
         memory_(c.service),
         thermal_(c.thermal),
         window_(c.window),
@@ -149,6 +152,7 @@ class Estimator {
     const Measured m = measure(mo);
     faults_.note_source(m.source);
     track_soc(m, mo, dt);
+    learn_resistance(in.pack_abs_current_A);
     update_charge_limit(in.charge_limit_A, dt);
     thermal_.update(monitor(Signal::kBatteryTemperature), dt);
     if (!in.charging) {
@@ -174,6 +178,7 @@ class Estimator {
   const model::BusModel<T, Regen>& bus() const { return bus_; }
   T capacity_As() const { return capacity_.capacity_As(); }
   const CapacityLearner<T>& capacity() const { return capacity_; }
+  const ResistanceLearner<T>& resistance() const { return resistance_; }
   const ServiceMemory<T>& memory() const { return memory_; }
 
   // Battery energy from `soc_low` to `soc_high` at OCV (J): capacity x the integral of
@@ -273,7 +278,7 @@ class Estimator {
     } else {
       layover_.add_time(dt);
       if (m.soc.pack_meter_accepted && m.soc.current_measured) {
-        layover_.add_sample(soc_.ocv_soc(m.soc.pack_meter_V, m.current_A) - soc_.soc(), m.current_A);
+        layover_.add_sample(soc_.ocv_soc(m.soc.pack_meter_V, m.current_A) - soc_.soc());
       }
     }
   }
@@ -287,6 +292,21 @@ class Estimator {
     const T soc = numerics::clamp(soc_.soc() + p.offset, T(0), T(1));
     const T s_ocv = soc_.ocv_sigma(soc, true, p.current_A, dT);
     capacity_.at_point({soc, numerics::sqrt(s_ocv * s_ocv + p.relax_sigma * p.relax_sigma)});
+  }
+
+  // R0 from the pack meter's current steps (its sign from the BMS current), at the meter's
+  // rate; once learnt it is the OCV's V + R0 I (with its error) and the model's battery's.
+  void learn_resistance(T abs_current_A) {
+    const SignalMonitor<T>& pack = monitor(Signal::kPackVoltage);
+    const SignalMonitor<T>& battery = monitor(Signal::kBatteryCurrent);
+    if (!pack.usable()) resistance_.break_pair();  // the meter stale: no step across the gap
+    if (!pack.accepted() || !battery.usable() || !soc_.known()) return;
+    if (!(abs_current_A >= T(0) && abs_current_A <= T(5000))) return;
+    const T ocv = range_.pack().ocv()(soc_.soc());
+    if (resistance_.sample(pack.value(), abs_current_A, battery.value(), ocv) && resistance_.learnt()) {
+      soc_.set_resistance(resistance_.r0_ohm());
+      bus_.set_battery_resistance(resistance_.r0_ohm());
+    }
   }
 
   bool charge_limit_known() const { return have_charge_limit_ && charge_limit_age_s_ <= charge_limit_timeout_s_; }
@@ -428,6 +448,7 @@ class Estimator {
   SocTracker<T> soc_;
   CapacityLearner<T> capacity_;
   LayoverOcv<T> layover_;
+  ResistanceLearner<T> resistance_;
   ServiceMemory<T> memory_;
   ThermalObserver<T> thermal_;
   EnergyWindow window_;

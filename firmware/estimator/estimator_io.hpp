@@ -25,6 +25,10 @@ struct EstimatorInputs {
   // BMS charge current limit (BMS_Limits.BattChargeLimit_A, A, >= 0). Not a monitored
   // signal (no fault bits): used while fresher than regen_clip.charge_limit_timeout_s.
   SignalSample<T> charge_limit_A{};
+  // PackMeter_Measure.PackAbsCurrent_A (A, >= 0, the magnitude, sampled with the pack voltage):
+  // the resistance learner's steps. Set with the pack voltage's sample (same frame; its
+  // freshness); < 0: not valid.
+  T pack_abs_current_A = T(-1);
   // On the depot charger (Body_Status.KeyState Charging): the charge is counted (SoC,
   // capacity) but it is no trip: no energy, regen, window or consumption is added.
   bool charging = false;

@@ -15,7 +15,7 @@
 // relaxation error (1 sigma) is the extrapolated part |x_inf - m2|, or |d2| when nothing
 // was extrapolated. A quasi-rest of at least layover.time_s (three blocks) gives the point
 // when it ends (the current rises, the charger connects, the key goes off: finish()); the
-// estimator adds its OCV error (voltage, R0 I at the last block's current, temperature over
+// estimator adds its OCV error (voltage, R0 I at layover.current_A, temperature over
 // the OCV slope) and hands it to the capacity learner as a partial-window point.
 // The blocks and the OCV inverse run at the pack meter's rate (1 s); a quiet tick adds its dt.
 #pragma once
@@ -32,7 +32,7 @@ struct LayoverPoint {
   bool valid = false;
   T offset = T(0);       // x_inf: OCV SoC - counted SoC (add the count now)
   T relax_sigma = T(0);  // the relaxation's share of its SoC error (1 sigma)
-  T current_A = T(0);    // the last block's mean current (for R0 I in the OCV error)
+  T current_A = T(0);    // layover.current_A: the bound of its current (R0 I in the OCV error)
 };
 
 template <typename T>
@@ -41,7 +41,8 @@ class LayoverOcv {
   // pack_meter_cycle_s: PackMeter_Measure's cycle time (the DBC's), the samples' spacing.
   constexpr LayoverOcv(const LayoverConfig& c, double pack_meter_cycle_s)
       : current_A_(numerics::from_double<T>(c.current_A)),
-        time_s_(numerics::from_double<T>(c.time_s)),
+        min_blocks_(static_cast<std::uint8_t>(c.block_s > 0.0 && c.time_s / c.block_s < 255.0
+                                                   ? c.time_s / c.block_s + 0.999 : 255.0)),
         block_s_(numerics::from_double<T>(c.block_s)),
         max_ratio_(numerics::from_double<T>(c.max_ratio)),
         per_block_(samples_per_block(c.block_s, pack_meter_cycle_s)) {}
@@ -52,25 +53,22 @@ class LayoverOcv {
   // add_sample() on a pack-meter sample. A current from the model only (a sensor gap) is quiet:
   // time goes on, nothing is sampled.
   bool quiet_current(T current_A) const { return numerics::abs(current_A) < current_A_; }
-  bool active() const { return since_s_ > T(0) || quiet_s_ > T(0) || block_n_ > 0; }
+  bool active() const { return since_s_ > T(0) || blocks_ > 0 || block_n_ > 0; }
   void add_time(T dt) { since_s_ = numerics::min(since_s_ + dt, T(1.0e6f)); }
 
-  // A pack-meter sample while quiet: x (OCV SoC - counted SoC) and the current. A block is
+  // A pack-meter sample while quiet: x (OCV SoC - counted SoC). A block is
   // layover.block_s of the meter's samples (60 at 1 s); a gap longer than a block with no
   // sample starts the quasi-rest again.
-  void add_sample(T x, T current_A) {
+  void add_sample(T x) {
     if (!advance()) return;
     block_x_ += x;
-    block_i_ += current_A;
     if (++block_n_ < per_block_) return;
     const T n = static_cast<T>(block_n_);
     m_[0] = m_[1];
     m_[1] = m_[2];
     m_[2] = block_x_ / n;
-    last_current_A_ = block_i_ / n;
     blocks_ = blocks_ < 255 ? static_cast<std::uint8_t>(blocks_ + 1) : blocks_;
     block_x_ = T(0);
-    block_i_ = T(0);
     block_n_ = 0;
   }
 
@@ -78,7 +76,7 @@ class LayoverOcv {
   // lasted layover.time_s with three whole blocks.
   LayoverPoint<T> finish() {
     LayoverPoint<T> p;
-    if (advance() && blocks_ >= 3 && !(quiet_s_ < time_s_)) {
+    if (advance() && blocks_ >= 3 && blocks_ >= min_blocks_) {
       const T d1 = m_[1] - m_[0];
       const T d2 = m_[2] - m_[1];
       T extra = T(0);
@@ -89,50 +87,42 @@ class LayoverOcv {
       p.valid = true;
       p.offset = m_[2] + extra;
       p.relax_sigma = extra != T(0) ? numerics::abs(extra) : numerics::abs(d2);
-      p.current_A = last_current_A_;
+      p.current_A = current_A_;
     }
     reset();
     return p;
   }
 
-  T quiet_s() const { return quiet_s_; }
   std::uint8_t blocks() const { return blocks_; }
 
  private:
-  // The time since the last sample into the quasi-rest; false (and reset) after a gap longer
-  // than a block.
+  // False (and reset) after a gap longer than a block since the last sample.
   bool advance() {
     if (since_s_ > block_s_) {
       reset();
       return false;
     }
-    quiet_s_ = numerics::min(quiet_s_ + since_s_, T(1.0e6f));
     since_s_ = T(0);
     return true;
   }
 
   void reset() {
     since_s_ = T(0);
-    quiet_s_ = T(0);
     block_x_ = T(0);
-    block_i_ = T(0);
     block_n_ = 0;
     blocks_ = 0;
   }
 
   T current_A_;
-  T time_s_;
+  std::uint8_t min_blocks_;  // layover.time_s in blocks (at least 3)
   T block_s_;
   T max_ratio_;
   std::uint16_t per_block_;  // samples a block
   T since_s_ = T(0);  // quiet time since the last sample (a tick only adds here)
-  T quiet_s_ = T(0);
-  T block_x_ = T(0);  // sums of this block's samples
-  T block_i_ = T(0);
+  T block_x_ = T(0);  // the sum of this block's samples
   std::uint16_t block_n_ = 0;
   std::uint8_t blocks_ = 0;  // complete blocks in this quasi-rest
   T m_[3] = {T(0), T(0), T(0)};  // the last three block means of x, oldest first
-  T last_current_A_ = T(0);
 
   static constexpr std::uint16_t samples_per_block(double block_s, double cycle_s) {
     const double n = cycle_s > 0.0 ? block_s / cycle_s + 0.5 : 1.0;

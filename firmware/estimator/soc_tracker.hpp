@@ -92,8 +92,9 @@ class SocTracker {
   }
 
   // The SoC error (1 sigma) of an OCV point at `soc` measured at `current_A`, dT_K from the
-  // table's 25 degC: the voltage error, R0 x I (an aged pack's R0 is up to twice the
-  // datasheet's) and the OCV's unknown temperature coefficient x dT, over the OCV slope.
+  // table's 25 degC: the voltage error, R0 x I (R0 itself as its error: an aged pack's R0 is up
+  // to twice the datasheet's, a learnt one follows the temperature with a lag) and the OCV's
+  // unknown temperature coefficient x dT, over the OCV slope.
   T ocv_sigma(T soc, bool pack_meter, T current_A = T(0), T dT_K = T(0)) const {
     constexpr T kHalf = T(0.025f);
     const T a = numerics::clamp(soc - kHalf, T(0), T(1));
@@ -198,6 +199,10 @@ class SocTracker {
     correcting_ = true;
     return r;
   }
+
+  // R0 learnt in service (ResistanceLearner): V + R0 I, and R0 x I in an OCV point's error.
+  void set_resistance(T r0_ohm) { r0_ohm_ = r0_ohm; }
+  T r0_ohm() const { return r0_ohm_; }
 
   // The capacity changed (capacity learner): the counters keep their SoC.
   void set_capacity(T capacity_As) {

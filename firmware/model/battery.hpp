@@ -56,6 +56,16 @@ class Battery {
         min_voltage_V_(numerics::from_double<T>(p.pack_min_voltage_V())),
         max_voltage_V_(numerics::from_double<T>(p.pack_max_voltage_V())) {}
 
+  // The resistance learnt in service (estimator::ResistanceLearner) for both directions, > 0;
+  // its reciprocal once here, not per step.
+  void set_resistance(T r_ohm) {
+    if (!(r_ohm > T(0))) return;
+    r_discharge_ohm_ = r_ohm;
+    r_charge_ohm_ = r_ohm;
+    inv_r_discharge_ = T(1) / r_ohm;
+    inv_r_charge_ = inv_r_discharge_;
+  }
+
   T ocv_V(T soc) const { return pack_ocv_vs_soc_(soc); }
   // SoC at which the pack rests at this open-circuit voltage (rest correction).
   T soc_at_ocv(T ocv) const { return pack_ocv_vs_soc_.inverse(ocv); }

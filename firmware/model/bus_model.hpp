@@ -217,6 +217,8 @@ class BusModel {
   }
 
   const Battery<T>& battery() const { return battery_; }
+  // The pack's resistance learnt in service: the power limit where the voltage sags (Battery).
+  void set_battery_resistance(T r_ohm) { battery_.set_resistance(r_ohm); }
   const ElectricMachine<T>& machine() const { return machine_; }
   const RoadLoad<T>& road() const { return road_; }
   const Driveline<T>& driveline() const { return driveline_; }

@@ -25,7 +25,7 @@ TABLES = {"regen_efficiency_vs_soc": ("soc", "efficiency"), "cell_ocv_vs_soc": (
 INT_FIELDS = {"cells_series", "cells_parallel"}
 VEHICLE_SECTIONS = {"body", "wheel", "final_drive", "motor", "inverter", "battery", "aux", "range"}
 # Configuration: the groups of config.hpp; faults.<signal> are the Signal enumerators.
-CONFIG_GROUPS = {"soc", "rest", "layover", "capacity", "speed", "window", "regen_clip", "thermal", "band", "service", "route"}
+CONFIG_GROUPS = {"soc", "rest", "layover", "resistance", "capacity", "speed", "window", "regen_clip", "thermal", "band", "service", "route"}
 SIGNALS = ["vehicle_speed", "battery_current", "battery_voltage", "battery_temperature", "motor_inverter_current",
            "aux_inverter_current", "route_distance_to_go", "pack_voltage"]
 UINT_FIELDS = {("route", "quota")}

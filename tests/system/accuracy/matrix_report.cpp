@@ -145,11 +145,13 @@ int main(int argc, char** argv) {
                     r.mean_range_error_pct, r.band_coverage, r.max_soc_error_after_pp, r.true_soh, r.soh_end,
                     r.max_soh_error_after, r.wall_s);
       } else {
+        const ServiceDayScore& d0 = r.days.at(0);
         std::printf("%s\n  range %.1f km: max |err| %.2f %% (mean %+.2f %%), band %.1f %% | day 2: SoC max err %.2f pp, "
-                    "SoH %.3f (true %.3f, max err %.3f) | %.1f s wall\n",
+                    "SoH %.3f (true %.3f, max err %.3f) | day 0: R0 %.3f mOhm%s (true %.3f, %+.1f %%) | %.1f s wall\n",
                     draws[i].describe().c_str(), r.range_total_km, r.max_range_error_pct, r.mean_range_error_pct,
                     100 * r.band_coverage, r.max_soc_error_after_pp, r.soh_end, r.true_soh, r.max_soh_error_after,
-                    r.wall_s);
+                    1e3 * d0.r0_learnt_ohm, d0.r0_learnt ? "" : " (not learnt)", 1e3 * d0.r0_true_ohm,
+                    100 * (d0.r0_learnt_ohm / d0.r0_true_ohm - 1), r.wall_s);
       }
       std::fflush(stdout);
     }
@@ -162,8 +164,9 @@ int main(int argc, char** argv) {
     return failure_code;
   }
 
-  std::vector<double> range, coverage, soc, soh;
+  std::vector<double> range, coverage, soc, soh, r0;
   for (const ServiceScore& r : scores) {
+    r0.push_back(100 * std::fabs(r.days.at(0).r0_learnt_ohm / r.days.at(0).r0_true_ohm - 1));
     range.push_back(r.max_range_error_pct);
     coverage.push_back(r.band_coverage);
     soc.push_back(r.max_soc_error_after_pp);
@@ -179,6 +182,8 @@ int main(int argc, char** argv) {
               static_cast<unsigned long long>(a.last), n, percentile(range, 0.5), range_p90, range_max,
               100 * percentile(coverage, 0.5), 100 * cov_p10, 100 * *std::min_element(coverage.begin(), coverage.end()),
               percentile(soc, 0.5), soc_p90, percentile(soc, 1.0), percentile(soh, 0.5), soh_p90, percentile(soh, 1.0));
+  std::printf("%s day-0 R0 error p50 %.1f p90 %.1f max %.1f %%\n", a.json ? "#" : "summary:", percentile(r0, 0.5),
+              percentile(r0, 0.9), percentile(r0, 1.0));
   if (!a.check) return 0;
   bool ok = true;
   const auto bound = [&](bool holds, const char* what) {

@@ -122,6 +122,10 @@ ServiceScore run_service_streamed(const ServiceRunSpec& spec) {
       d.max_stated_pp = std::max(d.max_stated_pp, 100 * stated);
       d.max_soh_error = std::max(d.max_soh_error, std::fabs(x.soh - spec.true_soh));
       d.soh_end = x.soh;
+      const auto& rl = ecu->estimator().resistance();
+      d.r0_learnt = rl.learnt();
+      d.r0_learnt_ohm = rl.r0_ohm();
+      d.r0_true_ohm = spec.plant.vehicle.r_discharge_ohm * spec.plant.pack.resistance_factor_vs_temp(s.pack_temp_C);
     }
     if (spec.keep_samples) r.samples.push_back(x);
   };

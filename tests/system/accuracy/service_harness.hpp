@@ -79,6 +79,10 @@ struct ServiceDayScore {
   double min_stated_pp = 1e9, max_stated_pp = 0;  // soc_uncertainty over the day
   double max_soh_error = 0;            // max |SoH - true SoH|
   double soh_end = 0;
+  // The estimator's R0 at the day's last sample, and the plant's there (its R0 at the pack's
+  // temperature: the vehicle's x the draw's factor x the cells' resistance-vs-temperature curve).
+  double r0_learnt_ohm = 0, r0_true_ohm = 0;
+  bool r0_learnt = false;
 };
 
 struct ServiceScore {

@@ -58,6 +58,7 @@ elseif(CMAKE_CROSSCOMPILING)
     ${unit}/estimator/test_soc_tracker.cpp ${unit}/estimator/test_capacity_learner.cpp
     ${unit}/estimator/test_thermal_observer.cpp ${unit}/estimator/test_speed_tracker.cpp
     ${unit}/estimator/test_service_memory.cpp ${unit}/estimator/test_layover_ocv.cpp
+    ${unit}/estimator/test_resistance_learner.cpp
     ${unit}/app/test_outputs.cpp)
   target_link_libraries(unit_tests_m4f.elf PRIVATE busrange_target_gtest busrange_app busrange_nn busrange_firmware)
   target_link_options(unit_tests_m4f.elf PRIVATE ${BUSRANGE_TARGET_LINK_OPTIONS})
@@ -122,13 +123,13 @@ else()
   # only from the route file's loader (the known gap left, listed).
   add_test(NAME ecu_app_no_double_on_tick COMMAND Python3::Interpreter ${ecu_app_test} doubles ${BUSRANGE_ECU_APP_IMAGE})
   set_tests_properties(ecu_app_no_double_on_tick PROPERTIES LABELS ecu SKIP_RETURN_CODE 77)
-  # The core's unit tests on the ECU (the GoogleTest subset): 170 tests, as GoogleTest counts these
-  # sources on the host (163 TEST/TEST_F + a TEST_P over 7 signals), less the long simulations; the
+  # The core's unit tests on the ECU (the GoogleTest subset): 174 tests, as GoogleTest counts these
+  # sources on the host (167 TEST/TEST_F + a TEST_P over 7 signals), less the long simulations; the
   # subset's failure path exits 1.
   set(BUSRANGE_ECU_UNIT_DIR ${BUSRANGE_ECU_ARM_BUILD}/tests/system/ecu)
   add_test(NAME ecu_unit_tests
            COMMAND Python3::Interpreter ${ecu_app_test} unit ${BUSRANGE_ECU_UNIT_DIR}/unit_tests_m4f.elf
-                   ${BUSRANGE_ECU_UNIT_DIR}/unit_tests_fail_m4f.elf 170)
+                   ${BUSRANGE_ECU_UNIT_DIR}/unit_tests_fail_m4f.elf 174)
   set_tests_properties(ecu_unit_tests PROPERTIES LABELS ecu SKIP_RETURN_CODE 77 TIMEOUT 300)
   # The SysTick-driven 10 ms loop of the real-time image under qemu -icount (deterministic).
   add_test(NAME ecu_realtime_loop

@@ -184,6 +184,39 @@ TEST(EstimatorCapacity, LearntFromLayoversWithoutARestOrACountedCharge) {
   EXPECT_DOUBLE_EQ(day(off), 1.0);
 }
 
+// Issue 11: R0 learnt from the pack meter's current steps (a pack at 2.5x the datasheet's R0,
+// the current stepping 40 A <-> 290 A each second), then used by the model's battery: its
+// power limit is the one of a battery with the learnt R0, no longer the datasheet's.
+TEST(EstimatorResistance, LearntFromStepsFeedsTheModelsPowerLimit) {
+  const EstimatorConfig c;
+  auto est = restored<float>(0.6, c);
+  Driver<float> drv(c);
+  BusState bus;
+  const double r_true = 2.5 * kXcelsiorCharge40.r_discharge_ohm;
+  const float soc = 0.6f;
+  const float datasheet_limit = model::Battery<float>(kXcelsiorCharge40).limits(soc).max_power_W;
+  EXPECT_FLOAT_EQ(est.bus().battery().limits(soc).max_power_W, datasheet_limit);
+  double true_soc = 0.6;
+  for (int k = 0; k < 12000; ++k) {  // 120 s
+    const double i = (k / 100) % 2 == 0 ? 40.0 : 290.0;
+    true_soc -= i * kDt / kCapacityAs;
+    bus[Signal::kBatteryCurrent] = i;
+    bus[Signal::kBatteryVoltage] = pack_ocv(true_soc) - r_true * i;
+    bus[Signal::kPackVoltage] = bus[Signal::kBatteryVoltage];
+    EstimatorInputs<float> in = drv.inputs(bus);
+    in.pack_abs_current_A = static_cast<float>(i);
+    est.step(in, static_cast<float>(kDt));
+  }
+  ASSERT_TRUE(est.resistance().learnt());
+  EXPECT_NEAR(est.resistance().r0_ohm(), r_true, 0.03 * r_true);
+  VehicleParams learnt = kXcelsiorCharge40;
+  learnt.r_discharge_ohm = static_cast<double>(est.resistance().r0_ohm());
+  learnt.r_charge_ohm = learnt.r_discharge_ohm;
+  const float expected = model::Battery<float>(learnt).limits(soc).max_power_W;
+  EXPECT_FLOAT_EQ(est.bus().battery().limits(soc).max_power_W, expected);
+  EXPECT_LT(expected, datasheet_limit - 1000.0f);  // the sag of 2.25 mOhm more at 700 A: 1.1 kW
+}
+
 TEST(EstimatorCapacity, SmallSocSwingsDoNotUpdateIt) {
   EstimatorConfig c;
   c.rest.time_s = 60.0;

@@ -15,13 +15,13 @@ constexpr double kCycle = 1.0;  // PackMeter_Measure's
 
 // `seconds` of quiet ticks (10 ms), a pack-meter sample every second with x_k = x_inf + a q^k;
 // `k` carries the sample index over calls.
-void relax(LayoverOcv<double>& l, int seconds, double x_inf, double a, double q, int& k, double current_A = 15.0) {
+void relax(LayoverOcv<double>& l, int seconds, double x_inf, double a, double q, int& k) {
   for (int s = 0; s < seconds; ++s) {
     double qk = 1.0;
     for (int j = 0; j < k; ++j) qk *= q;
     for (int t = 0; t < 100; ++t) {
       l.add_time(0.01);
-      if (t == 50) l.add_sample(x_inf + a * qk, current_A);
+      if (t == 50) l.add_sample(x_inf + a * qk);
     }
     ++k;
   }
@@ -45,7 +45,7 @@ TEST(LayoverOcv, ExtrapolatesAnExponentialRelaxation) {
   }
   EXPECT_GT(std::abs(last - 0.004), 1e-3);
   EXPECT_NEAR(p.relax_sigma, std::abs(0.004 - last), 1e-9);
-  EXPECT_NEAR(p.current_A, 15.0, 1e-12);
+  EXPECT_DOUBLE_EQ(p.current_A, LayoverConfig{}.current_A);  // the quasi-rest's bound
 }
 
 // No decay to extrapolate (a flat, noisy offset: the block means go up and down): the point
@@ -57,7 +57,7 @@ TEST(LayoverOcv, NotAnExponentialIsNotExtrapolated) {
     for (int s = 0; s < 60; ++s) {
       for (int t = 0; t < 100; ++t) {
         l.add_time(0.01);
-        if (t == 50) l.add_sample(m, 20.0);
+        if (t == 50) l.add_sample(m);
       }
     }
   }
