@@ -7,6 +7,8 @@
 //   speed_tracker.hpp     SpeedTracker: acceleration; distance speed bridged over short gaps
 //   soc_tracker.hpp       SocTracker: Coulomb count, rest blend, power-up, stated uncertainty
 //   capacity_learner.hpp  CapacityLearner: capacity from charge between OCV points, weighted
+//   layover_ocv.hpp       LayoverOcv: OCV points from layovers under the aux load (partial windows)
+//   resistance_learner.hpp ResistanceLearner: R0 from current steps at the pack meter
 //   service_memory.hpp    ServiceMemory: consumption per SoC band, learnt over service days
 //   thermal_observer.hpp  ThermalObserver: the battery heater from the pack temperature
 //   energy_window.hpp     EnergyWindow: the last window.length_m of energy (Segment += / -=)
@@ -23,7 +25,8 @@
 //  4. the current source: battery sensor, else motor + aux inverter currents (eq. 17), else
 //     the model; voltage: measured, else the model's;
 //  5. SoC and capacity: count, then the rest correction, whose OCV points anchor the
-//     capacity learner (a power-up OCV that contradicts the count drops its window);
+//     capacity learner (a power-up OCV that contradicts the count drops its window); a
+//     layover's OCV point is a partial-window point;
 //  6. the BMS charge limit and the heater;
 //  7. the tick's energy into the trip integrals, the window and today's SoC bands;
 //  8. the route look-ahead's time slice (7 and 8 not on the depot charger);
@@ -41,8 +44,10 @@
 #include "firmware/estimator/estimator_io.hpp"
 #include "firmware/estimator/faults.hpp"
 #include "firmware/estimator/integral.hpp"
+#include "firmware/estimator/layover_ocv.hpp"
 #include "firmware/estimator/nv_record.hpp"
 #include "firmware/estimator/range_predictor.hpp"
+#include "firmware/estimator/resistance_learner.hpp"
 #include "firmware/estimator/route_predictor.hpp"
 #include "firmware/estimator/service_memory.hpp"
 #include "firmware/estimator/signals.hpp"
@@ -67,6 +72,8 @@ class Estimator {
         range_(p, c),
         soc_(p, c.soc, c.rest, range_.pack().ocv()),
         capacity_(p.capacity_As(), c.capacity, c.soc),
+        layover_(c.layover, c.faults.signals[index(Signal::kPackVoltage)].cycle_s),
+        resistance_(p.r_discharge_ohm, c.resistance),
         memory_(c.service),
         thermal_(c.thermal),
         window_(c.window),
@@ -126,8 +133,13 @@ class Estimator {
   PersistentState persistent_state(std::int64_t now_us) const { return to_persistent_state(nv_fields(now_us)); }
 
   // The end of a service day's driving (key-off): today's consumption per SoC band is
-  // folded into what was learnt (ServiceMemory), before the record is saved.
-  void end_of_drive() { memory_.fold(); }
+  // folded into what was learnt (ServiceMemory), a layover in progress gives its OCV point
+  // and the pending partial window goes into the capacity, before the record is saved.
+  void end_of_drive() {
+    memory_.fold();
+    at_layover_point(layover_.finish());
+    if (capacity_.commit_pending()) soc_.set_capacity(capacity_.capacity_As());
+  }
 
   // Replaces the route profile (no later routes). Returns: kOk; kInvalidArgument (fewer than two points).
   Status set_route(const RouteProfile& profile) { return route_.set_profile(profile); }
@@ -152,6 +164,7 @@ class Estimator {
     const Measured m = measure(mo);
     faults_.note_source(m.source);
     track_soc(m, mo, dt);
+    learn_resistance(in.pack_abs_current_A);
     update_charge_limit(in.charge_limit_A, dt);
     thermal_.update(monitor(Signal::kBatteryTemperature), dt);
     if (!in.charging) {
@@ -179,6 +192,7 @@ class Estimator {
   std::uint32_t regen_evaluations() const { return regen_hold_.evaluations(); }
   T capacity_As() const { return capacity_.capacity_As(); }
   const CapacityLearner<T>& capacity() const { return capacity_; }
+  const ResistanceLearner<T>& resistance() const { return resistance_; }
   const ServiceMemory<T>& memory() const { return memory_; }
 
   // Battery energy from `soc_low` to `soc_high` at OCV (J): capacity x the integral of
@@ -268,6 +282,43 @@ class Estimator {
     if (r.count_broken) capacity_.drop_window();  // charged while off: the window is not whole
     const OcvAnchor<T> anchor = first.valid() ? first : r.anchor;
     if (anchor.valid() && capacity_.at_anchor(anchor)) soc_.set_capacity(capacity_.capacity_As());
+    // A layover: quiet while the measured current stays low (a gap in it breaks nothing).
+    const bool broken = charging_ || !soc_.known() || soc_.snap_pending() || !m.soc.temp_ok ||
+                        (m.soc.current_measured && !layover_.quiet_current(m.current_A));
+    if (broken) {
+      if (layover_.active()) at_layover_point(layover_.finish());
+    } else {
+      layover_.add_time(dt);
+      if (m.soc.pack_meter_accepted && m.soc.current_measured) {
+        layover_.add_sample(soc_.ocv_soc(m.soc.pack_meter_V, m.current_A) - soc_.soc());
+      }
+    }
+  }
+
+  // A layover's point: its SoC (the count now + the OCV's offset from it) and its error, the
+  // OCV's (pack meter, R0 I, temperature) and the relaxation's, into the capacity learner.
+  void at_layover_point(const LayoverPoint<T>& p) {
+    if (!p.valid) return;
+    const SignalMonitor<T>& temp = monitor(Signal::kBatteryTemperature);
+    const T dT = temp.usable() ? numerics::abs(temp.value() - T(25)) : T(10);
+    const T soc = numerics::clamp(soc_.soc() + p.offset, T(0), T(1));
+    const T s_ocv = soc_.ocv_sigma(soc, true, p.current_A, dT);
+    capacity_.at_point({soc, numerics::sqrt(s_ocv * s_ocv + p.relax_sigma * p.relax_sigma)});
+  }
+
+  // R0 from the pack meter's current steps (its sign from the BMS current), at the meter's
+  // rate; once learnt it is the OCV's V + R0 I (with its error) and the model's battery's.
+  void learn_resistance(T abs_current_A) {
+    const SignalMonitor<T>& pack = monitor(Signal::kPackVoltage);
+    const SignalMonitor<T>& battery = monitor(Signal::kBatteryCurrent);
+    if (!pack.usable()) resistance_.break_pair();  // the meter stale: no step across the gap
+    if (!pack.accepted() || !battery.usable() || !soc_.known()) return;
+    if (!(abs_current_A >= T(0) && abs_current_A <= T(5000))) return;
+    const T ocv = range_.pack().ocv()(soc_.soc());
+    if (resistance_.sample(pack.value(), abs_current_A, battery.value(), ocv) && resistance_.learnt()) {
+      soc_.set_resistance(resistance_.r0_ohm());
+      bus_.set_battery_resistance(resistance_.r0_ohm());
+    }
   }
 
   bool charge_limit_known() const { return have_charge_limit_ && charge_limit_age_s_ <= charge_limit_timeout_s_; }
@@ -418,6 +469,8 @@ class Estimator {
   RangePredictor<T> range_;
   SocTracker<T> soc_;
   CapacityLearner<T> capacity_;
+  LayoverOcv<T> layover_;
+  ResistanceLearner<T> resistance_;
   ServiceMemory<T> memory_;
   ThermalObserver<T> thermal_;
   EnergyWindow window_;

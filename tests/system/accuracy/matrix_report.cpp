@@ -1,6 +1,6 @@
 // matrix_report: the matrix of unseen buses (issue 11; service_harness.hpp, plant_draw.hpp).
 //
-//   matrix_report [--seeds A-B] [--jobs N] [--ecu-off-while-charging] [--json] [--check]
+//   matrix_report [--seeds A-B] [--jobs N] [--ecu-off-while-charging] [--config FILE] [--json] [--check]
 //
 // For each seed, a plant drawn from the stated distributions and a three-day service run
 // through the firmware app at its defaults with the nominal vehicle file. Prints each draw and
@@ -42,11 +42,12 @@ struct Args {
   bool json = false;
   bool check = false;
   std::string csv_dir;  // --csv DIR: each draw's samples
+  std::string config_file;  // --config FILE: empty, the default configuration
 };
 
 int usage(const char* msg) {
   std::fprintf(stderr, "matrix_report: %s\nusage: matrix_report [--seeds A-B] [--jobs N] [--ecu-off-while-charging] "
-               "[--json] [--check] [--csv DIR]\n", msg);
+               "[--config FILE] [--json] [--check] [--csv DIR]\n", msg);
   return 2;
 }
 
@@ -87,6 +88,8 @@ int main(int argc, char** argv) {
       a.json = true;
     } else if (s == "--check") {
       a.check = true;
+    } else if (s == "--config" && i + 1 < argc) {
+      a.config_file = argv[++i];
     } else if (s == "--csv" && i + 1 < argc) {
       a.csv_dir = argv[++i];
     } else {
@@ -114,6 +117,7 @@ int main(int argc, char** argv) {
       spec.block_laps = 3;
       spec.block_routes = "routes/block_occ_cbd.toml";
       spec.plan_routes = "routes/plan_occ.toml";
+      if (!a.config_file.empty()) spec.estimator.config_file = a.config_file;
       try {
         scores[i] = run_service_streamed(spec);
       } catch (const SetupError& e) {
@@ -151,12 +155,15 @@ int main(int argc, char** argv) {
                     r.mean_range_error_pct, r.band_coverage, r.max_soc_error_after_pp, r.true_soh, r.soh_end,
                     r.max_soh_error_after, r.block_announced_pp, r.block_unannounced_pp, r.wall_s);
       } else {
+        const ServiceDayScore& d0 = r.days.at(0);
         std::printf("%s\n  range %.1f km: max |err| %.2f %% (mean %+.2f %%), band %.1f %% | day 2: SoC max err %.2f pp, "
                     "SoH %.3f (true %.3f, max err %.3f) | block %.1f km: route-end SoC err %.2f pp announced, %.2f pp "
-                    "unannounced (change at %.1f km) | %.1f s wall\n",
+                    "unannounced (change at %.1f km) | day 0: R0 %.3f mOhm%s (true %.3f, %+.1f %%) | %.1f s wall\n",
                     draws[i].describe().c_str(), r.range_total_km, r.max_range_error_pct, r.mean_range_error_pct,
                     100 * r.band_coverage, r.max_soc_error_after_pp, r.soh_end, r.true_soh, r.max_soh_error_after,
-                    r.block_km, r.block_announced_pp, r.block_unannounced_pp, r.block_change_km, r.wall_s);
+                    r.block_km, r.block_announced_pp, r.block_unannounced_pp, r.block_change_km,
+                    1e3 * d0.r0_learnt_ohm, d0.r0_learnt ? "" : " (not learnt)", 1e3 * d0.r0_true_ohm,
+                    100 * (d0.r0_learnt_ohm / d0.r0_true_ohm - 1), r.wall_s);
       }
       std::fflush(stdout);
     }
@@ -169,10 +176,11 @@ int main(int argc, char** argv) {
     return failure_code;
   }
 
-  std::vector<double> range, coverage, soc, soh, announced, unannounced;
+  std::vector<double> range, coverage, soc, soh, announced, unannounced, r0;
   for (const ServiceScore& r : scores) {
     announced.push_back(r.block_announced_pp);
     unannounced.push_back(r.block_unannounced_pp);
+    r0.push_back(100 * std::fabs(r.days.at(0).r0_learnt_ohm / r.days.at(0).r0_true_ohm - 1));
     range.push_back(r.max_range_error_pct);
     coverage.push_back(r.band_coverage);
     soc.push_back(r.max_soc_error_after_pp);
@@ -193,6 +201,8 @@ int main(int argc, char** argv) {
               "1 km after the change) p50 %.2f p90 %.2f max %.2f pp\n",
               a.json ? "#" : "summary:", percentile(announced, 0.5), ann_p90, percentile(announced, 1.0),
               percentile(unannounced, 0.5), unann_p90, percentile(unannounced, 1.0));
+  std::printf("%s day-0 R0 error p50 %.1f p90 %.1f max %.1f %%\n", a.json ? "#" : "summary:", percentile(r0, 0.5),
+              percentile(r0, 0.9), percentile(r0, 1.0));
   if (!a.check) return 0;
   bool ok = true;
   const auto bound = [&](bool holds, const char* what) {
