@@ -10,16 +10,18 @@
 // the model's fixed units, kW for a power: model/fixed_units.hpp):
 //
 //   input i:  q = clamp(round(raw * a_i + b_i), -Amax, Amax)          numerics::AffineRescale
-//             a_i = unit_i 2^-F * scale_i / s_a[0][i]     (29-bit multiplier for the raw int32, the offset at the
-//             b_i = -offset_i / (unit_i 2^-F) * a_i        product's scale: rounded once)
+//             a_i = unit_i 2^-F * scale_i / s_a[0][i]     (a 29-bit multiplier for the raw int32;
+//             b_i = -offset_i / (unit_i 2^-F) * a_i        the offset at the product's scale: one rounding)
 //   output j: raw_y = saturate(round_shift(acc_j * m_j, k_j) + D_j)
 //             m_j 2^-k_j = c_j * out_scale_j * 2^F / unit_j       16-bit m_j (|acc| < 2^46)
 //             D_j = round(out_offset_j * 2^F / unit_j)
 //
-// Rounding is the network rule's (round_shift: to nearest, ties away from zero). Against
-// QuantMlp fed the same physical values the quantised inputs differ only where the float
-// path's own rounding of x_n lands within a multiplier's resolution (2^-29 relative) of a
-// half step, and the output by the 16-bit multiplier's 2^-16 relative. Every clamp counts one
+// Rounding is the network rule's (round_shift: to nearest, ties away from zero). Against the
+// rule evaluated in double at the same Fixed inputs, a quantised input differs only where it
+// lies within the multiplier's resolution (2^-28 relative) of a half step, and the output by
+// the 16-bit multiplier's 2^-16 relative (0.033 W at most over the regen envelope). Against
+// QuantMlp at the SI point the Fixed inputs' own rounding (2^-F of a unit) adds more: an input
+// step flips at some points (62.8 W at most; test_fixed_quantized.cpp). Every clamp counts one
 // saturation, as in QuantMlp; a Fixed output beyond the raw range saturates and counts in
 // numerics::fixed_saturations() too.
 #pragma once
