@@ -188,8 +188,6 @@ class Estimator {
   const FaultCounters& counters() const { return faults_.counters(); }
   const SignalMonitor<T>& monitor(Signal s) const { return faults_.monitor(s); }
   const model::BusModel<T, Regen>& bus() const { return bus_; }
-  // The regen block's evaluations by the tick's model (the route look-ahead's not counted).
-  std::uint32_t regen_evaluations() const { return regen_hold_.evaluations(); }
   T capacity_As() const { return capacity_.capacity_As(); }
   const CapacityLearner<T>& capacity() const { return capacity_; }
   const ResistanceLearner<T>& resistance() const { return resistance_; }

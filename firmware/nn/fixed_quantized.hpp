@@ -85,7 +85,7 @@ class FixedQuantMlp {
   // Fixed inputs in, Fixed outputs out; `saturations` counts this call's clamps.
   Output predict(const Input& x, std::uint32_t& saturations) const {
     QuantInput q;
-    for (std::size_t i = 0; i < S::kInputs; ++i) q[i] = quantise(in_[i](x[i].raw()), saturations);
+    for (std::size_t i = 0; i < S::kInputs; ++i) q[i] = clamp_activation(in_[i](x[i].raw()), saturations);
     const typename Net::AccOutput acc = net_.forward_quantised(q, saturations);
     Output y;
     for (std::size_t j = 0; j < S::kOutputs; ++j) {
@@ -110,19 +110,6 @@ class FixedQuantMlp {
     numerics::WideMultiplier scale;
     std::int64_t offset_raw = 0;  // D_j, in raw counts
   };
-
-  // The rescaled input, clamped to the activation range (a clamp is one saturation).
-  static Activation quantise(std::int64_t v, std::uint32_t& saturations) {
-    if (v > kActivationMax) {
-      ++saturations;
-      return static_cast<Activation>(kActivationMax);
-    }
-    if (v < -kActivationMax) {
-      ++saturations;
-      return static_cast<Activation>(-kActivationMax);
-    }
-    return static_cast<Activation>(v);
-  }
 
   const Net& net_;
   std::array<numerics::AffineRescale, S::kInputs> in_{};

@@ -144,11 +144,8 @@ constexpr Activation quantise_input(float x_n, float inv_scale, std::uint32_t& s
   return static_cast<Activation>(t);
 }
 
-// Rule step 3: a hidden unit's accumulator to its activation, counting a saturation.
-template <typename Acc>
-constexpr Activation requantise(Acc acc, const UnitRequant& r, std::uint32_t& saturations) {
-  const Multiplier& m = acc < 0 ? r.negative : r.positive;
-  const std::int64_t q = round_shift(static_cast<std::int64_t>(acc) * m.multiplier, m.shift);
+// A rescaled value into [-Amax, Amax], a clamp counting one saturation.
+constexpr Activation clamp_activation(std::int64_t q, std::uint32_t& saturations) {
   if (q > kActivationMax) {
     ++saturations;
     return static_cast<Activation>(kActivationMax);
@@ -158,6 +155,13 @@ constexpr Activation requantise(Acc acc, const UnitRequant& r, std::uint32_t& sa
     return static_cast<Activation>(-kActivationMax);
   }
   return static_cast<Activation>(q);
+}
+
+// Rule step 3: a hidden unit's accumulator to its activation, counting a saturation.
+template <typename Acc>
+constexpr Activation requantise(Acc acc, const UnitRequant& r, std::uint32_t& saturations) {
+  const Multiplier& m = acc < 0 ? r.negative : r.positive;
+  return clamp_activation(round_shift(static_cast<std::int64_t>(acc) * m.multiplier, m.shift), saturations);
 }
 
 // requant[l] points to outputs_of(l) UnitRequant for each hidden layer l < kLayers - 1.

@@ -58,7 +58,7 @@ class AffineRescale {
   static constexpr int kMinBits = 24;  // at least a float's precision in a
 
   constexpr AffineRescale() = default;
-  constexpr AffineRescale(double a, double b, int x_bits) : x_bits_(x_bits) {
+  constexpr AffineRescale(double a, double b, int x_bits) {
     if (!(x_bits >= 1 && x_bits <= 37)) return;
     const int bits = 61 - x_bits > 52 ? 52 : 61 - x_bits;
     const double abs_a = a < 0.0 ? -a : a;
@@ -83,7 +83,6 @@ class AffineRescale {
 
   // a was representable to kMinBits bits with b in range, for inputs of x_bits bits.
   constexpr bool valid() const { return ok_; }
-  constexpr int input_bits() const { return x_bits_; }
   // k: a and b are held to 2^-(k+1) each, so y to (|x| + 1) 2^-(k+1) before its rounding.
   constexpr int shift() const { return m_.shift; }
   // round(x a + b), for |x| < 2^x_bits.
@@ -95,7 +94,6 @@ class AffineRescale {
   static constexpr double kOffsetLimit = 2305843009213693952.0;  // 2^61
 
   WideMultiplier m_{};
-  int x_bits_ = 0;
   std::int64_t offset_ = 0;
   bool ok_ = false;
 };
