@@ -58,7 +58,7 @@ ctest --preset host-asan -j "$jobs" -LE "hil|accuracy|train|demo|soak" | tee bui
 explain_skips build/host-asan/ctest-output.log
 [ "$rc" = 0 ] || exit "$rc"
 
-echo "== fuzzing (clang libFuzzer, ASan + UBSan): log line, bus decoder, config/vehicle/plant TOML, drive cycle, NV store, replay; DBC generator"
+echo "== fuzzing (clang libFuzzer, ASan + UBSan): log line, bus decoder, config/vehicle/plant TOML, drive cycle, NV store, route image, replay; DBC generator"
 cmake --preset fuzz >/dev/null
 cmake --build --preset fuzz -j "$jobs"
 ctest --preset fuzz

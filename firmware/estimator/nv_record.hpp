@@ -31,6 +31,7 @@
 #include <cstring>
 #include <type_traits>
 
+#include "firmware/common/crc32.hpp"
 #include "firmware/common/span.hpp"
 #include "firmware/common/status.hpp"
 #include "firmware/estimator/service_memory.hpp"
@@ -77,14 +78,7 @@ struct PersistentState {
   double soc_sigma = 0.05;             // of the SoC's last OCV point; 5 pp: not known
 };
 
-constexpr std::uint32_t crc32(const std::uint8_t* data, std::size_t len) {
-  std::uint32_t crc = 0xFFFFFFFFu;
-  for (std::size_t i = 0; i < len; ++i) {
-    crc ^= data[i];
-    for (int bit = 0; bit < 8; ++bit) crc = (crc & 1u) != 0 ? (crc >> 1) ^ 0xEDB88320u : crc >> 1;
-  }
-  return ~crc;
-}
+using busrange::crc32;  // the record's check (firmware/common/crc32.hpp)
 
 namespace nv_detail {
 inline void put(std::uint8_t* p, std::uint64_t v, std::size_t n) {

@@ -24,7 +24,7 @@ set(BUSRANGE_APP_LINK_OPTIONS -T${BUSRANGE_APP_LINKER_SCRIPT} ${no_heap_options}
 
 # The ECU HAL backend for emulation: a candump log replayed through semihosting in virtual
 # time, the outputs written back (docs/firmware.md, The emulated ECU).
-add_library(busrange_target_replay STATIC semihost_replay_bus.cpp route_csv.cpp)
+add_library(busrange_target_replay STATIC semihost_replay_bus.cpp)
 target_link_libraries(busrange_target_replay PUBLIC busrange_hal busrange_firmware busrange_target_startup
                       PRIVATE busrange_core_flags)
 

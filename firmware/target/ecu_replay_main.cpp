@@ -5,9 +5,10 @@
 // are the same bit for bit:
 //
 //   qemu-system-arm -M mps2-an386 ... -semihosting-config enable=on,target=native,chardev=sh0,
-//     arg=ecu_app_m4f,arg=--replay,arg=LOG,arg=--out,arg=OUT[,arg=--route,arg=CSV] -kernel ecu_app_m4f.elf
+//     arg=ecu_app_m4f,arg=--replay,arg=LOG,arg=--out,arg=OUT[,arg=--route,arg=IMAGE] -kernel ecu_app_m4f.elf
 //
-// LOG is a plain candump log (no gzip). Exit codes as busrange-ecu's: 0 ok, 2 usage, 3 bad
+// LOG is a plain candump log (no gzip); IMAGE a route image (`busrange route --from CSV --image
+// -o IMAGE`: the same route as busrange-ecu --route CSV). Exit codes as busrange-ecu's: 0 ok, 2 usage, 3 bad
 // route, 4 I/O. At the end it prints the instructions per tick (under -icount: SysTick counts
 // executed instructions; each tick's count goes to TICKS if given: --ticks TICKS, uint32 LE)
 // and the stack's high-water mark (stack painting, firmware/target/startup_m4.cpp).
@@ -17,9 +18,9 @@
 #include "config/ecu_config.hpp"
 #include "firmware/app/ecu_app.hpp"
 #include "firmware/app/ecu_table.hpp"
+#include "firmware/estimator/route_image.hpp"
 #include "firmware/nn/bundled_regen.hpp"
 #include "firmware/target/command_line.hpp"
-#include "firmware/target/route_csv.hpp"
 #include "firmware/target/semihost_replay_bus.hpp"
 #include "firmware/target/semihosting.hpp"
 #include "firmware/target/stack_paint.hpp"
@@ -73,62 +74,48 @@ bool parse_args(Args& a) {
   return a.replay != nullptr;
 }
 
+// The route image (firmware/estimator/route_image.hpp; `busrange route --image` writes it from
+// the route CSV) straight into the estimator's profile, 128 bytes at a time: no text to parse,
+// no double, no second copy of the route.
 int load_route(const char* path, app::AppEstimator& estimator) {
   const int h = target::semihost_open(path, target::kOpenReadBinary);
   if (h < 0) {
     target::Line().text("ecu_app_m4f: ").text(path).text(": cannot open").write();
     return kExitIo;
   }
-  char buffer[128];
-  char line[160];
-  std::size_t n = 0;
-  std::uint32_t number = 0;
-  bool too_long = false;
-  int rc = kExitOk;
-  target::RouteLoad load;
+  std::uint8_t buffer[128];
+  busrange::estimator::RouteImageReader reader;
   estimator.begin_route();
-  // One line of the file, as busrange-ecu's std::getline loop sees it; a point straight into
-  // the estimator's profile.
-  const auto take_line = [&]() {
-    ++number;
-    busrange::estimator::RouteSample<float> sample{};
-    bool is_point = false;
-    Status s = too_long ? Status::kParseError : target::add_route_line(line, n, number, load, sample, is_point);
-    if (s == Status::kOk && is_point) s = estimator.add_route_sample(sample);
-    if (s != Status::kOk) {
-      target::Line().text(path).text(":").decimal(number).text(": ").text(busrange::to_string(s)).write();
-      rc = kExitBadInput;
-    }
-    n = 0;
-    too_long = false;
+  const auto add = [&estimator](const busrange::estimator::RouteSample<float>& s) {
+    return estimator.add_route_sample(s);
   };
-  for (int got = 0; rc == kExitOk;) {
-    got = target::semihost_read(h, buffer, sizeof buffer);
+  int rc = kExitOk;
+  for (;;) {
+    const int got = target::semihost_read(h, buffer, sizeof buffer);
     if (got < 0) rc = kExitIo;
-    if (got <= 0) break;
-    for (int i = 0; i < got && rc == kExitOk; ++i) {
-      if (buffer[i] == '\n') {
-        take_line();
-      } else if (n < sizeof line) {
-        line[n++] = buffer[i];
-      } else {
-        too_long = true;
-      }
-    }
+    if (got <= 0 || !reader.feed(buffer, static_cast<std::size_t>(got), add)) break;
   }
-  if (rc == kExitOk && (n > 0 || too_long)) take_line();  // the last line, without its '\n'
   static_cast<void>(target::semihost_close(h));
+  if (rc == kExitOk && !reader.finish()) {
+    target::Line l;
+    l.text(path).text(": byte ").decimal(static_cast<std::uint32_t>(reader.offset())).text(": ").text(busrange::estimator::to_string(reader.error()));
+    if (reader.offset() >= busrange::estimator::kRouteImageHeaderSize && reader.point_index() < reader.points() &&
+        reader.error() != busrange::estimator::RouteImageError::kCrc) {
+      l.text(" (point ").decimal(static_cast<std::uint32_t>(reader.point_index())).text(")");
+    }
+    l.write();
+    rc = kExitBadInput;
+  }
+  if (rc == kExitIo) target::Line().text("ecu_app_m4f: ").text(path).text(": read error").write();
   return rc;
 }
 
-// The route file into the estimator, point by point (no RouteProfile of 3 KB of doubles on the
-// start-up stack, issue 11); a file of one point leaves no route, as busrange-ecu's.
+// The route image into the estimator; a bad image leaves no route.
 __attribute__((noinline)) int set_route(const char* path, app::EcuApp& ecu) {
   if (const int rc = load_route(path, ecu.estimator()); rc != kExitOk) {
     ecu.estimator().clear_route();
     return rc;
   }
-  if (!ecu.estimator().route().has_profile()) ecu.estimator().clear_route();
   return kExitOk;
 }
 
@@ -191,7 +178,7 @@ TickCounter g_counter;
 int run() {
   Args args;
   if (!parse_args(args)) {
-    target::Line().text("usage: ecu_app_m4f --replay LOG [--out OUT] [--route CSV] [--count [--ticks FILE]]").write();
+    target::Line().text("usage: ecu_app_m4f --replay LOG [--out OUT] [--route IMAGE] [--count [--ticks FILE]]").write();
     return kExitUsage;
   }
   // The objects live in this frame (no static destructors to register): their size is in the

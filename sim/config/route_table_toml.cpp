@@ -6,7 +6,7 @@
 
 #include "sim/common/read_text_file.hpp"
 #include "sim/common/toml_text.hpp"
-#include "tools/common/route_csv.hpp"
+#include "tools/common/route_file.hpp"
 
 namespace busrange::sim {
 namespace {
@@ -89,7 +89,7 @@ Status parse_route_table_toml(const std::string& text, const std::string& source
     const std::string path = p.is_absolute() || base_dir.empty() ? *file : (std::filesystem::path(base_dir) / p).string();
     estimator::RouteProfile profile;
     std::string why;
-    if (const Status s = cli::read_route_csv(path, profile, why); s != Status::kOk) {
+    if (const Status s = cli::read_route_file(path, profile, why); s != Status::kOk) {
       error = location(source, pn->source()) + ": route " + std::to_string(id) + ": " + why;
       return s;
     }

@@ -6,7 +6,7 @@ endif()
 if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   message(FATAL_ERROR "BUSRANGE_FUZZ needs clang (libFuzzer): use the fuzz preset")
 endif()
-# Eight targets of 12 s and the DBC generator's mutation run (about 25 s): about 2 1/4 minutes in CI.
+# Nine targets of 12 s and the DBC generator's mutation run (about 25 s): about 2 1/2 minutes in CI.
 set(BUSRANGE_FUZZ_SECONDS 12 CACHE STRING "How long each fuzz test runs")
 
 # busrange_fuzz_target(NAME SEEDS LIBS... [ARGS libFuzzer flags...])
@@ -30,6 +30,8 @@ busrange_fuzz_target(fuzz_dbc_dispatch dispatch busrange_dbc_bus)
 busrange_fuzz_target(fuzz_config_toml config busrange_sim_config busrange_firmware ARGS -max_len=8192)
 busrange_fuzz_target(fuzz_drive_cycle cycle busrange_sim_cycles ARGS -max_len=4096)
 busrange_fuzz_target(fuzz_nv_record nv busrange_firmware busrange_hal ARGS -max_len=1200)
+# The ECU's route image reader, in pieces of any size (a full image of 128 points is 1,548 B).
+busrange_fuzz_target(fuzz_route_image route_image busrange_firmware ARGS -max_len=1600)
 # A replay input: a few KB of log lines, at most 30 s of log time run (3,000 ticks).
 busrange_fuzz_target(fuzz_replay replay busrange_app busrange_hal_host ARGS -max_len=4096 -timeout=20)
 # The vehicle and plant TOML loaders (sim/config/vehicle_toml, sim/vbus/plant/plant_toml); a

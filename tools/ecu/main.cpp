@@ -50,7 +50,7 @@
 #include "sim/config/vehicle_toml.hpp"
 #include "tools/common/exit_code.hpp"
 #include "tools/common/output_path.hpp"
-#include "tools/common/route_csv.hpp"
+#include "tools/common/route_file.hpp"
 #include "tools/train/host_regen.hpp"
 
 namespace {
@@ -85,7 +85,7 @@ class NoNvStorage final : public hal::NvStorage {
 
 int load_route(const std::string& path, busrange::estimator::RouteProfile& route) {
   std::string error;
-  const Status s = busrange::cli::read_route_csv(path, route, error);
+  const Status s = busrange::cli::read_route_file(path, route, error);
   if (s == Status::kOk) return kExitOk;
   std::cerr << (s == Status::kParseError ? "" : "busrange-ecu: ") << error << "\n";
   return exit_code_for(s);

@@ -17,15 +17,6 @@ std::string shape_name(const std::vector<std::size_t>& sizes) {
   return s;
 }
 
-std::uint32_t crc32(const std::uint8_t* data, std::size_t size) {
-  std::uint32_t crc = 0xFFFFFFFFu;
-  for (std::size_t i = 0; i < size; ++i) {
-    crc ^= data[i];
-    for (int bit = 0; bit < 8; ++bit) crc = (crc & 1u) != 0 ? (crc >> 1) ^ 0xEDB88320u : crc >> 1;
-  }
-  return ~crc;
-}
-
 namespace {
 
 constexpr std::size_t kHeaderBytes = 16;

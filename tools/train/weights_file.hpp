@@ -30,6 +30,7 @@
 #include <string>
 #include <vector>
 
+#include "firmware/common/crc32.hpp"
 #include "firmware/common/status.hpp"
 #include "tools/train/exported_network.hpp"
 
@@ -38,7 +39,7 @@ namespace busrange::train {
 inline constexpr char kWeightsFileMagic[9] = "BRNNWTS\n";
 inline constexpr std::uint32_t kWeightsFileVersion = 1;
 
-std::uint32_t crc32(const std::uint8_t* data, std::size_t size);
+using busrange::crc32;  // the file's check (firmware/common/crc32.hpp)
 
 std::vector<std::uint8_t> encode_weights(const ExportedNetwork& net);
 

@@ -58,7 +58,7 @@ elseif(CMAKE_CROSSCOMPILING)
     ${unit}/estimator/test_soc_tracker.cpp ${unit}/estimator/test_capacity_learner.cpp
     ${unit}/estimator/test_thermal_observer.cpp ${unit}/estimator/test_speed_tracker.cpp
     ${unit}/estimator/test_service_memory.cpp ${unit}/estimator/test_layover_ocv.cpp
-    ${unit}/estimator/test_resistance_learner.cpp
+    ${unit}/estimator/test_resistance_learner.cpp ${unit}/estimator/test_route_image.cpp
     ${unit}/app/test_outputs.cpp)
   target_link_libraries(unit_tests_m4f.elf PRIVATE busrange_target_gtest busrange_app busrange_nn busrange_firmware)
   target_link_options(unit_tests_m4f.elf PRIVATE ${BUSRANGE_TARGET_LINK_OPTIONS})
@@ -112,24 +112,28 @@ else()
   set(demo_route ${CMAKE_CURRENT_SOURCE_DIR}/demo_route.csv)
   set(demo_logs ${PROJECT_SOURCE_DIR}/data/logs/dyno_seed1.log.gz ${PROJECT_SOURCE_DIR}/data/logs/drive_cbd_seed1.log.gz)
   add_test(NAME ecu_app_replay_bit_exact
-           COMMAND Python3::Interpreter ${ecu_app_test} replay $<TARGET_FILE:busrange-ecu> ${BUSRANGE_ECU_APP_IMAGE}
-                   ${demo_route} ${demo_logs})
+           COMMAND Python3::Interpreter ${ecu_app_test} replay $<TARGET_FILE:busrange-ecu> $<TARGET_FILE:busrange>
+                   ${BUSRANGE_ECU_APP_IMAGE} ${demo_route} ${demo_logs})
   set_tests_properties(ecu_app_replay_bit_exact PROPERTIES LABELS ecu SKIP_RETURN_CODE 77 TIMEOUT 300)
+  # Damaged route images refused at their byte (exit 3), a missing one exit 4.
+  add_test(NAME ecu_app_bad_route
+           COMMAND Python3::Interpreter ${ecu_app_test} badroute $<TARGET_FILE:busrange> ${BUSRANGE_ECU_APP_IMAGE}
+                   ${demo_route} ${PROJECT_SOURCE_DIR}/data/logs/dyno_seed1.log.gz)
+  set_tests_properties(ecu_app_bad_route PROPERTIES LABELS ecu SKIP_RETURN_CODE 77 TIMEOUT 300)
   # No heap: the deliberate heap, malloc and exception uses fail to link (and the image links).
   add_test(NAME ecu_app_heap_trap COMMAND Python3::Interpreter ${ecu_app_test} heaptrap ${BUSRANGE_ECU_ARM_BUILD})
   set_tests_properties(ecu_app_heap_trap PROPERTIES LABELS ecu SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL ON)
   # No soft double: no __aeabi_d* helper reachable from EcuApp::tick, the NV store, power-up or the
-  # record (the call graph of the image's disassembly), and every one nm finds in the image called
-  # only from the route file's loader (the known gap left, listed).
+  # record (the call graph of the image's disassembly), and none at all in the image (nm).
   add_test(NAME ecu_app_no_double_on_tick COMMAND Python3::Interpreter ${ecu_app_test} doubles ${BUSRANGE_ECU_APP_IMAGE})
   set_tests_properties(ecu_app_no_double_on_tick PROPERTIES LABELS ecu SKIP_RETURN_CODE 77)
-  # The core's unit tests on the ECU (the GoogleTest subset): 178 tests, as GoogleTest counts these
-  # sources on the host (171 TEST/TEST_F + a TEST_P over 7 signals), less the long simulations; the
+  # The core's unit tests on the ECU (the GoogleTest subset): 184 tests, as GoogleTest counts these
+  # sources on the host (177 TEST/TEST_F + a TEST_P over 7 signals), less the long simulations; the
   # subset's failure path exits 1.
   set(BUSRANGE_ECU_UNIT_DIR ${BUSRANGE_ECU_ARM_BUILD}/tests/system/ecu)
   add_test(NAME ecu_unit_tests
            COMMAND Python3::Interpreter ${ecu_app_test} unit ${BUSRANGE_ECU_UNIT_DIR}/unit_tests_m4f.elf
-                   ${BUSRANGE_ECU_UNIT_DIR}/unit_tests_fail_m4f.elf 178)
+                   ${BUSRANGE_ECU_UNIT_DIR}/unit_tests_fail_m4f.elf 184)
   set_tests_properties(ecu_unit_tests PROPERTIES LABELS ecu SKIP_RETURN_CODE 77 TIMEOUT 300)
   # The SysTick-driven 10 ms loop of the real-time image under qemu -icount (deterministic).
   add_test(NAME ecu_realtime_loop
@@ -140,6 +144,7 @@ else()
   # Budgets: flash <= 64 KiB, RAM <= 16 KiB with the stack's high-water mark (painted), both logs
   # with the route under qemu -icount; instructions per tick reported (docs/figures.md).
   add_test(NAME ecu_app_budgets
-           COMMAND Python3::Interpreter ${ecu_app_test} budgets ${BUSRANGE_ECU_APP_IMAGE} ${demo_route} ${demo_logs})
+           COMMAND Python3::Interpreter ${ecu_app_test} budgets $<TARGET_FILE:busrange> ${BUSRANGE_ECU_APP_IMAGE}
+                   ${demo_route} ${demo_logs})
   set_tests_properties(ecu_app_budgets PROPERTIES LABELS ecu SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()

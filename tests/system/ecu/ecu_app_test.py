@@ -2,15 +2,20 @@
 """The whole firmware on the emulated Cortex-M4F (issue 12): ecu_app_m4f.elf under
 qemu-system-arm -M mps2-an386 against busrange-ecu on the host.
 
-  replay   HOST_ECU IMAGE ROUTE LOG...  both demo logs (gunzipped to a temp folder), outputs bit for bit
-  budgets  IMAGE ROUTE LOG...           flash <= 64 KiB, RAM (static + stack high-water) <= 16 KiB;
+  replay   HOST_ECU BUSRANGE IMAGE ROUTE LOG...
+                                        both demo logs (gunzipped to a temp folder), outputs bit for bit:
+                                        busrange-ecu --route ROUTE (the CSV), the ECU the route image
+                                        `busrange route --from ROUTE --image` writes
+  budgets  BUSRANGE IMAGE ROUTE LOG...  flash <= 64 KiB, RAM (static + stack high-water) <= 16 KiB;
                                         instructions per tick (qemu -icount: exact counts) over both
                                         logs: mean <= 5,000, max <= 20,000
   doubles  IMAGE                        no __aeabi_d* helper reachable from the tick, from the NV
                                         store's slots (DualSlotNvStorage), nor from power-up and the
                                         record (power_up, save, restore, nv_fields, the record's codec);
-                                        nm: every __aeabi_d* in the image called only from the route
-                                        file's loader (the known gap, listed)
+                                        nm: no __aeabi_d* helper anywhere in the image
+  badroute BUSRANGE IMAGE ROUTE LOG     damaged route images (magic, CRC, truncated, a point out of
+                                        range, trailing bytes) refused with exit 3 and the byte; a
+                                        missing one exit 4
   heaptrap ARM_BUILD_DIR                the deliberate heap / exception uses fail to link, the image links
   unit     IMAGE FAIL_IMAGE COUNT       the core's unit tests on the ECU (the GoogleTest subset): `COUNT passed,
                                         0 failed` less the long simulations left out (LONG_UNIT_TESTS), and
@@ -29,13 +34,11 @@ import struct
 import subprocess
 import sys
 import tempfile
+import zlib
 
 FLASH_BUDGET = 64 * 1024
 RAM_BUDGET = 16 * 1024
 TARGET_MEAN, TARGET_MAX = 5000, 20000  # the issue's instructions per tick with PIML and a route
-# The only callers of __aeabi_d* the image may still have (ecu_app_m4f's route file, parsed into
-# double RoutePoints): the known gap of `doubles`.
-ROUTE_LOADER_GAP = re.compile(r"^(set_route|busrange::target::(add_route_line|parse_decimal))$")
 
 
 def skip(why):
@@ -76,11 +79,24 @@ def unpack(logs, tmp):
     return out
 
 
-def cmd_replay(host_ecu, image, route, logs):
+def route_image(busrange, route, tmp):
+    """The ECU's route image of the route CSV, as the depot tool writes it (None: it failed)."""
+    out = os.path.join(tmp, "route.brrt")
+    r = subprocess.run([busrange, "route", "--from", route, "--image", "-o", out], capture_output=True, text=True)
+    if r.returncode != 0:
+        print(f"busrange route --image failed ({r.returncode}): {r.stderr}")
+        return None
+    return out
+
+
+def cmd_replay(host_ecu, busrange, image, route, logs):
     need("qemu-system-arm")
     need_image(image)
     failed = False
     with tempfile.TemporaryDirectory() as tmp:
+        ecu_route = route_image(busrange, route, tmp)
+        if ecu_route is None:
+            return 1
         for log in unpack(logs, tmp):
             name = os.path.basename(log)
             host_out, ecu_out = os.path.join(tmp, name + ".host"), os.path.join(tmp, name + ".ecu")
@@ -89,7 +105,7 @@ def cmd_replay(host_ecu, image, route, logs):
             if h.returncode != 0:
                 print(f"{name}: busrange-ecu failed ({h.returncode}): {h.stderr}")
                 return 1
-            rc, text = qemu(image, ["--replay", log, "--out", ecu_out, "--route", route])
+            rc, text = qemu(image, ["--replay", log, "--out", ecu_out, "--route", ecu_route])
             print(f"{name}: ecu: {text.strip()}")
             if rc != 0:
                 print(f"{name}: the ECU image failed (exit {rc})")
@@ -131,7 +147,7 @@ def percentile(sorted_values, p):
     return sorted_values[min(len(sorted_values) - 1, int(len(sorted_values) * p))]
 
 
-def cmd_budgets(image, route, logs):
+def cmd_budgets(busrange, image, route, logs):
     need("qemu-system-arm", "arm-none-eabi-readelf")
     need_image(image)
     flash, static_ram = sizes(image)
@@ -140,6 +156,9 @@ def cmd_budgets(image, route, logs):
     ok &= flash <= FLASH_BUDGET
     all_counts = []
     with tempfile.TemporaryDirectory() as tmp:
+        route = route_image(busrange, route, tmp)
+        if route is None:
+            return 1
         for log in unpack(logs, tmp):
             name = os.path.basename(log)
             ticks = os.path.join(tmp, name + ".ticks")
@@ -262,28 +281,63 @@ def cmd_doubles(image):
             f = pu_parent[f]
             chain.append(nice.get(f, f)[:90])
         print("POWER-UP REACHES " + " <- ".join(chain))
-    callers = {}
-    for f, calls in graph.items():
-        if helper.match(f):
-            continue
-        for h in calls:
-            if helper.match(h):
-                name = nice.get(f, f).replace("(anonymous namespace)::", "")
-                callers.setdefault(h, set()).add(re.sub(r"\(.*", "", name))
-    # The whole image (nm): every __aeabi_d* symbol must be called only from the route file's
-    # loader (ROUTE_LOADER_GAP: it still parses into double RoutePoints, a known gap); anything
-    # else that calls one (a double on a start-up path, in a constructor, anywhere) fails.
+    # The whole image (nm): no __aeabi_d* helper at all (the route comes as an image of floats,
+    # so not even a start-up path converts a double).
     nm = subprocess.run(["arm-none-eabi-nm", image], capture_output=True, text=True, check=True).stdout
     in_image = sorted({line.split()[-1] for line in nm.splitlines() if helper.match(line.split()[-1])})
     print(f"nm: {len(in_image)} __aeabi_d* symbols in the image")
-    outside = sorted((h, c) for h in callers for c in callers[h] if not ROUTE_LOADER_GAP.search(c))
-    for h, c in outside:
-        print(f"DOUBLE OUTSIDE THE ROUTE LOADER: {h} <- {c}")
-    if in_image:
-        print(f"KNOWN GAP (not asserted): {len(in_image)} __aeabi_d* helpers left, all for the route file's loader:")
-        for h in sorted(callers):
-            print(f"  {h}: " + "; ".join(sorted(callers[h])))
-    return 1 if reached or nv_reached or not nv_roots or pu_reached or len(pu_roots) < 4 or outside else 0
+    callers = {}
+    for f, calls in graph.items():
+        for h in calls:
+            if helper.match(h) and not helper.match(f):
+                callers.setdefault(h, set()).add(re.sub(r"\(.*", "", nice.get(f, f).replace("(anonymous namespace)::", "")))
+    for h in in_image:
+        print(f"DOUBLE IN THE IMAGE: {h} <- " + "; ".join(sorted(callers.get(h, {"?"}))))
+    return 1 if reached or nv_reached or not nv_roots or pu_reached or len(pu_roots) < 4 or in_image else 0
+
+
+def cmd_badroute(busrange, image, route, log):
+    """Damaged route images: refused with exit 3 naming the byte, no frame replayed with them."""
+    need("qemu-system-arm")
+    need_image(image)
+    ok = True
+    with tempfile.TemporaryDirectory() as tmp:
+        good_path = route_image(busrange, route, tmp)
+        if good_path is None:
+            return 1
+        good = open(good_path, "rb").read()
+        n = good[6] | good[7] << 8
+        point2 = 8 + 12 * 2
+        bad_speed = bytearray(good)
+        bad_speed[point2 + 4:point2 + 8] = struct.pack("<f", 150.0)
+        bad_speed[-4:] = struct.pack("<I", zlib.crc32(bytes(bad_speed[:-4])))  # resealed: the point is what fails
+        cases = [
+            ("magic", b"BRRX" + good[4:], 3, r"byte 3: not a route image"),
+            ("crc", good[:-1] + bytes([good[-1] ^ 1]), 3, rf"byte {len(good) - 4}: CRC mismatch"),
+            ("truncated", good[:8 + 12 * 5 + 3], 3, rf"byte {8 + 12 * 5 + 3}: truncated"),
+            ("speed", bytes(bad_speed), 3, rf"byte {point2}: point out of range.*\(point 2\)"),
+            ("trailing", good + b"\n", 3, rf"byte {len(good)}: bytes after the CRC"),
+            ("csv", open(route, "rb").read(), 3, r"byte 0: not a route image"),
+        ]
+        unpacked = unpack([log], tmp)[0]
+        print(f"the good image: {n} points, {len(good)} B")
+        for name, data, want_rc, want in cases:
+            path = os.path.join(tmp, name + ".brrt")
+            with open(path, "wb") as f:
+                f.write(data)
+            out = os.path.join(tmp, name + ".out")
+            rc, text = qemu(image, ["--replay", unpacked, "--out", out, "--route", path])
+            said = text.strip().splitlines()[0] if text.strip() else ""
+            good_case = rc == want_rc and re.search(want, text) is not None
+            wrote = os.path.exists(out) and os.path.getsize(out) > 0
+            print(f"{name}: exit {rc}, said: {said} ({'ok' if good_case and not wrote else 'FAIL'})")
+            if wrote:
+                print(f"{name}: output frames were written with a bad route")
+            ok &= good_case and not wrote
+        rc, text = qemu(image, ["--replay", unpacked, "--route", os.path.join(tmp, "absent.brrt")])
+        print(f"absent: exit {rc}, said: {text.strip()}")
+        ok &= rc == 4 and "cannot open" in text
+    return 0 if ok else 1
 
 
 def cmd_heaptrap(arm_build):
@@ -399,9 +453,11 @@ def main(argv):
         return 2
     cmd, args = argv[1], argv[2:]
     if cmd == "replay":
-        return cmd_replay(args[0], args[1], args[2], args[3:])
+        return cmd_replay(args[0], args[1], args[2], args[3], args[4:])
     if cmd == "budgets":
-        return cmd_budgets(args[0], args[1], args[2:])
+        return cmd_budgets(args[0], args[1], args[2], args[3:])
+    if cmd == "badroute" and len(args) == 4:
+        return cmd_badroute(args[0], args[1], args[2], args[3])
     if cmd == "doubles":
         return cmd_doubles(args[0])
     if cmd == "heaptrap":

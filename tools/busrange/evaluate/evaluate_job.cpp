@@ -8,7 +8,7 @@
 #include "sim/config/vehicle_toml.hpp"
 #include "tools/busrange/command.hpp"
 #include "tools/busrange/json_writer.hpp"
-#include "tools/common/route_csv.hpp"
+#include "tools/common/route_file.hpp"
 
 namespace busrange::cli {
 namespace {
@@ -121,7 +121,7 @@ void prepare_job(const EvaluateArgs& a, const std::string& command, EvaluateJob&
   for (std::size_t i = 0; i < job.logs.size(); ++i) {
     const std::string& path = job.routes[i];
     if (path.empty()) continue;
-    if (const Status s = read_route_csv(path, job.route_profiles[i], error); s != Status::kOk) {
+    if (const Status s = read_route_file(path, job.route_profiles[i], error); s != Status::kOk) {
       fail_job(command, error, s);
     }
     if (job.route_profiles[i].size < 2) fail_job(command, path + ": a route needs at least two points", Status::kParseError);
