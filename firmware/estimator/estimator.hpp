@@ -39,6 +39,7 @@
 #include "firmware/common/span.hpp"
 #include "firmware/common/status.hpp"
 #include "firmware/estimator/capacity_learner.hpp"
+#include "firmware/estimator/charge_limit_learner.hpp"
 #include "firmware/estimator/config.hpp"
 #include "firmware/estimator/energy_window.hpp"
 #include "firmware/estimator/estimator_io.hpp"
@@ -75,6 +76,7 @@ class Estimator {
         layover_(c.layover, c.faults.signals[index(Signal::kPackVoltage)].cycle_s),
         resistance_(p.r_discharge_ohm, c.resistance),
         memory_(c.service),
+        limit_learner_(c.regen_clip.free_soc, p.max_charge_current_A),
         thermal_(c.thermal),
         window_(c.window),
         route_(c.route),
@@ -110,6 +112,7 @@ class Estimator {
     soc_.restore(nv_value<T>(s.soc_e9, kE9), nv_value<T>(s.soc_sigma_e9, kE9), s.soc_drift_uAs,
                  capacity_.capacity_As(), off_time_s);
     memory_.restore(s.learnt);
+    limit_learner_.restore_knee(s.charge_knee_250);
     return Status::kOk;
   }
   // What to store, in the record's units; `now_us` is stamped into the record.
@@ -127,6 +130,7 @@ class Estimator {
     s.soc_sigma_e9 = nv_fixed<T>(soc_.point_sigma(), kE9);
     s.capacity_drift_uAs = capacity_.drift_counts();
     s.learnt = memory_.learnt();
+    s.charge_knee_250 = limit_learner_.stored_knee();
     return s;
   }
   // The same in SI doubles (host tools and tests).
@@ -189,6 +193,7 @@ class Estimator {
   const SignalMonitor<T>& monitor(Signal s) const { return faults_.monitor(s); }
   const model::BusModel<T, Regen>& bus() const { return bus_; }
   T capacity_As() const { return capacity_.capacity_As(); }
+  const ChargeLimitLearner<T>& charge_limit_learner() const { return limit_learner_; }
   const CapacityLearner<T>& capacity() const { return capacity_; }
   const ResistanceLearner<T>& resistance() const { return resistance_; }
   const ServiceMemory<T>& memory() const { return memory_; }
@@ -324,10 +329,17 @@ class Estimator {
   // The BMS charge limit, while fresh (age from the frame's timestamp).
   void update_charge_limit(const SignalSample<T>& cl, T dt) {
     charge_limit_age_s_ = numerics::min(charge_limit_age_s_ + dt, T(1.0e6f));
+    limit_sample_s_ = numerics::min(limit_sample_s_ + dt, T(1.0e6f));
     if (cl.fresh && cl.valid && cl.value >= T(0) && cl.value <= T(5000)) {
       charge_limit_A_ = cl.value;
       charge_limit_age_s_ = cl.age_s > T(0) ? numerics::min(cl.age_s, T(1.0e6f)) : T(0);
       have_charge_limit_ = true;
+      // Against the SoC and pack temperature, once a second (the SoC moves 1e-4 in one).
+      const SignalMonitor<T>& temp = monitor(Signal::kBatteryTemperature);
+      if (limit_sample_s_ >= T(1) && soc_.known() && temp.usable()) {
+        limit_sample_s_ = T(0);
+        limit_learner_.sample(soc_.soc(), temp.value(), cl.value);
+      }
     }
   }
 
@@ -394,6 +406,8 @@ class Estimator {
     ri.soc_uncertainty = soc_uncertainty;
     ri.capacity_As = capacity_.capacity_As();
     ri.heater = thermal_.state();
+    const SignalMonitor<T>& temp = monitor(Signal::kBatteryTemperature);
+    ri.free_soc = limit_learner_.free_soc(temp.usable() ? temp.value() : T(25));
     if (memory_.have_learnt()) {
       const typename ServiceMemory<T>::Ratio today = memory_.today_ratio();
       ri.learnt_valid = true;
@@ -470,6 +484,7 @@ class Estimator {
   LayoverOcv<T> layover_;
   ResistanceLearner<T> resistance_;
   ServiceMemory<T> memory_;
+  ChargeLimitLearner<T> limit_learner_;
   ThermalObserver<T> thermal_;
   EnergyWindow window_;
   RoutePredictor<T, Regen> route_;
@@ -490,6 +505,7 @@ class Estimator {
   T charge_limit_A_ = T(0);
   T charge_limit_age_s_ = T(1.0e6f);
   bool have_charge_limit_ = false;
+  T limit_sample_s_ = T(1);  // since the learner's last sample
   // Trip integrals
   Integral<T> consumed_{1e-3};     // mJ
   Integral<T> regenerated_{1e-3};

@@ -20,7 +20,8 @@
 //   72     8     current-sensor drift over the capacity window, uA*s (int64)
 //   80     20    learnt consumption, J/m per SoC band of 0.1 (10 x uint16; 0: not learnt)
 //   100    10    the weight of each band's rate, km (10 x uint8)
-//   110    2     reserved, 0
+//   110    1     the BMS charge limit's knee, 1/250 of SoC (0: not learnt; 0..250)
+//   111    1     reserved, 0
 //   112    8     the SoC's last OCV point error (1 sigma), 1e-9 units (int64)
 //   120    4     CRC-32 (IEEE 802.3, reflected, init and final xor 0xFFFFFFFF) of bytes 0..119
 // Version 1 ended at offset 48 with its CRC (52 bytes).
@@ -60,6 +61,7 @@ struct NvFields {
   std::int64_t soc_drift_uAs = 0;
   std::int64_t capacity_drift_uAs = 0;
   LearntConsumption learnt{};
+  std::uint8_t charge_knee_250 = 0;          // ChargeLimitLearner::stored_knee (0: not learnt)
   std::int64_t soc_sigma_e9 = 50'000'000;    // of the SoC's last OCV point; 5 pp: not known
 };
 
@@ -75,6 +77,7 @@ struct PersistentState {
   std::int64_t soc_drift_uAs = 0;
   std::int64_t capacity_drift_uAs = 0;
   LearntConsumption learnt{};
+  double charge_knee_soc = 0.0;        // the BMS charge limit's knee (0: not learnt)
   double soc_sigma = 0.05;             // of the SoC's last OCV point; 5 pp: not known
 };
 
@@ -160,7 +163,7 @@ inline Result<std::size_t> encode_nv_record(const NvFields& s, Span<std::uint8_t
     put(p + 80 + 2 * b, s.learnt.J_m[b], 2);
     p[100 + b] = s.learnt.km[b];
   }
-  p[110] = 0;
+  p[110] = s.charge_knee_250;
   p[111] = 0;
   put(p + 112, static_cast<std::uint64_t>(s.soc_sigma_e9), 8);
   put(p + 120, crc32(p, 120), 4);
@@ -195,6 +198,7 @@ inline Result<NvFields> decode_nv_fields(Span<const std::uint8_t> in) {
       s.learnt.J_m[b] = static_cast<std::uint16_t>(get(p + 80 + 2 * b, 2));
       s.learnt.km[b] = p[100 + b];
     }
+    s.charge_knee_250 = p[110];  // 0 in the records written before it was learnt
     s.soc_sigma_e9 = i64(112);
   } else {
     s.anchor_sigma_e9 = 10'000'000;  // version 1 kept no error: an OCV point's typical one (0.01)
@@ -204,7 +208,7 @@ inline Result<NvFields> decode_nv_fields(Span<const std::uint8_t> in) {
   if (s.soc_e9 < 0 || s.soc_e9 > kOne_e9 || s.capacity_uAs <= 0 || s.anchor_soc_e9 > kOne_e9 ||
       s.capacity_variance_e12 < 0 || s.capacity_variance_e12 >= kOne_e12 || s.anchor_sigma_e9 < 0 ||
       s.anchor_sigma_e9 >= kOne_e9 || s.soc_drift_uAs < 0 || s.capacity_drift_uAs < 0 || s.soc_sigma_e9 < 0 ||
-      s.soc_sigma_e9 > kOne_e9) {
+      s.soc_sigma_e9 > kOne_e9 || s.charge_knee_250 > 250) {
     return Status::kParseError;
   }
   return s;
@@ -224,6 +228,9 @@ inline NvFields to_nv_fields(const PersistentState& s) {
   f.soc_drift_uAs = s.soc_drift_uAs;
   f.capacity_drift_uAs = s.capacity_drift_uAs;
   f.learnt = s.learnt;
+  f.charge_knee_250 = s.charge_knee_soc > 0.0 && s.charge_knee_soc <= 1.0
+                          ? static_cast<std::uint8_t>(to_fixed(s.charge_knee_soc, 250.0))
+                          : std::uint8_t{0};
   f.soc_sigma_e9 = to_fixed(s.soc_sigma, 1e9);
   return f;
 }
@@ -239,6 +246,7 @@ inline PersistentState to_persistent_state(const NvFields& f) {
   s.soc_drift_uAs = f.soc_drift_uAs;
   s.capacity_drift_uAs = f.capacity_drift_uAs;
   s.learnt = f.learnt;
+  s.charge_knee_soc = static_cast<double>(f.charge_knee_250) / 250.0;
   s.soc_sigma = static_cast<double>(f.soc_sigma_e9) * 1e-9;
   return s;
 }

@@ -9,8 +9,9 @@
 //  - Measured = trip_weight x trip + (1 - trip_weight) x window; it takes over from the model
 //    (the route look-ahead's rate, else the model over the window, else the default) over
 //    measured_ramp_m of trip: blended = w x measured + (1 - w) x model.
-//  - Regen clipped by the BMS charge limit now, expected back linearly to nothing at
-//    regen_clip.free_soc: the energy above goes at blended - clip/2, below at blended - clip.
+//  - Regen clipped by the BMS charge limit now, expected back linearly to nothing at the SoC
+//    the limit stops cutting it (in.free_soc: learnt, charge_limit_learner.hpp; the prior
+//    regen_clip.free_soc): the energy above goes at blended - clip/2, below at blended - clip.
 //  - Battery heater: while on, its remaining energy heater_W x (heater_off_C - T) / slope is
 //    spent first; its cycles after that at their mean power (duty from the learnt slopes, or
 //    before any cooling, the pack's heat loss while heating heater_W - C x s_on).
@@ -71,6 +72,7 @@ struct RangeInputs {
   T soc_uncertainty = T(0);
   T capacity_As = T(0);
   HeaterState<T> heater{};
+  T free_soc = T(0.8f);          // below it the BMS charge limit no longer cuts regen (ChargeLimitLearner)
   bool learnt_valid = false;     // ServiceMemory has a learnt day
   T learnt_range_m = T(0);       // its bands' distance to the reserve at ratio 1
   T learnt_ratio = T(1);         // today / learnt, over today's bands
@@ -116,7 +118,6 @@ class RangePredictor {
         clip_min_regen_J_m_(from(c.regen_clip.min_regen_J_m)),
         clip_ratio_min_(from(c.regen_clip.ratio_min)),
         clip_ratio_max_(from(c.regen_clip.ratio_max)),
-        free_soc_(from(c.regen_clip.free_soc)),
         heater_W_(from(c.thermal.heater_W)),
         heater_off_C_(from(c.thermal.heater_off_C)),
         heater_min_rise_C_s_(from(c.thermal.heater_min_rise_C_h / 3600.0)),
@@ -189,7 +190,7 @@ class RangePredictor {
     }
     const T soc_now = in.soc;
     const T usable_J = pack_.usable_J(soc_now, in.capacity_As);
-    const T soc_free = numerics::min(numerics::max(free_soc_, pack_.reserve_soc()), soc_now);
+    const T soc_free = numerics::min(numerics::max(in.free_soc, pack_.reserve_soc()), soc_now);
     const T above_J = pack_.between_J(soc_free, soc_now, in.capacity_As);
     const T below_J = usable_J - above_J;
     const auto range_of = [&](T above, T below, T extra) {
@@ -367,7 +368,6 @@ class RangePredictor {
   T clip_min_regen_J_m_;
   T clip_ratio_min_;
   T clip_ratio_max_;
-  T free_soc_;
   T heater_W_;
   T heater_off_C_;
   T heater_min_rise_C_s_;

@@ -27,6 +27,7 @@
 #include <thread>
 #include <vector>
 
+#include "firmware/estimator/config.hpp"
 #include "tests/system/accuracy/plant_draw.hpp"
 #include "tests/system/accuracy/service_harness.hpp"
 #include "tools/common/exit_code.hpp"
@@ -158,12 +159,12 @@ int main(int argc, char** argv) {
         const ServiceDayScore& d0 = r.days.at(0);
         std::printf("%s\n  range %.1f km: max |err| %.2f %% (mean %+.2f %%), band %.1f %% | day 2: SoC max err %.2f pp, "
                     "SoH %.3f (true %.3f, max err %.3f) | block %.1f km: route-end SoC err %.2f pp announced, %.2f pp "
-                    "unannounced (change at %.1f km) | day 0: R0 %.3f mOhm%s (true %.3f, %+.1f %%) | %.1f s wall\n",
+                    "unannounced (change at %.1f km) | day 0: R0 %.3f mOhm%s (true %.3f, %+.1f %%), BMS knee %.3f, day 1 %.3f (true %.3f) | %.1f s wall\n",
                     draws[i].describe().c_str(), r.range_total_km, r.max_range_error_pct, r.mean_range_error_pct,
                     100 * r.band_coverage, r.max_soc_error_after_pp, r.soh_end, r.true_soh, r.max_soh_error_after,
                     r.block_km, r.block_announced_pp, r.block_unannounced_pp, r.block_change_km,
                     1e3 * d0.r0_learnt_ohm, d0.r0_learnt ? "" : " (not learnt)", 1e3 * d0.r0_true_ohm,
-                    100 * (d0.r0_learnt_ohm / d0.r0_true_ohm - 1), r.wall_s);
+                    100 * (d0.r0_learnt_ohm / d0.r0_true_ohm - 1), d0.knee_learnt, r.days.at(1).knee_first, d0.knee_true, r.wall_s);
       }
       std::fflush(stdout);
     }
@@ -176,11 +177,15 @@ int main(int argc, char** argv) {
     return failure_code;
   }
 
-  std::vector<double> range, coverage, soc, soh, announced, unannounced, r0;
+  std::vector<double> range, coverage, soc, soh, announced, unannounced, r0, knee, knee_prior;
+  // The default file's prior (with --config, still the default's: the yardstick).
+  const double prior_knee = busrange::estimator::EstimatorConfig{}.regen_clip.free_soc;
   for (const ServiceScore& r : scores) {
     announced.push_back(r.block_announced_pp);
     unannounced.push_back(r.block_unannounced_pp);
     r0.push_back(100 * std::fabs(r.days.at(0).r0_learnt_ohm / r.days.at(0).r0_true_ohm - 1));
+    knee.push_back(100 * std::fabs(r.days.at(1).knee_first - r.days.at(1).knee_true));
+    knee_prior.push_back(100 * std::fabs(prior_knee - r.days.at(1).knee_true));
     range.push_back(r.max_range_error_pct);
     coverage.push_back(r.band_coverage);
     soc.push_back(r.max_soc_error_after_pp);
@@ -203,6 +208,14 @@ int main(int argc, char** argv) {
               percentile(unannounced, 0.5), unann_p90, percentile(unannounced, 1.0));
   std::printf("%s day-0 R0 error p50 %.1f p90 %.1f max %.1f %%\n", a.json ? "#" : "summary:", percentile(r0, 0.5),
               percentile(r0, 0.9), percentile(r0, 1.0));
+  // The BMS charge limit's knee (ChargeLimitLearner) on day 1's morning, after day 0 and its
+  // night's charge: what the range run starts from. SoC bins are 5 pp.
+  const double knee_p50 = percentile(knee, 0.5), knee_p90 = percentile(knee, 0.9);
+  const double prior_p90 = percentile(knee_prior, 0.9);
+  std::printf("%s day-1 morning BMS knee error p50 %.1f p90 %.1f max %.1f pp (the prior %.2f: p50 %.1f p90 %.1f max "
+              "%.1f pp)\n",
+              a.json ? "#" : "summary:", knee_p50, knee_p90, percentile(knee, 1.0), prior_knee,
+              percentile(knee_prior, 0.5), prior_p90, percentile(knee_prior, 1.0));
   if (!a.check) return 0;
   bool ok = true;
   const auto bound = [&](bool holds, const char* what) {
@@ -218,5 +231,16 @@ int main(int argc, char** argv) {
   bound(soh_p90 <= 0.02, "SoH error p90 <= 0.02");
   bound(ann_p90 <= 2.0, "block route-end SoC error, announced, p90 <= 2 pp");
   bound(unann_p90 <= 2.0, "block route-end SoC error, unannounced, p90 <= 2 pp");
+  // The issue sets no bound on the knee. Awake while charging (the night's charge sweeps the
+  // taper), learning must find it within 1 pp in half of the draws and halve the prior's p90
+  // (the gentlest tapers on a cold pack are missed); with the ECU off then, from the driving
+  // day alone, beat the prior's p50 and p90.
+  if (a.awake_while_charging) {
+    bound(knee_p50 <= 1.0, "day-1 morning BMS charge knee error p50 <= 1 pp");
+    bound(knee_p90 <= 0.5 * prior_p90, "day-1 morning BMS charge knee error p90 <= half the prior's");
+  } else {
+    bound(knee_p50 < percentile(knee_prior, 0.5), "day-1 morning BMS charge knee error p50 below the prior's");
+    bound(knee_p90 < prior_p90, "day-1 morning BMS charge knee error p90 below the prior's");
+  }
   return ok ? 0 : 1;
 }

@@ -89,6 +89,17 @@ ServiceScore run_service_streamed(const ServiceRunSpec& spec) {
   r.name = spec.name;
   r.true_soh = spec.true_soh;
   r.days.resize(static_cast<std::size_t>(o.days));
+  // The plant's knee (the truth, for the score only): the highest SoC its charge curve holds
+  // within 3 % of its top (the learner's flatness).
+  double knee_true = 0;
+  {
+    const auto& curve = spec.plant.bms.charge_current_vs_soc;
+    double top = 0;
+    for (int i = 0; i <= 1000; ++i) top = std::max(top, curve(i * 1e-3));
+    for (int i = 0; i <= 1000; ++i) {
+      if (curve(i * 1e-3) >= 0.97 * top) knee_true = i * 1e-3;
+    }
+  }
 
   c.on_frame = [&](const hal::CanFrame& f) {
     if (ecu) can.push(f);  // an ECU that is off hears nothing
@@ -157,6 +168,9 @@ ServiceScore run_service_streamed(const ServiceRunSpec& spec) {
       d.r0_learnt = rl.learnt();
       d.r0_learnt_ohm = rl.r0_ohm();
       d.r0_true_ohm = spec.plant.vehicle.r_discharge_ohm * spec.plant.pack.resistance_factor_vs_temp(s.pack_temp_C);
+      d.knee_learnt = ecu->estimator().charge_limit_learner().free_soc(static_cast<float>(s.pack_temp_C));
+      d.knee_true = knee_true;
+      if (d.samples == 1) d.knee_first = d.knee_learnt;
     }
     if (spec.keep_samples) r.samples.push_back(x);
   };

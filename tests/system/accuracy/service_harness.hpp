@@ -96,6 +96,11 @@ struct ServiceDayScore {
   // temperature: the vehicle's x the draw's factor x the cells' resistance-vs-temperature curve).
   double r0_learnt_ohm = 0, r0_true_ohm = 0;
   bool r0_learnt = false;
+  // The SoC below which the BMS charge limit stops cutting regen: the estimator's at the day's
+  // last sample (ChargeLimitLearner::free_soc at the pack's temperature) and the plant's (the
+  // highest SoC where its charge curve is within 3 % of its top).
+  double knee_learnt = 0, knee_true = 0;
+  double knee_first = -1;  // the estimator's at the day's first sample (day 1: after the night's charge)
 };
 
 struct ServiceScore {

@@ -115,17 +115,19 @@ TEST(RangePredictor, BeforeAnyDistanceTheDefaultRateAndAWideBand) {
 }
 
 // All of the model's regen clipped (limit 0: k = 1): clip = its regen per metre, half of it
-// above free_soc and all of it below come back.
+// above the free SoC (the learnt knee given in the inputs) and all of it below come back.
 TEST(RangePredictor, ClippedRegenComesBackBelowTheFreeSoc) {
   const EstimatorConfig c;
   const RangePredictor<double> predict(kXcelsiorCharge40, c);
-  RangeInputs<double> in = drive(20000.0, 5000.0, 4000.0, 0.9);
-  in.window.model_regen_free_mJ = static_cast<std::int64_t>(20000.0 * 600.0 * 1e3);  // 600 J/m
-  const RangePrediction<double> r = predict(in);
-  EXPECT_NEAR(r.regen_clipped_kWh_per_km * 3600.0, 600.0, 1e-3);
-  const double f = c.regen_clip.free_soc;
-  const double range_m = by_hand_J(f, 0.9) / (5000.0 - 300.0) + by_hand_J(0.1, f) / (5000.0 - 600.0);
-  EXPECT_NEAR(r.range_km, range_m / 1000.0, 1e-3);
+  for (const double f : {0.8, 0.6, 0.45}) {
+    RangeInputs<double> in = drive(20000.0, 5000.0, 4000.0, 0.9);
+    in.window.model_regen_free_mJ = static_cast<std::int64_t>(20000.0 * 600.0 * 1e3);  // 600 J/m
+    in.free_soc = f;
+    const RangePrediction<double> r = predict(in);
+    EXPECT_NEAR(r.regen_clipped_kWh_per_km * 3600.0, 600.0, 1e-3);
+    const double range_m = by_hand_J(f, 0.9) / (5000.0 - 300.0) + by_hand_J(0.1, f) / (5000.0 - 600.0);
+    EXPECT_NEAR(r.range_km, range_m / 1000.0, 1e-3) << "free SoC " << f;
+  }
 }
 
 // Whatever the inputs, the predictor's own band holds its range and everything is finite:
