@@ -11,6 +11,7 @@
 //   resistance_learner.hpp ResistanceLearner: R0 from current steps at the pack meter
 //   service_memory.hpp    ServiceMemory: consumption per SoC band, learnt over service days
 //   thermal_observer.hpp  ThermalObserver: the battery heater from the pack temperature
+//   heater_learner.hpp    HeaterLearner: the heater's power from the aux power's steps at its switching
 //   energy_window.hpp     EnergyWindow: the last window.length_m of energy (Segment += / -=)
 //   range_predictor.hpp   RangePredictor: range and band, a pure function of its inputs
 //   route_predictor.hpp   RoutePredictor: the model over the route ahead, time-sliced
@@ -27,7 +28,7 @@
 //  5. SoC and capacity: count, then the rest correction, whose OCV points anchor the
 //     capacity learner (a power-up OCV that contradicts the count drops its window); a
 //     layover's OCV point is a partial-window point;
-//  6. the BMS charge limit and the heater;
+//  6. the BMS charge limit and the heater (its state, its power);
 //  7. the tick's energy into the trip integrals, the window and today's SoC bands;
 //  8. the route look-ahead's time slice (7 and 8 not on the depot charger);
 //  9. the outputs, the range prediction (every window.range_period_s, held between), sanitize().
@@ -43,6 +44,7 @@
 #include "firmware/estimator/energy_window.hpp"
 #include "firmware/estimator/estimator_io.hpp"
 #include "firmware/estimator/faults.hpp"
+#include "firmware/estimator/heater_learner.hpp"
 #include "firmware/estimator/integral.hpp"
 #include "firmware/estimator/layover_ocv.hpp"
 #include "firmware/estimator/nv_record.hpp"
@@ -76,12 +78,12 @@ class Estimator {
         resistance_(p.r_discharge_ohm, c.resistance),
         memory_(c.service),
         thermal_(c.thermal),
+        heater_(c.thermal),
         window_(c.window),
         route_(c.route),
         default_aux_power_W_(numerics::from_double<T>(p.aux_power_W)),
         free_charge_limit_A_(numerics::from_double<T>(p.max_charge_current_A)),
         charge_limit_timeout_s_(numerics::from_double<T>(c.regen_clip.charge_limit_timeout_s)),
-        heater_mW_(numerics::from_double<T>(c.thermal.heater_W * 1000.0)),
         rest_min_temp_C_(numerics::from_double<T>(c.rest.min_temp_C)),
         rest_max_temp_C_(numerics::from_double<T>(c.rest.max_temp_C)),
         range_period_s_(numerics::from_double<T>(c.window.range_period_s)) {
@@ -167,6 +169,8 @@ class Estimator {
     learn_resistance(in.pack_abs_current_A);
     update_charge_limit(in.charge_limit_A, dt);
     thermal_.update(monitor(Signal::kBatteryTemperature), dt);
+    heater_.update(monitor(Signal::kAuxInverterCurrent).usable(), aux_power_W_, monitor(Signal::kBatteryTemperature),
+                   speed.distance_speed() > T(0.5f), dt);
     if (!in.charging) {
       add_energy(m, mo, speed.distance_speed(), dt);
       step_route(m.aux_power_W);
@@ -192,6 +196,7 @@ class Estimator {
   const CapacityLearner<T>& capacity() const { return capacity_; }
   const ResistanceLearner<T>& resistance() const { return resistance_; }
   const ServiceMemory<T>& memory() const { return memory_; }
+  const HeaterLearner<T>& heater() const { return heater_; }
 
   // Battery energy from `soc_low` to `soc_high` at OCV (J): capacity x the integral of
   // the pack OCV over SoC (exact for the piecewise-linear table).
@@ -339,7 +344,7 @@ class Estimator {
     d.time_ms = trip_time_.add(T(1), dt);
     if (aux.usable() && current_measured) d.aux_mJ = Integral<T>::to_counts(m.volts * aux.value() * dt * T(1000));
     if (thermal_.heater_on() && aux.usable()) {
-      d.heater_mJ = Integral<T>::to_counts(heater_mW_ * dt);
+      d.heater_mJ = Integral<T>::to_counts(heater_.power_W() * T(1000) * dt);
       heater_energy_.add_counts(d.heater_mJ);
     }
     const std::int32_t e_mJ = Integral<T>::to_counts(m.volts * m.current_A * dt * T(1000));
@@ -394,6 +399,7 @@ class Estimator {
     ri.soc_uncertainty = soc_uncertainty;
     ri.capacity_As = capacity_.capacity_As();
     ri.heater = thermal_.state();
+    ri.heater_W = heater_.power_W();
     if (memory_.have_learnt()) {
       const typename ServiceMemory<T>::Ratio today = memory_.today_ratio();
       ri.learnt_valid = true;
@@ -471,6 +477,7 @@ class Estimator {
   ResistanceLearner<T> resistance_;
   ServiceMemory<T> memory_;
   ThermalObserver<T> thermal_;
+  HeaterLearner<T> heater_;
   EnergyWindow window_;
   RoutePredictor<T, Regen> route_;
   model::RegenHold<T> regen_hold_;  // the network once per speed sample, not every tick
@@ -478,7 +485,6 @@ class Estimator {
   T default_aux_power_W_;
   T free_charge_limit_A_;
   T charge_limit_timeout_s_;
-  T heater_mW_;
   T rest_min_temp_C_;
   T rest_max_temp_C_;
   T range_period_s_;

@@ -11,8 +11,8 @@
 //    measured_ramp_m of trip: blended = w x measured + (1 - w) x model.
 //  - Regen clipped by the BMS charge limit now, expected back linearly to nothing at
 //    regen_clip.free_soc: the energy above goes at blended - clip/2, below at blended - clip.
-//  - Battery heater: while on, its remaining energy heater_W x (heater_off_C - T) / slope is
-//    spent first; its cycles after that at their mean power (duty from the learnt slopes, or
+//  - Battery heater (heater_W: HeaterLearner's, the prior until learnt): while on, its
+//    remaining energy heater_W x (heater_off_C - T) / slope is spent first; its cycles after that at their mean power (duty from the learnt slopes, or
 //    before any cooling, the pack's heat loss while heating heater_W - C x s_on).
 //  - Band: consumption expected x (1 +- u), u = the larger of band.min_rate, |window - trip| /
 //    expected, (1 - w) |model - measured| / expected, clip x band.clip_share / expected (and
@@ -71,6 +71,7 @@ struct RangeInputs {
   T soc_uncertainty = T(0);
   T capacity_As = T(0);
   HeaterState<T> heater{};
+  T heater_W = T(0);             // the heater's electric power (HeaterLearner: learnt, else the prior)
   bool learnt_valid = false;     // ServiceMemory has a learnt day
   T learnt_range_m = T(0);       // its bands' distance to the reserve at ratio 1
   T learnt_ratio = T(1);         // today / learnt, over today's bands
@@ -117,7 +118,6 @@ class RangePredictor {
         clip_ratio_min_(from(c.regen_clip.ratio_min)),
         clip_ratio_max_(from(c.regen_clip.ratio_max)),
         free_soc_(from(c.regen_clip.free_soc)),
-        heater_W_(from(c.thermal.heater_W)),
         heater_off_C_(from(c.thermal.heater_off_C)),
         heater_min_rise_C_s_(from(c.thermal.heater_min_rise_C_h / 3600.0)),
         heat_capacity_J_K_(from(c.thermal.pack_heat_capacity_J_K)),
@@ -200,13 +200,14 @@ class RangePredictor {
     // Battery heater: its cycles' mean power (0 until both slopes are known, or before any
     // cooling the pack's heat loss while heating), as time energy at the trip's mean speed.
     const HeaterState<T>& h = in.heater;
+    const T heater_W = in.heater_W;
     T heater_J = T(0);
     T cycle_W = T(0);
     const T rise = h.on && h.rise_prev_C_s > T(0) ? h.rise_prev_C_s : h.rise_C_s;
     if (rise > T(0) && h.fall_C_s > T(0)) {
-      cycle_W = heater_W_ * h.fall_C_s / (rise + h.fall_C_s);
+      cycle_W = heater_W * h.fall_C_s / (rise + h.fall_C_s);
     } else if (h.on && rise > T(0) && heat_capacity_J_K_ > T(0)) {
-      cycle_W = numerics::clamp(heater_W_ - heat_capacity_J_K_ * rise, T(0), heater_W_);
+      cycle_W = numerics::clamp(heater_W - heat_capacity_J_K_ * rise, T(0), heater_W);
     }
     const T cycle_rate = have_time ? cycle_W / v_mean : T(0);
     T range_m = range_of(above_J, below_J, cycle_rate);
@@ -218,7 +219,7 @@ class RangePredictor {
       const T slope = numerics::max(h.slope_C_s, h.rise_prev_C_s);
       if (slope >= heater_min_rise_C_s_ && slope > T(0)) {
         const T t_h = numerics::max(heater_off_C_ - h.temp_C, T(0)) / slope;
-        heater_J = heater_W_ * t_h;
+        heater_J = heater_W * t_h;
         const T above2 = numerics::max(above_J - heater_J, T(0));
         const T below2 = numerics::max(below_J - numerics::max(heater_J - above_J, T(0)), T(0));
         const T r = range_of(above2, below2, cycle_rate);
@@ -227,7 +228,7 @@ class RangePredictor {
       }
       if (!finite) {
         heater_J = T(0);
-        range_m = range_of(above_J, below_J, heater_W_ / v_mean);
+        range_m = range_of(above_J, below_J, heater_W / v_mean);
       }
     }
     const T heater_now_J = heater_J;  // for the block ahead (the learnt days below drop them)
@@ -341,7 +342,7 @@ class RangePredictor {
     const T aux_W = measured ? numerics::max(window_aux_J, T(0)) / window_s
                              : (rp.time_s > T(1) ? (rp.energy_J - rp.traction_J) / rp.time_s : T(0));
     const T traction = b.lookback ? rp.back_rate_J_m * b.distance_m : rp.ratio * rp.traction_J * f;
-    b.energy_J = traction + aux_W * t + numerics::min(heater_J, heater_W_ * t) + cycle_W * t;
+    b.energy_J = traction + aux_W * t + numerics::min(heater_J, in.heater_W * t) + cycle_W * t;
     return b;
   }
   // The SoC the block's energy takes: the model's own SoC change over the pass scaled by the
@@ -368,7 +369,6 @@ class RangePredictor {
   T clip_ratio_min_;
   T clip_ratio_max_;
   T free_soc_;
-  T heater_W_;
   T heater_off_C_;
   T heater_min_rise_C_s_;
   T heat_capacity_J_K_;

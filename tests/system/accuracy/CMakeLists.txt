@@ -13,10 +13,11 @@ target_link_libraries(accuracy_report PRIVATE busrange_accuracy busrange_host_wa
 
 # The fixed range runs (VirtualBus/*, PlantVariants/*) are replaced in CI by the matrix of
 # unseen buses below (issue 11); they stay runnable for their figures: accuracy_report, or
-# test_accuracy_logs --gtest_filter='VirtualBus/*:PlantVariants/*'. The logs run in CI.
+# test_accuracy_logs --gtest_filter='VirtualBus/*:PlantVariants/*'. The logs and the heater's
+# learning on two cold range runs (HeaterLearning.*, ~20 s) run in CI.
 add_executable(test_accuracy_logs test_accuracy.cpp)
 target_link_libraries(test_accuracy_logs PRIVATE busrange_accuracy busrange_host_warnings GTest::gtest_main)
-gtest_discover_tests(test_accuracy_logs TEST_FILTER "Bundled/*")
+gtest_discover_tests(test_accuracy_logs TEST_FILTER "Bundled/*:HeaterLearning.*")
 
 # The matrix of unseen buses (issue 11): drawn plants, three-day service runs, two threads.
 find_package(Threads REQUIRED)

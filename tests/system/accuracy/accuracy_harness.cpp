@@ -211,6 +211,9 @@ RunScore run_range_streamed(const RangeRunSpec& spec) {
   r.duration_s = res.duration_s;
   r.samples = std::move(scorer.samples());
   r.fallback_ticks = scorer.fallback_ticks();
+  r.heater_W = ecu.estimator().heater().power_W();
+  r.heater_steps = ecu.estimator().heater().steps();
+  r.plant_heater_W = c.plant.pack.heater_W;
   score(r);
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return r;

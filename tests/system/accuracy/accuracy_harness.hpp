@@ -59,6 +59,9 @@ struct RunScore {
   double mean_band_width_pct = 0;    // mean (high - low) / total
   std::uint64_t range_points = 0;
   std::uint64_t fallback_ticks = 0;  // ticks not on the battery current
+  double heater_W = 0;               // the estimator's heater power at the end (learnt, else the prior)
+  unsigned heater_steps = 0;         // the heater steps it learnt from
+  double plant_heater_W = 0;         // the plant's (to score it; the estimator never sees it)
   double wall_s = 0;
   std::vector<Sample> samples;
 };

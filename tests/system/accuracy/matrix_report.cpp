@@ -158,12 +158,14 @@ int main(int argc, char** argv) {
         const ServiceDayScore& d0 = r.days.at(0);
         std::printf("%s\n  range %.1f km: max |err| %.2f %% (mean %+.2f %%), band %.1f %% | day 2: SoC max err %.2f pp, "
                     "SoH %.3f (true %.3f, max err %.3f) | block %.1f km: route-end SoC err %.2f pp announced, %.2f pp "
-                    "unannounced (change at %.1f km) | day 0: R0 %.3f mOhm%s (true %.3f, %+.1f %%) | %.1f s wall\n",
+                    "unannounced (change at %.1f km) | day 0: R0 %.3f mOhm%s (true %.3f, %+.1f %%), heater %.2f kW (%u steps; "
+                    "true %.2f kW) | %.1f s wall\n",
                     draws[i].describe().c_str(), r.range_total_km, r.max_range_error_pct, r.mean_range_error_pct,
                     100 * r.band_coverage, r.max_soc_error_after_pp, r.soh_end, r.true_soh, r.max_soh_error_after,
                     r.block_km, r.block_announced_pp, r.block_unannounced_pp, r.block_change_km,
                     1e3 * d0.r0_learnt_ohm, d0.r0_learnt ? "" : " (not learnt)", 1e3 * d0.r0_true_ohm,
-                    100 * (d0.r0_learnt_ohm / d0.r0_true_ohm - 1), r.wall_s);
+                    100 * (d0.r0_learnt_ohm / d0.r0_true_ohm - 1), 1e-3 * d0.heater_W, d0.heater_steps,
+                    1e-3 * draws[i].heater_W, r.wall_s);
       }
       std::fflush(stdout);
     }
@@ -176,8 +178,10 @@ int main(int argc, char** argv) {
     return failure_code;
   }
 
-  std::vector<double> range, coverage, soc, soh, announced, unannounced, r0;
-  for (const ServiceScore& r : scores) {
+  std::vector<double> range, coverage, soc, soh, announced, unannounced, r0, heater;
+  for (std::size_t i = 0; i < scores.size(); ++i) {
+    const ServiceScore& r = scores[i];
+    if (r.days.at(0).heater_steps > 0) heater.push_back(100 * std::fabs(r.days.at(0).heater_W / draws[i].heater_W - 1));
     announced.push_back(r.block_announced_pp);
     unannounced.push_back(r.block_unannounced_pp);
     r0.push_back(100 * std::fabs(r.days.at(0).r0_learnt_ohm / r.days.at(0).r0_true_ohm - 1));
@@ -203,6 +207,13 @@ int main(int argc, char** argv) {
               percentile(unannounced, 0.5), unann_p90, percentile(unannounced, 1.0));
   std::printf("%s day-0 R0 error p50 %.1f p90 %.1f max %.1f %%\n", a.json ? "#" : "summary:", percentile(r0, 0.5),
               percentile(r0, 0.9), percentile(r0, 1.0));
+  if (heater.empty()) {
+    std::printf("%s day-0 heater power: learnt in no draw\n", a.json ? "#" : "summary:");
+  } else {
+    std::printf("%s day-0 heater power error (the %zu draws with a step learnt) p50 %.1f p90 %.1f max %.1f %%\n",
+                a.json ? "#" : "summary:", heater.size(), percentile(heater, 0.5), percentile(heater, 0.9),
+                percentile(heater, 1.0));
+  }
   if (!a.check) return 0;
   bool ok = true;
   const auto bound = [&](bool holds, const char* what) {

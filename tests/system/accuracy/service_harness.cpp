@@ -157,6 +157,8 @@ ServiceScore run_service_streamed(const ServiceRunSpec& spec) {
       d.r0_learnt = rl.learnt();
       d.r0_learnt_ohm = rl.r0_ohm();
       d.r0_true_ohm = spec.plant.vehicle.r_discharge_ohm * spec.plant.pack.resistance_factor_vs_temp(s.pack_temp_C);
+      d.heater_W = ecu->estimator().heater().power_W();
+      d.heater_steps = ecu->estimator().heater().steps();
     }
     if (spec.keep_samples) r.samples.push_back(x);
   };

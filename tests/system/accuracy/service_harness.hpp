@@ -96,6 +96,10 @@ struct ServiceDayScore {
   // temperature: the vehicle's x the draw's factor x the cells' resistance-vs-temperature curve).
   double r0_learnt_ohm = 0, r0_true_ohm = 0;
   bool r0_learnt = false;
+  // The estimator's battery-heater power at the day's last sample (the prior until a step is
+  // learnt) and its steps; the plant's is spec.plant.pack.heater_W (scored, never given).
+  double heater_W = 0;
+  unsigned heater_steps = 0;
 };
 
 struct ServiceScore {

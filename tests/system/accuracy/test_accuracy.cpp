@@ -4,6 +4,7 @@
 //  - test_accuracy_range (label accuracy, ~8 s each in Release): range runs streamed from
 //    the plant into the app; SoC bound, range error and band coverage (see runs.hpp); the
 //    fixed runs (VirtualBus/*) and issue 9's plant variants (PlantVariants/*).
+//  - HeaterLearning (with the logs): the heater's power learnt on cold days.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -127,6 +128,21 @@ TEST_P(LogAccuracy, SocColdStart) {
   report(r);
   ASSERT_FALSE(r.samples.empty());
   EXPECT_LT(r.max_soc_error_pp, 1.0) << r.name;
+}
+
+// The battery heater's power learnt on cold days (issue 11): the plants' heaters (winter.toml's
+// 6 kW, the fixture's 4 kW) are not the configuration's 10 kW, which is only the learner's prior.
+// The plant's value is read here to score, never given to the estimator.
+TEST(HeaterLearning, ColdDayLearnsThePlantsHeaterPower) {
+  for (const std::string& plant : {std::string("winter.toml"), fixture_plant("winter_heater_4kw.toml")}) {
+    const RunScore r = run_range_streamed(range_spec("heater_" + plant.substr(plant.rfind('/') + 1), plant, 1));
+    std::printf("[ figures  ] %s: heater learnt %.0f W from %u steps, the plant's %.0f W (%+.1f %%); the prior %.0f W; "
+                "%.1f s wall\n",
+                r.name.c_str(), r.heater_W, r.heater_steps, r.plant_heater_W, 100 * (r.heater_W / r.plant_heater_W - 1),
+                load_setup(EstimatorSetup{}).config.thermal.heater_W, r.wall_s);
+    EXPECT_GE(r.heater_steps, 1u) << r.name;
+    EXPECT_NEAR(r.heater_W, r.plant_heater_W, 0.10 * r.plant_heater_W) << r.name;
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Bundled, LogAccuracy, ::testing::ValuesIn(bundled_logs()),

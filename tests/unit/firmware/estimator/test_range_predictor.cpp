@@ -165,6 +165,7 @@ TEST(RangePredictor, BandHoldsTheRangeBeforeAnySanitize) {
     in.heater.rise_C_s = static_cast<float>(uniform(0, 3e-3));
     in.heater.rise_prev_C_s = uniform(0, 1) < 0.5 ? 0.0f : static_cast<float>(uniform(0, 3e-3));
     in.heater.fall_C_s = uniform(0, 1) < 0.5 ? 0.0f : static_cast<float>(uniform(0, 1e-3));
+    in.heater_W = static_cast<float>(uniform(0, 30000));
     const RangePrediction<float> r = predict(in);
     ASSERT_TRUE(std::isfinite(r.range_km) && std::isfinite(r.range_low_km) && std::isfinite(r.range_high_km)) << k;
     ASSERT_TRUE(std::isfinite(r.expected_kWh_per_km) && std::isfinite(r.usable_kWh)) << k;
