@@ -13,7 +13,8 @@
 //    switched inside one);
 //  - taken if within kMinStep_W..kMaxStep_W; the pack's temperature slope changed with it
 //    (the least-squares slope of each side) by at least kMinHeatShare x step / the configured
-//    heat capacity (a lower bound: the cells only), so a cabin HVAC or compressor step, which
+//    heat capacity (a lower bound: the cells only) and by kMinSlope_C_h at least (a 4 kW
+//    heater into 4.7 MJ/K is 3 K/h), so a cabin HVAC or compressor step, which
 //    does not heat the pack, and a chiller's (the pack cools) are not; the bus moved as much
 //    after as before (a layover's HVAC low mode is a step at the stop); the pack not warm
 //    (below heater_off_C + kWarmMargin_K);
@@ -47,6 +48,7 @@ class HeaterLearner {
   static constexpr double kMinHeatShare = 0.2;   // the plant's heat capacity up to 5x the cells'
   static constexpr double kMaxMovingChange = 0.3;
   static constexpr double kMaxSpread = 1.25;     // the step 30 s either side of centred, at most x this
+  static constexpr double kMinSlope_C_h = 2.0;   // above the drive's I^2 R and the sides' slope noise
   static constexpr double kWarmMargin_K = 10.0;
   static constexpr double kSlopeDen = (kSide - 1.0) * kSide * (kSide + 1.0) / 12.0;  // sum (i - c)^2
 
@@ -64,6 +66,7 @@ class HeaterLearner {
         inv_slope_den_(numerics::from_double<T>(1.0 / (kSlopeDen * kBlock_s))),
         max_moving_change_(numerics::from_double<T>(kMaxMovingChange)),
         max_spread_(numerics::from_double<T>(kMaxSpread)),
+        min_dslope_(numerics::from_double<T>(kMinSlope_C_h / 3600.0)),
         warm_C_(numerics::from_double<T>(c.heater_off_C + kWarmMargin_K)) {}
 
   // One tick: the aux power (aux_usable: measured this tick), the pack temperature, whether
@@ -146,7 +149,7 @@ class HeaterLearner {
   bool centred_ok(T mag, std::int8_t sign, T slope_b, T slope_a, int moving_b, int moving_a) const {
     if (mag > max_step_W_) return false;
     const T dslope = (slope_a - slope_b) * inv_slope_den_ * static_cast<T>(sign);
-    if (!(dslope > T(0)) || dslope < heat_per_W_ * mag) return false;
+    if (!(dslope >= min_dslope_) || dslope < heat_per_W_ * mag) return false;
     const T dmoving = static_cast<T>(moving_a - moving_b) * T(1.0f / (100.0f * kSide));
     if (numerics::abs(dmoving) > max_moving_change_) return false;
     return temp_[at(kSide)] < warm_C_;
@@ -186,6 +189,7 @@ class HeaterLearner {
   T inv_slope_den_;
   T max_moving_change_;
   T max_spread_;
+  T min_dslope_;
   T warm_C_;
   // The block being accumulated
   T acc_s_ = T(0);

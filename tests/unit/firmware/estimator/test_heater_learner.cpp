@@ -145,6 +145,42 @@ TEST(HeaterLearner, StepWithTheBusStoppingIsNotTaken) {
   EXPECT_NEAR(l.power_W(), 6000.0, 1.0);
 }
 
+// The cabin HVAC (3 kW) switching on 60 s after the heater (6 kW): the step centred is 9 kW,
+// 30 s earlier 6 kW; a side that is not level is not taken (not learnt as 9 kW).
+TEST(HeaterLearner, AnotherLoadSwitchingInsideASideIsNotTaken) {
+  HeaterLearner<double> l(config());
+  SignalMonitor<double> temp{SignalLimits{1.0, -40.0, 85.0, 0.0}};
+  double t_C = 5.0;
+  const auto feed = [&](double seconds, double aux_W, double slope_C_s) {
+    for (double s = 0; s < seconds; s += 1.0) {
+      t_C += slope_C_s;
+      temp.update(SignalSample<double>{t_C, true, true, 0.0}, 1.0);
+      l.update(true, aux_W, temp, true, 1.0);
+    }
+  };
+  feed(300.0, 3000.0, -1e-3);
+  feed(60.0, 9000.0, 5e-3);    // the heater on
+  feed(300.0, 12000.0, 5e-3);  // and the HVAC
+  EXPECT_FALSE(l.learnt());
+  EXPECT_EQ(l.power_W(), kPrior_W);
+}
+
+// A warm pack (above heater_off_C + 10 K) has no heater on: a step there is not taken (the
+// same step at 5 degC is).
+TEST(HeaterLearner, StepInAWarmPackIsNotTaken) {
+  for (const double start_C : {25.0, 5.0}) {
+    HeaterLearner<double> l(config());
+    SignalMonitor<double> temp{SignalLimits{1.0, -40.0, 85.0, 0.0}};
+    double t_C = start_C;
+    for (int s = 0; s < 600; ++s) {
+      t_C += s < 300 ? -1e-3 : 5e-3;
+      temp.update(SignalSample<double>{t_C, true, true, 0.0}, 1.0);
+      l.update(true, s < 300 ? 3000.0 : 9000.0, temp, true, 1.0);
+    }
+    EXPECT_EQ(l.learnt(), start_C < 10.0) << start_C;
+  }
+}
+
 // No heater configured (heater_W = 0): nothing is learnt, the power stays 0.
 TEST(HeaterLearner, NoHeaterNoPower) {
   ThermalConfig c = config();
