@@ -16,7 +16,8 @@
 //    heat capacity (a lower bound: the cells only) and by kMinSlope_C_h at least (a 4 kW
 //    heater into 4.7 MJ/K is 3 K/h), so a cabin HVAC or compressor step, which
 //    does not heat the pack, and a chiller's (the pack cools) are not; the bus moved as much
-//    after as before (a layover's HVAC low mode is a step at the stop); the pack not warm
+//    after as before, and not standing on one side only (a layover's HVAC low mode, a key-off,
+//    the charger are steps where the bus stops); the pack not warm
 //    (below heater_off_C + kWarmMargin_K);
 //  - the power: the median of the last kSteps steps taken (one step: that step; the prior's
 //    error, a datasheet's against this bus, is larger than a checked step's).
@@ -152,6 +153,8 @@ class HeaterLearner {
     if (!(dslope >= min_dslope_) || dslope < heat_per_W_ * mag) return false;
     const T dmoving = static_cast<T>(moving_a - moving_b) * T(1.0f / (100.0f * kSide));
     if (numerics::abs(dmoving) > max_moving_change_) return false;
+    constexpr int kStanding = 10 * static_cast<int>(kSide);  // below 10 % of the side moving
+    if ((moving_b < kStanding) != (moving_a < kStanding)) return false;
     return temp_[at(kSide)] < warm_C_;
   }
 

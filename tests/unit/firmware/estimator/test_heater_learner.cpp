@@ -121,26 +121,35 @@ TEST(HeaterLearner, StepsOutsideTheBoundsAreRefused) {
   }
 }
 
-// A step at a layover (the bus stops: HVAC to low mode) with the pack heating by chance is
-// not taken: the bus moved before and not after.
+// A step at a layover (the bus stops: HVAC to low mode) with the pack's slope changing by
+// chance is not taken: the bus moved before and not after (all the time, or a quarter of it),
+// or half as much after.
 TEST(HeaterLearner, StepWithTheBusStoppingIsNotTaken) {
   HeaterLearner<double> l(config());
   SignalMonitor<double> temp{SignalLimits{1.0, -40.0, 85.0, 0.0}};
   double t_C = 5.0;
-  const auto feed = [&](double seconds, double aux_W, double slope_C_s, bool moving) {
+  // moving: the share of each minute the bus moves.
+  const auto feed = [&](double seconds, double aux_W, double slope_C_s, double moving) {
     for (double s = 0; s < seconds; s += 1.0) {
       t_C += slope_C_s;
       temp.update(SignalSample<double>{t_C, true, true, 0.0}, 1.0);
-      l.update(true, aux_W, temp, moving, 1.0);
+      l.update(true, aux_W, temp, std::fmod(s, 60.0) < 60.0 * moving, 1.0);
     }
   };
-  feed(300.0, 9000.0, -1e-3, true);
-  feed(300.0, 3000.0, -7e-3, false);  // 6 kW off, the pack's slope down by 6 kW / 1 MJ/K
+  feed(300.0, 9000.0, -1e-3, 1.0);
+  feed(300.0, 3000.0, -7e-3, 0.0);  // 6 kW off, the pack's slope down by 6 kW / 1 MJ/K
   EXPECT_FALSE(l.learnt());
-  feed(300.0, 9000.0, -1e-3, false);  // the same while standing: taken
+  feed(300.0, 9000.0, -1e-3, 0.25);
+  feed(300.0, 3000.0, -7e-3, 0.0);
+  EXPECT_FALSE(l.learnt());
+  feed(300.0, 9000.0, -1e-3, 1.0);  // from driving to stop-and-go: half the moving time
+  feed(300.0, 3000.0, -7e-3, 0.5);
+  EXPECT_FALSE(l.learnt());
+  feed(300.0, 3000.0, -7e-3, 0.0);
+  feed(300.0, 9000.0, -1e-3, 0.0);  // the same while standing: taken
   ASSERT_TRUE(l.learnt());
   EXPECT_NEAR(l.power_W(), 6000.0, 1.0);
-  feed(300.0, 3000.0, -7e-3, false);  // two steps: their median
+  feed(300.0, 3000.0, -7e-3, 0.0);  // two steps: their median
   EXPECT_EQ(l.steps(), 2u);
   EXPECT_NEAR(l.power_W(), 6000.0, 1.0);
 }
@@ -178,6 +187,22 @@ TEST(HeaterLearner, StepInAWarmPackIsNotTaken) {
       l.update(true, s < 300 ? 3000.0 : 9000.0, temp, true, 1.0);
     }
     EXPECT_EQ(l.learnt(), start_C < 10.0) << start_C;
+  }
+}
+
+// A 1.5 kW aux step while the pack's slope rises 1.6 K/h (more I^2 R as the drive changes, or
+// the slopes' noise) is not taken: a heater changes it by 2 K/h at least.
+TEST(HeaterLearner, SmallSlopeChangeIsNoHeater) {
+  for (const double rise_C_s : {0.45e-3, 1.2e-3}) {
+    HeaterLearner<double> l(config());
+    SignalMonitor<double> temp{SignalLimits{1.0, -40.0, 85.0, 0.0}};
+    double t_C = 5.0;
+    for (int s = 0; s < 600; ++s) {
+      t_C += s < 300 ? 0.0 : rise_C_s;
+      temp.update(SignalSample<double>{t_C, true, true, 0.0}, 1.0);
+      l.update(true, s < 300 ? 3000.0 : 4500.0, temp, true, 1.0);
+    }
+    EXPECT_EQ(l.learnt(), rise_C_s > 1e-3) << rise_C_s;  // 4.3 K/h: taken
   }
 }
 

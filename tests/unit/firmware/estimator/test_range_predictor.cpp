@@ -128,6 +128,22 @@ TEST(RangePredictor, ClippedRegenComesBackBelowTheFreeSoc) {
   EXPECT_NEAR(r.range_km, range_m / 1000.0, 1e-3);
 }
 
+// The heater's power is the input's (HeaterLearner's), not the configuration's: on at 5 degC,
+// rising 1 K / 600 s to heater_off_C (8 degC): 1800 s left, 6 kW x 1800 s = 10.8 MJ (the
+// configured 10 kW would be 18 MJ); half the power, half the energy.
+TEST(RangePredictor, HeaterEnergyAtThePowerGiven) {
+  const EstimatorConfig c;
+  const RangePredictor<double> predict(kXcelsiorCharge40, c);
+  RangeInputs<double> in = drive(20000.0, 4000.0, 4000.0);
+  in.heater.on = true;
+  in.heater.temp_C = c.thermal.heater_off_C - 3.0;
+  in.heater.slope_C_s = 1.0 / 600.0;
+  in.heater_W = 6000.0;
+  EXPECT_NEAR(predict(in).heater_remaining_kWh, 6000.0 * 1800.0 / 3.6e6, 1e-6);
+  in.heater_W = 3000.0;
+  EXPECT_NEAR(predict(in).heater_remaining_kWh, 3000.0 * 1800.0 / 3.6e6, 1e-6);
+}
+
 // Whatever the inputs, the predictor's own band holds its range and everything is finite:
 // 20,000 pseudo-random input sets (PCG-style LCG, fixed seed), float.
 TEST(RangePredictor, BandHoldsTheRangeBeforeAnySanitize) {
