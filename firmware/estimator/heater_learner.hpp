@@ -55,8 +55,7 @@ class HeaterLearner {
 
   explicit constexpr HeaterLearner(const ThermalConfig& c)
       : enabled_(c.heater_W > 0.0),
-        prior_W_(numerics::from_double<T>(c.heater_W)),
-        power_W_(prior_W_),
+        power_W_(numerics::from_double<T>(c.heater_W)),  // the prior until a step is taken
         block_s_(numerics::from_double<T>(kBlock_s)),
         min_valid_s_(numerics::from_double<T>(kBlock_s / 3.0)),
         min_step_W_(numerics::from_double<T>(kMinStep_W)),
@@ -182,7 +181,6 @@ class HeaterLearner {
   }
 
   bool enabled_;
-  T prior_W_;
   T power_W_;
   T block_s_;
   T min_valid_s_;
