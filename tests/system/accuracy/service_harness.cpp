@@ -171,6 +171,8 @@ ServiceScore run_service_streamed(const ServiceRunSpec& spec) {
       d.knee_learnt = ecu->estimator().charge_limit_learner().free_soc(static_cast<float>(s.pack_temp_C));
       d.knee_true = knee_true;
       if (d.samples == 1) d.knee_first = d.knee_learnt;
+      d.heater_W = ecu->estimator().heater().power_W();
+      d.heater_steps = ecu->estimator().heater().steps();
     }
     if (spec.keep_samples) r.samples.push_back(x);
   };

@@ -101,6 +101,10 @@ struct ServiceDayScore {
   // highest SoC where its charge curve is within 3 % of its top).
   double knee_learnt = 0, knee_true = 0;
   double knee_first = -1;  // the estimator's at the day's first sample (day 1: after the night's charge)
+  // The estimator's battery-heater power at the day's last sample (the prior until a step is
+  // learnt) and its steps; the plant's is spec.plant.pack.heater_W (scored, never given).
+  double heater_W = 0;
+  unsigned heater_steps = 0;
 };
 
 struct ServiceScore {
