@@ -115,6 +115,7 @@ class Estimator {
                  capacity_.capacity_As(), off_time_s);
     memory_.restore(s.learnt);
     limit_learner_.restore_knee(s.charge_knee_250);
+    heater_.restore_power(s.heater_250W);
     return Status::kOk;
   }
   // What to store, in the record's units; `now_us` is stamped into the record.
@@ -133,6 +134,7 @@ class Estimator {
     s.capacity_drift_uAs = capacity_.drift_counts();
     s.learnt = memory_.learnt();
     s.charge_knee_250 = limit_learner_.stored_knee();
+    s.heater_250W = heater_.stored_power();
     return s;
   }
   // The same in SI doubles (host tools and tests).

@@ -100,6 +100,17 @@ class HeaterLearner {
   // The heater's electric power (W): learnt, else the prior (thermal.heater_W).
   T power_W() const { return power_W_; }
   bool learnt() const { return steps_ > 0; }
+  // For the NV record: the learnt power in 250 W (0: not learnt), and back as one step taken
+  // (the median of the next days' steps goes on from it).
+  std::uint8_t stored_power() const {
+    if (!learnt()) return 0;
+    const auto q = static_cast<std::int32_t>(power_W_ * T(0.004f) + T(0.5f));
+    return static_cast<std::uint8_t>(q < 1 ? 1 : q > 255 ? 255 : q);
+  }
+  void restore_power(std::uint8_t power_250W) {
+    const T w = static_cast<T>(static_cast<std::int32_t>(power_250W)) * T(250);
+    if (power_250W != 0 && w >= min_step_W_ && w <= max_step_W_) add_step(w);
+  }
   std::uint16_t steps() const { return steps_; }
 
  private:

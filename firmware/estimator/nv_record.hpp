@@ -21,7 +21,7 @@
 //   80     20    learnt consumption, J/m per SoC band of 0.1 (10 x uint16; 0: not learnt)
 //   100    10    the weight of each band's rate, km (10 x uint8)
 //   110    1     the BMS charge limit's knee, 1/250 of SoC (0: not learnt; 0..250)
-//   111    1     reserved, 0
+//   111    1     the battery heater's learnt power, 250 W units (0: not learnt)
 //   112    8     the SoC's last OCV point error (1 sigma), 1e-9 units (int64)
 //   120    4     CRC-32 (IEEE 802.3, reflected, init and final xor 0xFFFFFFFF) of bytes 0..119
 // Version 1 ended at offset 48 with its CRC (52 bytes).
@@ -62,6 +62,7 @@ struct NvFields {
   std::int64_t capacity_drift_uAs = 0;
   LearntConsumption learnt{};
   std::uint8_t charge_knee_250 = 0;          // ChargeLimitLearner::stored_knee (0: not learnt)
+  std::uint8_t heater_250W = 0;              // HeaterLearner::stored_power (0: not learnt)
   std::int64_t soc_sigma_e9 = 50'000'000;    // of the SoC's last OCV point; 5 pp: not known
 };
 
@@ -78,6 +79,7 @@ struct PersistentState {
   std::int64_t capacity_drift_uAs = 0;
   LearntConsumption learnt{};
   double charge_knee_soc = 0.0;        // the BMS charge limit's knee (0: not learnt)
+  double heater_W = 0.0;               // the battery heater's learnt power (0: not learnt)
   double soc_sigma = 0.05;             // of the SoC's last OCV point; 5 pp: not known
 };
 
@@ -164,7 +166,7 @@ inline Result<std::size_t> encode_nv_record(const NvFields& s, Span<std::uint8_t
     p[100 + b] = s.learnt.km[b];
   }
   p[110] = s.charge_knee_250;
-  p[111] = 0;
+  p[111] = s.heater_250W;
   put(p + 112, static_cast<std::uint64_t>(s.soc_sigma_e9), 8);
   put(p + 120, crc32(p, 120), 4);
   return kNvRecordSize;
@@ -198,7 +200,8 @@ inline Result<NvFields> decode_nv_fields(Span<const std::uint8_t> in) {
       s.learnt.J_m[b] = static_cast<std::uint16_t>(get(p + 80 + 2 * b, 2));
       s.learnt.km[b] = p[100 + b];
     }
-    s.charge_knee_250 = p[110];  // 0 in the records written before it was learnt
+    s.charge_knee_250 = p[110];  // 0 in the records written before these were learnt
+    s.heater_250W = p[111];
     s.soc_sigma_e9 = i64(112);
   } else {
     s.anchor_sigma_e9 = 10'000'000;  // version 1 kept no error: an OCV point's typical one (0.01)
@@ -231,6 +234,8 @@ inline NvFields to_nv_fields(const PersistentState& s) {
   f.charge_knee_250 = s.charge_knee_soc > 0.0 && s.charge_knee_soc <= 1.0
                           ? static_cast<std::uint8_t>(to_fixed(s.charge_knee_soc, 250.0))
                           : std::uint8_t{0};
+  f.heater_250W = s.heater_W > 0.0 && s.heater_W < 63'875.0 ? static_cast<std::uint8_t>(to_fixed(s.heater_W, 0.004))
+                                                           : std::uint8_t{0};
   f.soc_sigma_e9 = to_fixed(s.soc_sigma, 1e9);
   return f;
 }
@@ -247,6 +252,7 @@ inline PersistentState to_persistent_state(const NvFields& f) {
   s.capacity_drift_uAs = f.capacity_drift_uAs;
   s.learnt = f.learnt;
   s.charge_knee_soc = static_cast<double>(f.charge_knee_250) / 250.0;
+  s.heater_W = static_cast<double>(f.heater_250W) * 250.0;
   s.soc_sigma = static_cast<double>(f.soc_sigma_e9) * 1e-9;
   return s;
 }

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "firmware/estimator/nv_record.hpp"
+
 #include <cmath>
 #include <cstdint>
 
@@ -218,6 +220,34 @@ TEST(HeaterLearner, NoHeaterNoPower) {
   }
   EXPECT_FALSE(l.learnt());
   EXPECT_EQ(l.power_W(), 0.0);
+}
+
+// The learnt power survives a power-up in the NV record's byte 111 (250 W units), as one step:
+// the next day's steps go on from it; nothing learnt stores 0, and 0 or an implausible byte
+// leaves the prior.
+TEST(HeaterLearner, TheLearntPowerSurvivesThePowerCycleInOneByte) {
+  HeaterLearner<double> fresh(config());
+  EXPECT_EQ(fresh.stored_power(), 0u);
+  HeaterLearner<double> next(config());
+  next.restore_power(26);  // 6.5 kW
+  EXPECT_TRUE(next.learnt());
+  EXPECT_DOUBLE_EQ(next.power_W(), 6500.0);
+  EXPECT_EQ(next.stored_power(), 26u);
+  for (const std::uint8_t bad : {std::uint8_t{0}, std::uint8_t{2}, std::uint8_t{200}}) {  // 0, 500 W, 50 kW
+    HeaterLearner<double> l(config());
+    l.restore_power(bad);
+    EXPECT_FALSE(l.learnt()) << int{bad};
+    EXPECT_DOUBLE_EQ(l.power_W(), kPrior_W);
+  }
+  NvFields f;
+  f.capacity_uAs = 1;
+  f.heater_250W = 26;
+  std::uint8_t rec[kNvRecordSize] = {};
+  ASSERT_TRUE(encode_nv_record(f, Span<std::uint8_t>(rec, sizeof rec)).ok());
+  EXPECT_EQ(rec[111], 26u);
+  const Result<NvFields> back = decode_nv_fields(Span<const std::uint8_t>(rec, sizeof rec));
+  ASSERT_TRUE(back.ok());
+  EXPECT_EQ(back.value().heater_250W, 26u);
 }
 
 }  // namespace
