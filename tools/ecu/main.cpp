@@ -120,6 +120,12 @@ void print_json(const busrange::app::EcuApp& app, const Summary& s) {
   const auto& c = app.counters();
   const auto& f = app.estimator().counters();
   const auto& regen = app.estimator().bus().regen();  // which block, and what it could not trust
+  // What was learnt of this bus (the pack's temperature picks the knee's band; 25 degC without one).
+  const auto& est = app.estimator();
+  const auto& temp = est.monitor(busrange::estimator::Signal::kBatteryTemperature);
+  const float knee = est.charge_limit_learner().free_soc(temp.usable() ? temp.value() : 25.0f);
+  char r0[32] = "null";  // not learnt: the datasheet's is in use
+  if (est.resistance().learnt()) std::snprintf(r0, sizeof r0, "%.4f", 1e3 * static_cast<double>(est.resistance().r0_ohm()));
   std::uint64_t stale = 0, range = 0, jump = 0;
   for (const auto& per : f.signal) {
     stale += per[0];
@@ -131,6 +137,7 @@ void print_json(const busrange::app::EcuApp& app, const Summary& s) {
       " \"frames_received\": %llu, \"frames_unknown\": %llu, \"frames_dropped\": %llu, \"frames_remote\": %llu, \"frames_error\": %llu, \"decode_errors\": %u, \"frames_sent\": %llu,"
       " \"send_errors\": %u, \"nv_writes\": %u, \"nv_errors\": %u,\n"
       " \"soc\": %.6f, \"soc_model\": %.6f, \"soh\": %.4f, \"current_source\": \"%s\",\n"
+      " \"r0_learnt_mohm\": %s, \"heater_W\": %.0f, \"heater_learnt\": %s, \"bms_knee_soc\": %.4f,\n"
       " \"consumed_kWh\": %.3f, \"regenerated_kWh\": %.3f, \"distance_km\": %.3f, \"trip_kWh_per_km\": %.4f,"
       " \"window_kWh_per_km\": %.4f,\n"
       " \"range_km\": %.2f, \"range_low_km\": %.2f, \"range_high_km\": %.2f,"
@@ -146,7 +153,8 @@ void print_json(const busrange::app::EcuApp& app, const Summary& s) {
       static_cast<unsigned long long>(c.frames_dropped), static_cast<unsigned long long>(c.frames_remote),
       static_cast<unsigned long long>(c.frames_error), c.decode_errors, static_cast<unsigned long long>(c.frames_sent), c.send_errors, c.nv_writes, c.nv_errors,
       static_cast<double>(o.soc), static_cast<double>(o.soc_model), static_cast<double>(o.soh),
-      busrange::estimator::to_string(o.current_source), static_cast<double>(o.consumed_kWh),
+      busrange::estimator::to_string(o.current_source), r0, static_cast<double>(est.heater().power_W()),
+      est.heater().learnt() ? "true" : "false", static_cast<double>(knee), static_cast<double>(o.consumed_kWh),
       static_cast<double>(o.regenerated_kWh), static_cast<double>(o.distance_km),
       static_cast<double>(o.trip_kWh_per_km), static_cast<double>(o.window_kWh_per_km),
       static_cast<double>(o.range_km), static_cast<double>(o.range_low_km), static_cast<double>(o.range_high_km),

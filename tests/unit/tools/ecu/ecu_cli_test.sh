@@ -39,6 +39,14 @@ bus_hash() {  # Est_Version (id 18FF2780): ParamHash, bits 20-51 (Intel)
 import sys; d = bytes.fromhex(sys.stdin.read().strip()); print("0x%08x" % ((int.from_bytes(d, "little") >> 20) & 0xFFFFFFFF))'
 }
 "$ecu" --replay short.log --json --out built_in.log > built_in.json || fail "built-in run"
+# What was learnt of the bus, in the summary: valid JSON, R0 null until learnt, the priors otherwise.
+python3 -c '
+import json, sys
+d = json.load(open("built_in.json"))
+assert d["r0_learnt_mohm"] is None or d["r0_learnt_mohm"] > 0, d["r0_learnt_mohm"]
+assert d["heater_learnt"] in (True, False) and d["heater_W"] > 0, d["heater_W"]
+assert 0 < d["bms_knee_soc"] <= 1, d["bms_knee_soc"]
+' || fail "--json: the learnt values missing or out of range"
 "$ecu" --replay short.log --json --out files.log --vehicle "$data/vehicles/xcelsior_charge_ng40.toml" \
   --config "$data/config/estimator_default.toml" > files.json || fail "--vehicle/--config with the default files"
 grep -q '"config_source": 2' files.json || fail "--config: config_source is not 2 (file): $(cat files.json)"
