@@ -128,13 +128,15 @@ Status EcuApp::power_up(std::int64_t now_us) {
   std::array<std::uint8_t, estimator::kNvRecordSize> buf{};
   std::size_t n = 0;
   const Status s = nv_.read(Span<std::uint8_t>(buf.data(), buf.size()), n);
-  if (s == Status::kBufferTooSmall) return estimator_.restore(Span<const std::uint8_t>(), 0.0f);
-  if (s != Status::kOk) return s;
-  const Span<const std::uint8_t> record(buf.data(), n);
+  if (s != Status::kOk && s != Status::kBufferTooSmall) return s;
+  // Too large a record is none: the SoC comes from the first voltage.
+  const Span<const std::uint8_t> record(buf.data(), s == Status::kOk ? n : 0);
   const Result<estimator::NvFields> r = estimator::decode_nv_fields(record);
   const std::int64_t off_us = r.ok() && now_us > r.value().saved_at_us ? now_us - r.value().saved_at_us : 0;
   // In float without double: an off time beyond 16.7 s is whole seconds and the rest.
-  return estimator_.restore(record, seconds_from_us(off_us));
+  const Scalar off_s = seconds_from_us(off_us);
+  if (tap_ != nullptr) tap_->restore(record, off_s);
+  return estimator_.restore(record, off_s);
 }
 
 void EcuApp::select_route(std::uint16_t id) {
@@ -159,7 +161,7 @@ void EcuApp::select_route(std::uint16_t id) {
 }
 
 Status EcuApp::shut_down(std::int64_t now_us) {
-  if (key_on(key_state_)) estimator_.end_of_drive();
+  if (key_on(key_state_)) end_of_drive();
   return save(now_us);
 }
 
@@ -244,12 +246,14 @@ void EcuApp::drain(std::int64_t now_us, bool& end_of_stream) {
     }
   }
   // Input the tick could not take is an overrun of the tick (kFaultOverrun, TickOverrunCount).
-  if (dropped != 0) estimator_.note_overrun();
+  if (dropped != 0) note_overrun();
   // Lost input, the tick's own drops and the bus's (a full receive queue: the kernel's drops,
   // reported with the frames received after them), is flagged (kFaultFramesLost): the inputs
   // carry no alive counter, so the estimator cannot see it by itself.
   const std::uint32_t bus_lost = bus_.frames_lost();
-  estimator_.note_frames_lost(dropped + static_cast<std::uint32_t>(bus_lost - bus_lost_seen_));
+  const std::uint32_t lost = dropped + static_cast<std::uint32_t>(bus_lost - bus_lost_seen_);
+  estimator_.note_frames_lost(lost);
+  if (tap_ != nullptr) tap_->note_frames_lost(lost);
   bus_lost_seen_ = bus_lost;
 }
 
@@ -266,14 +270,18 @@ Status EcuApp::tick(std::int64_t now_us) {
   last_tick_us_ = now_us;
   have_tick_ = true;
   inputs_.charging = key_state_ == 4;
-  status_faults_ |= estimator_.step(inputs_, seconds_from_us(dt_us)).faults;
+  const Scalar dt_s = seconds_from_us(dt_us);
+  // The exact microseconds too (a fixed-point estimator counts with them); -1: a gap beyond int32.
+  const std::int32_t tick_us = dt_us >= 0 && dt_us <= 2147483647 ? static_cast<std::int32_t>(dt_us) : -1;
+  if (tap_ != nullptr) tap_->step(inputs_, dt_s, tick_us);
+  status_faults_ |= estimator_.step(inputs_, dt_s, tick_us).faults;
   ++counters_.ticks;
   send_outputs(now_us);
   // The end of driving (Run/Start to anything else, the charger included) folds the day's
   // consumption into the learnt one; it and the end of a charge save the record.
   const bool drive_ended = key_on(key_before) && key_state_ != 0xFF && !key_on(key_state_);
   const bool charge_ended = key_before == 4 && key_state_ != 0xFF && !awake(key_state_);
-  if (drive_ended) estimator_.end_of_drive();
+  if (drive_ended) end_of_drive();
   if (drive_ended || charge_ended) {
     // The power is about to go: no retry. save() counts the failure in nv_errors; the key-off
     // count is kept apart because this Status reaches no caller.

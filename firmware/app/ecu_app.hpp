@@ -100,6 +100,21 @@ struct AppCounters {
   std::int64_t max_frame_age_us = 0;  // the oldest a decoded frame was when its tick took it (its wait)
 };
 
+// What the app hands its estimator, for a host tool that runs a second estimator (another
+// scalar) on the very same inputs: each step's inputs and dt, and the calls between steps.
+// The route (set_route) is the tool's to give both. None is set on the ECU.
+class EstimatorTap {
+ public:
+  virtual void restore(Span<const std::uint8_t> record, Scalar off_time_s) = 0;
+  virtual void step(const estimator::EstimatorInputs<Scalar>& in, Scalar dt_s, std::int32_t dt_us) = 0;
+  virtual void end_of_drive() = 0;
+  virtual void note_overrun() = 0;
+  virtual void note_frames_lost(std::uint32_t n) = 0;
+
+ protected:
+  ~EstimatorTap() = default;
+};
+
 class EcuApp {
  public:
   // The ECU's own settings: the constant table the build generates from the vehicle and
@@ -155,7 +170,12 @@ class EcuApp {
   std::uint16_t route_id() const { return route_id_; }
 
   // The tick that just ran took longer than its period (measured by the caller).
-  void note_overrun() { estimator_.note_overrun(); }
+  void note_overrun() {
+    estimator_.note_overrun();
+    if (tap_ != nullptr) tap_->note_overrun();
+  }
+  // Every call into the estimator is also made on `tap` (nullptr: none; it outlives the app).
+  void set_tap(EstimatorTap* tap) { tap_ = tap; }
 
   AppEstimator& estimator() { return estimator_; }
   const AppEstimator& estimator() const { return estimator_; }
@@ -170,6 +190,10 @@ class EcuApp {
 
   void drain(std::int64_t now_us, bool& end_of_stream);
   void select_route(std::uint16_t id);
+  void end_of_drive() {
+    estimator_.end_of_drive();
+    if (tap_ != nullptr) tap_->end_of_drive();
+  }
   void send_outputs(std::int64_t now_us);
   void transmit(hal::CanFrame frame, std::int64_t now_us);
 
@@ -189,6 +213,7 @@ class EcuApp {
   bool have_pending_ = false;
   std::uint32_t bus_lost_seen_ = 0;  // bus_.frames_lost() at the last tick
   const RouteTableRef<Scalar>* routes_ = nullptr;  // the route table and block (none: the one route)
+  EstimatorTap* tap_ = nullptr;
   std::size_t block_cursor_ = 0;                    // the block's route driven now (or last)
   std::uint16_t route_id_ = 0;                      // the RouteId in use (0: none yet)
   // No message is due while quiet_from_us_ <= now < quiet_until_us_ (send_outputs).

@@ -29,6 +29,7 @@
 
 #include "firmware/estimator/config.hpp"
 #include "firmware/estimator/integral.hpp"
+#include "firmware/estimator/units.hpp"
 #include "firmware/numerics/coulomb_counter.hpp"
 #include "firmware/numerics/scalar.hpp"
 
@@ -44,23 +45,26 @@ struct OcvAnchor {
 
 template <typename T>
 class CapacityLearner {
+  using U = EstimatorUnits<T>;
+  static constexpr T kScale = T(U::kSigmaScale);  // relative errors are squared x this (units.hpp)
+
  public:
   constexpr CapacityLearner(double nominal_As, const CapacityConfig& c, const SocConfig& s)
-      : nominal_As_(numerics::from_double<T>(nominal_As)),
+      : nominal_As_(in_units<T>(nominal_As, U::kCharge_As)),
         lo_(numerics::from_double<T>(c.min)),
         hi_(numerics::from_double<T>(c.max)),
         min_delta_soc_(numerics::from_double<T>(c.min_delta_soc)),
-        ageing_var_(numerics::from_double<T>(c.ageing_sigma * c.ageing_sigma)),
-        sensor_offset_A_(numerics::from_double<T>(s.current_sensor_offset_A)),
+        ageing_var_(numerics::from_double<T>(c.ageing_sigma * c.ageing_sigma * U::kSigmaScale * U::kSigmaScale)),
+        sensor_offset_A_(in_units<T>(s.current_sensor_offset_A, U::kCurrent_A)),
         sensor_gain_(numerics::from_double<T>(s.current_sensor_gain)),
         relative_(T(1)),
-        variance_(numerics::from_double<T>(c.prior_sigma * c.prior_sigma)) {}
+        variance_(numerics::from_double<T>(c.prior_sigma * c.prior_sigma * U::kSigmaScale * U::kSigmaScale)) {}
 
   // From the NV record: the capacity (clamped to its bounds), its variance and the open window.
   void restore(T capacity_As, T variance, std::int64_t charge_since_anchor_uAs, std::int64_t drift_uAs,
                OcvAnchor<T> anchor) {
     relative_ = numerics::clamp(capacity_As / nominal_As_, lo_, hi_);
-    if (variance > T(0) && variance < T(1)) variance_ = variance;
+    if (variance > T(0) && variance < T(U::kMaxVariance)) variance_ = variance;
     charge_.reset();
     charge_.add_counts(charge_since_anchor_uAs);
     drift_.reset();
@@ -70,9 +74,9 @@ class CapacityLearner {
 
   // The counted current (discharge > 0), every tick once the SoC is known: exact in its
   // 0.05 A steps (numerics::CoulombCounter::measured_counts).
-  void add_charge(T current_A, T dt) {
-    charge_.add_counts(numerics::CoulombCounter<T>::measured_counts(current_A, dt));
-    drift_.add(sensor_offset_A_ + sensor_gain_ * numerics::abs(current_A), dt);
+  void add_charge(T current_A, T dt, std::int32_t dt_us = -1) {
+    charge_.add_counts(numerics::CoulombCounter<T>::measured_counts(current_A, dt, dt_us));
+    drift_.add(sensor_offset_A_ + sensor_gain_ * numerics::abs(current_A), dt, dt_us);
   }
 
   // An OCV point. Returns true if the capacity changed (the SoC counters follow it).
@@ -138,10 +142,10 @@ class CapacityLearner {
 
   T capacity_As() const { return relative_ * nominal_As_; }
   T soh() const { return relative_; }
-  T variance() const { return variance_; }  // relative^2
-  T sigma() const { return numerics::sqrt(variance_); }
+  T variance() const { return variance_; }  // relative^2 x U::kSigmaScale^2
+  T sigma() const { return numerics::sqrt(variance_) / kScale; }  // relative
   // The charge counted since the anchor, x nominal (discharge > 0), and its drift (same unit).
-  T charge_since_anchor() const { return static_cast<T>(charge_.counts()) * charge_.unit() / nominal_As_; }
+  T charge_since_anchor() const { return charge_.value_cast_of(charge_.counts()) / nominal_As_; }
   std::int64_t charge_since_anchor_counts() const { return charge_.counts(); }
   std::int64_t drift_counts() const { return drift_.counts(); }
   const OcvAnchor<T>& anchor() const { return anchor_; }
@@ -162,14 +166,17 @@ class CapacityLearner {
   // relative variance (at_anchor's rules, without counting a refusal).
   bool measurement(OcvAnchor<T> b, std::int64_t charge, std::int64_t drift_counts, T& measured, T& r) const {
     const T dsoc = anchor_.soc - b.soc;
-    const T dq = static_cast<T>(charge) * charge_.unit() / nominal_As_;
-    const T drift = numerics::from_count<T>(drift_counts) * drift_.unit() / nominal_As_;
+    const T dq = charge_.value_cast_of(charge) / nominal_As_;
+    const T drift = drift_.value_of(drift_counts) / nominal_As_;
     if (!(numerics::abs(dsoc) >= min_delta_soc_) || (dsoc > T(0)) != (dq > T(0)) || !(numerics::abs(dq) > T(0))) {
       return false;
     }
     measured = dq / dsoc;
     if (!(measured >= lo_ && measured <= hi_)) return false;
-    r = (anchor_.sigma * anchor_.sigma + b.sigma * b.sigma) / (dsoc * dsoc) + (drift * drift) / (dq * dq);
+    const T sa = anchor_.sigma * kScale;
+    const T sb = b.sigma * kScale;
+    const T sd = drift * kScale;
+    r = (sa * sa + sb * sb) / (dsoc * dsoc) + (sd * sd) / (dq * dq);
     return true;
   }
 
@@ -189,8 +196,9 @@ class CapacityLearner {
   T sensor_gain_;
   T relative_;   // capacity / nominal
   T variance_;   // of relative_
-  Integral<T> charge_{numerics::CoulombCounter<T>::kUnit_As};  // since the anchor
-  Integral<T> drift_{numerics::CoulombCounter<T>::kUnit_As};   // the sensor's error bound, same window
+  // uA s, read in the capacity's unit: since the anchor; the sensor's error bound, same window.
+  Integral<T> charge_{numerics::CoulombCounter<T>::kUnit_As, U::kCurrent_A, U::kCharge_As};
+  Integral<T> drift_{numerics::CoulombCounter<T>::kUnit_As, U::kCurrent_A, U::kCharge_As};
   OcvAnchor<T> anchor_{};
   Pending pending_{};
   std::uint32_t updates_ = 0;

@@ -19,6 +19,8 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "firmware/estimator/units.hpp"
+#include "firmware/numerics/count_scale.hpp"
 #include "firmware/numerics/scalar.hpp"
 
 namespace busrange::estimator {
@@ -28,6 +30,13 @@ inline constexpr std::size_t kLimitTempBands = 4; // pack temperature: < 5, 5-15
 
 template <typename T>
 class ChargeLimitLearner {
+  using U = EstimatorUnits<T>;
+  // A bin's 0.1 A count as T in the learner's unit: 0.1 A for a float (the count itself), the
+  // tick's hA for Fixed (60,000 counts of 6,000 A would not fit as they are).
+  static constexpr double kBinUnit = std::is_floating_point_v<T> ? 1.0 : 0.1 / U::kCurrent_A;
+  static constexpr numerics::CountScale<T> kBin{kBinUnit};
+  static constexpr numerics::CountScale<T> kToBin{0.1 / U::kCurrent_A};  // a limit in T's current unit -> 0.1 A
+
  public:
   // Flat: a bin at least 90 % of the one two under it (0.05 of SoC: a taper falls 12-60 % in
   // that, the pack's warming or cooling a few % in the 30-60 min between them).
@@ -36,18 +45,18 @@ class ChargeLimitLearner {
   // prior_free_soc: regen_clip.free_soc; rated_A: the pack's rated charge current (the vehicle
   // file's max_charge_current_A), the plateau a taper is followed back to before one is seen.
   constexpr ChargeLimitLearner(double prior_free_soc, double rated_A)
-      : prior_(numerics::from_double<T>(prior_free_soc)), rated_dA_(numerics::from_double<T>(rated_A * 10.0)) {}
+      : prior_(numerics::from_double<T>(prior_free_soc)), rated_dA_(numerics::from_double<T>(rated_A * 10.0 * kBinUnit)) {}
 
   // One BMS_Limits value (fresh) at the SoC and pack temperature it was sent at.
   void sample(T soc, T temp_C, T limit_A) {
-    if (!(soc >= T(0) && soc <= T(1)) || !(limit_A >= T(0) && limit_A < T(6000)) ||
+    if (!(soc >= T(0) && soc <= T(1)) || !(limit_A >= T(0) && limit_A < literal<T>(6000.0f, U::kCurrent_A)) ||
         !(temp_C > T(-60) && temp_C < T(100))) {
       return;
     }
     const std::size_t band = band_of(temp_C);
     const std::size_t bin = bin_of(soc);
     // In 0.1 A: the bins are 320 B, not 640.
-    const auto value = static_cast<std::uint16_t>(static_cast<std::int32_t>(limit_A * T(10) + T(0.5f)) + 1);
+    const auto value = static_cast<std::uint16_t>(kToBin.counts(limit_A) + 1);
     std::uint16_t& cell = limit_[band][bin];
     // A new visit of the bin starts its minimum again: only the latest visit counts.
     cell = band != band_ || bin != bin_ || cell == 0 ? value : (value < cell ? value : cell);
@@ -82,12 +91,12 @@ class ChargeLimitLearner {
     }
     if (restored_ > T(0)) return to_250(restored_);
     for (std::size_t b = kLimitTempBands; b-- > 0;) {  // no knee anywhere: a traced taper
-      if (knees_[b].traced > T(0)) return to_250(free_soc(T(10) * static_cast<T>(static_cast<std::int32_t>(b))));  // in band b
+      if (knees_[b].traced > T(0)) return to_250(free_soc(T(10) * numerics::from_int<T>(static_cast<std::int32_t>(b))));  // in band b
     }
     return 0;
   }
   void restore_knee(std::uint8_t knee_250) {
-    restored_ = knee_250 > 0 && knee_250 <= 250 ? static_cast<T>(knee_250) * T(0.004f) : T(0);
+    restored_ = knee_250 > 0 && knee_250 <= 250 ? numerics::from_int<T>(knee_250) * T(0.004f) : T(0);
   }
 
  private:
@@ -102,20 +111,21 @@ class ChargeLimitLearner {
     return temp_C < T(5) ? 0 : temp_C < T(15) ? 1 : temp_C < T(25) ? 2 : 3;
   }
   static constexpr std::size_t bin_of(T soc) {
-    const auto i = static_cast<std::int32_t>(soc * T(40));  // soc in [0, 1]: the floor
+    const std::int32_t i = numerics::to_int32(soc * T(40));  // soc in [0, 1]: the floor
     return i >= static_cast<std::int32_t>(kLimitSocBins) ? kLimitSocBins - 1 : static_cast<std::size_t>(i);
   }
-  static constexpr T edge(std::size_t bin) { return static_cast<T>(static_cast<std::int32_t>(bin)) * T(0.025f); }
-  static std::uint8_t to_250(T soc) { return static_cast<std::uint8_t>(static_cast<std::int32_t>(soc * T(250) + T(0.5f))); }
+  static constexpr T edge(std::size_t bin) { return numerics::from_int<T>(static_cast<std::int32_t>(bin)) * T(0.025f); }
+  static std::uint8_t to_250(T soc) { return static_cast<std::uint8_t>(numerics::to_int32(soc * T(250) + T(0.5f))); }
+  static constexpr T bin_value(std::uint16_t count) { return kBin.value_cast(count); }
 
   // Bin i against bin i - 2 (both seen): within kFlat of it.
   static bool flat(const std::array<std::uint16_t, kLimitSocBins>& b, std::size_t i) {
-    return static_cast<T>(static_cast<std::int32_t>(b[i])) >= kFlat * static_cast<T>(static_cast<std::int32_t>(b[i - 2]));
+    return bin_value(b[i]) >= kFlat * bin_value(b[i - 2]);
   }
   // Where the fall seen at bin i begins: the taper through bins i and i + 1 (a line: the bins'
   // values are the limit at their tops) back to the plateau; within bins i - 1 .. i + 1.
   static T fall_start(const std::array<std::uint16_t, kLimitSocBins>& b, std::size_t i, T plateau) {
-    const auto v = [&b](std::size_t j) { return static_cast<T>(static_cast<std::int32_t>(b[j])); };
+    const auto v = [&b](std::size_t j) { return bin_value(b[j]); };
     T start = edge(i);
     if (i + 1 < kLimitSocBins && b[i + 1] != 0 && b[i + 1] < b[i]) {
       const T per_soc = (v(i) - v(i + 1)) * T(40);  // the fall per unit SoC
@@ -134,13 +144,12 @@ class ChargeLimitLearner {
       } else {
         k.falls_from = numerics::min(k.falls_from, edge(i + 1));
         if (k.knee == T(0) && i >= 3 && b[i - 1] != 0 && b[i - 3] != 0 && flat(b, i - 1)) {
-          const T plateau = numerics::max(static_cast<T>(static_cast<std::int32_t>(b[i - 2])),
-                                          static_cast<T>(static_cast<std::int32_t>(b[i - 3])));
+          const T plateau = numerics::max(bin_value(b[i - 2]), bin_value(b[i - 3]));
           k.knee = fall_start(b, i, plateau);
         }
         if (k.traced == T(0)) {  // the lowest fall: bins i - 2 and i on the taper's line
-          const T lo = static_cast<T>(static_cast<std::int32_t>(b[i - 2]));
-          const T hi = static_cast<T>(static_cast<std::int32_t>(b[i]));
+          const T lo = bin_value(b[i - 2]);
+          const T hi = bin_value(b[i]);
           const T per_soc = (lo - hi) * T(20);
           // At most 0.25 below the fall (a taper spans 0.05-0.25 of SoC): a shallow line from
           // a cold pack's drift would run far.
@@ -152,7 +161,7 @@ class ChargeLimitLearner {
   }
 
   T prior_;
-  T rated_dA_;         // in the bins' 0.1 A
+  T rated_dA_;         // in kBinUnit (the bins' 0.1 A for a float)
   T restored_ = T(0);  // the NV record's knee (0: none)
   std::array<std::array<std::uint16_t, kLimitSocBins>, kLimitTempBands> limit_{};  // 0.1 A + 1; 0: not seen
   std::array<Knee, kLimitTempBands> knees_{};

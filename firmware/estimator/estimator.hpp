@@ -57,6 +57,8 @@
 #include "firmware/estimator/soc_tracker.hpp"
 #include "firmware/estimator/speed_tracker.hpp"
 #include "firmware/estimator/thermal_observer.hpp"
+#include "firmware/estimator/units.hpp"
+#include "firmware/numerics/count_scale.hpp"
 #include "firmware/model/bus_model.hpp"
 #include "firmware/vehicle/vehicle_params.hpp"
 
@@ -64,12 +66,17 @@ namespace busrange::estimator {
 
 template <typename T, typename Regen = model::RegenBlock<T>>
 class Estimator {
+  using U = EstimatorUnits<T>;
+
  public:
   static constexpr double kMaxDt_s = FaultHandler<T>::kMaxDt_s;
 
-  constexpr Estimator(const VehicleParams& p, const EstimatorConfig& c) : Estimator(p, c, Regen(p)) {}
+  // p and c in SI; the inputs and outputs in T's units (units.hpp: SI for a float; for Fixed
+  // the tick's in the model's units, hA and daV, the rest as the outputs' names say). The
+  // regen block is built for the model's parameters (model_params<T>(p)).
+  constexpr Estimator(const VehicleParams& p, const EstimatorConfig& c) : Estimator(p, c, Regen(model_params<T>(p))) {}
   constexpr Estimator(const VehicleParams& p, const EstimatorConfig& c, const Regen& regen)
-      : bus_(p, regen),
+      : bus_(model_params<T>(p), regen),
         faults_(c.faults),
         speed_(c.speed),
         range_(p, c),
@@ -83,12 +90,12 @@ class Estimator {
         heater_(c.thermal),
         window_(c.window),
         route_(c.route),
-        default_aux_power_W_(numerics::from_double<T>(p.aux_power_W)),
-        free_charge_limit_A_(numerics::from_double<T>(p.max_charge_current_A)),
+        default_aux_power_W_(in_units<T>(p.aux_power_W, U::kPower_W)),
+        free_charge_limit_A_(in_units<T>(p.max_charge_current_A, U::kCurrent_A)),
         charge_limit_timeout_s_(numerics::from_double<T>(c.regen_clip.charge_limit_timeout_s)),
         rest_min_temp_C_(numerics::from_double<T>(c.rest.min_temp_C)),
         rest_max_temp_C_(numerics::from_double<T>(c.rest.max_temp_C)),
-        range_period_s_(numerics::from_double<T>(c.window.range_period_s)) {
+        range_schedule_(c.window.range_period_s) {
     for (std::size_t i = 0; i < p.regen_efficiency_vs_soc.size; ++i) {
       regen_eff_ref_ = numerics::max(regen_eff_ref_, numerics::from_double<T>(p.regen_efficiency_vs_soc.y[i]));
     }
@@ -109,7 +116,7 @@ class Estimator {
     constexpr std::uint64_t kE9 = 1'000'000'000u;
     const OcvAnchor<T> anchor{s.anchor_soc_e9 < 0 ? T(-1) : nv_value<T>(s.anchor_soc_e9, kE9),
                               nv_value<T>(s.anchor_sigma_e9, kE9)};
-    capacity_.restore(nv_value<T>(s.capacity_uAs, 1'000'000u), nv_value<T>(s.capacity_variance_e12, kE9 * 1000u),
+    capacity_.restore(nv_value<T>(s.capacity_uAs, kCapacityPerUnit), nv_value<T>(s.capacity_variance_e12, kVariancePerUnit),
                       s.charge_since_anchor_uAs, s.capacity_drift_uAs, anchor);
     soc_.restore(nv_value<T>(s.soc_e9, kE9), nv_value<T>(s.soc_sigma_e9, kE9), s.soc_drift_uAs,
                  capacity_.capacity_As(), off_time_s);
@@ -123,12 +130,12 @@ class Estimator {
     constexpr std::uint64_t kE9 = 1'000'000'000u;
     NvFields s;
     s.soc_e9 = nv_fixed<T>(soc_.soc(), kE9);
-    s.capacity_uAs = nv_fixed<T>(capacity_.capacity_As(), 1'000'000u);
+    s.capacity_uAs = nv_fixed<T>(capacity_.capacity_As(), kCapacityPerUnit);
     s.charge_since_anchor_uAs = capacity_.charge_since_anchor_counts();
     s.anchor_soc_e9 = capacity_.anchor().valid() ? nv_fixed<T>(capacity_.anchor().soc, kE9) : -1;
     s.anchor_sigma_e9 = nv_fixed<T>(capacity_.anchor().sigma, kE9);
     s.saved_at_us = now_us;
-    s.capacity_variance_e12 = nv_fixed<T>(capacity_.variance(), kE9 * 1000u);
+    s.capacity_variance_e12 = nv_fixed<T>(capacity_.variance(), kVariancePerUnit);
     s.soc_drift_uAs = soc_.drift_counts();
     s.soc_sigma_e9 = nv_fixed<T>(soc_.point_sigma(), kE9);
     s.capacity_drift_uAs = capacity_.drift_counts();
@@ -164,8 +171,16 @@ class Estimator {
   void clear_route() { route_.clear(); }
   const RoutePredictor<T, Regen>& route() const { return route_; }
 
-  const EstimatorOutputs<T>& step(const EstimatorInputs<T>& in, T dt_s) {
+  // dt_us: the same tick in whole microseconds, if the caller has them (< 0: from dt_s). Fixed
+  // counts charge, energy, distance and time with them (10 ms as a Fixed is 0.017 % short); a
+  // float with dt_s alone.
+  const EstimatorOutputs<T>& step(const EstimatorInputs<T>& in, T dt_s, std::int32_t dt_us = -1) {
     const T dt = faults_.begin_tick(in, dt_s);
+    if constexpr (!std::is_floating_point_v<T>) {
+      dt_us_ = dt == dt_s && dt_us >= 0 ? dt_us : tick_us_.counts(dt);
+    } else {
+      static_cast<void>(dt_us);
+    }
     charging_ = in.charging;
     const SpeedTracker<T>& speed = update_speed(dt);
     const model::ModelOutputs<T> mo = run_model(speed);
@@ -204,6 +219,7 @@ class Estimator {
   const ResistanceLearner<T>& resistance() const { return resistance_; }
   const ServiceMemory<T>& memory() const { return memory_; }
   const HeaterLearner<T>& heater() const { return heater_; }
+  const EnergyWindow& window() const { return window_; }
 
   // Battery energy from `soc_low` to `soc_high` at OCV (J): capacity x the integral of
   // the pack OCV over SoC (exact for the piecewise-linear table).
@@ -282,8 +298,8 @@ class Estimator {
   }
 
   void track_soc(const Measured& m, const model::ModelOutputs<T>& mo, T dt) {
-    const OcvAnchor<T> first = soc_.count(m.soc, mo.battery_current_A, dt);
-    if (soc_.known()) capacity_.add_charge(m.current_A, dt);
+    const OcvAnchor<T> first = soc_.count(m.soc, mo.battery_current_A, dt, dt_us_);
+    if (soc_.known()) capacity_.add_charge(m.current_A, dt, dt_us_);
     // The count's SoC error: its last OCV point's, the sensor's drift since, and the
     // capacity's error over what was counted since.
     const T counted = numerics::abs(capacity_.charge_since_anchor()) / capacity_.soh();
@@ -323,7 +339,7 @@ class Estimator {
     const SignalMonitor<T>& battery = monitor(Signal::kBatteryCurrent);
     if (!pack.usable()) resistance_.break_pair();  // the meter stale: no step across the gap
     if (!pack.accepted() || !battery.usable() || !soc_.known()) return;
-    if (!(abs_current_A >= T(0) && abs_current_A <= T(5000))) return;
+    if (!(abs_current_A >= T(0) && abs_current_A <= kMaxCurrent)) return;
     const T ocv = range_.pack().ocv()(soc_.soc());
     if (resistance_.sample(pack.value(), abs_current_A, battery.value(), ocv) && resistance_.learnt()) {
       soc_.set_resistance(resistance_.r0_ohm());
@@ -335,11 +351,11 @@ class Estimator {
 
   // The BMS charge limit, while fresh (age from the frame's timestamp).
   void update_charge_limit(const SignalSample<T>& cl, T dt) {
-    charge_limit_age_s_ = numerics::min(charge_limit_age_s_ + dt, T(1.0e6f));
-    limit_sample_s_ = numerics::min(limit_sample_s_ + dt, T(1.0e6f));
-    if (cl.fresh && cl.valid && cl.value >= T(0) && cl.value <= T(5000)) {
+    charge_limit_age_s_ = numerics::min(charge_limit_age_s_ + dt, T(U::kMaxAge_s));
+    limit_sample_s_ = numerics::min(limit_sample_s_ + dt, T(U::kMaxAge_s));
+    if (cl.fresh && cl.valid && cl.value >= T(0) && cl.value <= kMaxCurrent) {
       charge_limit_A_ = cl.value;
-      charge_limit_age_s_ = cl.age_s > T(0) ? numerics::min(cl.age_s, T(1.0e6f)) : T(0);
+      charge_limit_age_s_ = cl.age_s > T(0) ? numerics::min(cl.age_s, T(U::kMaxAge_s)) : T(0);
       have_charge_limit_ = true;
       // Against the SoC and pack temperature, once a second (the SoC moves 1e-4 in one).
       const SignalMonitor<T>& temp = monitor(Signal::kBatteryTemperature);
@@ -355,31 +371,50 @@ class Estimator {
     const SignalMonitor<T>& aux = monitor(Signal::kAuxInverterCurrent);
     const bool current_measured = m.source != CurrentSource::kModel;
     Segment d;
-    d.time_ms = trip_time_.add(T(1), dt);
-    if (aux.usable() && current_measured) d.aux_mJ = Integral<T>::to_counts(m.volts * aux.value() * dt * T(1000));
+    d.time_ms = trip_time_.add(T(1), dt, dt_us_);
+    if (aux.usable() && current_measured) d.aux_mJ = tick_mJ(m.volts * aux.value(), dt);
     if (thermal_.heater_on() && aux.usable()) {
-      d.heater_mJ = Integral<T>::to_counts(heater_.power_W() * T(1000) * dt);
+      if constexpr (std::is_floating_point_v<T>) {
+        d.heater_mJ = tick_mJ_.counts_prescaled(tick_mJ_.prescale(heater_.power_W()) * dt);  // (P x 1000) x dt
+      } else {
+        d.heater_mJ = tick_mJ(heater_.power_W(), dt);
+      }
       heater_energy_.add_counts(d.heater_mJ);
     }
-    const std::int32_t e_mJ = Integral<T>::to_counts(m.volts * m.current_A * dt * T(1000));
+    const std::int32_t e_mJ = tick_mJ(m.volts * m.current_A, dt);
     (e_mJ >= 0 ? consumed_ : regenerated_).add_counts(e_mJ >= 0 ? e_mJ : -e_mJ);
     d.energy_mJ = e_mJ;
-    d.model_energy_mJ = model_energy_.add(mo.battery_power_W, dt);
-    d.distance_um = distance_.add(distance_speed, dt);
+    d.model_energy_mJ = model_energy_.add(mo.battery_power_W, dt, dt_us_);
+    d.distance_um = distance_.add(distance_speed, dt, dt_us_);
     memory_.add(soc_.soc(), e_mJ, d.distance_um);
     if (charge_limit_known() && current_measured) {
       d.regen_mJ = e_mJ < 0 ? -e_mJ : 0;
-      if (mo.regen_efficiency > T(0.01f) && m.volts > T(1)) {
+      if (mo.regen_efficiency > T(0.01f) && m.volts > literal<T>(1.0f, U::kVoltage_V)) {
         // The model's net charge current at full regen efficiency, before any charge limit
         // (the BMS's cuts the model's own current too), then clipped both ways.
         const T p_full = mo.inverter_power_unlimited_W * (regen_eff_ref_ / mo.regen_efficiency) + mo.aux_power_W;
         const T charge_A = numerics::max(-p_full / m.volts, T(0));
-        const T k_J = m.volts * dt * T(1000);
-        d.model_regen_limit_mJ = Integral<T>::to_counts(numerics::min(charge_A, charge_limit_A_) * k_J);
-        d.model_regen_free_mJ = Integral<T>::to_counts(numerics::min(charge_A, free_charge_limit_A_) * k_J);
+        if constexpr (std::is_floating_point_v<T>) {
+          const T k_J = tick_mJ_.prescale(m.volts * dt);  // I x ((V x dt) x 1000)
+          d.model_regen_limit_mJ = tick_mJ_.counts_prescaled(numerics::min(charge_A, charge_limit_A_) * k_J);
+          d.model_regen_free_mJ = tick_mJ_.counts_prescaled(numerics::min(charge_A, free_charge_limit_A_) * k_J);
+        } else {
+          d.model_regen_limit_mJ = tick_mJ(numerics::min(charge_A, charge_limit_A_) * m.volts, dt);
+          d.model_regen_free_mJ = tick_mJ(numerics::min(charge_A, free_charge_limit_A_) * m.volts, dt);
+        }
       }
     }
     window_.add(d);
+  }
+
+  // A power over this tick in mJ: x dt for a float, x the tick's microseconds for Fixed.
+  std::int32_t tick_mJ(T power, T dt) const {
+    if constexpr (std::is_floating_point_v<T>) {
+      return tick_mJ_.counts(power * dt);
+    } else {
+      static_cast<void>(dt);
+      return tick_mJ_.counts_per_us(power, dt_us_);
+    }
   }
 
   void step_route(T aux_power_W) {
@@ -394,8 +429,8 @@ class Estimator {
   // carries them goes out that often; a prediction is most of a tick's work), at once when the
   // SoC moved by more than a count does in a period (an OCV snap, a restore), and on the first tick.
   const RangePrediction<T>& predict_range(T soc, T soc_uncertainty, const RoutePrediction<T>& route, T dt) {
-    range_age_s_ += dt;
-    const bool due = !have_range_ || !(range_age_s_ < range_period_s_) ||
+    range_schedule_.add(dt, dt_us_);
+    const bool due = !have_range_ || range_schedule_.due() ||
                      !(numerics::abs(soc - range_soc_) < T(kRangeSocJump)) || route.generation != range_route_generation_ ||
                      route.valid != range_route_valid_;
     range_fresh_ = due;
@@ -430,17 +465,17 @@ class Estimator {
     range_route_generation_ = route.generation;
     range_route_valid_ = route.valid;
     range_soc_ = soc;
-    range_age_s_ = T(0);
+    range_schedule_.reset();
     have_range_ = true;
     return range_prediction_;
   }
 
   void publish(const Measured& m, const model::ModelOutputs<T>& mo, const SpeedTracker<T>& speed, T dt) {
-    constexpr T kJ_per_kWh = T(3.6e6f);
+    constexpr T kJ_per_kWh = literal<T>(3.6e6f, U::kEnergy_J);
     EstimatorOutputs<T>& o = raw_;
     o.soc = soc_.soc();
     o.soc_model = soc_.soc_model();
-    o.capacity_Ah = capacity_.capacity_As() * T(1.0f / 3600.0f);
+    o.capacity_Ah = capacity_.capacity_As() * literal<T>(1.0f / 3600.0f, 1.0 / U::kCharge_As);
     o.soh = capacity_.soh();
     o.soc_uncertainty = soc_.uncertainty();
     o.resting = soc_.rested();
@@ -452,7 +487,7 @@ class Estimator {
     o.accel_m_s2 = speed.accel();
     o.consumed_kWh = consumed_.value() / kJ_per_kWh;
     o.regenerated_kWh = regenerated_.value() / kJ_per_kWh;
-    o.distance_km = distance_.value() * T(1e-3f);
+    o.distance_km = distance_.value() * literal<T>(1e-3f, 1.0 / U::kDistance_m);
     const RoutePrediction<T>& route = route_.prediction();
     const RangePrediction<T>& r = predict_range(o.soc, o.soc_uncertainty, route, dt);
     o.trip_kWh_per_km = r.trip_kWh_per_km;
@@ -504,27 +539,33 @@ class Estimator {
   T charge_limit_timeout_s_;
   T rest_min_temp_C_;
   T rest_max_temp_C_;
-  T range_period_s_;
   T regen_eff_ref_ = T(0);  // the regen table's maximum (where the pack takes charge freely)
   T aux_power_W_ = T(0);    // this tick's, as the model got it
   bool charging_ = false;   // this tick's EstimatorInputs::charging
   static constexpr double kChargeHold_s = 30.0;
   // BMS charge limit
   T charge_limit_A_ = T(0);
-  T charge_limit_age_s_ = T(1.0e6f);
+  T charge_limit_age_s_ = T(U::kMaxAge_s);
   bool have_charge_limit_ = false;
   T limit_sample_s_ = T(1);  // since the learner's last sample
-  // Trip integrals
-  Integral<T> consumed_{1e-3};     // mJ
-  Integral<T> regenerated_{1e-3};
-  Integral<T> model_energy_{1e-3};
-  Integral<T> distance_{1e-6};     // um
-  Integral<T> heater_energy_{1e-3};  // mJ, trip
-  Integral<T> trip_time_{1e-3};      // ms, trip (mean speed with stops and layovers)
+  // Trip integrals: counts of mJ, um, ms; a step in the tick's units, read in the trip's.
+  static constexpr numerics::CountScale<T> tick_mJ_{1e-3 / U::kTickEnergy_J};  // V x A x s -> mJ
+  static constexpr std::uint64_t kCapacityPerUnit = static_cast<std::uint64_t>(1e6 * U::kCharge_As);  // uA s
+  static constexpr std::uint64_t kVariancePerUnit =
+      static_cast<std::uint64_t>(1e12 / (U::kSigmaScale * U::kSigmaScale));  // e12 of relative^2
+  static constexpr T kMaxCurrent = literal<T>(5000.0f, U::kCurrent_A);
+  static constexpr numerics::CountScale<T> tick_us_{1e-6};
+  std::int32_t dt_us_ = 0;  // this tick's (Fixed)
+  Integral<T> consumed_{1e-3, U::kTickEnergy_J, U::kEnergy_J};
+  Integral<T> regenerated_{1e-3, U::kTickEnergy_J, U::kEnergy_J};
+  Integral<T> model_energy_{1e-3, U::kTickEnergy_J, U::kEnergy_J};
+  Integral<T> distance_{1e-6, 1.0, U::kDistance_m};  // m/s x s
+  Integral<T> heater_energy_{1e-3, U::kTickEnergy_J, U::kEnergy_J};  // trip
+  Integral<T> trip_time_{1e-3, 1.0, U::kTime_s};  // trip (mean speed with stops and layovers)
   // The range, held between its predictions
   static constexpr float kRangeSocJump = 0.002f;  // 0.2 pp: a count at 1C moves 0.03 pp in a second
   RangePrediction<T> range_prediction_{};
-  T range_age_s_ = T(0);
+  Schedule<T> range_schedule_;  // window.range_period_s
   T range_soc_ = T(0);
   std::uint32_t range_route_generation_ = 0;
   bool range_route_valid_ = false;

@@ -16,6 +16,7 @@
 #include "firmware/estimator/config.hpp"
 #include "firmware/estimator/estimator_io.hpp"
 #include "firmware/estimator/signals.hpp"
+#include "firmware/estimator/units.hpp"
 #include "firmware/numerics/scalar.hpp"
 
 namespace busrange::estimator {
@@ -54,7 +55,9 @@ class FaultHandler {
   static constexpr double kMaxTimeGap_s = 60.0;
 
   explicit constexpr FaultHandler(const FaultConfig& c) {
-    for (std::size_t i = 0; i < kSignalCount; ++i) monitors_[i] = SignalMonitor<T>(c.signals[i]);
+    for (std::size_t i = 0; i < kSignalCount; ++i) {
+      monitors_[i] = SignalMonitor<T>(c.signals[i], signal_unit<T>(static_cast<Signal>(i)));
+    }
   }
 
   // Starts a tick: dt (< 0 or NaN is time going backwards: 0 is integrated; more than
@@ -174,19 +177,19 @@ class OutputGuard {
     out.soc = checked(raw.soc, T(0), T(1), n);
     out.soc_valid = raw.soc_valid;
     out.soc_model = checked(raw.soc_model, T(0), T(1), n);
-    out.capacity_Ah = checked(raw.capacity_Ah, T(0), T(10000), n);
+    out.capacity_Ah = checked(raw.capacity_Ah, T(0), capped<T>(10000.0f), n);
     out.soh = checked(raw.soh, T(0), T(2), n);
     out.soc_uncertainty = checked(raw.soc_uncertainty, T(0), T(1), n);
     out.resting = raw.resting;
     out.ocv_correcting = raw.ocv_correcting;
-    out.battery_current_A = checked(raw.battery_current_A, T(-3000), T(3000), n);
+    out.battery_current_A = checked(raw.battery_current_A, -kCurrentLimit, kCurrentLimit, n);
     out.current_source = raw.current_source;
-    out.model_current_A = checked(raw.model_current_A, T(-3000), T(3000), n);
-    out.battery_voltage_V = checked(raw.battery_voltage_V, T(0), T(2000), n);
+    out.model_current_A = checked(raw.model_current_A, -kCurrentLimit, kCurrentLimit, n);
+    out.battery_voltage_V = checked(raw.battery_voltage_V, T(0), kVoltageLimit, n);
     out.accel_m_s2 = checked(raw.accel_m_s2, T(-20), T(20), n);
-    out.consumed_kWh = checked(raw.consumed_kWh, T(0), T(1e7f), n);
-    out.regenerated_kWh = checked(raw.regenerated_kWh, T(0), T(1e7f), n);
-    out.distance_km = checked(raw.distance_km, T(0), T(1e7f), n);
+    out.consumed_kWh = checked(raw.consumed_kWh, T(0), capped<T>(1e7f), n);
+    out.regenerated_kWh = checked(raw.regenerated_kWh, T(0), capped<T>(1e7f), n);
+    out.distance_km = checked(raw.distance_km, T(0), capped<T>(1e7f), n);
     out.heater_on = raw.heater_on;
     if (range_fresh) {
       const std::uint32_t before = n;
@@ -196,9 +199,9 @@ class OutputGuard {
       out.expected_kWh_per_km = checked(raw.expected_kWh_per_km, T(0), T(10), n);
       out.regen_clipped_kWh_per_km = checked(raw.regen_clipped_kWh_per_km, T(0), T(10), n);
       out.regen_clip_ratio = checked(raw.regen_clip_ratio, T(0), T(10), n);
-      out.heater_remaining_kWh = checked(raw.heater_remaining_kWh, T(0), T(10000), n);
+      out.heater_remaining_kWh = checked(raw.heater_remaining_kWh, T(0), capped<T>(10000.0f), n);
       out.heater_cycle_kW = checked(raw.heater_cycle_kW, T(0), T(1000), n);
-      out.usable_kWh = checked(raw.usable_kWh, T(0), T(10000), n);
+      out.usable_kWh = checked(raw.usable_kWh, T(0), capped<T>(10000.0f), n);
       const std::uint32_t before_range = n;
       out.range_km = checked(raw.range_km, T(0), T(5000), n);
       out.range_low_km = checked(raw.range_low_km, T(0), out.range_km, n);
@@ -211,7 +214,7 @@ class OutputGuard {
     out.route_valid = raw.route_valid;
     out.route_can_complete = raw.route_can_complete;
     out.route_end_soc = checked(raw.route_end_soc, T(0), T(1), n);
-    out.route_energy_kWh = checked(raw.route_energy_kWh, T(-10000), T(10000), n);
+    out.route_energy_kWh = checked(raw.route_energy_kWh, -capped<T>(10000.0f), capped<T>(10000.0f), n);
     out.route_lookback = raw.route_lookback;
     out.route_ratio = checked(raw.route_ratio, T(0), T(10), n);
     out.faults = raw.faults;
@@ -222,6 +225,10 @@ class OutputGuard {
   bool holding_caught() const { return range_group_caught_; }
 
  private:
+  // The current and the voltage in T's tick units (hA and daV for Fixed): 3,000 A, 2,000 V.
+  static constexpr T kCurrentLimit = literal<T>(3000.0f, EstimatorUnits<T>::kCurrent_A);
+  static constexpr T kVoltageLimit = literal<T>(2000.0f, EstimatorUnits<T>::kVoltage_V);
+
   bool range_caught_ = false;        // in the range or its band: range_valid false
   bool range_group_caught_ = false;  // anywhere in the group
 };

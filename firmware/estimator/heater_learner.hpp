@@ -31,12 +31,15 @@
 
 #include "firmware/estimator/config.hpp"
 #include "firmware/estimator/signals.hpp"
+#include "firmware/estimator/units.hpp"
 #include "firmware/numerics/scalar.hpp"
 
 namespace busrange::estimator {
 
 template <typename T>
 class HeaterLearner {
+  using U = EstimatorUnits<T>;
+
  public:
   static constexpr std::size_t kSide = 9;               // blocks a side
   static constexpr std::size_t kBlocks = 2 * kSide + 1;  // and the skipped one between
@@ -55,18 +58,19 @@ class HeaterLearner {
 
   explicit constexpr HeaterLearner(const ThermalConfig& c)
       : enabled_(c.heater_W > 0.0),
-        power_W_(numerics::from_double<T>(c.heater_W)),  // the prior until a step is taken
+        power_W_(in_units<T>(c.heater_W, U::kPower_W)),  // the prior until a step is taken
         block_s_(numerics::from_double<T>(kBlock_s)),
         min_valid_s_(numerics::from_double<T>(kBlock_s / 3.0)),
-        min_step_W_(numerics::from_double<T>(kMinStep_W)),
-        max_step_W_(numerics::from_double<T>(kMaxStep_W)),
+        min_step_W_(in_units<T>(kMinStep_W, U::kPower_W)),
+        max_step_W_(in_units<T>(kMaxStep_W, U::kPower_W)),
+        // Slopes per U::kTime_s (K/ks for Fixed: 2 C/h is 0.56, not 145 raw steps of K/s).
         heat_per_W_(numerics::from_double<T>(
-            c.pack_heat_capacity_J_K > 0.0 ? kMinHeatShare / c.pack_heat_capacity_J_K : 0.0)),
+            c.pack_heat_capacity_J_K > 0.0 ? kMinHeatShare / c.pack_heat_capacity_J_K * U::kTime_s * U::kPower_W : 0.0)),
         // Least squares over kSide blocks at kBlock_s: slope = sum (i - c) T_i / (sum (i - c)^2 kBlock_s).
-        inv_slope_den_(numerics::from_double<T>(1.0 / (kSlopeDen * kBlock_s))),
+        inv_slope_den_(numerics::from_double<T>(U::kTime_s / (kSlopeDen * kBlock_s))),
         max_moving_change_(numerics::from_double<T>(kMaxMovingChange)),
         max_spread_(numerics::from_double<T>(kMaxSpread)),
-        min_dslope_(numerics::from_double<T>(kMinSlope_C_h / 3600.0)),
+        min_dslope_(numerics::from_double<T>(kMinSlope_C_h / 3600.0 * U::kTime_s)),
         warm_C_(numerics::from_double<T>(c.heater_off_C + kWarmMargin_K)) {}
 
   // One tick: the aux power (aux_usable: measured this tick), the pack temperature, whether
@@ -85,7 +89,7 @@ class HeaterLearner {
       const T inv = T(1) / acc_valid_s_;
       aux_[head_] = acc_aux_ * inv;
       temp_[head_] = acc_temp_ * inv;
-      moving_[head_] = static_cast<std::uint8_t>(acc_moving_s_ * inv * T(100) + T(0.5f));
+      moving_[head_] = static_cast<std::uint8_t>(numerics::to_int32(acc_moving_s_ * inv * T(100) + T(0.5f)));
       head_ = (head_ + 1) % kBlocks;
       if (full_ < kBlocks) ++full_;
       if (full_ == kBlocks) evaluate();
@@ -104,11 +108,11 @@ class HeaterLearner {
   // (the median of the next days' steps goes on from it).
   std::uint8_t stored_power() const {
     if (!learnt()) return 0;
-    const auto q = static_cast<std::int32_t>(power_W_ * T(0.004f) + T(0.5f));
+    const std::int32_t q = numerics::to_int32(power_W_ * literal<T>(0.004f, 1.0 / U::kPower_W) + T(0.5f));
     return static_cast<std::uint8_t>(q < 1 ? 1 : q > 255 ? 255 : q);
   }
   void restore_power(std::uint8_t power_250W) {
-    const T w = static_cast<T>(static_cast<std::int32_t>(power_250W)) * T(250);
+    const T w = numerics::from_int<T>(power_250W) * literal<T>(250.0f, U::kPower_W);
     if (power_250W != 0 && w >= min_step_W_ && w <= max_step_W_) add_step(w);
   }
   std::uint16_t steps() const { return steps_; }
@@ -129,7 +133,7 @@ class HeaterLearner {
       const std::size_t ia = at(kSide + 1 + i);
       b[i] = aux_[ib];
       a[i] = aux_[ia];
-      const T x = static_cast<T>(static_cast<int>(i) - static_cast<int>(kSide / 2));
+      const T x = numerics::from_int<T>(static_cast<int>(i) - static_cast<int>(kSide / 2));
       slope_b += x * temp_[ib];
       slope_a += x * temp_[ia];
       moving_b += moving_[ib];
@@ -159,9 +163,9 @@ class HeaterLearner {
   // The checks where the switching sits in the skipped block.
   bool centred_ok(T mag, std::int8_t sign, T slope_b, T slope_a, int moving_b, int moving_a) const {
     if (mag > max_step_W_) return false;
-    const T dslope = (slope_a - slope_b) * inv_slope_den_ * static_cast<T>(sign);
+    const T dslope = (slope_a - slope_b) * inv_slope_den_ * numerics::from_int<T>(sign);
     if (!(dslope >= min_dslope_) || dslope < heat_per_W_ * mag) return false;
-    const T dmoving = static_cast<T>(moving_a - moving_b) * T(1.0f / (100.0f * kSide));
+    const T dmoving = numerics::from_int<T>(moving_a - moving_b) * T(1.0f / (100.0f * kSide));
     if (numerics::abs(dmoving) > max_moving_change_) return false;
     constexpr int kStanding = 10 * static_cast<int>(kSide);  // below 10 % of the side moving
     if ((moving_b < kStanding) != (moving_a < kStanding)) return false;

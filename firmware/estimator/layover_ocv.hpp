@@ -23,6 +23,7 @@
 #include <cstdint>
 
 #include "firmware/estimator/config.hpp"
+#include "firmware/estimator/units.hpp"
 #include "firmware/numerics/scalar.hpp"
 
 namespace busrange::estimator {
@@ -40,7 +41,7 @@ class LayoverOcv {
  public:
   // pack_meter_cycle_s: PackMeter_Measure's cycle time (the DBC's), the samples' spacing.
   constexpr LayoverOcv(const LayoverConfig& c, double pack_meter_cycle_s)
-      : current_A_(numerics::from_double<T>(c.current_A)),
+      : current_A_(in_units<T>(c.current_A, EstimatorUnits<T>::kCurrent_A)),
         min_blocks_(static_cast<std::uint8_t>(c.block_s > 0.0 && c.time_s / c.block_s < 255.0
                                                    ? c.time_s / c.block_s + 0.999 : 255.0)),
         block_s_(numerics::from_double<T>(c.block_s)),
@@ -54,7 +55,7 @@ class LayoverOcv {
   // time goes on, nothing is sampled.
   bool quiet_current(T current_A) const { return numerics::abs(current_A) < current_A_; }
   bool active() const { return since_s_ > T(0) || blocks_ > 0 || block_n_ > 0; }
-  void add_time(T dt) { since_s_ = numerics::min(since_s_ + dt, T(1.0e6f)); }
+  void add_time(T dt) { since_s_ = numerics::min(since_s_ + dt, T(EstimatorUnits<T>::kMaxAge_s)); }
 
   // A pack-meter sample while quiet: x (OCV SoC - counted SoC). A block is
   // layover.block_s of the meter's samples (60 at 1 s); a gap longer than a block with no
@@ -63,7 +64,7 @@ class LayoverOcv {
     if (!advance()) return;
     block_x_ += x;
     if (++block_n_ < per_block_) return;
-    const T n = static_cast<T>(block_n_);
+    const T n = numerics::from_int<T>(block_n_);
     m_[0] = m_[1];
     m_[1] = m_[2];
     m_[2] = block_x_ / n;
@@ -80,7 +81,9 @@ class LayoverOcv {
       const T d1 = m_[1] - m_[0];
       const T d2 = m_[2] - m_[1];
       T extra = T(0);
-      if (d1 * d2 > T(0) && numerics::abs(d2) <= max_ratio_ * numerics::abs(d1)) {
+      // Of one sign (not d1 x d2 > 0: two 1e-4 steps' product is below Fixed's resolution).
+      const bool same_sign = (d1 > T(0) && d2 > T(0)) || (d1 < T(0) && d2 < T(0));
+      if (same_sign && numerics::abs(d2) <= max_ratio_ * numerics::abs(d1)) {
         const T r = d2 / d1;
         extra = d2 * r / (T(1) - r);
       }

@@ -36,6 +36,7 @@
 #include "firmware/common/span.hpp"
 #include "firmware/common/status.hpp"
 #include "firmware/estimator/service_memory.hpp"
+#include "firmware/numerics/count_scale.hpp"
 #include "firmware/numerics/scalar.hpp"
 
 namespace busrange::estimator {
@@ -123,24 +124,68 @@ inline std::int64_t fixed_of_float(float v, std::uint64_t per_unit) {
   const std::int64_t x = static_cast<std::int64_t>(r);
   return negative ? -x : x;
 }
+// For Fixed<F>: per_unit x 2^-F (into the record) or 2^F / per_unit (out of it) as m x 2^-s,
+// in integers only (per_unit normalised into [2^30, 2^31); the quotient by udiv64_32).
+template <int F>
+constexpr numerics::count_scale_detail::Factor record_factor(std::uint64_t per_unit, bool inverse) {
+  int k = 0;  // per_unit ~ p 2^k
+  std::uint64_t p = per_unit == 0 ? 1 : per_unit;
+  while (p >= (std::uint64_t{1} << 31)) {
+    p = (p + 1) >> 1;
+    ++k;
+  }
+  while (p < (std::uint64_t{1} << 30)) {
+    p <<= 1;
+    --k;
+  }
+  numerics::count_scale_detail::Factor f;
+  if (!inverse) {
+    f.m = static_cast<std::uint32_t>(p);
+    f.s = F - k;
+    return f;
+  }
+  std::uint64_t m = numerics::fixed_detail::udiv64_32_round(std::uint64_t{1} << 61, static_cast<std::uint32_t>(p));
+  int s = 61 + k - F;
+  if (m >= (std::uint64_t{1} << 31)) {
+    m >>= 1;
+    --s;
+  }
+  f.m = static_cast<std::uint32_t>(m);
+  f.s = s;
+  return f;
+}
+// |v| x m x 2^-s with v's sign, held inside +-limit.
+inline std::int64_t signed_mul_shift(std::int64_t v, numerics::count_scale_detail::Factor f, std::uint64_t limit) {
+  const bool negative = v < 0;
+  const std::uint64_t mag = negative ? 0u - static_cast<std::uint64_t>(v) : static_cast<std::uint64_t>(v);
+  const auto q = static_cast<std::int64_t>(numerics::count_scale_detail::mul_shift(mag, f.m, f.s, limit));
+  return negative ? -q : q;
+}
 }  // namespace nv_detail
 
 // A value of the scalar T into the record's units (per_unit of them per unit), and back.
-// double: the host reference's arithmetic; float: integer and float operations only.
+// double: the host reference's arithmetic; float and Fixed: integer (and float) operations only.
 template <typename T>
 std::int64_t nv_fixed(T v, std::uint64_t per_unit) {
   if constexpr (std::is_same_v<T, float>) {
     return nv_detail::fixed_of_float(v, per_unit);
-  } else {
+  } else if constexpr (std::is_same_v<T, double>) {
     return nv_detail::to_fixed(static_cast<double>(v), static_cast<double>(per_unit));
+  } else {
+    return nv_detail::signed_mul_shift(v.raw(), nv_detail::record_factor<T::kFractionBits>(per_unit, false),
+                                       std::uint64_t{1} << 62);
   }
 }
 template <typename T>
 T nv_value(std::int64_t v, std::uint64_t per_unit) {
   if constexpr (std::is_same_v<T, float>) {
     return numerics::from_count<float>(v) / numerics::from_count<float>(static_cast<std::int64_t>(per_unit));
-  } else {
+  } else if constexpr (std::is_same_v<T, double>) {
     return static_cast<T>(v) * (T(1) / static_cast<T>(per_unit));
+  } else {
+    const std::int64_t raw =
+        nv_detail::signed_mul_shift(v, nv_detail::record_factor<T::kFractionBits>(per_unit, true), std::uint64_t{1} << 32);
+    return T::from_raw(numerics::fixed_detail::saturate(raw));
   }
 }
 

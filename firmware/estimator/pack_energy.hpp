@@ -6,6 +6,7 @@
 #include <array>
 #include <cstddef>
 
+#include "firmware/estimator/units.hpp"
 #include "firmware/numerics/lookup_table.hpp"
 #include "firmware/numerics/scalar.hpp"
 #include "firmware/vehicle/vehicle_params.hpp"
@@ -14,13 +15,22 @@ namespace busrange::estimator {
 
 template <typename T>
 class PackEnergy {
+  using U = EstimatorUnits<T>;
+
  public:
   using Table = numerics::Table1D<T, kOcvTableCapacity>;
 
+  // p in SI; the pack OCV in T's voltage unit (daV for Fixed: a 750 V pack is 75).
   explicit constexpr PackEnergy(const VehicleParams& p)
       : ocv_(p.cell_ocv_vs_soc.as<T>()), reserve_soc_(numerics::from_double<T>(p.reserve_soc)) {
     const T n = numerics::from_double<T>(static_cast<double>(p.cells_series));
-    for (std::size_t i = 0; i < ocv_.size; ++i) ocv_.y[i] = ocv_.y[i] * n;
+    if constexpr (std::is_floating_point_v<T>) {
+      for (std::size_t i = 0; i < ocv_.size; ++i) ocv_.y[i] = ocv_.y[i] * n;
+    } else {  // the product in double: a cell's 4.2 V is 0.42 daV, 2^-18 of which is 1e-5 relative
+      for (std::size_t i = 0; i < ocv_.size; ++i) {
+        ocv_.y[i] = in_units<T>(p.cell_ocv_vs_soc.y[i] * static_cast<double>(p.cells_series), U::kVoltage_V);
+      }
+    }
     // The running integral at each breakpoint, summed in double once: between_J is then two
     // lookups and a difference, not a loop over the table (it runs four times a range update).
     const auto& c = p.cell_ocv_vs_soc;
@@ -28,11 +38,12 @@ class PackEnergy {
     double area = 0.0;
     for (std::size_t i = 0; i < ocv_.size; ++i) {
       if (i > 0) area += (c.x[i] - c.x[i - 1]) * (c.y[i - 1] + c.y[i]) * cells * 0.5;
-      area_to_[i] = numerics::from_double<T>(area);
+      area_to_[i] = in_units<T>(area, U::kVoltage_V);
     }
   }
 
-  // Energy (J) from soc_low to soc_high (0 if not above) for a capacity in A*s.
+  // Energy (J; Fixed: MJ) from soc_low to soc_high (0 if not above) for a capacity in A s (hA ks).
+  // V x A s = J; daV x hA ks = kW ks = MJ: the same formula in either unit set.
   T between_J(T soc_low, T soc_high, T capacity_As) const {
     const T a = numerics::clamp(soc_low, T(0), T(1));
     const T b = numerics::clamp(soc_high, T(0), T(1));

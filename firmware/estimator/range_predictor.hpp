@@ -35,6 +35,8 @@
 #include "firmware/estimator/pack_energy.hpp"
 #include "firmware/estimator/route_predictor.hpp"
 #include "firmware/estimator/thermal_observer.hpp"
+#include "firmware/estimator/units.hpp"
+#include "firmware/numerics/count_scale.hpp"
 #include "firmware/numerics/scalar.hpp"
 
 namespace busrange::estimator {
@@ -105,49 +107,52 @@ struct RangePrediction {
   T block_energy_J = T(0);
 };
 
+// In the trip's units (units.hpp: SI for a float; MJ, km, ks, kW, kJ/m for Fixed).
 template <typename T>
 class RangePredictor {
+  using U = EstimatorUnits<T>;
+
  public:
   constexpr RangePredictor(const VehicleParams& p, const EstimatorConfig& c)
       : pack_(p),
-        lo_(from(c.window.min_consumption_J_m)),
-        hi_(from(c.window.max_consumption_J_m)),
-        default_rate_(from(c.window.default_consumption_J_m)),
-        inv_ramp_m_(from(c.window.measured_ramp_m > 0.0 ? 1.0 / c.window.measured_ramp_m : 1.0e9)),
+        lo_(rate(c.window.min_consumption_J_m)),
+        hi_(rate(c.window.max_consumption_J_m)),
+        default_rate_(rate(c.window.default_consumption_J_m)),
+        inv_ramp_m_(c.window.measured_ramp_m > 0.0 ? from(U::kDistance_m / c.window.measured_ramp_m) : T(U::kHuge)),
         weight_max_(from(c.window.measured_weight_max)),
         trip_weight_(from(c.window.trip_weight)),
-        clip_min_regen_J_m_(from(c.regen_clip.min_regen_J_m)),
+        clip_min_regen_J_m_(rate(c.regen_clip.min_regen_J_m)),
         clip_ratio_min_(from(c.regen_clip.ratio_min)),
         clip_ratio_max_(from(c.regen_clip.ratio_max)),
         heater_off_C_(from(c.thermal.heater_off_C)),
-        heater_min_rise_C_s_(from(c.thermal.heater_min_rise_C_h / 3600.0)),
-        heat_capacity_J_K_(from(c.thermal.pack_heat_capacity_J_K)),
-        service_ramp_m_(from(c.service.ramp_m > 1.0 ? c.service.ramp_m : 1.0)),
+        heater_min_rise_C_s_(from(c.thermal.heater_min_rise_C_h / 3600.0 * U::kTime_s)),
+        heat_capacity_J_K_(in_units<T>(c.thermal.pack_heat_capacity_J_K, U::kEnergy_J)),
+        service_ramp_m_(in_units<T>(c.service.ramp_m > 1.0 ? c.service.ramp_m : 1.0, U::kDistance_m)),
         band_min_rate_(from(c.band.min_rate)),
         band_no_trip_rate_(from(c.band.no_trip_rate)),
         band_clip_share_(from(c.band.clip_share)),
         band_heater_share_(from(c.band.heater_share)) {}
 
   RangePrediction<T> operator()(const RangeInputs<T>& in) const {
-    constexpr T kMinDistance_m = T(100);  // below this a measured rate is noise
-    constexpr T kJ_per_kWh = T(3.6e6f);
-    constexpr T kJm_per_kWh_km = T(3600);
+    const T kMinDistance_m = literal<T>(100.0f, U::kDistance_m);  // below this a measured rate is noise
+    const T kJ_per_kWh = literal<T>(3.6e6f, U::kEnergy_J);
+    const T kJm_per_kWh_km = literal<T>(3600.0f, U::kConsumption_J_m);
     const Segment& ws = in.window;
     const T trip_m = in.trip_m;
-    const T window_m = static_cast<T>(ws.distance_um) * T(1e-6f);
-    const T window_J = static_cast<T>(ws.energy_mJ) * T(1e-3f);
-    const T window_model_J = static_cast<T>(ws.model_energy_mJ) * T(1e-3f);
-    const T window_heater_J = static_cast<T>(ws.heater_mJ) * T(1e-3f);
-    const T window_aux_J = static_cast<T>(ws.aux_mJ) * T(1e-3f);
-    const T window_s = static_cast<T>(ws.time_ms) * T(1e-3f);
+    const T window_m = um_.value_cast(ws.distance_um);
+    const T window_J = mJ_.value_cast(ws.energy_mJ);
+    const T window_model_J = mJ_.value_cast(ws.model_energy_mJ);
+    const T window_heater_J = mJ_.value_cast(ws.heater_mJ);
+    const T window_aux_J = mJ_.value_cast(ws.aux_mJ);
+    const T window_s = ms_.value_cast(ws.time_ms);
     const bool have_trip = trip_m >= kMinDistance_m;
     const bool have_window = window_m >= kMinDistance_m;
-    const bool have_time = have_window && window_s > T(1);
+    const bool have_time = have_window && window_s > kOneSecond;
     const T trip_rate_total = have_trip ? clamp(in.trip_J / trip_m) : T(0);
     const T window_rate_total = have_window ? clamp(window_J / window_m) : T(0);
     // Base rates: without the battery heater's energy (it is predicted on its own below).
     const T trip_rate = have_trip ? clamp((in.trip_J - in.trip_heater_J) / trip_m) : T(0);
-    const T v_mean = in.trip_s > T(1) ? numerics::max(trip_m / in.trip_s, T(0.5f)) : T(0.5f);
+    const T v_mean = in.trip_s > kOneSecond ? numerics::max(trip_m / in.trip_s, T(0.5f)) : T(0.5f);  // m/s in both
     T window_rate = T(0);
     if (have_time && have_trip) {
       const T aux_W = numerics::max(window_aux_J - window_heater_J, T(0)) / window_s;
@@ -180,9 +185,9 @@ class RangePredictor {
     T clip = T(0);
     T k = T(1);
     if (have_window) {
-      const T regen_J = static_cast<T>(ws.regen_mJ) * T(1e-3f);
-      const T m_limit_J = static_cast<T>(ws.model_regen_limit_mJ) * T(1e-3f);
-      const T m_free_J = static_cast<T>(ws.model_regen_free_mJ) * T(1e-3f);
+      const T regen_J = mJ_.value_cast(ws.regen_mJ);
+      const T m_limit_J = mJ_.value_cast(ws.model_regen_limit_mJ);
+      const T m_free_J = mJ_.value_cast(ws.model_regen_free_mJ);
       if (m_limit_J > clip_min_regen_J_m_ * window_m) {
         k = numerics::clamp(regen_J / m_limit_J, clip_ratio_min_, clip_ratio_max_);
       }
@@ -253,7 +258,7 @@ class RangePredictor {
     }
     // The block ahead: the look-ahead to its end, then the look-back's rate (as above) beyond.
     const RangeBasis look_back = basis;
-    const T lb_rate = range_m > T(1) ? usable_J / range_m : numerics::max(blended - clip, lo_);
+    const T lb_rate = range_m > kOneMetre ? usable_J / range_m : numerics::max(blended - clip, lo_);
     // The heater's energy ahead where it is known; else what it drew is left in the aux power.
     const bool heater_known = heater_now_J > T(0) || cycle_now_W > T(0);
     const Block block = block_energy(in, w, have_trip && have_time, v_mean, window_s,
@@ -261,11 +266,11 @@ class RangePredictor {
                                      cycle_now_W, lb_rate);
     if (block.valid) {
       range_m = block.energy_J < usable_J ? block.distance_m + (usable_J - block.energy_J) / lb_rate
-                                          : block.distance_m * usable_J / numerics::max(block.energy_J, T(1));
+                                          : block.distance_m * usable_J / numerics::max(block.energy_J, kOneJoule);
       basis = block.lookback ? RangeBasis::kBlockLookBack : RangeBasis::kBlock;
     }
     // The expected rate over the remaining range (= usable / range).
-    const T expected = range_m > T(1) ? clamp(usable_J / range_m) : numerics::max(blended - clip, lo_);
+    const T expected = range_m > kOneMetre ? clamp(usable_J / range_m) : numerics::max(blended - clip, lo_);
 
     // Band: consumption spread u and the SoC's stated uncertainty.
     T u = band_min_rate_;
@@ -278,7 +283,7 @@ class RangePredictor {
       u = numerics::max(u, band_clip_share_ * clip / expected);
     }
     const T cycle_J = look_back == RangeBasis::kLearnt ? T(0) : cycle_rate * range_m;
-    if (usable_J > T(1)) u += band_heater_share_ * (heater_J + cycle_J) / usable_J;
+    if (usable_J > kOneJoule) u += band_heater_share_ * (heater_J + cycle_J) / usable_J;
     const T rate_max = numerics::min(expected * (T(1) + u), hi_);
     const T rate_min = numerics::max(expected * (T(1) - u), lo_);
     const T du = in.soc_uncertainty;
@@ -291,11 +296,13 @@ class RangePredictor {
     o.regen_clipped_kWh_per_km = clip / kJm_per_kWh_km;
     o.regen_clip_ratio = k;
     o.heater_remaining_kWh = heater_J / kJ_per_kWh;
-    o.heater_cycle_kW = cycle_W * T(1e-3f);
+    const T kW_per_power = literal<T>(1e-3f, 1.0 / U::kPower_W);  // 1e-3 kW/W; 1 in Fixed's kW
+    const T km_per_distance = literal<T>(1e-3f, 1.0 / U::kDistance_m);
+    o.heater_cycle_kW = cycle_W * kW_per_power;
     o.usable_kWh = usable_J / kJ_per_kWh;
-    o.range_km = usable_J / expected * T(1e-3f);
-    o.range_low_km = pack_.usable_J(soc_now - du, in.capacity_As) / rate_max * T(1e-3f);
-    o.range_high_km = pack_.usable_J(soc_now + du, in.capacity_As) / rate_min * T(1e-3f);
+    o.range_km = usable_J / expected * km_per_distance;
+    o.range_low_km = pack_.usable_J(soc_now - du, in.capacity_As) / rate_max * km_per_distance;
+    o.range_high_km = pack_.usable_J(soc_now + du, in.capacity_As) / rate_min * km_per_distance;
     o.basis = basis;
     o.block_valid = block.valid;
     o.block_lookback = block.lookback;
@@ -327,7 +334,7 @@ class RangePredictor {
                      T heater_J, T cycle_W, T look_back_J_m) const {
     Block b;
     const RoutePrediction<T>& rp = in.block;
-    if (!rp.valid || !(rp.distance_m > T(1))) return b;
+    if (!rp.valid || !(rp.distance_m > kOneMetre)) return b;
     const T f = numerics::clamp(in.block_to_go_m / rp.distance_m, T(0), T(1));
     b.valid = true;
     b.distance_m = rp.distance_m * f;
@@ -341,7 +348,7 @@ class RangePredictor {
     const T t_model = rp.time_s * f;
     const T t = measured ? w * b.distance_m / v_mean + (T(1) - w) * t_model : t_model;
     const T aux_W = measured ? numerics::max(window_aux_J, T(0)) / window_s
-                             : (rp.time_s > T(1) ? (rp.energy_J - rp.traction_J) / rp.time_s : T(0));
+                             : (rp.time_s > kOneSecond ? (rp.energy_J - rp.traction_J) / rp.time_s : T(0));
     const T traction = b.lookback ? rp.back_rate_J_m * b.distance_m : rp.ratio * rp.traction_J * f;
     b.energy_J = traction + aux_W * t + numerics::min(heater_J, in.heater_W * t) + cycle_W * t;
     return b;
@@ -351,12 +358,17 @@ class RangePredictor {
   T block_delta_soc(const RangeInputs<T>& in, T energy_J) const {
     const RoutePrediction<T>& rp = in.block;
     const T model_dsoc = rp.start_soc - rp.end_soc;
-    if (rp.energy_J > T(1.0e5f) && model_dsoc > T(0)) return model_dsoc * energy_J / rp.energy_J;
+    if (rp.energy_J > literal<T>(1.0e5f, U::kEnergy_J) && model_dsoc > T(0)) return model_dsoc * energy_J / rp.energy_J;
     const T per_soc = pack_.between_J(in.soc - T(0.01f), in.soc, in.capacity_As) * T(100);
-    return per_soc > T(1) ? energy_J / per_soc : T(0);
+    return per_soc > kOneJoule ? energy_J / per_soc : T(0);
   }
 
   static constexpr T from(double v) { return numerics::from_double<T>(v); }
+  static constexpr T rate(double J_m) { return in_units<T>(J_m, U::kConsumption_J_m); }
+  // The floors of the SI code's "> T(1)" tests, in the trip's units (one raw step at least).
+  static constexpr T kOneSecond = in_units_positive<T>(1.0, U::kTime_s);
+  static constexpr T kOneMetre = in_units_positive<T>(1.0, U::kDistance_m);
+  static constexpr T kOneJoule = in_units_positive<T>(1.0, U::kEnergy_J);
   T clamp(T rate) const { return numerics::clamp(rate, lo_, hi_); }
 
   PackEnergy<T> pack_;
@@ -377,6 +389,10 @@ class RangePredictor {
   T band_no_trip_rate_;
   T band_clip_share_;
   T band_heater_share_;
+  // The window's sums (um, mJ, ms) in the trip's units.
+  numerics::CountScale<T> um_{1e-6 / U::kDistance_m};
+  numerics::CountScale<T> mJ_{1e-3 / U::kEnergy_J};
+  numerics::CountScale<T> ms_{1e-3 / U::kTime_s};
 };
 
 }  // namespace busrange::estimator

@@ -23,18 +23,22 @@
 #include <cstdint>
 
 #include "firmware/estimator/config.hpp"
+#include "firmware/estimator/units.hpp"
 #include "firmware/numerics/scalar.hpp"
 
 namespace busrange::estimator {
 
 template <typename T>
 class ResistanceLearner {
+  using U = EstimatorUnits<T>;
+
  public:
+  // datasheet_ohm and c in SI; the samples and r0_ohm() in T's tick units (0.1 Ohm for Fixed).
   constexpr ResistanceLearner(double datasheet_ohm, const ResistanceConfig& c)
-      : step_A_(numerics::from_double<T>(c.step_A)),
-        sign_A_(numerics::from_double<T>(c.sign_current_A)),
-        min_ohm_(numerics::from_double<T>(c.min_factor * datasheet_ohm)),
-        max_ohm_(numerics::from_double<T>(c.max_factor * datasheet_ohm)),
+      : step_A_(in_units<T>(c.step_A, U::kCurrent_A)),
+        sign_A_(in_units<T>(c.sign_current_A, U::kCurrent_A)),
+        min_ohm_(in_units<T>(c.min_factor * datasheet_ohm, U::kResistance_ohm)),
+        max_ohm_(in_units<T>(c.max_factor * datasheet_ohm, U::kResistance_ohm)),
         keep_(numerics::from_double<T>(1.0 - 1.0 / c.memory_steps)),
         min_steps_(static_cast<std::uint16_t>(c.min_steps < 65535.0 ? c.min_steps : 65535.0)) {}
 

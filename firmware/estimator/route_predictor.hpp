@@ -40,6 +40,7 @@
 #include "firmware/estimator/config.hpp"
 #include "firmware/estimator/energy_window.hpp"
 #include "firmware/estimator/integral.hpp"
+#include "firmware/estimator/units.hpp"
 #include "firmware/model/bus_model.hpp"
 #include "firmware/numerics/coulomb_counter.hpp"
 #include "firmware/numerics/scalar.hpp"
@@ -78,6 +79,7 @@ struct RouteProfile {
 
 // A route's profile in the scalar, from its first point (distance_m of the first is 0): what the
 // estimator keeps of the active route and what an app's route table holds for every route.
+// In T's units: the distance in the trip's (km for Fixed), speed m/s, grade a fraction.
 template <typename T>
 struct RouteSample {
   T distance_m;
@@ -99,12 +101,13 @@ template <typename T>
 Status to_samples(const RouteProfile& p, RouteSample<T>* out) {
   if (p.size < 2) return Status::kInvalidArgument;
   for (std::size_t i = 0; i < p.size; ++i) {
-    out[i] = {numerics::from_double<T>(p.points[i].distance_m - p.points[0].distance_m),
+    out[i] = {in_units<T>(p.points[i].distance_m - p.points[0].distance_m, EstimatorUnits<T>::kDistance_m),
               numerics::from_double<T>(p.points[i].speed_m_s), numerics::from_double<T>(p.points[i].grade)};
   }
   return Status::kOk;
 }
 
+// In the trip's units (units.hpp).
 template <typename T>
 struct RoutePrediction {
   bool valid = false;        // a pass has completed for the current route and block
@@ -127,12 +130,15 @@ struct RoutePrediction {
 
 template <typename T, typename Regen>
 class RoutePredictor {
+  using U = EstimatorUnits<T>;
+
  public:
   static constexpr T kMinSpeed_m_s = T(0.5f);
   static constexpr std::uint32_t kMaxLoops = 1000;  // laps of a loop route in one pass
 
   explicit constexpr RoutePredictor(const RouteConfig& c)
       : step_m_(numerics::from_double<T>(c.step_m)),
+        step_(in_units<T>(c.step_m, U::kDistance_m)),
         back_um_(static_cast<std::int64_t>(c.back_m * 1e6)),
         ratio_min_(numerics::from_double<T>(c.ratio_min)),
         ratio_max_(numerics::from_double<T>(c.ratio_max)),
@@ -192,16 +198,18 @@ class RoutePredictor {
     if (!running_) start(distance_to_go_m, soc, capacity_As, window);
     for (std::uint32_t k = 0; k < quota_ && leg_ < legs(); ++k) {
       const T len = leg_length(leg_);
-      T ds = numerics::min(len - position_m_, step_m_);
+      T ds = numerics::min(len - position_m_, step_);
       if (back_left_m_ > T(0)) ds = numerics::min(ds, back_left_m_);  // the road behind ends at the bus
+      // The step in metres and seconds for the model and the sums (the same as ds for a float).
+      const T ds_m = ds == step_ ? step_m_ : ds * kMetresPerUnit;
       const RouteView<T> v = view(leg_);
       const Sample a = at(v, position_m_);
       const Sample b = at(v, position_m_ + ds);
       const T speed = numerics::max(T(0.5f) * (a.speed_m_s + b.speed_m_s), kMinSpeed_m_s);
-      const T dt = ds / speed;
+      const T dt = ds_m / speed;
       model::ModelInputs<T> in;
       in.speed_m_s = speed;
-      in.accel_m_s2 = (b.speed_m_s * b.speed_m_s - a.speed_m_s * a.speed_m_s) / (T(2) * ds);
+      in.accel_m_s2 = (b.speed_m_s * b.speed_m_s - a.speed_m_s * a.speed_m_s) / (T(2) * ds_m);
       in.grade = T(0.5f) * (a.grade + b.grade);
       in.aux_power_W = aux_power_W;
       const model::ModelOutputs<T> o = bus.step(in, counter_.soc());
@@ -214,7 +222,11 @@ class RoutePredictor {
         static_cast<void>(counter_.add(o.battery_current_A, dt));  // clamped at 0: the prediction says so
         static_cast<void>(energy_.add(o.battery_power_W, dt));
         static_cast<void>(traction_.add(traction_W, dt));
-        time_s_ += dt;
+        if constexpr (std::is_floating_point_v<T>) {
+          time_s_ += dt;
+        } else {
+          time_.add_counts(time_us_.counts(dt));  // ks would keep 3.8 ms of a 2 s step
+        }
         covered_m_ += ds;
       }
       position_m_ += ds;
@@ -278,11 +290,11 @@ class RoutePredictor {
     position_m_ = T(0);
     if (active_m > T(0)) {
       const T laps = active_m / len;
-      std::uint32_t n = laps < T(static_cast<float>(kMaxLoops)) ? static_cast<std::uint32_t>(laps) : kMaxLoops;
-      if (n < kMaxLoops && T(static_cast<float>(n)) < laps) ++n;
+      std::uint32_t n = laps < T(static_cast<float>(kMaxLoops)) ? static_cast<std::uint32_t>(numerics::to_int32(laps)) : kMaxLoops;
+      if (n < kMaxLoops && numerics::from_int<T>(static_cast<std::int32_t>(n)) < laps) ++n;
       if (n == 0) n = 1;
       loops_ = n;
-      position_m_ = numerics::clamp(T(static_cast<float>(n)) * len - active_m, T(0), len);
+      position_m_ = numerics::clamp(numerics::from_int<T>(static_cast<std::int32_t>(n)) * len - active_m, T(0), len);
     } else {
       // Past the active route: the pass starts inside the later routes.
       loops_ = 0;
@@ -298,10 +310,10 @@ class RoutePredictor {
     back_measured_J_ = T(0);
     if (leg_ == 0 && loops_ > 0 && back_um_ > 0) {
       const Segment tail = window.tail(back_um_);
-      const T tail_m = numerics::from_count<T>(tail.distance_um) * T(1e-6f);
+      const T tail_m = um_.value(tail.distance_um);
       if (tail.distance_um >= back_um_ && tail_m <= position_m_) {
         back_left_m_ = tail_m;
-        back_measured_J_ = numerics::from_count<T>(tail.energy_mJ - tail.aux_mJ) * T(1e-3f);
+        back_measured_J_ = mJ_.value(tail.energy_mJ - tail.aux_mJ);
         position_m_ -= tail_m;
       }
     }
@@ -313,6 +325,7 @@ class RoutePredictor {
     traction_.reset();
     back_.reset();
     time_s_ = T(0);
+    time_.reset();
     covered_m_ = T(0);
     running_ = true;
   }
@@ -324,13 +337,13 @@ class RoutePredictor {
     p.start_soc = start_soc_;
     p.energy_J = energy_.value();
     p.traction_J = traction_.value();
-    p.time_s = time_s_;
+    p.time_s = std::is_floating_point_v<T> ? time_s_ : time_.value();
     p.distance_m = covered_m_;
     p.consumption_J_m = covered_m_ > T(0) ? energy_.value() / covered_m_ : T(0);
     // The road behind: measured over modelled traction (a stretch the model sees as regen or
     // nothing says nothing).
     const T modelled = back_.value();
-    if (back_covered_m_ > T(0) && modelled > T(100) * back_covered_m_) {
+    if (back_covered_m_ > T(0) && modelled > literal<T>(100.0f, U::kConsumption_J_m) * back_covered_m_) {
       p.ratio = numerics::clamp(back_measured_J_ / modelled, ratio_min_, ratio_max_);
       p.ratio_measured = true;
       p.back_rate_J_m = back_measured_J_ / back_covered_m_;
@@ -355,7 +368,8 @@ class RoutePredictor {
     return {s, p0.speed_m_s + t * (p1.speed_m_s - p0.speed_m_s), p0.grade + t * (p1.grade - p0.grade)};
   }
 
-  T step_m_;
+  T step_m_;  // m
+  T step_;    // the same in the trip's distance unit
   std::int64_t back_um_;
   T ratio_min_;
   T ratio_max_;
@@ -370,9 +384,15 @@ class RoutePredictor {
   T later_length_m_ = T(0);
   RoutePrediction<T> prediction_{};
   numerics::CoulombCounter<T> counter_{1.0, 0.0};
-  Integral<T> energy_{1.0};    // J (a 20 m step at 0.5 m/s and 200 kW is 8 MJ)
-  Integral<T> traction_{1.0};  // J
-  Integral<T> back_{1.0};      // J, the model's traction over the road behind
+  // J (a 20 m step at 0.5 m/s and 200 kW is 8 MJ), from the tick's power x s, read in the trip's.
+  Integral<T> energy_{1.0, U::kTickEnergy_J, U::kEnergy_J};
+  Integral<T> traction_{1.0, U::kTickEnergy_J, U::kEnergy_J};
+  Integral<T> back_{1.0, U::kTickEnergy_J, U::kEnergy_J};  // the model's traction over the road behind
+  Integral<T> time_{1e-6, 1.0, U::kTime_s};  // us, Fixed's pass time (a float sums time_s_)
+  static constexpr numerics::CountScale<T> time_us_{1e-6};
+  static constexpr numerics::CountScale<T> um_{1e-6 / U::kDistance_m};
+  static constexpr numerics::CountScale<T> mJ_{1e-3 / U::kEnergy_J};
+  static constexpr T kMetresPerUnit = T(U::kDistance_m);
   T reference_ratio_ = T(0);  // the first ratio measured on this route (0: none yet)
   T back_measured_J_ = T(0);
   T back_left_m_ = T(0);

@@ -19,6 +19,8 @@
 
 #include "firmware/estimator/config.hpp"
 #include "firmware/estimator/pack_energy.hpp"
+#include "firmware/estimator/units.hpp"
+#include "firmware/numerics/count_scale.hpp"
 #include "firmware/numerics/scalar.hpp"
 
 namespace busrange::estimator {
@@ -34,12 +36,17 @@ struct LearntConsumption {
 
 template <typename T>
 class ServiceMemory {
+  using U = EstimatorUnits<T>;
+  // The record's km weights as T: x 1/64 for Fixed (a sum over nine bands of 10 kJ/m x 255 km
+  // would not fit; the weights only ever meet as ratios), as they are for a float.
+  static constexpr float kWeight = std::is_floating_point_v<T> ? 1.0f : 1.0f / 64.0f;
+
  public:
   explicit constexpr ServiceMemory(const ServiceConfig& c)
       : min_band_um_(static_cast<std::int64_t>(c.min_band_m * 1e6)),
         learn_rate_(numerics::from_double<T>(c.learn_rate)),
-        lo_J_m_(numerics::from_double<T>(c.min_J_m)),
-        hi_J_m_(numerics::from_double<T>(c.max_J_m)) {}
+        lo_J_m_(in_units<T>(c.min_J_m, U::kConsumption_J_m)),
+        hi_J_m_(in_units<T>(c.max_J_m, U::kConsumption_J_m)) {}
 
   void restore(const LearntConsumption& l) {
     learnt_ = l;
@@ -62,13 +69,14 @@ class ServiceMemory {
   void fold() {
     for (std::size_t b = 0; b < kSocBands; ++b) {
       if (today_um_[b] >= min_band_um_ && today_um_[b] > 0) {
-        const T rate = numerics::clamp(
-            static_cast<T>(today_mJ_[b]) * T(1000) / static_cast<T>(today_um_[b]), lo_J_m_, hi_J_m_);  // J/m
-        const T d_km = static_cast<T>(today_um_[b]) * T(1e-9f);
-        const T w_old = static_cast<T>(learnt_.km[b]) * (T(1) - learn_rate_);
-        const T next = (static_cast<T>(learnt_.J_m[b]) * w_old + rate * d_km) / (w_old + d_km);
-        learnt_.J_m[b] = static_cast<std::uint16_t>(numerics::clamp(next + T(0.5f), T(1), T(65535)));
-        learnt_.km[b] = static_cast<std::uint8_t>(numerics::clamp(w_old + d_km + T(0.5f), T(1), T(255)));
+        const T rate = numerics::clamp(band_rate(today_mJ_[b], today_um_[b]), lo_J_m_, hi_J_m_);
+        const T d_km = km_.value_cast(today_um_[b]) * T(kWeight);
+        const T w_old = numerics::from_int<T>(learnt_.km[b]) * T(kWeight) * (T(1) - learn_rate_);
+        const T next = (record_J_m(learnt_.J_m[b]) * w_old + rate * d_km) / (w_old + d_km);
+        const std::int32_t j = kJm_.counts(next);
+        learnt_.J_m[b] = static_cast<std::uint16_t>(j < 1 ? 1 : (j > 65535 ? 65535 : j));
+        const T km = numerics::clamp((w_old + d_km) / T(kWeight) + T(0.5f), T(1), T(255));
+        learnt_.km[b] = static_cast<std::uint8_t>(numerics::to_int32(km));
       }
       today_mJ_[b] = 0;
       today_um_[b] = 0;
@@ -93,8 +101,8 @@ class ServiceMemory {
     T e_J = T(0), expected_J = T(0), d_m = T(0);
     for (std::size_t b = 0; b < kSocBands; ++b) {
       if (today_um_[b] <= 0) continue;
-      const T m = static_cast<T>(today_um_[b]) * T(1e-6f);
-      e_J += static_cast<T>(today_mJ_[b]) * T(1e-3f);
+      const T m = um_.value_cast(today_um_[b]);
+      e_J += mJ_.value_cast(today_mJ_[b]);
       expected_J += learnt_J_m(b) * m;
       d_m += m;
     }
@@ -125,8 +133,8 @@ class ServiceMemory {
     const T reserve = pack.reserve_soc();
     T range = T(0);
     for (std::size_t b = 0; b < kSocBands; ++b) {
-      const T lo = numerics::max(static_cast<T>(b) * T(0.1f), reserve);
-      const T hi = numerics::min(static_cast<T>(b + 1) * T(0.1f), soc);
+      const T lo = numerics::max(numerics::from_int<T>(static_cast<std::int32_t>(b)) * T(0.1f), reserve);
+      const T hi = numerics::min(numerics::from_int<T>(static_cast<std::int32_t>(b + 1)) * T(0.1f), soc);
       if (!(hi > lo)) continue;
       const T rate = numerics::max(learnt_J_m(b) * scale, lo_J_m_);
       range += pack.between_J(lo, hi, capacity_As) / rate;
@@ -135,7 +143,8 @@ class ServiceMemory {
   }
 
   // The band's learnt rate, else the fill (the mean below the top band); 0 if none.
-  T learnt_J_m(std::size_t b) const { return learnt_.J_m[b] != 0 ? static_cast<T>(learnt_.J_m[b]) : fill_J_m_; }
+  // In T's consumption unit (J/m; kJ/m for Fixed).
+  T learnt_J_m(std::size_t b) const { return learnt_.J_m[b] != 0 ? record_J_m(learnt_.J_m[b]) : fill_J_m_; }
 
  private:
   // The rate of a band never driven: the distance-weighted mean of the learnt bands below
@@ -143,17 +152,33 @@ class ServiceMemory {
   void update_fill() {
     T sum = T(0), w = T(0);
     for (std::size_t b = 0; b + 1 < kSocBands; ++b) {
-      sum += static_cast<T>(learnt_.J_m[b]) * static_cast<T>(learnt_.km[b]);
-      w += static_cast<T>(learnt_.km[b]);
+      const T km = numerics::from_int<T>(learnt_.km[b]) * T(kWeight);
+      sum += record_J_m(learnt_.J_m[b]) * km;
+      w += km;
     }
-    fill_J_m_ = w > T(0) ? sum / w : static_cast<T>(learnt_.J_m[kSocBands - 1]);
+    fill_J_m_ = w > T(0) ? sum / w : record_J_m(learnt_.J_m[kSocBands - 1]);
     cache_valid_ = false;
   }
 
   static std::size_t band_of(T soc) {
     const T s = numerics::clamp(soc, T(0), T(0.999f));
-    return static_cast<std::size_t>(s * T(10));
+    return static_cast<std::size_t>(numerics::to_int32(s * T(10)));
   }
+  // The record's J/m (an integer) in T's consumption unit.
+  static constexpr T record_J_m(std::uint16_t J_m) { return kJm_.value_cast(J_m); }
+  // A band's energy over its distance, J/m: the float code's own expression, or the two sums
+  // in the trip's units (MJ / km = kJ/m) for Fixed.
+  static T band_rate(std::int64_t mJ, std::int64_t um) {
+    if constexpr (std::is_floating_point_v<T>) {
+      return static_cast<T>(mJ) * T(1000) / static_cast<T>(um);
+    } else {
+      return mJ_.value(mJ) / um_.value(um);
+    }
+  }
+  static constexpr numerics::CountScale<T> kJm_{1.0 / U::kConsumption_J_m};  // J/m
+  static constexpr numerics::CountScale<T> km_{1e-9};                        // um -> km (x kWeight)
+  static constexpr numerics::CountScale<T> um_{1e-6 / U::kDistance_m};
+  static constexpr numerics::CountScale<T> mJ_{1e-3 / U::kEnergy_J};
 
   std::int64_t min_band_um_;
   T learn_rate_;

@@ -18,6 +18,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 
 #include "firmware/numerics/scalar.hpp"
 
@@ -85,17 +86,22 @@ class SignalMonitor {
   static constexpr int kStaleCycles = 3;
 
   SignalMonitor() = default;
-  explicit constexpr SignalMonitor(const SignalLimits& l)
-      : min_(numerics::from_double<T>(l.min)),
-        max_(numerics::from_double<T>(l.max)),
-        max_jump_(numerics::from_double<T>(l.max_jump)),
+  // A missing signal's age is held here, to stay finite (EstimatorUnits::kMaxAge_s: Fixed's
+  // Q14.18 holds 8,192 s).
+  static constexpr float kMaxAge_s = std::is_floating_point_v<T> ? 1.0e6f : 8000.0f;
+
+  // l in SI; `unit`: the SI value of one unit of the signal's T (estimator/units.hpp).
+  explicit constexpr SignalMonitor(const SignalLimits& l, double unit = 1.0)
+      : min_(numerics::from_double<T>(l.min / unit)),
+        max_(numerics::from_double<T>(l.max / unit)),
+        max_jump_(numerics::from_double<T>(l.max_jump / unit)),
         stale_after_s_(numerics::from_double<T>(l.cycle_s * kStaleCycles)),
         optional_(l.optional) {}
 
   // One tick: dt_s >= 0 since the last call.
   void update(const SignalSample<T>& s, T dt_s) {
     accepted_ = false;
-    age_s_ = numerics::min(age_s_ + dt_s, kMaxAge);
+    age_s_ = numerics::min(age_s_ + dt_s, T(kMaxAge_s));
     if (s.fresh) {
       if (!s.valid || !(s.value >= min_ && s.value <= max_)) {  // NaN fails here too
         range_ = true;
@@ -109,7 +115,7 @@ class SignalMonitor {
         has_value_ = true;
         accepted_ = true;
         // Age from the frame's timestamp (it waited up to a tick for the task).
-        age_s_ = s.age_s > T(0) ? numerics::min(s.age_s, kMaxAge) : T(0);
+        age_s_ = s.age_s > T(0) ? numerics::min(s.age_s, T(kMaxAge_s)) : T(0);
         range_ = false;
         jump_ = false;
         jumps_in_row_ = 0;
@@ -132,8 +138,6 @@ class SignalMonitor {
   std::uint32_t count(SignalFault f) const { return counters_[static_cast<std::size_t>(f)]; }
 
  private:
-  static constexpr T kMaxAge = T(1.0e6f);  // keeps a missing signal's age finite
-
   T min_ = T(0);
   T max_ = T(0);
   T max_jump_ = T(0);

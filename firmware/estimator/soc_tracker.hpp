@@ -30,6 +30,8 @@
 #include "firmware/estimator/capacity_learner.hpp"
 #include "firmware/estimator/config.hpp"
 #include "firmware/estimator/integral.hpp"
+#include "firmware/estimator/units.hpp"
+#include "firmware/numerics/count_scale.hpp"
 #include "firmware/numerics/coulomb_counter.hpp"
 #include "firmware/numerics/lookup_table.hpp"
 #include "firmware/numerics/scalar.hpp"
@@ -53,24 +55,27 @@ struct SocMeasurement {
 
 template <typename T>
 class SocTracker {
+  using U = EstimatorUnits<T>;
+  static constexpr T kOneVolt = T(1.0 / U::kVoltage_V);
+
  public:
   using PackOcv = numerics::Table1D<T, kOcvTableCapacity>;
 
   constexpr SocTracker(const VehicleParams& p, const SocConfig& s, const RestConfig& r, const PackOcv& pack_ocv)
       : pack_ocv_(pack_ocv),
-        r0_ohm_(numerics::from_double<T>(p.r_discharge_ohm)),
-        capacity_As_(numerics::from_double<T>(p.capacity_As())),
-        power_up_current_A_(numerics::from_double<T>(s.power_up_current_A)),
+        r0_ohm_(in_units<T>(p.r_discharge_ohm, U::kResistance_ohm)),
+        capacity_As_(in_units<T>(p.capacity_As(), U::kCharge_As)),
+        power_up_current_A_(in_units<T>(s.power_up_current_A, U::kCurrent_A)),
         init_refine_s_(numerics::from_double<T>(s.init_refine_s)),
-        init_refine_current_A_(numerics::from_double<T>(s.init_refine_current_A)),
+        init_refine_current_A_(in_units<T>(s.init_refine_current_A, U::kCurrent_A)),
         uncertainty_ocv_(numerics::from_double<T>(s.uncertainty_ocv)),
-        ocv_sigma_V_(numerics::from_double<T>(s.ocv_sigma_V)),
-        link_ocv_sigma_V_(numerics::from_double<T>(s.link_ocv_sigma_V)),
-        off_current_A_(numerics::from_double<T>(s.off_current_A)),
-        ocv_temp_V_per_K_(numerics::from_double<T>(s.ocv_temp_sigma_V_per_K)),
-        sensor_offset_A_(numerics::from_double<T>(s.current_sensor_offset_A)),
+        ocv_sigma_V_(in_units<T>(s.ocv_sigma_V, U::kVoltage_V)),
+        link_ocv_sigma_V_(in_units<T>(s.link_ocv_sigma_V, U::kVoltage_V)),
+        off_current_A_(in_units<T>(s.off_current_A, U::kCurrent_A)),
+        ocv_temp_V_per_K_(in_units<T>(s.ocv_temp_sigma_V_per_K, U::kVoltage_V)),
+        sensor_offset_A_(in_units<T>(s.current_sensor_offset_A, U::kCurrent_A)),
         sensor_gain_(numerics::from_double<T>(s.current_sensor_gain)),
-        rest_current_A_(numerics::from_double<T>(r.current_A)),
+        rest_current_A_(in_units<T>(r.current_A, U::kCurrent_A)),
         rest_time_s_(numerics::from_double<T>(r.time_s)),
         blend_tau_s_(numerics::from_double<T>(r.ocv_blend_tau_s)),
         soc_(p.capacity_As(), s.initial_soc),
@@ -86,7 +91,7 @@ class SocTracker {
     known_ = true;
     drift_As_.reset();
     drift_As_.add_counts(drift_uAs > 0 ? drift_uAs : 0);
-    drift_As_.add(off_current_A_, off_time_s > T(0) && off_time_s < T(1.0e8f) ? off_time_s : T(0));
+    drift_As_.add(off_current_A_, off_time_s > T(0) && off_time_s < T(U::kMaxAge_s) ? off_time_s : T(0));
     power_up_snap_ = off_time_s >= rest_time_s_;
     since_power_up_s_ = T(0);
   }
@@ -103,7 +108,7 @@ class SocTracker {
     const T sigma_V = pack_meter ? ocv_sigma_V_ : link_ocv_sigma_V_;
     const T r_V = r0_ohm_ * current_A;
     const T t_V = ocv_temp_V_per_K_ * dT_K;
-    return numerics::sqrt(sigma_V * sigma_V + r_V * r_V + t_V * t_V) / numerics::max(slope_V, T(1));
+    return numerics::sqrt(sigma_V * sigma_V + r_V * r_V + t_V * t_V) / numerics::max(slope_V, kOneVolt);
   }
 
   // The SoC from OCV of V + R0 I (the table's inverse).
@@ -113,7 +118,8 @@ class SocTracker {
   // the drift; the model's own count.
   // Returns the OCV point of a first pack-meter voltage at rest (set at once, or the
   // refinement of one from the link voltage), else an invalid anchor.
-  OcvAnchor<T> count(const SocMeasurement<T>& m, T model_current_A, T dt) {
+  // dt_us: the tick in whole microseconds (Integral::add; < 0: from dt).
+  OcvAnchor<T> count(const SocMeasurement<T>& m, T model_current_A, T dt, std::int32_t dt_us = -1) {
     OcvAnchor<T> anchor{};
     const bool at_rest = numerics::abs(m.current_A) < power_up_current_A_ && m.temp_ok;
     if (!known_ && m.ocv_voltage_measured && m.current_measured) {
@@ -134,10 +140,10 @@ class SocTracker {
       }
     }
     if (known_) {
-      static_cast<void>(soc_.add_measured(m.current_A, dt));  // exact; clamped at 0 and 1: nothing to report
-      drift_As_.add(sensor_offset_A_ + sensor_gain_ * numerics::abs(m.current_A), dt);
+      static_cast<void>(soc_.add_measured(m.current_A, dt, dt_us));  // exact; clamped at 0 and 1: nothing to report
+      drift_As_.add(sensor_offset_A_ + sensor_gain_ * numerics::abs(m.current_A), dt, dt_us);
     }
-    static_cast<void>(model_.add(model_current_A, dt));  // clamped at 0 and 1 likewise
+    static_cast<void>(model_.add(model_current_A, dt, dt_us));  // clamped at 0 and 1 likewise
     return anchor;
   }
 
@@ -163,7 +169,7 @@ class SocTracker {
       const T soc_ocv = ocv_soc(m.ocv_voltage_V, m.current_A);
       return {soc_ocv, ocv_sigma(soc_ocv, m.pack_meter_usable, m.current_A, m.temp_offset_K)};
     };
-    since_power_up_s_ = numerics::min(since_power_up_s_ + dt, T(1.0e6f));
+    since_power_up_s_ = numerics::min(since_power_up_s_ + dt, T(U::kMaxAge_s));
     // The first measurement after a rested key-off (the pack meter's, if it comes within
     // soc.init_refine_s): count and OCV by their variances. A bus already drawing more than
     // soc.power_up_current_A gives no OCV point: the record's count goes on.
@@ -173,15 +179,19 @@ class SocTracker {
       const OcvAnchor<T> p = ocv_point();
       const T soc_ocv = p.soc;
       const T sigma_ocv = p.sigma;
-      const T d = soc_ocv - soc_.soc();
-      const T var_c = count_sigma * count_sigma;
-      const T var_o = sigma_ocv * sigma_ocv;
+      // In U::kSigmaScale (1 for a float): the variances of 0.2 pp errors stay resolved in fixed point.
+      constexpr T kScale = T(U::kSigmaScale);
+      const T d = (soc_ocv - soc_.soc()) * kScale;
+      const T c_s = count_sigma * kScale;
+      const T o_s = sigma_ocv * kScale;
+      const T var_c = c_s * c_s;
+      const T var_o = o_s * o_s;
       if (d * d > T(9) * (var_c + var_o)) {
         set_from_ocv(soc_ocv, m.pack_meter_usable, sigma_ocv);
         r.count_broken = true;
       } else {
-        set_from_ocv(soc_.soc() + var_c / (var_c + var_o) * d, m.pack_meter_usable,
-                     numerics::sqrt(var_c * var_o / (var_c + var_o)));
+        set_from_ocv(soc_.soc() + var_c / (var_c + var_o) * d / kScale, m.pack_meter_usable,
+                     numerics::sqrt(var_c * var_o / (var_c + var_o)) / kScale);
       }
       r.anchor = {soc_ocv, sigma_ocv};
       correcting_ = true;
@@ -191,7 +201,7 @@ class SocTracker {
       resting_ = false;
       return r;
     }
-    rest_s_ = numerics::min(rest_s_ + dt, T(1.0e6f));
+    rest_s_ = numerics::min(rest_s_ + dt, T(U::kMaxAge_s));
     if (!rested() || !m.temp_ok) return r;
     const OcvAnchor<T> p = ocv_point();
     const T soc_ocv = p.soc;
@@ -205,7 +215,7 @@ class SocTracker {
     soc_.set_soc_scalar(soc + alpha * (soc_ocv - soc));
     point_sigma_ += alpha * (sigma_ocv - point_sigma_);
     // The blend forgets the drift at its own rate.
-    drift_As_.add_counts(-static_cast<std::int64_t>(alpha * static_cast<T>(drift_As_.counts())));
+    drift_As_.add_counts(-numerics::scale_count(drift_As_.counts(), alpha));
     correcting_ = true;
     return r;
   }
@@ -270,7 +280,8 @@ class SocTracker {
   T since_init_s_ = T(0);
   T since_power_up_s_ = T(0);
   T point_sigma_ = T(0.05f);  // nothing known yet: 5 pp
-  Integral<T> drift_As_{numerics::CoulombCounter<T>::kUnit_As};  // current-sensor drift since the OCV
+  // Current-sensor drift since the OCV: uA s, from current x s, read in the capacity's unit.
+  Integral<T> drift_As_{numerics::CoulombCounter<T>::kUnit_As, U::kCurrent_A, U::kCharge_As};
   T rest_s_ = T(0);
   bool resting_ = false;
   bool correcting_ = false;

@@ -16,6 +16,7 @@
 #include <cstddef>
 
 #include "firmware/estimator/config.hpp"
+#include "firmware/estimator/units.hpp"
 #include "firmware/estimator/signals.hpp"
 #include "firmware/numerics/scalar.hpp"
 
@@ -36,15 +37,17 @@ struct HeaterState {
 
 template <typename T>
 class ThermalObserver {
+  using U = EstimatorUnits<T>;
+
  public:
   explicit constexpr ThermalObserver(const ThermalConfig& c)
       : enabled_(c.heater_W > 0.0),
         latch_below_C_(numerics::from_double<T>(c.heater_on_C + c.heater_temp_tol_C)),
         off_C_(numerics::from_double<T>(c.heater_off_C)),
-        min_rise_C_s_(numerics::from_double<T>(c.heater_min_rise_C_h / 3600.0)),
-        min_fall_C_s_(numerics::from_double<T>(c.heater_min_fall_C_h / 3600.0)),
+        min_rise_C_s_(numerics::from_double<T>(c.heater_min_rise_C_h / 3600.0 * U::kTime_s)),
+        min_fall_C_s_(numerics::from_double<T>(c.heater_min_fall_C_h / 3600.0 * U::kTime_s)),
         sample_s_(numerics::from_double<T>(c.temp_sample_s)),
-        inv_ring_span_s_(numerics::from_double<T>(1.0 / (static_cast<double>(kTempRing - 1) * c.temp_sample_s))) {}
+        inv_ring_span_s_(numerics::from_double<T>(U::kTime_s / (static_cast<double>(kTempRing - 1) * c.temp_sample_s))) {}
 
   void update(const SignalMonitor<T>& temp, T dt) {
     if (!enabled_) {
@@ -54,7 +57,7 @@ class ThermalObserver {
     if (!temp.usable()) return;  // a gap holds the state (drive-mode gaps are seconds)
     const T t = temp.value();
     s_.temp_C = t;
-    since_s_ = numerics::min(since_s_ + dt, T(1.0e6f));
+    since_s_ = numerics::min(since_s_ + dt, T(U::kMaxAge_s));
     if (count_ == 0 || since_s_ >= sample_s_) {
       ring_[head_] = t;
       head_ = (head_ + 1) % kTempRing;

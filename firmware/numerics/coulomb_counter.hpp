@@ -13,6 +13,22 @@
 
 namespace busrange::numerics {
 
+namespace coulomb_detail {
+// counts -= step, clamped to [0, capacity]; true if it had to be clamped (every counter's rule).
+constexpr bool apply_step(std::int64_t& counts, std::int64_t capacity, std::int64_t step) {
+  counts -= step;
+  if (counts < 0) {
+    counts = 0;
+    return true;
+  }
+  if (counts > capacity) {
+    counts = capacity;
+    return true;
+  }
+  return false;
+}
+}  // namespace coulomb_detail
+
 template <typename T>
 class CoulombCounter {
  public:
@@ -37,6 +53,13 @@ class CoulombCounter {
 
   // The same for a measured current: counted exactly (measured_counts()).
   constexpr bool add_measured(T current_A, T dt_s) { return apply(measured_counts(current_A, dt_s)); }
+  // The same with the tick's microseconds, which Fixed counts with (fixed_coulomb_counter.hpp);
+  // a float takes dt_s.
+  constexpr bool add(T current_A, T dt_s, std::int32_t /*dt_us*/) { return add(current_A, dt_s); }
+  constexpr bool add_measured(T current_A, T dt_s, std::int32_t /*dt_us*/) { return add_measured(current_A, dt_s); }
+  static constexpr std::int32_t measured_counts(T current_A, T dt_s, std::int32_t /*dt_us*/) {
+    return measured_counts(current_A, dt_s);
+  }
 
   // The counts (1 uAs) of one tick of a measured current, exact: a measured current is a
   // whole number of kCurrentLsb_A steps (the DBC's current signals, BMS_BattCurrent and both
@@ -94,18 +117,7 @@ class CoulombCounter {
     return static_cast<std::int32_t>(v < T(0) ? v - T(0.5) : v + T(0.5));
   }
 
-  constexpr bool apply(std::int32_t step) {
-    counts_ -= step;
-    if (counts_ < 0) {
-      counts_ = 0;
-      return true;
-    }
-    if (counts_ > capacity_counts_) {
-      counts_ = capacity_counts_;
-      return true;
-    }
-    return false;
-  }
+  constexpr bool apply(std::int32_t step) { return coulomb_detail::apply_step(counts_, capacity_counts_, step); }
 
   std::int64_t capacity_counts_;
   T inv_capacity_;

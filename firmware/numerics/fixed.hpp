@@ -135,6 +135,11 @@ class Fixed {
   constexpr Fixed() = default;
   // An integer, exactly (saturated if it does not fit).
   explicit constexpr Fixed(int v) : raw_(fixed_detail::saturate(std::int64_t{v} * kOne)) {}
+  // A count (numerics::from_count): exactly, saturated beyond the range (+-2^(31-F)).
+  explicit constexpr Fixed(std::int64_t v)
+      : raw_(fixed_detail::saturate(v > (std::int64_t{1} << 40) ? (std::int64_t{1} << 40) * kOne
+                                    : v < -(std::int64_t{1} << 40) ? -(std::int64_t{1} << 40) * kOne
+                                                                   : v * kOne)) {}
   // A double, rounded to nearest (ties away from zero) and saturated; NaN gives 0 and
   // counts. At construction only (from_double): on the M3 a double is soft-float code. A
   // literal in model code (T(0.5)) is folded by the compiler: always inlined, so that -Os
@@ -256,6 +261,13 @@ class Reciprocal {
   int shift_ = 1;
   bool negative_ = false;
 };
+
+// numerics::to_int32(Fixed) (scalar.hpp): truncated towards zero, as static_cast of a float.
+template <int F>
+constexpr std::int32_t truncate_of(Fixed<F> x) {
+  const std::int32_t r = x.raw();
+  return r >= 0 ? r >> F : -((-r) >> F);
+}
 
 // numerics::sqrt(Fixed) (scalar.hpp) by integer Newton iteration: raw = round(sqrt(x.raw *
 // 2^F)). A negative x has no root: it gives 0 and counts a saturation (the model guards its

@@ -70,3 +70,122 @@ class FixedCoulombCounter {
 };
 
 }  // namespace busrange::numerics
+
+#include "firmware/numerics/coulomb_counter.hpp"
+#include "firmware/numerics/count_scale.hpp"
+
+namespace busrange::numerics {
+
+// CoulombCounter for the estimator in fixed point: CoulombCounter's interface and count (1 uA s,
+// int64, clamped to [0, capacity]; a measured current in its 0.05 A steps times whole
+// microseconds, exactly), in the estimator's fixed units (estimator/units.hpp): the current in
+// hA, a capacity in hA ks. The tick's dt comes as a Fixed (10 ms is 2,621 raw of Q14.18,
+// 9,998 us: 0.017 % short, docs/numerics.md). SoC = counts / capacity by a reciprocal found
+// in integers whenever the capacity is set (udiv64_32: no 64-bit divide).
+template <int F>
+class CoulombCounter<Fixed<F>> {
+  using T = Fixed<F>;
+
+ public:
+  static constexpr double kUnit_As = 1e-6;
+  static constexpr double kCurrentLsb_A = 0.05;
+  static constexpr double kCurrentUnit_A = 100.0;   // the model's hA
+  static constexpr double kCapacityUnit_As = 1.024e5;  // hA x 1,024 s (estimator/units.hpp)
+
+  constexpr CoulombCounter(double capacity_As, double soc)
+      : capacity_counts_(static_cast<std::int64_t>(capacity_As / kUnit_As + 0.5)),
+        counts_(static_cast<std::int64_t>((soc < 0.0 ? 0.0 : soc > 1.0 ? 1.0 : soc) * capacity_As / kUnit_As + 0.5)) {
+    set_reciprocal();
+  }
+
+  // The model's own count (any current, its unit hA): round(I x dt) in uA s.
+  constexpr bool add(T current, T dt_s) {
+    const std::int64_t us = kUs.counts(dt_s);
+    const std::int64_t step = fixed_detail::round_shift(std::int64_t{current.raw()} * (us * 100), F);  // < 2^59
+    constexpr std::int64_t kLimit = 2000000000;
+    return apply(step < -kLimit ? -kLimit : (step > kLimit ? kLimit : step));
+  }
+  // A tick's: its exact microseconds (dt_us; < 0: from dt_s).
+  constexpr bool add(T current, T dt_s, std::int32_t dt_us) {
+    const std::int64_t given = dt_us >= 0 ? dt_us : kUs.counts(dt_s);
+    const std::int64_t us = given < 0 ? 0 : (given > FixedCoulombCounter<F>::kMaxTick_us ? FixedCoulombCounter<F>::kMaxTick_us : given);
+    const std::int64_t step = fixed_detail::round_shift(std::int64_t{current.raw()} * (us * 100), F);  // < 2^59
+    constexpr std::int64_t kLimit = 2000000000;
+    return apply(step < -kLimit ? -kLimit : (step > kLimit ? kLimit : step));
+  }
+  constexpr bool add_measured(T current, T dt_s, std::int32_t dt_us) { return apply(measured_counts(current, dt_s, dt_us)); }
+  constexpr bool add_measured(T current, T dt_s) { return add_measured(current, dt_s, -1); }
+  static constexpr std::int32_t measured_counts(T current, T dt_s) { return measured_counts(current, dt_s, -1); }
+
+  // A measured current's charge: its 0.05 A steps x whole microseconds / 20 (CoulombCounter's
+  // rule), the tick's exact microseconds.
+  static constexpr std::int32_t measured_counts(T current, T dt_s, std::int32_t given_us) {
+    const std::int32_t steps = kSteps.counts(current);
+    const std::int32_t dt_us = given_us >= 0 ? given_us : kUs.counts(dt_s);
+    constexpr std::int32_t kUsPerCount = 20;
+    const std::int64_t whole = static_cast<std::int64_t>(steps) * (dt_us / kUsPerCount);
+    const std::int64_t part = static_cast<std::int64_t>(steps) * (dt_us % kUsPerCount);
+    const std::int64_t rounded = part >= 0 ? (part + kUsPerCount / 2) / kUsPerCount : -((-part + kUsPerCount / 2) / kUsPerCount);
+    const std::int64_t c = whole + rounded;
+    constexpr std::int64_t kLimit = 2000000000;
+    return static_cast<std::int32_t>(c < -kLimit ? -kLimit : (c > kLimit ? kLimit : c));
+  }
+
+  // capacity in hA ks.
+  static constexpr CoulombCounter from_scalar(T capacity, T soc) {
+    CoulombCounter c(1.0, 0.0);
+    c.capacity_counts_ = kCapacityCounts.counts64(capacity);
+    c.set_reciprocal();
+    c.set_soc_scalar(soc);
+    return c;
+  }
+
+  constexpr T soc() const {
+    const std::int64_t p = counts_ * static_cast<std::int64_t>(soc_multiplier_);  // < 2^62
+    return T::from_raw(fixed_detail::saturate(fixed_detail::round_shift(p, soc_shift_)));
+  }
+  constexpr std::int64_t counts() const { return counts_; }
+  constexpr std::int64_t capacity_counts() const { return capacity_counts_; }
+  constexpr void set_soc_scalar(T soc) {
+    const std::int32_t s = soc.raw() < 0 ? 0 : (soc.raw() > T::kOne ? static_cast<std::int32_t>(T::kOne) : soc.raw());
+    counts_ = static_cast<std::int64_t>(count_scale_detail::mul_shift(static_cast<std::uint64_t>(capacity_counts_),
+                                                                       static_cast<std::uint32_t>(s), F,
+                                                                       static_cast<std::uint64_t>(capacity_counts_)));
+  }
+
+ private:
+  // Counts of a capacity in hA ks: raw x 1e11 / 2^F uA s, beyond int32 (a 1,100 Ah pack is 4e12).
+  struct CapacityCounts {
+    std::uint32_t m;
+    int s;
+    constexpr std::int64_t counts64(T capacity) const {
+      if (capacity.raw() <= 0) return 1;
+      return static_cast<std::int64_t>(
+          count_scale_detail::mul_shift(static_cast<std::uint64_t>(capacity.raw()), m, s, std::uint64_t{1} << 52));
+    }
+  };
+  static constexpr count_scale_detail::Factor kCap = count_scale_detail::factor_of(kCapacityUnit_As / kUnit_As / static_cast<double>(T::kOne));
+  static constexpr CapacityCounts kCapacityCounts{kCap.m, kCap.s};
+  static constexpr CountScale<T> kSteps{kCurrentLsb_A / kCurrentUnit_A};  // hA -> 0.05 A steps
+  static constexpr CountScale<T> kUs{1e-6};                               // s -> us
+
+  // 2^(F + shift) / capacity, so that counts x multiplier < 2^62 (FixedCoulombCounter's). A
+  // capacity is held at 2^30 counts (0.3 Ah) or more, the quotient's precondition.
+  constexpr void set_reciprocal() {
+    constexpr std::int64_t kMin = std::int64_t{1} << 30;
+    if (capacity_counts_ < kMin) capacity_counts_ = kMin;
+    int k = 0;
+    while ((capacity_counts_ >> k) >= (std::int64_t{1} << 32)) ++k;
+    const auto c = static_cast<std::uint32_t>(capacity_counts_ >> k);
+    soc_shift_ = 61 - F;
+    soc_multiplier_ = fixed_detail::udiv64_32_round(std::uint64_t{1} << (61 - k), c);
+  }
+  constexpr bool apply(std::int64_t step) { return coulomb_detail::apply_step(counts_, capacity_counts_, step); }
+
+  std::int64_t capacity_counts_;
+  std::int64_t counts_;
+  std::uint64_t soc_multiplier_ = 0;
+  int soc_shift_ = 1;
+};
+
+}  // namespace busrange::numerics

@@ -9,6 +9,9 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
+
+#include "firmware/numerics/scalar.hpp"
 
 namespace busrange::numerics {
 
@@ -54,7 +57,7 @@ class SampleWindow {
       t_mean = t_mean + (t_[i] - t_mid);
       v_mean = v_mean + v_[i];
     }
-    const T n = static_cast<T>(count_);
+    const T n = from_int<T>(static_cast<std::int32_t>(count_));
     t_mean = t_mean / n;
     v_mean = v_mean / n;
     T sxy = T(0), sxx = T(0);

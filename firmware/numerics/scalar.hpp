@@ -70,4 +70,21 @@ constexpr T from_count(std::int64_t v) {
   }
 }
 
+// A small integer (a bin, a count of samples) as the scalar, exactly.
+template <typename T>
+constexpr T from_int(std::int32_t v) {
+  return static_cast<T>(v);
+}
+
+// The scalar truncated towards zero (static_cast's rule for a float), for a value the caller
+// knows to be inside int32. Any other scalar: truncate_of(v), found by argument-dependent lookup.
+template <typename T>
+constexpr std::int32_t to_int32(T v) {
+  if constexpr (std::is_floating_point_v<T>) {
+    return static_cast<std::int32_t>(v);
+  } else {
+    return truncate_of(v);
+  }
+}
+
 }  // namespace busrange::numerics

@@ -47,3 +47,13 @@ target_link_libraries(fixed_model_report PRIVATE busrange_firmware busrange_nn b
 target_compile_definitions(fixed_model_report PRIVATE BUSRANGE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 add_test(NAME fixed_model_accuracy COMMAND fixed_model_report --check)
 set_tests_properties(fixed_model_accuracy PROPERTIES LABELS accuracy TIMEOUT 300)
+
+# The whole estimator in fixed point against double (issue 13): both demo logs and a range
+# run through the app's EstimatorTap; SoC within 0.05 pp, the model's current within 1 A RMS,
+# the range within 0.5 % of the total, no saturation (docs/figures.md).
+add_executable(fixed_estimator_report fixed_estimator_report.cpp)
+target_link_libraries(fixed_estimator_report PRIVATE busrange_accuracy busrange_nn busrange_host_warnings)
+target_compile_definitions(fixed_estimator_report PRIVATE
+                           BUSRANGE_DEMO_ROUTE="${PROJECT_SOURCE_DIR}/tests/system/ecu/demo_route.csv")
+add_test(NAME fixed_estimator_accuracy COMMAND fixed_estimator_report --check)
+set_tests_properties(fixed_estimator_accuracy PROPERTIES LABELS accuracy TIMEOUT 900)

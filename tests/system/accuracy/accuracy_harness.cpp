@@ -160,7 +160,7 @@ void DriftAllowance::add(estimator::CurrentSource src, double i_batt, double i_m
   }
 }
 
-RunScore run_range_streamed(const RangeRunSpec& spec) {
+RunScore run_range_streamed(const RangeRunSpec& spec, app::EstimatorTap* tap) {
   const auto wall0 = std::chrono::steady_clock::now();
   sim::DriveCycle cycle, then_cycle;
   std::string error;
@@ -181,6 +181,7 @@ RunScore run_range_streamed(const RangeRunSpec& spec) {
   hal::MemoryNvStorage<estimator::kNvStorageSize> nv;
   const LoadedSetup setup = load_setup(spec.estimator);  // never the plant's parameters
   app::EcuApp ecu(setup.vehicle, setup.config, can, nv);
+  ecu.set_tap(tap);
   Scorer scorer(c.plant.sensors, c.plant.vehicle.capacity_As());
   bool started = false;
   std::int64_t last_tick_us = 0;

@@ -117,8 +117,9 @@ struct LoadedSetup {
 };
 LoadedSetup load_setup(const EstimatorSetup& setup);
 
-// Streams a range run into the app. Throws on setup errors.
-RunScore run_range_streamed(const RangeRunSpec& spec);
+// Streams a range run into the app. Throws on setup errors. `tap`: every call into the app's
+// estimator is also made on it (app::EcuApp::set_tap; nullptr: none).
+RunScore run_range_streamed(const RangeRunSpec& spec, app::EstimatorTap* tap = nullptr);
 
 // A stored NV record at power-up: never the true SoC, but one off by a known amount, as a
 // real record is after a drift (issue 9: no warm start from the truth).
