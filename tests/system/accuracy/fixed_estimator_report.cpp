@@ -19,14 +19,16 @@
 //    estimator's distance + range at its end);
 //  - Fixed saturations over the run (numerics::fixed_saturations()).
 //
-//   fixed_estimator_report [--check] [--logs-only]
+//   fixed_estimator_report [--check] [--logs-only] [--ranges]
 // --check: exit 1 unless SoC <= 0.05 pp, current <= 1 A RMS, range <= 0.5 % and no
-// saturation on every run.
+// saturation on every run. --ranges: the largest magnitude of each quantity in its fixed unit
+// over the runs, and its headroom to Q14.18's 8,192.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -59,6 +61,12 @@ using busrange::model::ModelFixed;
 using UF = EstimatorUnits<ModelFixed>;
 
 using RefEstimator = Estimator<double>;
+
+struct Range {
+  std::string unit;
+  double peak = 0;
+};
+std::map<std::string, Range>* g_ranges = nullptr;  // --ranges: each quantity's peak over all runs
 using FixedEstimator = Estimator<ModelFixed>;
 
 struct Metrics {
@@ -124,6 +132,7 @@ class FixedTap final : public busrange::app::EstimatorTap {
     const EstimatorOutputs<double>& r = ref_->step(d, dt_exact, dt_us);
     const EstimatorOutputs<ModelFixed>& x = fix_->step(f, ModelFixed(static_cast<double>(dt_s)), dt_us);
     ++m_.ticks;
+    if (g_ranges != nullptr) note_ranges(x);
     if (!(r.soc_valid && x.soc_valid)) return;
     m_.max_soc_pp = std::max(m_.max_soc_pp, std::abs(x.soc.to_double() - r.soc) * 100.0);
     const double di = x.model_current_A.to_double() * UF::kCurrent_A - r.model_current_A;
@@ -148,6 +157,31 @@ class FixedTap final : public busrange::app::EstimatorTap {
   void note_frames_lost(std::uint32_t n) override {
     ref_->note_frames_lost(n);
     fix_->note_frames_lost(n);
+  }
+
+  // Each quantity's largest magnitude in its fixed unit (--ranges).
+  void note_ranges(const EstimatorOutputs<ModelFixed>& x) {
+    const auto note = [](const char* name, ModelFixed v, const char* unit) {
+      Range& r = (*g_ranges)[name];
+      r.unit = unit;
+      r.peak = std::max(r.peak, std::abs(v.to_double()));
+    };
+    const auto& rp = fix_->route().prediction();
+    note("battery current (hA)", x.battery_current_A, "100 A");
+    note("model current (hA)", x.model_current_A, "100 A");
+    note("link voltage (daV)", x.battery_voltage_V, "10 V");
+    note("capacity (hA x 1,024 s)", fix_->capacity_As(), "102,400 A s");
+    note("route pass energy", rp.energy_J, "1.024 MJ");
+    note("route pass time", rp.time_s, "1,024 s");
+    note("route pass distance", rp.distance_m, "1,024 m");
+    note("route rate (kJ/m)", rp.consumption_J_m, "1 kJ/m");
+    note("heater power (kW)", fix_->heater().power_W(), "1 kW");
+    note("output consumed_kWh", x.consumed_kWh, "1 kWh");
+    note("output distance_km", x.distance_km, "1 km");
+    note("output usable_kWh", x.usable_kWh, "1 kWh");
+    note("output range_high_km", x.range_high_km, "1 km");
+    note("output capacity_Ah", x.capacity_Ah, "1 Ah");
+    note("output expected_kWh_per_km", x.expected_kWh_per_km, "1 kWh/km");
   }
 
   // The metrics, the range's against `total_km` (<= 0: the reference's distance + range at the end).
@@ -215,14 +249,18 @@ Metrics range_run(const busrange::accuracy::LoadedSetup& s, const RouteProfile& 
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool check = false, logs_only = false;
+  bool check = false, logs_only = false, ranges = false;
+  std::map<std::string, Range> peaks;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--check") == 0) {
       check = true;
     } else if (std::strcmp(argv[i], "--logs-only") == 0) {
       logs_only = true;
+    } else if (std::strcmp(argv[i], "--ranges") == 0) {
+      ranges = true;
+      g_ranges = &peaks;
     } else if (std::strcmp(argv[i], "--help") == 0) {
-      std::printf("usage: fixed_estimator_report [--check] [--logs-only]\n");
+      std::printf("usage: fixed_estimator_report [--check] [--logs-only] [--ranges]\n");
       return 0;
     } else {
       std::fprintf(stderr, "fixed_estimator_report: unknown option %s (see --help)\n", argv[i]);
@@ -249,6 +287,12 @@ int main(int argc, char** argv) {
                 m.max_range_pct, m.total_km, m.saturations);
     if (!(m.max_soc_pp <= 0.05) || !(m.rms_current_A() <= 1.0) || !(m.max_range_pct <= 0.5) || m.saturations != 0) {
       ok = false;
+    }
+  }
+  if (ranges) {
+    std::printf("\n%-30s %12s %14s %10s\n", "quantity (fixed)", "peak", "unit", "headroom");
+    for (const auto& [name, r] : peaks) {
+      std::printf("%-30s %12.4f %14s %9.1fx\n", name.c_str(), r.peak, r.unit.c_str(), r.peak > 0 ? 8192.0 / r.peak : INFINITY);
     }
   }
   if (check && !ok) {

@@ -3,7 +3,7 @@
 add_executable(test_estimator test_estimator.cpp test_faults.cpp test_power_cycle.cpp test_energy_window.cpp
                test_range_predictor.cpp test_soc_tracker.cpp test_capacity_learner.cpp test_thermal_observer.cpp test_heater_learner.cpp
                test_speed_tracker.cpp test_service_memory.cpp test_route_predictor.cpp test_layover_ocv.cpp
-               test_resistance_learner.cpp test_route_image.cpp test_charge_limit_learner.cpp)
+               test_resistance_learner.cpp test_route_image.cpp test_charge_limit_learner.cpp test_fixed_estimator.cpp)
 target_link_libraries(test_estimator PRIVATE busrange_firmware busrange_hal busrange_host_warnings GTest::gtest_main)
 gtest_discover_tests(test_estimator)
 

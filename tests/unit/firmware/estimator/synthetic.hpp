@@ -7,6 +7,7 @@
 #include <cstdint>
 
 #include "firmware/estimator/estimator.hpp"
+#include "firmware/estimator/units.hpp"
 #include "firmware/vehicle/vehicle_params.hpp"
 
 namespace busrange::estimator::test {
@@ -38,7 +39,8 @@ class Driver {
     EstimatorInputs<T> in;
     for (std::size_t i = 0; i < kSignalCount; ++i) {
       const auto period = std::max<std::int64_t>(1, static_cast<std::int64_t>(config_.faults.signals[i].cycle_s / dt_ + 0.5));
-      in.signals[i].value = static_cast<T>(bus.value[i]);
+      // In T's unit of the signal (SI for a float; hA, daV, 1,024 m for Fixed: units.hpp).
+      in.signals[i].value = numerics::from_double<T>(bus.value[i] / signal_unit<T>(static_cast<Signal>(i)));
       in.signals[i].fresh = bus.present[i] && tick_ % period == 0;
       in.signals[i].valid = true;
     }
@@ -50,7 +52,8 @@ class Driver {
   EstimatorOutputs<T> run(E& est, const BusState& bus, double seconds) {
     const auto n = static_cast<std::int64_t>(seconds / dt_ + 0.5);
     EstimatorOutputs<T> out{};
-    for (std::int64_t k = 0; k < n; ++k) out = est.step(inputs(bus), static_cast<T>(dt_));
+    const auto dt_us = static_cast<std::int32_t>(dt_ * 1e6 + 0.5);  // Fixed counts with these
+    for (std::int64_t k = 0; k < n; ++k) out = est.step(inputs(bus), numerics::from_double<T>(dt_), dt_us);
     return out;
   }
 
