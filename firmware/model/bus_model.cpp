@@ -6,3 +6,7 @@ namespace busrange::model {
 template class BusModel<double>;
 template class BusModel<float>;
 }  // namespace busrange::model
+
+namespace busrange::numerics {
+template struct Table1D<float, 32>;  // numerics/lookup_table.hpp
+}  // namespace busrange::numerics

@@ -67,4 +67,8 @@ struct Table1D {
   }
 };
 
+// The float table of the ECU, compiled once (model/bus_model.cpp): each translation unit that
+// inlines a lookup otherwise keeps its own out-of-line copy of interpolate (136 B of flash each).
+extern template struct Table1D<float, 32>;
+
 }  // namespace busrange::numerics

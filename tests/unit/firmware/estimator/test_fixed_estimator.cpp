@@ -7,6 +7,7 @@
 
 #include "firmware/estimator/estimator.hpp"
 #include "firmware/estimator/units.hpp"
+#include "firmware/model/fixed_regen.hpp"
 #include "firmware/model/fixed_units.hpp"
 #include "firmware/numerics/fixed.hpp"
 #include "tests/unit/firmware/estimator/synthetic.hpp"
@@ -48,6 +49,26 @@ TEST(FixedEstimator, FollowsTheDoubleOnASyntheticDrive) {
   EXPECT_NEAR(x.model_current_A.to_double() * EstimatorUnits<ModelFixed>::kCurrent_A, r.model_current_A, 0.1);
   EXPECT_NEAR(x.capacity_Ah.to_double(), r.capacity_Ah, 1e-4 * r.capacity_Ah);
   EXPECT_EQ(numerics::fixed_saturations(), 0u);
+}
+
+// The M3 image may hold no double at run time: its estimator must be built by the compiler, as
+// the M4F's is (app::table_estimator). Built so, it is the one built at run time, bit for bit.
+TEST(FixedEstimator, BuiltAtCompileTimeIsTheRunTimeOne) {
+  static constexpr Estimator<ModelFixed> kBuilt(kXcelsiorCharge40, EstimatorConfig{},
+                                                model::fixed_piml_regen(model::in_fixed_units(kXcelsiorCharge40)));
+  Estimator<ModelFixed> from_constant = kBuilt;
+  Estimator<ModelFixed> at_run_time(kXcelsiorCharge40, EstimatorConfig{},
+                                    model::fixed_piml_regen(model::in_fixed_units(kXcelsiorCharge40)));
+  Driver<ModelFixed> da;
+  Driver<ModelFixed> db;
+  const BusState bus = driving_bus();
+  const EstimatorOutputs<ModelFixed> a = da.run(from_constant, bus, 120.0);
+  const EstimatorOutputs<ModelFixed> b = db.run(at_run_time, bus, 120.0);
+  EXPECT_EQ(a.soc.raw(), b.soc.raw());
+  EXPECT_EQ(a.model_current_A.raw(), b.model_current_A.raw());
+  EXPECT_EQ(a.range_km.raw(), b.range_km.raw());
+  EXPECT_EQ(a.consumed_kWh.raw(), b.consumed_kWh.raw());
+  EXPECT_GT(a.distance_km.to_double(), 1.0);
 }
 
 TEST(FixedEstimator, AForcedSaturationIsCountedAndTheOutputHeldAtItsBound) {
