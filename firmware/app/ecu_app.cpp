@@ -135,8 +135,8 @@ Status EcuApp::power_up(std::int64_t now_us) {
   const std::int64_t off_us = r.ok() && now_us > r.value().saved_at_us ? now_us - r.value().saved_at_us : 0;
   // In float without double: an off time beyond 16.7 s is whole seconds and the rest.
   const Scalar off_s = seconds_from_us(off_us);
-  if (tap_ != nullptr) tap_->restore(record, off_s);
-  return estimator_.restore(record, off_s);
+  if (tap_ != nullptr) tap_->restore(record, off_s, off_us);
+  return estimator_.restore(record, off_s, off_us);
 }
 
 void EcuApp::select_route(std::uint16_t id) {

@@ -105,7 +105,7 @@ struct AppCounters {
 // The route (set_route) is the tool's to give both. None is set on the ECU.
 class EstimatorTap {
  public:
-  virtual void restore(Span<const std::uint8_t> record, Scalar off_time_s) = 0;
+  virtual void restore(Span<const std::uint8_t> record, Scalar off_time_s, std::int64_t off_time_us) = 0;
   virtual void step(const estimator::EstimatorInputs<Scalar>& in, Scalar dt_s, std::int32_t dt_us) = 0;
   virtual void end_of_drive() = 0;
   virtual void note_overrun() = 0;

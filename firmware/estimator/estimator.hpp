@@ -105,8 +105,9 @@ class Estimator {
   // (0 if unknown). Rested long enough: the first step with |I| < soc.power_up_current_A
   // sets the SoC from OCV at once (nothing has been shown yet, so nothing jumps).
   // Returns: kOk; kParseError (record unusable: the SoC will come from the first voltage).
-  // The record's integers go into T directly: no double on the float ECU.
-  Status restore(Span<const std::uint8_t> record, T off_time_s) {
+  // The record's integers go into T directly: no double on the float ECU. off_time_us: the
+  // same off time in whole microseconds if the caller has it (< 0: not); Fixed takes it.
+  Status restore(Span<const std::uint8_t> record, T off_time_s, std::int64_t off_time_us = -1) {
     const Result<NvFields> r = decode_nv_fields(record);
     if (!r.ok()) {
       faults_.note_nv_invalid();
@@ -119,7 +120,7 @@ class Estimator {
     capacity_.restore(nv_value<T>(s.capacity_uAs, kCapacityPerUnit), nv_value<T>(s.capacity_variance_e12, kVariancePerUnit),
                       s.charge_since_anchor_uAs, s.capacity_drift_uAs, anchor);
     soc_.restore(nv_value<T>(s.soc_e9, kE9), nv_value<T>(s.soc_sigma_e9, kE9), s.soc_drift_uAs,
-                 capacity_.capacity_As(), off_time_s);
+                 capacity_.capacity_As(), off_time_s, off_time_us);
     memory_.restore(s.learnt);
     limit_learner_.restore_knee(s.charge_knee_250);
     heater_.restore_power(s.heater_250W);
@@ -221,7 +222,7 @@ class Estimator {
   const HeaterLearner<T>& heater() const { return heater_; }
   const EnergyWindow& window() const { return window_; }
 
-  // Battery energy from `soc_low` to `soc_high` at OCV (J): capacity x the integral of
+  // Battery energy from `soc_low` to `soc_high` at OCV (J; 1.024 MJ for Fixed): capacity x the integral of
   // the pack OCV over SoC (exact for the piecewise-linear table).
   T energy_between_J(T soc_low, T soc_high) const {
     return range_.pack().between_J(soc_low, soc_high, capacity_.capacity_As());

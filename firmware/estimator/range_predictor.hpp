@@ -178,7 +178,13 @@ class RangePredictor {
     } else if (have_trip) {
       measured = trip_rate;
     }
-    const T w = have_trip ? weight_max_ * numerics::clamp(trip_m * inv_ramp_m_, T(0), T(1)) : T(0);
+    T ramp = T(1);  // no ramp (measured_ramp_m 0): the measured rate at once
+    if constexpr (std::is_floating_point_v<T>) {
+      ramp = numerics::clamp(trip_m * inv_ramp_m_, T(0), T(1));
+    } else if (inv_ramp_m_ != T(U::kHuge)) {  // kHuge x a trip would saturate
+      ramp = numerics::clamp(trip_m * inv_ramp_m_, T(0), T(1));
+    }
+    const T w = have_trip ? weight_max_ * ramp : T(0);
     const T blended = clamp(w * measured + (T(1) - w) * model_rate);
 
     // Regen the BMS charge limit clips now (J/m), expected back as the SoC falls.
@@ -265,8 +271,13 @@ class RangePredictor {
                                      heater_known ? window_aux_J - window_heater_J : window_aux_J, heater_now_J,
                                      cycle_now_W, lb_rate);
     if (block.valid) {
-      range_m = block.energy_J < usable_J ? block.distance_m + (usable_J - block.energy_J) / lb_rate
-                                          : block.distance_m * usable_J / numerics::max(block.energy_J, kOneJoule);
+      if (block.energy_J < usable_J) {
+        range_m = block.distance_m + (usable_J - block.energy_J) / lb_rate;
+      } else if constexpr (std::is_floating_point_v<T>) {
+        range_m = block.distance_m * usable_J / numerics::max(block.energy_J, kOneJoule);
+      } else {  // the share first: distance x energy (150 x 880 units) is beyond the format
+        range_m = block.distance_m * (usable_J / numerics::max(block.energy_J, kOneJoule));
+      }
       basis = block.lookback ? RangeBasis::kBlockLookBack : RangeBasis::kBlock;
     }
     // The expected rate over the remaining range (= usable / range).
@@ -390,9 +401,9 @@ class RangePredictor {
   T band_clip_share_;
   T band_heater_share_;
   // The window's sums (um, mJ, ms) in the trip's units.
-  numerics::CountScale<T> um_{1e-6 / U::kDistance_m};
-  numerics::CountScale<T> mJ_{1e-3 / U::kEnergy_J};
-  numerics::CountScale<T> ms_{1e-3 / U::kTime_s};
+  numerics::CountScale<T> um_ = numerics::CountScale<T>::of_literal(1e-6f, U::kDistance_m);
+  numerics::CountScale<T> mJ_ = numerics::CountScale<T>::of_literal(1e-3f, U::kEnergy_J);
+  numerics::CountScale<T> ms_ = numerics::CountScale<T>::of_literal(1e-3f, U::kTime_s);
 };
 
 }  // namespace busrange::estimator

@@ -390,8 +390,8 @@ class RoutePredictor {
   Integral<T> back_{1.0, U::kTickEnergy_J, U::kEnergy_J};  // the model's traction over the road behind
   Integral<T> time_{1e-6, 1.0, U::kTime_s};  // us, Fixed's pass time (a float sums time_s_)
   static constexpr numerics::CountScale<T> time_us_{1e-6};
-  static constexpr numerics::CountScale<T> um_{1e-6 / U::kDistance_m};
-  static constexpr numerics::CountScale<T> mJ_{1e-3 / U::kEnergy_J};
+  static constexpr numerics::CountScale<T> um_ = numerics::CountScale<T>::of_literal(1e-6f, U::kDistance_m);
+  static constexpr numerics::CountScale<T> mJ_ = numerics::CountScale<T>::of_literal(1e-3f, U::kEnergy_J);
   static constexpr T kMetresPerUnit = T(U::kDistance_m);
   T reference_ratio_ = T(0);  // the first ratio measured on this route (0: none yet)
   T back_measured_J_ = T(0);

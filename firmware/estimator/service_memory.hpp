@@ -176,9 +176,9 @@ class ServiceMemory {
     }
   }
   static constexpr numerics::CountScale<T> kJm_{1.0 / U::kConsumption_J_m};  // J/m
-  static constexpr numerics::CountScale<T> km_{1e-9};                        // um -> km (x kWeight)
-  static constexpr numerics::CountScale<T> um_{1e-6 / U::kDistance_m};
-  static constexpr numerics::CountScale<T> mJ_{1e-3 / U::kEnergy_J};
+  static constexpr numerics::CountScale<T> km_ = numerics::CountScale<T>::of_literal(1e-9f, 1.0);  // um -> km (x kWeight)
+  static constexpr numerics::CountScale<T> um_ = numerics::CountScale<T>::of_literal(1e-6f, U::kDistance_m);
+  static constexpr numerics::CountScale<T> mJ_ = numerics::CountScale<T>::of_literal(1e-3f, U::kEnergy_J);
 
   std::int64_t min_band_um_;
   T learn_rate_;

@@ -77,13 +77,16 @@ class SocTracker {
         sensor_gain_(numerics::from_double<T>(s.current_sensor_gain)),
         rest_current_A_(in_units<T>(r.current_A, U::kCurrent_A)),
         rest_time_s_(numerics::from_double<T>(r.time_s)),
+        rest_time_us_(static_cast<std::int64_t>(r.time_s * 1e6 + 0.5)),
         blend_tau_s_(numerics::from_double<T>(r.ocv_blend_tau_s)),
         soc_(p.capacity_As(), s.initial_soc),
         model_(p.capacity_As(), s.initial_soc) {}
 
   // Power-up from the NV record (soc in [0, 1], the error of its last OCV point, its drift
   // bound in uAs since) after `off_time_s` off.
-  void restore(T soc, T point_sigma, std::int64_t drift_uAs, T capacity_As, T off_time_s) {
+  // off_time_us: the same off time in whole microseconds if known (< 0: not). Fixed takes it:
+  // Q14.18's 8,192 s do not hold a night.
+  void restore(T soc, T point_sigma, std::int64_t drift_uAs, T capacity_As, T off_time_s, std::int64_t off_time_us = -1) {
     point_sigma_ = point_sigma;
     capacity_As_ = capacity_As;
     soc_ = numerics::CoulombCounter<T>::from_scalar(capacity_As, soc);
@@ -91,8 +94,24 @@ class SocTracker {
     known_ = true;
     drift_As_.reset();
     drift_As_.add_counts(drift_uAs > 0 ? drift_uAs : 0);
-    drift_As_.add(off_current_A_, off_time_s > T(0) && off_time_s < T(U::kMaxAge_s) ? off_time_s : T(0));
-    power_up_snap_ = off_time_s >= rest_time_s_;
+    if constexpr (std::is_floating_point_v<T>) {
+      static_cast<void>(off_time_us);
+      // One step, held at 2e9 counts (2,000 A s) as every step is: a night at 0.5 A is 14,400 A s
+      // (found, not fixed: docs/numerics.md).
+      drift_As_.add(off_current_A_, off_time_s > T(0) && off_time_s < T(1.0e8f) ? off_time_s : T(0));
+      power_up_snap_ = off_time_s >= rest_time_s_;
+    } else if (off_time_us >= 0) {
+      // The float's rule in integers: off current x us, held at 2e9 counts likewise.
+      const std::int32_t raw = off_current_A_.raw();
+      const std::uint64_t per_us = raw > 0 && raw < 42949672 ? static_cast<std::uint64_t>(raw) * 100u : 0u;  // uA s x 2^F / us
+      const std::uint64_t us = off_time_us < 100'000'000'000'000 ? static_cast<std::uint64_t>(off_time_us) : 0u;  // < 3.2 years
+      drift_As_.add_counts(static_cast<std::int64_t>(
+          per_us == 0 ? 0u : numerics::count_scale_detail::mul_shift(us, static_cast<std::uint32_t>(per_us), T::kFractionBits, 2000000000u)));
+      power_up_snap_ = off_time_us >= rest_time_us_;
+    } else {
+      drift_As_.add(off_current_A_, off_time_s > T(0) && off_time_s < T(U::kMaxAge_s) ? off_time_s : T(0));
+      power_up_snap_ = off_time_s >= rest_time_s_;
+    }
     since_power_up_s_ = T(0);
   }
 
@@ -186,12 +205,23 @@ class SocTracker {
       const T o_s = sigma_ocv * kScale;
       const T var_c = c_s * c_s;
       const T var_o = o_s * o_s;
-      if (d * d > T(9) * (var_c + var_o)) {
+      // Fixed compares |d| and multiplies sigmas, not their squares: a 95 pp jump (a depot charge
+      // with the ECU off) is 9,025 pp^2, beyond the format.
+      bool broken = false;
+      T blended_sigma = T(0);
+      if constexpr (std::is_floating_point_v<T>) {
+        broken = d * d > T(9) * (var_c + var_o);
+        if (!broken) blended_sigma = numerics::sqrt(var_c * var_o / (var_c + var_o)) / kScale;
+      } else {
+        const T root = numerics::sqrt(var_c + var_o);
+        broken = numerics::abs(d) > T(3) * root;
+        if (!broken) blended_sigma = root > T(0) ? c_s * o_s / root / kScale : T(0);
+      }
+      if (broken) {
         set_from_ocv(soc_ocv, m.pack_meter_usable, sigma_ocv);
         r.count_broken = true;
       } else {
-        set_from_ocv(soc_.soc() + var_c / (var_c + var_o) * d / kScale, m.pack_meter_usable,
-                     numerics::sqrt(var_c * var_o / (var_c + var_o)) / kScale);
+        set_from_ocv(soc_.soc() + var_c / (var_c + var_o) * d / kScale, m.pack_meter_usable, blended_sigma);
       }
       r.anchor = {soc_ocv, sigma_ocv};
       correcting_ = true;
@@ -210,10 +240,11 @@ class SocTracker {
       resting_ = true;
       r.anchor = {soc_ocv, sigma_ocv};
     }
-    const T soc = soc_.soc();
     const T alpha = dt / (blend_tau_s_ + dt);
-    soc_.set_soc_scalar(soc + alpha * (soc_ocv - soc));
-    point_sigma_ += alpha * (sigma_ocv - point_sigma_);
+    soc_.blend_towards(soc_ocv, alpha);
+    // The sigma's step in U::kSigmaScale (pp for Fixed: alpha x 0.5 pp as a fraction is below a raw step).
+    constexpr T kScale = T(U::kSigmaScale);
+    point_sigma_ += alpha * ((sigma_ocv - point_sigma_) * kScale) / kScale;
     // The blend forgets the drift at its own rate.
     drift_As_.add_counts(-numerics::scale_count(drift_As_.counts(), alpha));
     correcting_ = true;
@@ -271,6 +302,7 @@ class SocTracker {
   T sensor_gain_;
   T rest_current_A_;
   T rest_time_s_;
+  std::int64_t rest_time_us_;
   T blend_tau_s_;
   numerics::CoulombCounter<T> soc_;
   numerics::CoulombCounter<T> model_;

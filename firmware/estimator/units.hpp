@@ -120,7 +120,7 @@ constexpr T capped(float si) {
 }
 
 // The SI value of one unit of each input signal (EstimatorInputs): the tick's units; the
-// distance to go in the trip's (km for Fixed, as dbc/fixed_decode gives it).
+// distance to go in the trip's (1,024 m for Fixed).
 template <typename T>
 constexpr double signal_unit(Signal s) {
   using U = EstimatorUnits<T>;

@@ -102,6 +102,11 @@ class CoulombCounter {
     counts_ = static_cast<std::int64_t>(clamp(soc, 0.0, 1.0) * static_cast<double>(capacity_counts_) + 0.5);
   }
   // The same in T (the rest blend runs it every tick of a rest).
+  // A first-order step towards `target`: soc + alpha (target - soc).
+  constexpr void blend_towards(T target, T alpha) {
+    const T s = soc();
+    set_soc_scalar(s + alpha * (target - s));
+  }
   constexpr void set_soc_scalar(T soc) {
     counts_ = static_cast<std::int64_t>(clamp(soc, T(0), T(1)) * static_cast<T>(capacity_counts_) + T(0.5));
   }

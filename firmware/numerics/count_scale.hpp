@@ -71,6 +71,14 @@ class CountScale {
   explicit constexpr CountScale(double unit)
       : f_(make(unit)) {}
 
+  // A count's unit as the float code wrote it (T(1e-6f)) for a float or double, which keep
+  // that literal; for Fixed the same in `unit` (the SI value of one unit of the scalar).
+  static constexpr CountScale of_literal(float si, double unit) {
+    CountScale c(static_cast<double>(si) / unit);
+    if constexpr (std::is_floating_point_v<T>) c.f_.unit = static_cast<T>(si);
+    return c;
+  }
+
   // counts x unit; for Fixed saturated (and counted) beyond the format.
   constexpr T value(std::int64_t counts) const {
     if constexpr (std::is_floating_point_v<T>) {

@@ -146,6 +146,14 @@ class CoulombCounter<Fixed<F>> {
   }
   constexpr std::int64_t counts() const { return counts_; }
   constexpr std::int64_t capacity_counts() const { return capacity_counts_; }
+  // A first-order step towards `target` in the counts: alpha (3.3e-4 for 10 ms of a 30 s blend)
+  // times a SoC difference would round to 0 below 0.57 pp as a Fixed product, and the blend stall there.
+  constexpr void blend_towards(T target, T alpha) {
+    CoulombCounter t = *this;
+    t.set_soc_scalar(target);
+    counts_ += scale_count(t.counts_ - counts_, alpha);
+    counts_ = counts_ < 0 ? 0 : (counts_ > capacity_counts_ ? capacity_counts_ : counts_);
+  }
   constexpr void set_soc_scalar(T soc) {
     const std::int32_t s = soc.raw() < 0 ? 0 : (soc.raw() > T::kOne ? static_cast<std::int32_t>(T::kOne) : soc.raw());
     counts_ = static_cast<std::int64_t>(count_scale_detail::mul_shift(static_cast<std::uint64_t>(capacity_counts_),

@@ -110,9 +110,9 @@ class FixedTap final : public busrange::app::EstimatorTap {
     }
   }
 
-  void restore(Span<const std::uint8_t> record, Scalar off_s) override {
-    static_cast<void>(ref_->restore(record, static_cast<double>(off_s)));
-    static_cast<void>(fix_->restore(record, ModelFixed(static_cast<double>(off_s))));
+  void restore(Span<const std::uint8_t> record, Scalar off_s, std::int64_t off_us) override {
+    static_cast<void>(ref_->restore(record, static_cast<double>(off_s), off_us));
+    static_cast<void>(fix_->restore(record, ModelFixed(std::min(static_cast<double>(off_s), 8000.0)), off_us));
   }
   void step(const EstimatorInputs<Scalar>& in, Scalar dt_s, std::int32_t dt_us) override {
     EstimatorInputs<double> d;
