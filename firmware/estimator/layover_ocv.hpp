@@ -85,7 +85,8 @@ class LayoverOcv {
       const bool same_sign = (d1 > T(0) && d2 > T(0)) || (d1 < T(0) && d2 < T(0));
       if (same_sign && numerics::abs(d2) <= max_ratio_ * numerics::abs(d1)) {
         const T r = d2 / d1;
-        extra = d2 * r / (T(1) - r);
+        // Below 1 for a float (max_ratio < 1); in Fixed, steps of a few raw make it round to 1.
+        if (r < T(1)) extra = d2 * r / (T(1) - r);
       }
       p.valid = true;
       p.offset = m_[2] + extra;

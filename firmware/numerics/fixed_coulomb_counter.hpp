@@ -120,12 +120,16 @@ class CoulombCounter<Fixed<F>> {
   // A measured current's charge: its 0.05 A steps x whole microseconds / 20 (CoulombCounter's
   // rule), the tick's exact microseconds.
   static constexpr std::int32_t measured_counts(T current, T dt_s, std::int32_t given_us) {
-    const std::int32_t steps = kSteps.counts(current);
+    // The float counter's bound: 131,072 steps (6,554 A), so that a step's part below fits 32 bits
+    // and is divided in 32 bits (an int64 / 20 is __aeabi_ldivmod on the M3).
+    constexpr std::int32_t kMaxSteps = 131072;
+    const std::int32_t counted = kSteps.counts(current);
+    const std::int32_t steps = counted > kMaxSteps ? kMaxSteps : (counted < -kMaxSteps ? -kMaxSteps : counted);
     const std::int32_t dt_us = given_us >= 0 ? given_us : kUs.counts(dt_s);
     constexpr std::int32_t kUsPerCount = 20;
     const std::int64_t whole = static_cast<std::int64_t>(steps) * (dt_us / kUsPerCount);
-    const std::int64_t part = static_cast<std::int64_t>(steps) * (dt_us % kUsPerCount);
-    const std::int64_t rounded = part >= 0 ? (part + kUsPerCount / 2) / kUsPerCount : -((-part + kUsPerCount / 2) / kUsPerCount);
+    const std::int32_t part = steps * (dt_us % kUsPerCount);  // |part| < 20 x 2^17
+    const std::int32_t rounded = part >= 0 ? (part + kUsPerCount / 2) / kUsPerCount : -((-part + kUsPerCount / 2) / kUsPerCount);
     const std::int64_t c = whole + rounded;
     constexpr std::int64_t kLimit = 2000000000;
     return static_cast<std::int32_t>(c < -kLimit ? -kLimit : (c > kLimit ? kLimit : c));

@@ -73,7 +73,11 @@ constexpr T from_count(std::int64_t v) {
 // A small integer (a bin, a count of samples) as the scalar, exactly.
 template <typename T>
 constexpr T from_int(std::int32_t v) {
-  return static_cast<T>(v);
+  if constexpr (std::is_floating_point_v<T>) {
+    return static_cast<T>(v);
+  } else {
+    return T(static_cast<int>(v));  // int32_t is long on the ECU: Fixed takes an int
+  }
 }
 
 // The scalar truncated towards zero (static_cast's rule for a float), for a value the caller

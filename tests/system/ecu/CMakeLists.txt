@@ -9,6 +9,14 @@ if(CMAKE_CROSSCOMPILING AND BUSRANGE_ECU_NO_FPU)
   target_compile_definitions(fixed_model_measure.elf PRIVATE BUSRANGE_FIXED_SELFTEST_MEASURE)
   target_link_libraries(fixed_model_measure.elf PRIVATE busrange_firmware busrange_dbc_bus busrange_target_startup busrange_core_flags)
   target_link_options(fixed_model_measure.elf PRIVATE ${BUSRANGE_TARGET_LINK_OPTIONS})
+  # The whole estimator in fixed point (PIML, a route), the same two ways.
+  add_executable(fixed_estimator_selftest.elf fixed_estimator_selftest.cpp)
+  target_link_libraries(fixed_estimator_selftest.elf PRIVATE busrange_firmware busrange_target_startup busrange_core_flags)
+  target_link_options(fixed_estimator_selftest.elf PRIVATE ${BUSRANGE_TARGET_LINK_OPTIONS})
+  add_executable(fixed_estimator_measure.elf fixed_estimator_selftest.cpp)
+  target_compile_definitions(fixed_estimator_measure.elf PRIVATE BUSRANGE_FIXED_SELFTEST_MEASURE)
+  target_link_libraries(fixed_estimator_measure.elf PRIVATE busrange_firmware busrange_target_startup busrange_core_flags)
+  target_link_options(fixed_estimator_measure.elf PRIVATE ${BUSRANGE_TARGET_LINK_OPTIONS})
 elseif(CMAKE_CROSSCOMPILING)
   add_executable(model_selftest.elf model_selftest.cpp)
   target_link_libraries(model_selftest.elf PRIVATE busrange_firmware busrange_target_startup busrange_core_flags)
@@ -98,6 +106,17 @@ else()
   add_test(NAME ecu_m3_no_float_helpers
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_no_float_helpers.sh ${BUSRANGE_M3_IMAGE})
   set_tests_properties(ecu_m3_no_float_helpers PROPERTIES LABELS ecu SKIP_RETURN_CODE 77)
+  # The whole estimator in fixed point: host = M3, bit for bit, and no float helper in its image.
+  add_executable(fixed_estimator_selftest fixed_estimator_selftest.cpp)
+  target_link_libraries(fixed_estimator_selftest PRIVATE busrange_firmware)
+  set(BUSRANGE_M3_ESTIMATOR_IMAGE ${PROJECT_SOURCE_DIR}/build/arm-m3/tests/system/ecu/fixed_estimator_selftest.elf)
+  add_test(NAME ecu_m3_estimator_bit_exact
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/compare_host_ecu.sh $<TARGET_FILE:fixed_estimator_selftest>
+                   ${BUSRANGE_M3_ESTIMATOR_IMAGE} mps2-an385)
+  set_tests_properties(ecu_m3_estimator_bit_exact PROPERTIES LABELS ecu SKIP_RETURN_CODE 77)
+  add_test(NAME ecu_m3_estimator_no_float_helpers
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_no_float_helpers.sh ${BUSRANGE_M3_ESTIMATOR_IMAGE})
+  set_tests_properties(ecu_m3_estimator_no_float_helpers PROPERTIES LABELS ecu SKIP_RETURN_CODE 77)
   add_executable(nn_selftest nn_selftest.cpp)
   target_link_libraries(nn_selftest PRIVATE busrange_nn)
   set(BUSRANGE_ECU_NN_IMAGE ${PROJECT_SOURCE_DIR}/build/arm-m4f/tests/system/ecu/nn_selftest.elf)
