@@ -68,8 +68,7 @@ template <typename T>
 class CountScale {
  public:
   // unit: what one count is worth in the scalar's unit (> 0): 1e-3 for mJ in J; 1e-9 for mJ in MJ.
-  explicit constexpr CountScale(double unit)
-      : f_(make(unit)) {}
+  explicit constexpr CountScale(double unit) : f_(make(unit)) {}
 
   // A count's unit as the float code wrote it (T(1e-6f)) for a float or double, which keep
   // that literal; for Fixed the same in `unit` (the SI value of one unit of the scalar).

@@ -79,9 +79,9 @@ namespace busrange::numerics {
 // CoulombCounter for the estimator in fixed point: CoulombCounter's interface and count (1 uA s,
 // int64, clamped to [0, capacity]; a measured current in its 0.05 A steps times whole
 // microseconds, exactly), in the estimator's fixed units (estimator/units.hpp): the current in
-// hA, a capacity in hA ks. The tick's dt comes as a Fixed (10 ms is 2,621 raw of Q14.18,
-// 9,998 us: 0.017 % short, docs/numerics.md). SoC = counts / capacity by a reciprocal found
-// in integers whenever the capacity is set (udiv64_32: no 64-bit divide).
+// hA, a capacity in hA x 1,024 s. A tick's charge takes its exact microseconds (dt_us): 10 ms
+// as a Fixed is 2,621 raw of Q14.18, 9,998 us, 0.017 % short (docs/numerics.md). SoC = counts /
+// capacity by a reciprocal found in integers whenever the capacity is set (no 64-bit divide).
 template <int F>
 class CoulombCounter<Fixed<F>> {
   using T = Fixed<F>;
@@ -98,20 +98,11 @@ class CoulombCounter<Fixed<F>> {
     set_reciprocal();
   }
 
-  // The model's own count (any current, its unit hA): round(I x dt) in uA s.
-  constexpr bool add(T current, T dt_s) {
-    const std::int64_t us = kUs.counts(dt_s);
-    const std::int64_t step = fixed_detail::round_shift(std::int64_t{current.raw()} * (us * 100), F);  // < 2^59
-    constexpr std::int64_t kLimit = 2000000000;
-    return apply(step < -kLimit ? -kLimit : (step > kLimit ? kLimit : step));
-  }
-  // A tick's: its exact microseconds (dt_us; < 0: from dt_s).
+  // The model's own count (any current, its unit hA): round(I x dt) in uA s; a tick's with its
+  // exact microseconds (dt_us; < 0: from dt_s). dt_s alone: a route look-ahead step (up to 40 s).
+  constexpr bool add(T current, T dt_s) { return apply(charge(current, kUs.counts(dt_s))); }
   constexpr bool add(T current, T dt_s, std::int32_t dt_us) {
-    const std::int64_t given = dt_us >= 0 ? dt_us : kUs.counts(dt_s);
-    const std::int64_t us = given < 0 ? 0 : (given > FixedCoulombCounter<F>::kMaxTick_us ? FixedCoulombCounter<F>::kMaxTick_us : given);
-    const std::int64_t step = fixed_detail::round_shift(std::int64_t{current.raw()} * (us * 100), F);  // < 2^59
-    constexpr std::int64_t kLimit = 2000000000;
-    return apply(step < -kLimit ? -kLimit : (step > kLimit ? kLimit : step));
+    return apply(charge(current, dt_us >= 0 ? dt_us : kUs.counts(dt_s)));
   }
   constexpr bool add_measured(T current, T dt_s, std::int32_t dt_us) { return apply(measured_counts(current, dt_s, dt_us)); }
   constexpr bool add_measured(T current, T dt_s) { return add_measured(current, dt_s, -1); }
@@ -135,7 +126,7 @@ class CoulombCounter<Fixed<F>> {
     return static_cast<std::int32_t>(c < -kLimit ? -kLimit : (c > kLimit ? kLimit : c));
   }
 
-  // capacity in hA ks.
+  // capacity in hA x 1,024 s.
   static constexpr CoulombCounter from_scalar(T capacity, T soc) {
     CoulombCounter c(1.0, 0.0);
     c.capacity_counts_ = kCapacityCounts.counts64(capacity);
@@ -166,7 +157,7 @@ class CoulombCounter<Fixed<F>> {
   }
 
  private:
-  // Counts of a capacity in hA ks: raw x 1e11 / 2^F uA s, beyond int32 (a 1,100 Ah pack is 4e12).
+  // Counts of a capacity in hA x 1,024 s: raw x 1.024e11 / 2^F uA s, beyond int32 (a 1,100 Ah pack is 4e12).
   struct CapacityCounts {
     std::uint32_t m;
     int s;
@@ -193,6 +184,17 @@ class CoulombCounter<Fixed<F>> {
     soc_multiplier_ = fixed_detail::udiv64_32_round(std::uint64_t{1} << (61 - k), c);
   }
   constexpr bool apply(std::int64_t step) { return coulomb_detail::apply_step(counts_, capacity_counts_, step); }
+  // round(I x us) in uA s (I in hA: raw x 100 x us / 2^F), the 96-bit product in halves; us held
+  // at 42.9 s (100 x us in 32 bits), the step at 2e9 counts as CoulombCounter's.
+  static constexpr std::int64_t charge(T current, std::int32_t us) {
+    constexpr std::int32_t kMaxUs = 42'949'672;
+    const std::int32_t held = us < 0 ? 0 : (us > kMaxUs ? kMaxUs : us);
+    const std::int32_t raw = current.raw();
+    const std::uint64_t mag = raw < 0 ? 0u - static_cast<std::uint64_t>(std::int64_t{raw}) : static_cast<std::uint64_t>(raw);
+    const auto q = static_cast<std::int64_t>(
+        count_scale_detail::mul_shift(mag, static_cast<std::uint32_t>(held) * 100u, F, 2000000000u));
+    return raw < 0 ? -q : q;
+  }
 
   std::int64_t capacity_counts_;
   std::int64_t counts_;
