@@ -42,8 +42,8 @@ class PackEnergy {
     }
   }
 
-  // Energy (J; Fixed: MJ) from soc_low to soc_high (0 if not above) for a capacity in A s (hA ks).
-  // V x A s = J; daV x hA ks = kW ks = MJ: the same formula in either unit set.
+  // Energy (J; Fixed: 1.024 MJ) from soc_low to soc_high (0 if not above) for a capacity in A s
+  // (hA x 1,024 s). V x A s = J; daV x hA x 1,024 s = 1.024 MJ: the same formula in either unit set.
   T between_J(T soc_low, T soc_high, T capacity_As) const {
     const T a = numerics::clamp(soc_low, T(0), T(1));
     const T b = numerics::clamp(soc_high, T(0), T(1));

@@ -107,7 +107,7 @@ struct RangePrediction {
   T block_energy_J = T(0);
 };
 
-// In the trip's units (units.hpp: SI for a float; MJ, km, ks, kW, kJ/m for Fixed).
+// In the trip's units (units.hpp: SI for a float; 1.024 MJ, 1,024 m, 1,024 s, kW, kJ/m for Fixed).
 template <typename T>
 class RangePredictor {
   using U = EstimatorUnits<T>;

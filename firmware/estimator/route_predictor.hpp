@@ -225,7 +225,7 @@ class RoutePredictor {
         if constexpr (std::is_floating_point_v<T>) {
           time_s_ += dt;
         } else {
-          time_.add_counts(time_us_.counts(dt));  // ks would keep 3.8 ms of a 2 s step
+          time_.add_counts(time_us_.counts(dt));  // 1,024 s units would keep 3.9 ms of a 2 s step
         }
         covered_m_ += ds;
       }

@@ -6,10 +6,10 @@
 // Fixed point (Q14.18, +-8,192): no one unit set holds both a tick and a day. The tick's
 // quantities are in the model's units (model/fixed_units.hpp: daV, hA, kW, 0.1 Ohm, and
 // power x seconds = kJ); the trip's sums and the range in a second set, coherent with time
-// in kiloseconds:
-//   energy MJ (a 450 kWh pack is 1,620)   distance km (8,192 km)   trip time ks (94 days)
-//   power kW (= MJ/ks, the model's)       speed m/s (= km/ks)      consumption kJ/m (= MJ/km)
-//   charge hA ks (100,000 A s: a 1,100 Ah pack is 39.6)
+// in binary kiloseconds (kKilo = 1,024: a whole metre or second is exact):
+//   energy 1.024 MJ (a 450 kWh pack is 1,582)  distance 1,024 m (8,388 km)  trip time 1,024 s (97 days)
+//   power kW (the model's)                     speed m/s                    consumption kJ/m
+//   charge hA x 1,024 s (102,400 A s: a 1,100 Ah pack is 38.7)
 // so that the range's formulas (E = P t, range = E / rate, E = capacity x the OCV's integral
 // in daV) hold unchanged in either set. Each quantity's range and resolution:
 // docs/numerics.md, "The estimator in fixed point".
@@ -97,7 +97,7 @@ constexpr T in_units(double si, double unit) {
   return numerics::from_double<T>(si / unit);
 }
 // The same, at least the smallest positive value: a floor under a divisor (1 J of energy is
-// below Fixed's 3.8 J step in MJ, and would be 0).
+// below Fixed's 3.9 J step of 1.024 MJ, and would be 0).
 template <typename T>
 constexpr T in_units_positive(double si, double unit) {
   const T v = in_units<T>(si, unit);

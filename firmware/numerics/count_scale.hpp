@@ -3,7 +3,7 @@
 // back into counts. Each way is one multiplication by a factor fixed at construction:
 //  - a float: the unit and its inverse (the sums' conversion the core always had);
 //  - Fixed<F>: an integer multiplier in [2^30, 2^31) and a shift, so that a count far beyond
-//    the format (1.5e12 mJ of a day) becomes the value it stands for (1,500 MJ) without a
+//    the format (1.5e12 mJ of a day) becomes the value it stands for (1,465 units of 1.024 MJ) without a
 //    64-bit divide and without passing through the format's +-2^(31-F).
 #pragma once
 
@@ -67,7 +67,7 @@ constexpr std::uint64_t mul_shift(std::uint64_t v, std::uint32_t m, int s, std::
 template <typename T>
 class CountScale {
  public:
-  // unit: what one count is worth in the scalar's unit (> 0): 1e-3 for mJ in J; 1e-9 for mJ in MJ.
+  // unit: what one count is worth in the scalar's unit (> 0): 1e-3 for mJ in J; 1e-9 / 1.024 for mJ in 1.024 MJ.
   explicit constexpr CountScale(double unit) : f_(make(unit)) {}
 
   // A count's unit as the float code wrote it (T(1e-6f)) for a float or double, which keep
