@@ -76,10 +76,8 @@ class ChargeLimitLearner {
     }
     if (restored_ > T(0)) return restored_;
     const Knee& k = knees_[band];
-    const T hi = numerics::max(k.falls_from, k.full_to);
     // A taper seen but no plateau under it: the taper followed back to the rated current.
-    if (k.traced > T(0)) return numerics::clamp(k.traced, k.full_to, hi);
-    return numerics::clamp(prior_, k.full_to, hi);
+    return bounded(k, k.traced > T(0) ? k.traced : prior_);
   }
   bool knee_known(std::size_t band) const { return knees_[band].knee > T(0); }
 
@@ -91,7 +89,7 @@ class ChargeLimitLearner {
     }
     if (restored_ > T(0)) return to_250(restored_);
     for (std::size_t b = kLimitTempBands; b-- > 0;) {  // no knee anywhere: a traced taper
-      if (knees_[b].traced > T(0)) return to_250(free_soc(T(10) * numerics::from_int<T>(static_cast<std::int32_t>(b))));  // in band b
+      if (knees_[b].traced > T(0)) return to_250(bounded(knees_[b], knees_[b].traced));
     }
     return 0;
   }
@@ -106,6 +104,11 @@ class ChargeLimitLearner {
     T falls_from = T(1);  // and falls somewhere below here
     T traced = T(0);      // the lowest fall traced back to the rated current (0: none)
   };
+
+  // A knee guess held between where the band's limit was seen full and where it falls.
+  static constexpr T bounded(const Knee& k, T soc) {
+    return numerics::clamp(soc, k.full_to, numerics::max(k.falls_from, k.full_to));
+  }
 
   static constexpr std::size_t band_of(T temp_C) {
     return temp_C < T(5) ? 0 : temp_C < T(15) ? 1 : temp_C < T(25) ? 2 : 3;

@@ -144,17 +144,10 @@ class CoulombCounter<Fixed<F>> {
   // A first-order step towards `target` in the counts: alpha (3.3e-4 for 10 ms of a 30 s blend)
   // times a SoC difference would round to 0 below 0.57 pp as a Fixed product, and the blend stall there.
   constexpr void blend_towards(T target, T alpha) {
-    CoulombCounter t = *this;
-    t.set_soc_scalar(target);
-    counts_ += scale_count(t.counts_ - counts_, alpha);
+    counts_ += scale_count(counts_at(target) - counts_, alpha);
     counts_ = counts_ < 0 ? 0 : (counts_ > capacity_counts_ ? capacity_counts_ : counts_);
   }
-  constexpr void set_soc_scalar(T soc) {
-    const std::int32_t s = soc.raw() < 0 ? 0 : (soc.raw() > T::kOne ? static_cast<std::int32_t>(T::kOne) : soc.raw());
-    counts_ = static_cast<std::int64_t>(count_scale_detail::mul_shift(static_cast<std::uint64_t>(capacity_counts_),
-                                                                       static_cast<std::uint32_t>(s), F,
-                                                                       static_cast<std::uint64_t>(capacity_counts_)));
-  }
+  constexpr void set_soc_scalar(T soc) { counts_ = counts_at(soc); }
 
  private:
   // Counts of a capacity in hA x 1,024 s: raw x 1.024e11 / 2^F uA s, beyond int32 (a 1,100 Ah pack is 4e12).
@@ -184,6 +177,13 @@ class CoulombCounter<Fixed<F>> {
     soc_multiplier_ = fixed_detail::udiv64_32_round(std::uint64_t{1} << (61 - k), c);
   }
   constexpr bool apply(std::int64_t step) { return coulomb_detail::apply_step(counts_, capacity_counts_, step); }
+  // The counts of a SoC (clamped to [0, 1]): capacity x soc, rounded.
+  constexpr std::int64_t counts_at(T soc) const {
+    const std::int32_t s = soc.raw() < 0 ? 0 : (soc.raw() > T::kOne ? static_cast<std::int32_t>(T::kOne) : soc.raw());
+    return static_cast<std::int64_t>(count_scale_detail::mul_shift(static_cast<std::uint64_t>(capacity_counts_),
+                                                                    static_cast<std::uint32_t>(s), F,
+                                                                    static_cast<std::uint64_t>(capacity_counts_)));
+  }
   // round(I x us) in uA s (I in hA: raw x 100 x us / 2^F), the 96-bit product in halves; us held
   // at 42.9 s (100 x us in 32 bits), the step at 2e9 counts as CoulombCounter's.
   static constexpr std::int64_t charge(T current, std::int32_t us) {

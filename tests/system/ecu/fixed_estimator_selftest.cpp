@@ -14,6 +14,7 @@
 #include "firmware/model/fixed_regen.hpp"
 #include "firmware/model/fixed_units.hpp"
 #include "tests/system/ecu/selftest_io.hpp"
+#include "tests/system/ecu/selftest_measure.hpp"
 
 namespace {
 
@@ -126,53 +127,23 @@ int run() {
 
 #else  // BUSRANGE_FIXED_SELFTEST_MEASURE: the ECU only, under qemu-system-arm -icount shift=10
 
-volatile std::uint32_t* const kSysTick = reinterpret_cast<volatile std::uint32_t*>(0xE000E010u);
-constexpr std::uint32_t kSysTickMask = 0x00FFFFFFu;
 volatile int g_sink = 0;
 
-__attribute__((noinline)) void nothing(int k) { g_sink = k; }
-__attribute__((noinline)) void nops(int k) {
-  asm volatile(".rept 1000\n nop\n .endr" ::: "memory");
-  g_sink = k;
-}
-__attribute__((noinline)) void step(int k) { static_cast<void>(estimator_step(k)); }
-
-using Call = void (*)(int);
-std::uint32_t ticks(Call call, int k) {
-  const std::uint32_t t0 = kSysTick[2];
-  call(k);
-  const std::uint32_t t1 = kSysTick[2];
-  return (t0 - t1) & kSysTickMask;
-}
-
 int run() {
-  kSysTick[1] = kSysTickMask;
-  kSysTick[2] = 0u;
-  kSysTick[0] = 5u;
-  load_route(g_estimator);
-  std::uint32_t overhead = 0xFFFFFFFFu;
-  std::uint32_t per_1000 = 0xFFFFFFFFu;
-  for (int i = 0; i < 16; ++i) {
-    const std::uint32_t e = ticks(nothing, i);
-    const std::uint32_t n = ticks(nops, i);
-    overhead = e < overhead ? e : overhead;
-    per_1000 = n - e < per_1000 ? n - e : per_1000;
-  }
-  if (per_1000 == 0u || per_1000 == 0xFFFFFFFFu) {
+  selftest::InstructionMeter meter;
+  const bool counts = meter.calibrate([](int i) { g_sink = i; },
+                                      [](int i) {
+                                        asm volatile(".rept 1000\n nop\n .endr" ::: "memory");
+                                        g_sink = i;
+                                      });
+  if (!counts) {
     Line().text("SysTick does not count: run under qemu-system-arm -icount shift=10").write();
     return 1;
   }
-  std::uint64_t sum = 0;
-  std::uint32_t max = 0;
-  for (int k = 0; k < kTicks; ++k) {
-    const std::uint32_t t = ticks(step, k);
-    const std::uint32_t net = t > overhead ? t - overhead : 0u;
-    const std::uint32_t instructions = (net * 1000u + per_1000 / 2u) / per_1000;
-    sum += instructions;
-    max = instructions > max ? instructions : max;
-  }
-  const auto mean = static_cast<std::uint32_t>(sum >> 4) / static_cast<std::uint32_t>(kTicks >> 4);  // no 64-bit divide
-  Line().text("estimator step (PIML, route): instructions mean ").decimal(mean).text(" max ").decimal(max)
+  load_route(g_estimator);
+  selftest::MeanMax steps;
+  for (int k = 0; k < kTicks; ++k) steps.add(meter.instructions([k] { static_cast<void>(estimator_step(k)); }));
+  Line().text("estimator step (PIML, route): instructions mean ").decimal(steps.mean()).text(" max ").decimal(steps.max)
       .text(" saturations ").decimal(busrange::numerics::fixed_saturations()).write();
   return 0;
 }

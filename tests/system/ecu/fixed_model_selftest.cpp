@@ -16,6 +16,7 @@
 #include "firmware/model/fixed_units.hpp"
 #include "firmware/numerics/fixed_coulomb_counter.hpp"
 #include "tests/system/ecu/selftest_io.hpp"
+#include "tests/system/ecu/selftest_measure.hpp"
 
 namespace {
 
@@ -113,10 +114,6 @@ int run() {
 
 #else  // BUSRANGE_FIXED_SELFTEST_MEASURE: the ECU only, under qemu-system-arm -icount shift=10
 
-// SysTick (ARMv7-M): CSR, RVR, CVR. Under -icount QEMU's clock follows the executed
-// instructions, so the 24-bit down-counter counts them (a calibrated number of ticks each).
-volatile std::uint32_t* const kSysTick = reinterpret_cast<volatile std::uint32_t*>(0xE000E010u);
-constexpr std::uint32_t kSysTickMask = 0x00FFFFFFu;
 volatile int g_sink = 0;
 
 __attribute__((noinline)) void nothing(Drive&, int k) { g_sink = k; }
@@ -146,12 +143,6 @@ __attribute__((noinline)) void root(Drive&, int k) {
 }
 
 using Call = void (*)(Drive&, int);
-std::uint32_t ticks(Call call, Drive& d, int k) {
-  const std::uint32_t t0 = kSysTick[2];
-  call(d, k);
-  const std::uint32_t t1 = kSysTick[2];
-  return (t0 - t1) & kSysTickMask;
-}
 
 // Bytes of stack below this frame that one step wrote (the stack below painted first).
 __attribute__((noinline)) std::uint32_t stack_bytes(Drive& d) {
@@ -168,20 +159,14 @@ __attribute__((noinline)) std::uint32_t stack_bytes(Drive& d) {
 }
 
 int run() {
-  kSysTick[1] = kSysTickMask;  // reload
-  kSysTick[2] = 0u;            // clear the current value
-  kSysTick[0] = 5u;            // enable, processor clock, no interrupt
   Drive d;
-  std::uint32_t overhead = 0xFFFFFFFFu;
-  std::uint32_t per_1000 = 0xFFFFFFFFu;
-  for (int i = 0; i < 16; ++i) {
-    const std::uint32_t e = ticks(nothing, d, i);
-    const std::uint32_t n = ticks(nops, d, i);
-    overhead = e < overhead ? e : overhead;
-    per_1000 = n - e < per_1000 ? n - e : per_1000;
-  }
-  Line().text("icount: ").decimal(per_1000).text(" ticks per 1000 instructions, call overhead ").decimal(overhead).text(" ticks").write();
-  if (per_1000 == 0u || per_1000 == 0xFFFFFFFFu) {
+  selftest::InstructionMeter meter;
+  // Called through a pointer from memory, as the measured calls are, so that the overhead is theirs.
+  static Call probes[] = {nothing, nops};
+  const bool counts = meter.calibrate([&d](int i) { probes[0](d, i); }, [&d](int i) { probes[1](d, i); });
+  Line().text("icount: ").decimal(meter.per_1000()).text(" ticks per 1000 instructions, call overhead ")
+      .decimal(meter.overhead()).text(" ticks").write();
+  if (!counts) {
     Line().text("SysTick does not count: run under qemu-system-arm -icount shift=10").write();
     return 1;
   }
@@ -196,17 +181,9 @@ int run() {
                             {"one division", divide, 1000},
                             {"one sqrt", root, 1000}};
   for (const Measured& m : calls) {
-    std::uint64_t sum = 0;
-    std::uint32_t max = 0;
-    for (int k = 0; k < m.count; ++k) {
-      const std::uint32_t t = ticks(m.call, d, k);
-      const std::uint32_t net = t > overhead ? t - overhead : 0u;
-      const std::uint32_t instructions = (net * 1000u + per_1000 / 2u) / per_1000;  // 32-bit: net < 2^22
-      sum += instructions;
-      max = instructions > max ? instructions : max;
-    }
-    const auto mean = static_cast<std::uint32_t>(sum >> 3) / static_cast<std::uint32_t>(m.count >> 3);  // no 64-bit divide
-    Line().text(m.name).text(": instructions mean ").decimal(mean).text(" max ").decimal(max).write();
+    selftest::MeanMax r;
+    for (int k = 0; k < m.count; ++k) r.add(meter.instructions([&] { m.call(d, k); }));
+    Line().text(m.name).text(": instructions mean ").decimal(r.mean()).text(" max ").decimal(r.max).write();
   }
   Line().text("stack of a model step: ").decimal(stack_bytes(d)).text(" B").write();
   return 0;

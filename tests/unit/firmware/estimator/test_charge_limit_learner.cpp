@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "firmware/estimator/nv_record.hpp"
+#include "tests/unit/firmware/estimator/nv_fields.hpp"
 
 namespace busrange::estimator {
 namespace {
@@ -133,18 +134,16 @@ TEST(ChargeLimitLearner, TheKneeSurvivesThePowerCycleInOneByte) {
 
 TEST(ChargeLimitLearner, TheRecordKeepsTheKneeAtByte110AndRefusesMoreThan250) {
   NvFields f;
-  f.capacity_uAs = 1;
   f.charge_knee_250 = 150;
-  std::uint8_t rec[kNvRecordSize] = {};
-  ASSERT_TRUE(encode_nv_record(f, Span<std::uint8_t>(rec, sizeof rec)).ok());
+  auto rec = test::encoded_record(f);
   EXPECT_EQ(rec[110], 150u);
-  const Result<NvFields> back = decode_nv_fields(Span<const std::uint8_t>(rec, sizeof rec));
+  const Result<NvFields> back = test::decoded(rec);
   ASSERT_TRUE(back.ok());
   EXPECT_EQ(back.value().charge_knee_250, 150u);
   rec[110] = 251;
-  const std::uint32_t c = crc32(rec, 120);
+  const std::uint32_t c = crc32(rec.data(), 120);
   for (int i = 0; i < 4; ++i) rec[120 + i] = static_cast<std::uint8_t>(c >> (8 * i));
-  EXPECT_FALSE(decode_nv_fields(Span<const std::uint8_t>(rec, sizeof rec)).ok());
+  EXPECT_FALSE(test::decoded(rec).ok());
 }
 
 TEST(ChargeLimitLearner, NonsenseIsNotLearnt) {

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "firmware/estimator/nv_record.hpp"
+#include "tests/unit/firmware/estimator/nv_fields.hpp"
 
 #include <cmath>
 #include <cstdint>
@@ -240,12 +241,10 @@ TEST(HeaterLearner, TheLearntPowerSurvivesThePowerCycleInOneByte) {
     EXPECT_DOUBLE_EQ(l.power_W(), kPrior_W);
   }
   NvFields f;
-  f.capacity_uAs = 1;
   f.heater_250W = 26;
-  std::uint8_t rec[kNvRecordSize] = {};
-  ASSERT_TRUE(encode_nv_record(f, Span<std::uint8_t>(rec, sizeof rec)).ok());
+  const auto rec = test::encoded_record(f);
   EXPECT_EQ(rec[111], 26u);
-  const Result<NvFields> back = decode_nv_fields(Span<const std::uint8_t>(rec, sizeof rec));
+  const Result<NvFields> back = test::decoded(rec);
   ASSERT_TRUE(back.ok());
   EXPECT_EQ(back.value().heater_250W, 26u);
 }
