@@ -12,6 +12,10 @@
 // `unit`: the SI value of one unit of the Fixed value in the signal's own unit (100 for
 // hectoamperes from a signal in A: model/fixed_units.hpp). A value beyond the Fixed range
 // saturates and counts in numerics::fixed_saturations().
+//
+// FixedOutput<Meta, F> is the way back, for a signal sent: a Fixed<F> value in `unit` into the
+// raw value, raw = round((value * unit - offset) / factor), held in the DBC's raw range (the
+// nearest value the frame can hold, as the generated to_raw() saturates).
 #pragma once
 
 #include <cstdint>
@@ -53,6 +57,31 @@ class FixedSignal {
   // The value in the unit, whatever the validity (a caller uses it only when kValid).
   constexpr Value value(RawType raw) const {
     return Value::from_raw(numerics::fixed_detail::saturate(rescale_(static_cast<std::int64_t>(raw))));
+  }
+
+ private:
+  numerics::AffineRescale rescale_;
+};
+
+template <typename Meta, int F>
+class FixedOutput {
+  static_assert(Meta::kValueType == ValueType::kInteger, "an IEEE float signal has no integer scaling");
+
+ public:
+  using Value = numerics::Fixed<F>;
+  using RawType = typename Meta::RawType;
+
+  explicit constexpr FixedOutput(double unit)
+      : rescale_(unit / Meta::kFactorExact / static_cast<double>(Value::kOne), -Meta::kOffsetExact / Meta::kFactorExact,
+                 32) {}
+
+  constexpr bool valid() const { return rescale_.valid(); }
+
+  constexpr RawType raw(Value v) const {
+    const std::int64_t r = rescale_(static_cast<std::int64_t>(v.raw()));
+    const auto lo = static_cast<std::int64_t>(Meta::kRawMin);
+    const auto hi = static_cast<std::int64_t>(Meta::kRawMax);
+    return static_cast<RawType>(r < lo ? lo : (r > hi ? hi : r));
   }
 
  private:

@@ -6,9 +6,11 @@
 //     went back) is held for the next tick and ends the drain;
 //  2. decode them with the generated DBC code (dbc/busrange.dbc): dispatch_to_Estimator calls
 //     the message's handler on_<Message> (named in its DBC comment), which puts the values
-//     into the signal store: value in SI units, fresh since the last tick, the decoder's
-//     validity, the frame's age;
-//  3. step the estimator (float, the ECU's scalar);
+//     into the signal store: value in the estimator's unit of it (SI for a float), fresh since
+//     the last tick, the decoder's validity, the frame's age; in fixed point
+//     dispatch_raw_to_Estimator hands the handler the raw values, which it scales in integers
+//     (dbc/fixed_decode.hpp): no float on an ECU without an FPU;
+//  3. step the estimator (its scalar: float on the M4F, Fixed on the M3);
 //  4. send the Est_* messages at their DBC cycle times, each made by its make_est_*
 //     (outputs.hpp: AliveCounter +1 mod 16 per message, Checksum CRC-8 SAE J1850).
 // Key-off (Body_Status.KeyState falls from Run/Start to Off, Accessory or Charging) ends the
@@ -21,18 +23,26 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 
 #include "dbc/busrange_dbc_bus.hpp"
 #include "firmware/app/outputs.hpp"
 #include "firmware/app/route_table.hpp"
 #include "firmware/common/status.hpp"
 #include "firmware/estimator/estimator.hpp"
+#include "firmware/model/fixed_units.hpp"
+#include "firmware/numerics/rescale.hpp"
 #include "hal/can_bus.hpp"
 #include "hal/nv_storage.hpp"
 
 namespace busrange::app {
 
-using AppEstimator = estimator::Estimator<Scalar>;
+// The app's two scalars: float (the M4F's FPU) and Fixed (the M3, no FPU; issue 13).
+using FixedScalar = model::ModelFixed;
+template <typename S>
+using AppEstimatorT = estimator::Estimator<S>;
+using AppEstimator = AppEstimatorT<Scalar>;
+using FixedAppEstimator = AppEstimatorT<FixedScalar>;
 
 inline constexpr std::size_t kMaxFramesPerTick = 256;
 inline constexpr std::int64_t kTickPeriod_us = 10000;
@@ -62,7 +72,27 @@ constexpr float seconds_from_us(std::int64_t us) {
 
 namespace detail {
 constexpr double cycle_s(std::uint32_t ms) { return static_cast<double>(ms) * 1e-3; }
+// Microseconds into Fixed seconds: round(us x 2^F / 1e6) by one integer multiply and shift.
+inline constexpr numerics::AffineRescale kFixedSecondsPerUs(static_cast<double>(FixedScalar::kOne) * 1e-6, 0.0, 34);
 }  // namespace detail
+
+// Microseconds in the scalar's seconds. Float: seconds_from_us (a tick is 0.01f). Double (the
+// host's reference): exactly, so its once-a-second range runs every 100 ticks as Fixed's does
+// (a float's 0.01f sums to a second in 101). Fixed, in integers: held within +-kMaxAge_s
+// (8,000 s, where the estimator holds every age; a night's off time it counts in us).
+template <typename S>
+constexpr S seconds_of(std::int64_t us) {
+  if constexpr (std::is_same_v<S, double>) {
+    return static_cast<double>(us) * 1e-6;
+  } else if constexpr (std::is_floating_point_v<S>) {
+    return seconds_from_us(us);
+  } else {
+    constexpr std::int64_t kMax_us = static_cast<std::int64_t>(estimator::EstimatorUnits<S>::kMaxAge_s) * 1'000'000;
+    static_assert(kMax_us < (std::int64_t{1} << 34), "within the rescale's input");
+    const std::int64_t held = us > kMax_us ? kMax_us : (us < -kMax_us ? -kMax_us : us);
+    return S::from_raw(static_cast<std::int32_t>(detail::kFixedSecondsPerUs(held)));
+  }
+}
 
 // `base` (the defaults, a loaded file or the generated table) with each signal's cycle time
 // set from the DBC (the DBC is the one source of cycle times; a file cannot set them).
@@ -103,36 +133,45 @@ struct AppCounters {
 // What the app hands its estimator, for a host tool that runs a second estimator (another
 // scalar) on the very same inputs: each step's inputs and dt, and the calls between steps.
 // The route (set_route) is the tool's to give both. None is set on the ECU.
-class EstimatorTap {
+template <typename S>
+class EstimatorTapT {
  public:
-  virtual void restore(Span<const std::uint8_t> record, Scalar off_time_s, std::int64_t off_time_us) = 0;
-  virtual void step(const estimator::EstimatorInputs<Scalar>& in, Scalar dt_s, std::int32_t dt_us) = 0;
+  virtual void restore(Span<const std::uint8_t> record, S off_time_s, std::int64_t off_time_us) = 0;
+  virtual void step(const estimator::EstimatorInputs<S>& in, S dt_s, std::int32_t dt_us) = 0;
   virtual void end_of_drive() = 0;
   virtual void note_overrun() = 0;
   virtual void note_frames_lost(std::uint32_t n) = 0;
 
  protected:
-  ~EstimatorTap() = default;
+  ~EstimatorTapT() = default;
 };
+using EstimatorTap = EstimatorTapT<Scalar>;
 
-class EcuApp {
+// S: the estimator's scalar (EcuApp: float; FixedEcuApp: Fixed, the M3's; DoubleEcuApp, the
+// host's reference). Defined in ecu_app.cpp for those three.
+template <typename S>
+class EcuAppT {
  public:
+  using ScalarType = S;
+  using AppEstimator = AppEstimatorT<S>;
+  using Outputs = estimator::EstimatorOutputs<S>;
+  using Tap = EstimatorTapT<S>;
+
   // The ECU's own settings: the constant table the build generates from the vehicle and
   // configuration files (generated/config/ecu_config.hpp; ConfigSource::kGeneratedTable),
   // its estimator built at compile time (ecu_table.hpp).
-  EcuApp(hal::CanBus& bus, hal::NvStorage& nv);
+  EcuAppT(hal::CanBus& bus, hal::NvStorage& nv);
   // An estimator built beforehand (the ECU's: table_estimator(), made at compile time,
   // ecu_table.hpp) and loaded_hash() of its vehicle and configuration.
-  EcuApp(const AppEstimator& estimator, std::uint32_t param_hash, ConfigSource source, hal::CanBus& bus,
-         hal::NvStorage& nv);
+  EcuAppT(const AppEstimator& estimator, std::uint32_t param_hash, ConfigSource source, hal::CanBus& bus,
+          hal::NvStorage& nv);
   // `params` and the built-in estimator defaults (EstimatorConfig{}).
-  EcuApp(const VehicleParams& params, hal::CanBus& bus, hal::NvStorage& nv);
+  EcuAppT(const VehicleParams& params, hal::CanBus& bus, hal::NvStorage& nv);
   // `config` as loaded (its cycle times are set from the DBC here). Est_Version carries
   // loaded_hash(params, that configuration). `network`: the regen block's network (PIML),
   // which must outlive the app; none (the default) runs the vehicle's table (PBM).
-  EcuApp(const VehicleParams& params, const estimator::EstimatorConfig& config, hal::CanBus& bus,
-         hal::NvStorage& nv, ConfigSource source = ConfigSource::kFile,
-         model::RegenNetworkRef<Scalar> network = {});
+  EcuAppT(const VehicleParams& params, const estimator::EstimatorConfig& config, hal::CanBus& bus,
+          hal::NvStorage& nv, ConfigSource source = ConfigSource::kFile, model::RegenNetworkRef<S> network = {});
 
   // Power-up: restores the stored record (off time from its stamp to `now_us`, the
   // clock must then be the one that stamped it). Returns: kOk; kNotFound (nothing
@@ -162,7 +201,7 @@ class EcuApp {
   // nothing. Each change starts a new pass at once, and nothing is published for the new route
   // before it ends. Without a table the estimator's one route (set_route) is used whatever the
   // RouteId, as before the table.
-  void set_route_table(const RouteTableRef<Scalar>* table) {
+  void set_route_table(const RouteTableRef<S>* table) {
     routes_ = table;
     route_id_ = 0;
     block_cursor_ = 0;
@@ -175,7 +214,7 @@ class EcuApp {
     if (tap_ != nullptr) tap_->note_overrun();
   }
   // Every call into the estimator is also made on `tap` (nullptr: none; it outlives the app).
-  void set_tap(EstimatorTap* tap) { tap_ = tap; }
+  void set_tap(Tap* tap) { tap_ = tap; }
 
   AppEstimator& estimator() { return estimator_; }
   const AppEstimator& estimator() const { return estimator_; }
@@ -185,7 +224,13 @@ class EcuApp {
   ConfigSource config_source() const { return config_source_; }
 
  private:
-  struct RxHandler;  // on_<Message> of every message the Estimator receives (ecu_app.cpp)
+  // on_<Message> of every message the Estimator receives (ecu_app.cpp): from the decoded values
+  // (floating point) or from the raw ones, in integers (fixed point). Not members: the
+  // explicit instantiation of the app would keep out-of-line copies of their one-line handlers.
+  template <typename App>
+  friend struct DecodedRxHandler;
+  template <typename App>
+  friend struct RawRxHandler;
   enum Output : std::size_t { kSoc, kEnergy, kConsumption, kRange, kRoute, kStatus, kFaults, kVersion, kDiag, kOutputs };
 
   void drain(std::int64_t now_us, bool& end_of_stream);
@@ -200,7 +245,7 @@ class EcuApp {
   hal::CanBus& bus_;
   hal::NvStorage& nv_;
   AppEstimator estimator_;
-  estimator::EstimatorInputs<Scalar> inputs_{};
+  estimator::EstimatorInputs<S> inputs_{};
   std::array<OutputSlot, kOutputs> slots_{};
   AppCounters counters_{};
   std::uint32_t param_hash_;
@@ -212,13 +257,21 @@ class EcuApp {
   hal::CanFrame pending_{};          // received over the budget, stamped before the tick: held
   bool have_pending_ = false;
   std::uint32_t bus_lost_seen_ = 0;  // bus_.frames_lost() at the last tick
-  const RouteTableRef<Scalar>* routes_ = nullptr;  // the route table and block (none: the one route)
-  EstimatorTap* tap_ = nullptr;
+  const RouteTableRef<S>* routes_ = nullptr;  // the route table and block (none: the one route)
+  Tap* tap_ = nullptr;
   std::size_t block_cursor_ = 0;                    // the block's route driven now (or last)
   std::uint16_t route_id_ = 0;                      // the RouteId in use (0: none yet)
   // No message is due while quiet_from_us_ <= now < quiet_until_us_ (send_outputs).
   std::int64_t quiet_from_us_ = 1;
   std::int64_t quiet_until_us_ = 0;
 };
+
+using EcuApp = EcuAppT<Scalar>;
+using FixedEcuApp = EcuAppT<FixedScalar>;
+// The double build: the host's reference for the fixed one (busrange-ecu --arithmetic double).
+using DoubleEcuApp = EcuAppT<double>;
+extern template class EcuAppT<Scalar>;
+extern template class EcuAppT<double>;
+extern template class EcuAppT<FixedScalar>;
 
 }  // namespace busrange::app

@@ -1,7 +1,11 @@
 #include "firmware/app/outputs.hpp"
 
+#include <type_traits>
+
 #include "dbc/busrange_dbc_bus.hpp"
+#include "dbc/fixed_decode.hpp"
 #include "dbc/runtime.hpp"
+#include "firmware/model/fixed_units.hpp"
 
 namespace busrange::app {
 
@@ -42,6 +46,15 @@ hal::CanFrame frame_of(const M& msg, std::uint8_t alive_counter) {
   return frame_of<M>(raw_of(msg), alive_counter);
 }
 
+// A Fixed output into its signal's raw value; kUnit: one unit of the output in the signal's
+// unit (100: a SoC fraction in %, a current in hA in A). Scaled at compile time, no float.
+template <typename Meta, int kUnit, typename T>
+typename Meta::RawType fixed_raw(T v) {
+  constexpr dbc::FixedOutput<Meta, T::kFractionBits> kOut(static_cast<double>(kUnit));
+  static_assert(kOut.valid(), "the signal's scaling in this unit");
+  return kOut.raw(v);
+}
+
 }  // namespace
 
 std::uint8_t mask_bit(Signal s) {
@@ -56,64 +69,117 @@ std::uint8_t mask_bit(Signal s) {
   }
 }
 
-hal::CanFrame make_est_soc(const Outputs& o, std::uint8_t alive_counter) {
-  bus::Est_Soc m{};
-  m.SocMeasured_pct = o.soc * 100.0f;
-  m.SocModel_pct = o.soc_model * 100.0f;
-  m.PredictedBattCurrent_A = o.model_current_A;
-  if (o.soc_valid) return frame_of(m, alive_counter);
-  // No voltage yet and no record: soc.initial_soc is a placeholder, NotAvailable on the bus.
-  bus::Est_Soc::Raw raw = raw_of(m);
-  raw.SocMeasured_pct = bus::Est_Soc::Meta::SocMeasured_pct::kNotAvailable;
-  raw.SocModel_pct = bus::Est_Soc::Meta::SocModel_pct::kNotAvailable;
+// The outputs' units in fixed point: SoC a fraction, the model's current in hA, energy kWh,
+// distance km, consumption kWh/km (the estimator's outputs, estimator.hpp).
+static_assert(model::FixedUnits::kCurrent_A == 100.0, "Est_Soc's current from hA");
+
+template <typename T>
+hal::CanFrame make_est_soc(const estimator::EstimatorOutputs<T>& o, std::uint8_t alive_counter) {
+  using Meta = bus::Est_Soc::Meta;
+  bus::Est_Soc::Raw raw{};
+  if constexpr (std::is_floating_point_v<T>) {
+    bus::Est_Soc m{};
+    m.SocMeasured_pct = static_cast<float>(o.soc * T(100));
+    m.SocModel_pct = static_cast<float>(o.soc_model * T(100));
+    m.PredictedBattCurrent_A = static_cast<float>(o.model_current_A);
+    raw = raw_of(m);
+  } else {
+    raw.SocMeasured_pct = fixed_raw<Meta::SocMeasured_pct, 100>(o.soc);
+    raw.SocModel_pct = fixed_raw<Meta::SocModel_pct, 100>(o.soc_model);
+    raw.PredictedBattCurrent_A = fixed_raw<Meta::PredictedBattCurrent_A, 100>(o.model_current_A);
+  }
+  if (!o.soc_valid) {
+    // No voltage yet and no record: soc.initial_soc is a placeholder, NotAvailable on the bus.
+    raw.SocMeasured_pct = Meta::SocMeasured_pct::kNotAvailable;
+    raw.SocModel_pct = Meta::SocModel_pct::kNotAvailable;
+  }
   return frame_of<bus::Est_Soc>(raw, alive_counter);
 }
 
-hal::CanFrame make_est_energy(const Outputs& o, std::uint8_t alive_counter) {
-  bus::Est_Energy m{};
-  m.EnergyConsumed_kWh = o.consumed_kWh;
-  m.EnergyRegenerated_kWh = o.regenerated_kWh;
-  m.TripDistance_km = o.distance_km;
-  return frame_of(m, alive_counter);
-}
-
-hal::CanFrame make_est_consumption(const Outputs& o, std::uint8_t alive_counter) {
-  bus::Est_Consumption m{};
-  m.ConsumptionTrip_kWhPerKm = o.trip_kWh_per_km;
-  m.ConsumptionRolling_kWhPerKm = o.window_kWh_per_km;
-  return frame_of(m, alive_counter);
-}
-
-hal::CanFrame make_est_range(const Outputs& o, std::uint8_t alive_counter) {
-  bus::Est_Range m{};
-  m.RangeRemaining_km = o.range_km;
-  m.RangeLow_km = o.range_low_km;
-  m.RangeHigh_km = o.range_high_km;
-  const auto finite = [](float v) { return v - v == 0.0f; };  // false for NaN and inf
-  if (o.range_valid && finite(o.range_km) && finite(o.range_low_km) && finite(o.range_high_km)) {
+template <typename T>
+hal::CanFrame make_est_energy(const estimator::EstimatorOutputs<T>& o, std::uint8_t alive_counter) {
+  if constexpr (std::is_floating_point_v<T>) {
+    bus::Est_Energy m{};
+    m.EnergyConsumed_kWh = static_cast<float>(o.consumed_kWh);
+    m.EnergyRegenerated_kWh = static_cast<float>(o.regenerated_kWh);
+    m.TripDistance_km = static_cast<float>(o.distance_km);
     return frame_of(m, alive_counter);
+  } else {
+    using Meta = bus::Est_Energy::Meta;
+    bus::Est_Energy::Raw raw{};
+    raw.EnergyConsumed_kWh = fixed_raw<Meta::EnergyConsumed_kWh, 1>(o.consumed_kWh);
+    raw.EnergyRegenerated_kWh = fixed_raw<Meta::EnergyRegenerated_kWh, 1>(o.regenerated_kWh);
+    raw.TripDistance_km = fixed_raw<Meta::TripDistance_km, 1>(o.distance_km);
+    return frame_of<bus::Est_Energy>(raw, alive_counter);
   }
-  // Set at the raw level: no range is NotAvailable, not a valid 0 km.
-  bus::Est_Range::Raw raw = raw_of(m);
-  raw.RangeRemaining_km = bus::Est_Range::Meta::RangeRemaining_km::kNotAvailable;
-  raw.RangeLow_km = bus::Est_Range::Meta::RangeLow_km::kNotAvailable;
-  raw.RangeHigh_km = bus::Est_Range::Meta::RangeHigh_km::kNotAvailable;
+}
+
+template <typename T>
+hal::CanFrame make_est_consumption(const estimator::EstimatorOutputs<T>& o, std::uint8_t alive_counter) {
+  if constexpr (std::is_floating_point_v<T>) {
+    bus::Est_Consumption m{};
+    m.ConsumptionTrip_kWhPerKm = static_cast<float>(o.trip_kWh_per_km);
+    m.ConsumptionRolling_kWhPerKm = static_cast<float>(o.window_kWh_per_km);
+    return frame_of(m, alive_counter);
+  } else {
+    using Meta = bus::Est_Consumption::Meta;
+    bus::Est_Consumption::Raw raw{};
+    raw.ConsumptionTrip_kWhPerKm = fixed_raw<Meta::ConsumptionTrip_kWhPerKm, 1>(o.trip_kWh_per_km);
+    raw.ConsumptionRolling_kWhPerKm = fixed_raw<Meta::ConsumptionRolling_kWhPerKm, 1>(o.window_kWh_per_km);
+    return frame_of<bus::Est_Consumption>(raw, alive_counter);
+  }
+}
+
+template <typename T>
+hal::CanFrame make_est_range(const estimator::EstimatorOutputs<T>& o, std::uint8_t alive_counter) {
+  using Meta = bus::Est_Range::Meta;
+  bus::Est_Range::Raw raw{};
+  bool valid = o.range_valid;
+  if constexpr (std::is_floating_point_v<T>) {
+    bus::Est_Range m{};
+    m.RangeRemaining_km = static_cast<float>(o.range_km);
+    m.RangeLow_km = static_cast<float>(o.range_low_km);
+    m.RangeHigh_km = static_cast<float>(o.range_high_km);
+    const auto finite = [](float v) { return v - v == 0.0f; };  // false for NaN and inf
+    valid = valid && finite(m.RangeRemaining_km) && finite(m.RangeLow_km) && finite(m.RangeHigh_km);
+    raw = raw_of(m);
+  } else {  // always finite
+    raw.RangeRemaining_km = fixed_raw<Meta::RangeRemaining_km, 1>(o.range_km);
+    raw.RangeLow_km = fixed_raw<Meta::RangeLow_km, 1>(o.range_low_km);
+    raw.RangeHigh_km = fixed_raw<Meta::RangeHigh_km, 1>(o.range_high_km);
+  }
+  if (!valid) {
+    // Set at the raw level: no range is NotAvailable, not a valid 0 km.
+    raw.RangeRemaining_km = Meta::RangeRemaining_km::kNotAvailable;
+    raw.RangeLow_km = Meta::RangeLow_km::kNotAvailable;
+    raw.RangeHigh_km = Meta::RangeHigh_km::kNotAvailable;
+  }
   return frame_of<bus::Est_Range>(raw, alive_counter);
 }
 
-hal::CanFrame make_est_route(const Outputs& o, std::uint8_t alive_counter) {
-  bus::Est_Route m{};
-  m.RouteSocAtEnd_pct = o.route_end_soc * 100.0f;
-  m.RouteCanComplete = o.route_can_complete ? 1u : 0u;
-  m.RouteEnergyToGo_kWh = o.route_energy_kWh;
-  bus::Est_Route::Raw raw = raw_of(m);
+template <typename T>
+hal::CanFrame make_est_route(const estimator::EstimatorOutputs<T>& o, std::uint8_t alive_counter) {
+  using Meta = bus::Est_Route::Meta;
+  bus::Est_Route::Raw raw{};
+  if constexpr (std::is_floating_point_v<T>) {
+    bus::Est_Route m{};
+    m.RouteSocAtEnd_pct = static_cast<float>(o.route_end_soc * T(100));
+    m.RouteCanComplete = o.route_can_complete ? 1u : 0u;
+    m.RouteEnergyToGo_kWh = static_cast<float>(o.route_energy_kWh);
+    raw = raw_of(m);
+  } else {
+    raw.RouteSocAtEnd_pct = fixed_raw<Meta::RouteSocAtEnd_pct, 100>(o.route_end_soc);
+    raw.RouteCanComplete = o.route_can_complete ? 1u : 0u;
+    raw.RouteEnergyToGo_kWh = fixed_raw<Meta::RouteEnergyToGo_kWh, 1>(o.route_energy_kWh);
+  }
   // Set at the raw level: the DBC range [0|1] would saturate a physical 3 to Yes.
-  if (!o.route_valid) raw.RouteCanComplete = bus::Est_Route::Meta::RouteCanComplete::kNotAvailable;
+  if (!o.route_valid) raw.RouteCanComplete = Meta::RouteCanComplete::kNotAvailable;
   return frame_of<bus::Est_Route>(raw, alive_counter);
 }
 
-hal::CanFrame make_est_status(const Outputs& o, std::uint32_t faults, const estimator::FaultCounters& counters,
-                              std::uint8_t alive_counter) {
+template <typename T>
+hal::CanFrame make_est_status(const estimator::EstimatorOutputs<T>& o, std::uint32_t faults,
+                              const estimator::FaultCounters& counters, std::uint8_t alive_counter) {
   std::uint8_t stale = 0, range = 0, jump = 0;
   for (std::size_t i = 0; i < estimator::kSignalCount; ++i) {
     const auto s = static_cast<Signal>(i);
@@ -160,9 +226,10 @@ hal::CanFrame make_est_version(const FirmwareVersion& version, std::uint32_t par
   return frame_of(m, alive_counter);
 }
 
-hal::CanFrame make_est_diag(const estimator::FaultCounters& counters, ConfigSource source, std::uint8_t alive_counter) {
+hal::CanFrame make_est_diag(const estimator::FaultCounters& counters, ConfigSource source, std::uint8_t alive_counter,
+                            std::uint32_t saturations) {
   bus::Est_Diag m{};
-  m.NonFiniteCount = saturate_u8(counters.non_finite);
+  m.NonFiniteCount = saturate_u8(std::uint64_t{counters.non_finite} + saturations);
   m.SpeedGapsBridged = saturate_u8(counters.speed_gaps_bridged);
   m.SpeedGapsFlagged = saturate_u8(counters.speed_gaps_flagged);
   m.ConfigSource = static_cast<std::uint8_t>(source);
@@ -170,6 +237,19 @@ hal::CanFrame make_est_diag(const estimator::FaultCounters& counters, ConfigSour
   m.FramesLostCount = static_cast<std::uint16_t>(counters.frames_lost > 64255u ? 64255u : counters.frames_lost);
   return frame_of(m, alive_counter);
 }
+
+#define BUSRANGE_OUTPUTS_OF(T)                                                                                  \
+  template hal::CanFrame make_est_soc(const estimator::EstimatorOutputs<T>&, std::uint8_t);                    \
+  template hal::CanFrame make_est_energy(const estimator::EstimatorOutputs<T>&, std::uint8_t);                 \
+  template hal::CanFrame make_est_consumption(const estimator::EstimatorOutputs<T>&, std::uint8_t);            \
+  template hal::CanFrame make_est_range(const estimator::EstimatorOutputs<T>&, std::uint8_t);                  \
+  template hal::CanFrame make_est_route(const estimator::EstimatorOutputs<T>&, std::uint8_t);                  \
+  template hal::CanFrame make_est_status(const estimator::EstimatorOutputs<T>&, std::uint32_t,                 \
+                                         const estimator::FaultCounters&, std::uint8_t);
+BUSRANGE_OUTPUTS_OF(float)
+BUSRANGE_OUTPUTS_OF(double)
+BUSRANGE_OUTPUTS_OF(model::ModelFixed)
+#undef BUSRANGE_OUTPUTS_OF
 
 bool OutputSlot::due(std::int64_t now_us, std::uint32_t cycle_ms) {
   const std::int64_t cycle_us = static_cast<std::int64_t>(cycle_ms) * 1000;

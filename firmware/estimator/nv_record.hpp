@@ -37,6 +37,7 @@
 #include "firmware/common/status.hpp"
 #include "firmware/estimator/service_memory.hpp"
 #include "firmware/numerics/count_scale.hpp"
+#include "firmware/numerics/float_bits.hpp"
 #include "firmware/numerics/scalar.hpp"
 
 namespace busrange::estimator {
@@ -99,31 +100,7 @@ inline std::int64_t to_fixed(double v, double scale) {
   const double s = v * scale;
   return static_cast<std::int64_t>(s < 0 ? s - 0.5 : s + 0.5);
 }
-// v x per_unit rounded half away from zero, exactly, in integers (v = m 2^e): a float into the
-// record's units without double. NaN: 0; beyond int64: its limit.
-inline std::int64_t fixed_of_float(float v, std::uint64_t per_unit) {
-  std::uint32_t bits = 0;
-  std::memcpy(&bits, &v, sizeof bits);
-  const bool negative = (bits >> 31) != 0;
-  const int biased = static_cast<int>((bits >> 23) & 0xFFu);
-  std::uint64_t m = bits & 0x7FFFFFu;
-  if (biased == 0xFF && m != 0) return 0;
-  constexpr std::uint64_t kMax = 0x7FFFFFFFFFFFFFFFu;
-  std::uint64_t r = kMax;
-  if (biased != 0xFF) {
-    if (biased != 0) m |= 0x800000u;
-    const int e = (biased != 0 ? biased : 1) - 150;
-    const std::uint64_t prod = m * per_unit;  // < 2^24 x 2^40: per_unit <= 1e12
-    if (e >= 0) {
-      if (e < 40 && prod <= (kMax >> e)) r = prod << e;
-    } else {
-      const int s = -e;
-      r = s > 64 ? 0u : s == 64 ? prod >> 63 : (prod >> s) + ((prod >> (s - 1)) & 1u);
-    }
-  }
-  const std::int64_t x = static_cast<std::int64_t>(r);
-  return negative ? -x : x;
-}
+using numerics::fixed_of_float;  // a float into the record's units without double
 // For Fixed<F>: per_unit x 2^-F (into the record) or 2^F / per_unit (out of it) as m x 2^-s,
 // in integers only (per_unit normalised into [2^30, 2^31); the quotient by udiv64_32).
 template <int F>

@@ -22,6 +22,7 @@
 #include "firmware/common/crc32.hpp"
 #include "firmware/common/status.hpp"
 #include "firmware/estimator/route_predictor.hpp"
+#include "firmware/numerics/float_bits.hpp"
 
 namespace busrange::estimator {
 
@@ -84,14 +85,22 @@ inline std::uint32_t bits_of(float f) {
   std::memcpy(&bits, &f, sizeof bits);
   return bits;
 }
-// RouteProfile::add's ranges and the image's order, in float (false for NaN).
+// RouteProfile::add's ranges and the image's order (NaN is out of range), compared as the
+// floats' order keys: integers only, so an ECU without an FPU checks the same (test_route_image
+// holds it to the float comparisons).
 inline RouteImageError check(const RouteSample<float>& s, const RouteSample<float>* previous) {
-  if (!(s.speed_m_s >= 0.0f && s.speed_m_s < 100.0f) || !(s.grade > -1.0f && s.grade < 1.0f) ||
-      !(s.distance_m >= 0.0f && s.distance_m < 1.0e7f)) {
-    return RouteImageError::kPointValue;
-  }
-  if (previous == nullptr) return s.distance_m == 0.0f ? RouteImageError::kNone : RouteImageError::kFirstNotZero;
-  return s.distance_m > previous->distance_m ? RouteImageError::kNone : RouteImageError::kNotIncreasing;
+  using numerics::order_key;
+  const std::uint32_t d = bits_of(s.distance_m), v = bits_of(s.speed_m_s), g = bits_of(s.grade);
+  constexpr std::int32_t k100 = order_key(0x42C80000u), kOne = order_key(0x3F800000u), k1e7 = order_key(0x4B189680u);
+  const auto in = [](std::uint32_t bits, std::int32_t lo, bool lo_open, std::int32_t hi) {
+    const std::int32_t k = order_key(bits);
+    return !numerics::is_nan_bits(bits) && (lo_open ? k > lo : k >= lo) && k < hi;
+  };
+  if (!in(v, 0, false, k100) || !in(g, -kOne, true, kOne) || !in(d, 0, false, k1e7)) return RouteImageError::kPointValue;
+  if (previous == nullptr) return order_key(d) == 0 ? RouteImageError::kNone : RouteImageError::kFirstNotZero;
+  const std::uint32_t before = bits_of(previous->distance_m);
+  return !numerics::is_nan_bits(before) && order_key(d) > order_key(before) ? RouteImageError::kNone
+                                                                            : RouteImageError::kNotIncreasing;
 }
 }  // namespace route_image_detail
 

@@ -43,6 +43,7 @@
 #include "firmware/estimator/units.hpp"
 #include "firmware/model/bus_model.hpp"
 #include "firmware/numerics/coulomb_counter.hpp"
+#include "firmware/numerics/float_bits.hpp"
 #include "firmware/numerics/scalar.hpp"
 
 namespace busrange::estimator {
@@ -94,6 +95,24 @@ struct RouteView {
   std::size_t size = 0;
   constexpr T length_m() const { return size >= 2 ? points[size - 1].distance_m : T(0); }
 };
+
+// A sample of a route image (binary32, route_image.hpp: what the ECU stores) in T: a float as
+// it is; Fixed from its bits, rounded once, with no float arithmetic, so the M3's loader and a
+// host's give the same raw values (a distance beyond Fixed's 8,388 km saturates, counted).
+template <typename T>
+RouteSample<T> route_sample_in(const RouteSample<float>& s) {
+  if constexpr (std::is_floating_point_v<T>) {
+    return {static_cast<T>(s.distance_m), static_cast<T>(s.speed_m_s), static_cast<T>(s.grade)};
+  } else {
+    constexpr double kPerMetre = static_cast<double>(T::kOne) / EstimatorUnits<T>::kDistance_m;
+    static_assert(kPerMetre == static_cast<double>(static_cast<std::uint64_t>(kPerMetre)), "whole raw steps a metre");
+    const auto in = [](float v, std::uint64_t per_unit) {
+      return T::from_raw(numerics::fixed_detail::saturate(numerics::fixed_of_float(v, per_unit)));
+    };
+    constexpr auto kOne = static_cast<std::uint64_t>(T::kOne);
+    return {in(s.distance_m, static_cast<std::uint64_t>(kPerMetre)), in(s.speed_m_s, kOne), in(s.grade, kOne)};
+  }
+}
 
 // `p` in the scalar, from its first point, into out[0 .. p.size). Returns kOk; kInvalidArgument
 // (fewer than two points). Converts doubles: at load time only, never in a tick.

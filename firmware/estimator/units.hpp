@@ -69,11 +69,13 @@ struct EstimatorUnits<T, std::enable_if_t<!std::is_floating_point_v<T>>> {
   static constexpr double kHuge = 8000.0;
 };
 
-// The estimator takes the vehicle in SI; its bus model runs on it in T's tick units.
+// The estimator takes the vehicle in SI; its bus model runs on it in T's tick units. A float's is
+// `si` itself (a reference: no copy of the vehicle on the stack of an ECU that builds its
+// estimator at run time); Fixed's a converted copy.
 template <typename T>
-constexpr VehicleParams model_params(const VehicleParams& si) {
+constexpr decltype(auto) model_params(const VehicleParams& si) {
   if constexpr (std::is_floating_point_v<T>) {
-    return si;
+    return (si);
   } else {
     return model::in_fixed_units(si);
   }

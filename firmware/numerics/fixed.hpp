@@ -36,24 +36,27 @@ namespace fixed_detail {
 
 inline constexpr std::int64_t kRawMax = 2147483647;  // 2^31 - 1; -kRawMax is the minimum
 
-// Narrows an int64 to the raw range, counting a saturation.
-constexpr std::int32_t saturate(std::int64_t v) {
-  if (v > kRawMax) {
-    ++g_fixed_saturations;
-    return static_cast<std::int32_t>(kRawMax);
-  }
-  if (v < -kRawMax) {
-    ++g_fixed_saturations;
-    return static_cast<std::int32_t>(-kRawMax);
-  }
-  return static_cast<std::int32_t>(v);
+// The rare path of saturate: counted, out of line.
+__attribute__((noinline, cold)) inline std::int32_t saturated(std::int64_t v) {
+  ++g_fixed_saturations;
+  return static_cast<std::int32_t>(v > 0 ? kRawMax : -kRawMax);
+}
+// Narrows an int64 to the raw range, counting a saturation. Inlined everywhere with the basic
+// operations (a call per + and * cost the M3 app a third of its tick): the common path is a
+// compare of the high word.
+__attribute__((always_inline)) constexpr std::int32_t saturate(std::int64_t v) {
+  // In range: v is its own low word sign-extended, and not -2^31 (two compares on the M3).
+  const auto low = static_cast<std::int32_t>(static_cast<std::uint32_t>(static_cast<std::uint64_t>(v)));
+  if (low != v || low == INT32_MIN) return saturated(v);
+  return low;
 }
 
-// p / 2^s rounded to nearest, ties away from zero (s in [1, 62], |p| < 2^62). Only
-// non-negative values are shifted: >> of a negative value would round towards -inf.
+// p / 2^s rounded to nearest, ties away from zero (s in [1, 62], |p| < 2^62), without a
+// branch: >> is floor (arithmetic, as GCC defines it), and for p < 0
+// -floor((-p + half) / 2^s) = floor((p + half - 1) / 2^s): the sign's -1 added.
 constexpr std::int64_t round_shift(std::int64_t p, int s) {
   const std::int64_t half = std::int64_t{1} << (s - 1);
-  return p >= 0 ? (p + half) >> s : -((-p + half) >> s);
+  return (p + half + (p >> 63)) >> s;
 }
 
 // n / d truncated, for d > 0 and (n >> 32) < d (the quotient fits 32 bits), in 32-bit
@@ -95,6 +98,17 @@ constexpr std::uint32_t udiv64_32(std::uint64_t n, std::uint32_t d, std::uint64_
   return q1 * kBase + q0;
 }
 
+// n / d truncated for any n and d > 0 (`remainder` gets n mod d), by two udiv64_32 digits: a
+// 64-bit quotient without __aeabi_uldivmod (a timestamp's seconds, a mean over many ticks).
+constexpr std::uint64_t udiv64_by_32(std::uint64_t n, std::uint32_t d, std::uint32_t& remainder) {
+  const auto high = static_cast<std::uint32_t>(n >> 32);
+  const std::uint32_t q1 = high / d;
+  std::uint64_t r = 0;
+  const std::uint32_t q0 = udiv64_32((std::uint64_t{high % d} << 32) | static_cast<std::uint32_t>(n), d, r);
+  remainder = static_cast<std::uint32_t>(r);
+  return (std::uint64_t{q1} << 32) | q0;
+}
+
 // n / d rounded to nearest, ties away from zero (up: n and d are magnitudes); the same
 // precondition. The result may be 2^32 (the rounding of 2^32 - 1/2), hence 64 bits.
 constexpr std::uint64_t udiv64_32_round(std::uint64_t n, std::uint32_t d) {
@@ -134,7 +148,7 @@ class Fixed {
 
   constexpr Fixed() = default;
   // An integer, exactly (saturated if it does not fit).
-  explicit constexpr Fixed(int v) : raw_(fixed_detail::saturate(std::int64_t{v} * kOne)) {}
+  __attribute__((always_inline)) explicit constexpr Fixed(int v) : raw_(fixed_detail::saturate(std::int64_t{v} * kOne)) {}
   // A count (numerics::from_count): exactly, saturated beyond the range (+-2^(31-F)).
   explicit constexpr Fixed(std::int64_t v)
       : raw_(fixed_detail::saturate(v > (std::int64_t{1} << 40) ? (std::int64_t{1} << 40) * kOne
@@ -146,24 +160,24 @@ class Fixed {
   // does not keep a call with a constant argument (ctest ecu_m3_no_float_helpers).
   __attribute__((always_inline)) explicit constexpr Fixed(double v) : raw_(from_double_raw(v)) {}
 
-  static constexpr Fixed from_raw(Raw r) {
+  __attribute__((always_inline)) static constexpr Fixed from_raw(Raw r) {
     Fixed f;
-    f.raw_ = r == INT32_MIN ? fixed_detail::saturate(std::int64_t{r}) : r;
+    f.raw_ = r == INT32_MIN ? fixed_detail::saturated(std::int64_t{r}) : r;
     return f;
   }
-  constexpr Raw raw() const { return raw_; }
+  __attribute__((always_inline)) constexpr Raw raw() const { return raw_; }
   // For tests and host tools only.
   constexpr double to_double() const { return static_cast<double>(raw_) / static_cast<double>(kOne); }
 
-  constexpr Fixed operator-() const { return from_raw(-raw_); }
+  __attribute__((always_inline)) constexpr Fixed operator-() const { return from_raw(-raw_); }
   friend constexpr Fixed operator+(Fixed a, Fixed b) {
-    return from_raw(fixed_detail::saturate(std::int64_t{a.raw_} + b.raw_));
+    return of_saturated(fixed_detail::saturate(std::int64_t{a.raw_} + b.raw_));
   }
   friend constexpr Fixed operator-(Fixed a, Fixed b) {
-    return from_raw(fixed_detail::saturate(std::int64_t{a.raw_} - b.raw_));
+    return of_saturated(fixed_detail::saturate(std::int64_t{a.raw_} - b.raw_));
   }
   friend constexpr Fixed operator*(Fixed a, Fixed b) {
-    return from_raw(fixed_detail::saturate(fixed_detail::round_shift(std::int64_t{a.raw_} * b.raw_, F)));
+    return of_saturated(fixed_detail::saturate(fixed_detail::round_shift(std::int64_t{a.raw_} * b.raw_, F)));
   }
   // a / b rounded to nearest. Division by zero saturates towards the sign of a (0 / 0
   // gives 0) and counts. Costs two hardware 32-bit divisions and their corrections on the
@@ -197,6 +211,12 @@ class Fixed {
   friend constexpr bool operator>=(Fixed a, Fixed b) { return a.raw_ >= b.raw_; }
 
  private:
+  // A result of saturate (never -2^31): from_raw's check is not needed.
+  __attribute__((always_inline)) static constexpr Fixed of_saturated(Raw r) {
+    Fixed f;
+    f.raw_ = r;
+    return f;
+  }
   __attribute__((always_inline)) static constexpr Raw from_double_raw(double v) {
     if (!(v == v)) {
       ++g_fixed_saturations;

@@ -29,7 +29,14 @@ target_link_libraries(busrange_target_replay PUBLIC busrange_hal busrange_firmwa
                       PRIVATE busrange_core_flags)
 
 if(BUSRANGE_ECU_NO_FPU)
-  return()  # the application in fixed point comes later (issue 13); the model's self-test only
+  # The application in fixed point on the Cortex-M3 (issue 13): the same program as
+  # ecu_app_m4f.elf with app::FixedEcuApp, the same budgets (ecu_app_m4f.ld).
+  add_executable(ecu_app_m3.elf ecu_replay_main.cpp)
+  target_compile_definitions(ecu_app_m3.elf PRIVATE BUSRANGE_APP_FIXED=1)
+  target_link_libraries(ecu_app_m3.elf PRIVATE busrange_app busrange_nn busrange_target_replay busrange_core_flags)
+  target_link_options(ecu_app_m3.elf PRIVATE ${BUSRANGE_APP_LINK_OPTIONS})
+  set_target_properties(ecu_app_m3.elf PROPERTIES LINK_DEPENDS ${BUSRANGE_APP_LINKER_SCRIPT})
+  return()
 endif()
 
 # The application image: EcuApp + estimator + bus model with the bundled network + the

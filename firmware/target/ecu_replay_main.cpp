@@ -2,7 +2,10 @@
 // with the float estimator, the bus model with the bundled regen network (PIML), the generated
 // DBC code and the build's constant table of settings, on SemihostReplayBus. The loop is
 // busrange-ecu --replay's, so with the same log, route and `--regen piml` the output frames
-// are the same bit for bit:
+// are the same bit for bit.
+// ecu_app_m3 (BUSRANGE_APP_FIXED, the arm-m3 preset: a Cortex-M3 without an FPU on mps2-an385)
+// is the same program with app::FixedEcuApp: the estimator in fixed point with the network's
+// integer kernel, the same as busrange-ecu --regen piml --arithmetic fixed, bit for bit:
 //
 //   qemu-system-arm -M mps2-an386 ... -semihosting-config enable=on,target=native,chardev=sh0,
 //     arg=ecu_app_m4f,arg=--replay,arg=LOG,arg=--out,arg=OUT[,arg=--route,arg=IMAGE] -kernel ecu_app_m4f.elf
@@ -35,12 +38,23 @@ namespace app = busrange::app;
 
 constexpr int kExitOk = 0, kExitUsage = 2, kExitBadInput = 3, kExitIo = 4;
 
-// The ECU's estimator with the bundled network in float, made by the compiler from the
-// generated table: no double conversion runs on the ECU. EcuApp copies it into place. Its
-// type has mutable members (diagnostic counters), so the compiler would put it in .data: 8 KB
-// of RAM for a value only ever read. It is never written: its own section (.flash_const, ecu_app_m4f.ld) puts it in flash.
-__attribute__((section(".flash_const.ecu_estimator"))) constexpr app::AppEstimator kEcuEstimator =
+// The ECU's estimator with the bundled network (float; in fixed point its integer kernel),
+// made by the compiler from the generated table: no double conversion runs on the ECU. EcuApp
+// copies it into place. Its type has mutable members (diagnostic counters), so the compiler
+// would put it in .data: 8 KB of RAM for a value only ever read. It is never written: its own
+// section (.flash_const, ecu_app_m4f.ld) puts it in flash.
+#if BUSRANGE_APP_FIXED
+using App = app::FixedEcuApp;
+constexpr const char* kName = "ecu_app_m3";
+__attribute__((section(".flash_const.ecu_estimator"))) constexpr App::AppEstimator kEcuEstimator =
+    app::fixed_piml_table_estimator();
+#else
+using App = app::EcuApp;
+constexpr const char* kName = "ecu_app_m4f";
+__attribute__((section(".flash_const.ecu_estimator"))) constexpr App::AppEstimator kEcuEstimator =
     app::table_estimator(busrange::model::regen_network_ref<app::Scalar>(busrange::nn::kBundledRegenFloat));
+#endif
+using Scalar = App::ScalarType;
 
 struct Args {
   const char* replay = nullptr;
@@ -76,18 +90,19 @@ bool parse_args(Args& a) {
 
 // The route image (firmware/estimator/route_image.hpp; `busrange route --image` writes it from
 // the route CSV) straight into the estimator's profile, 128 bytes at a time: no text to parse,
-// no double, no second copy of the route.
-int load_route(const char* path, app::AppEstimator& estimator) {
+// no double, no second copy of the route (in fixed point each binary32 sample is converted
+// through its bits: estimator::route_sample_in).
+int load_route(const char* path, App::AppEstimator& estimator) {
   const int h = target::semihost_open(path, target::kOpenReadBinary);
   if (h < 0) {
-    target::Line().text("ecu_app_m4f: ").text(path).text(": cannot open").write();
+    target::Line().text(kName).text(": ").text(path).text(": cannot open").write();
     return kExitIo;
   }
   std::uint8_t buffer[128];
   busrange::estimator::RouteImageReader reader;
   estimator.begin_route();
   const auto add = [&estimator](const busrange::estimator::RouteSample<float>& s) {
-    return estimator.add_route_sample(s);
+    return estimator.add_route_sample(busrange::estimator::route_sample_in<Scalar>(s));
   };
   int rc = kExitOk;
   for (;;) {
@@ -106,12 +121,12 @@ int load_route(const char* path, app::AppEstimator& estimator) {
     l.write();
     rc = kExitBadInput;
   }
-  if (rc == kExitIo) target::Line().text("ecu_app_m4f: ").text(path).text(": read error").write();
+  if (rc == kExitIo) target::Line().text(kName).text(": ").text(path).text(": read error").write();
   return rc;
 }
 
 // The route image into the estimator; a bad image leaves no route.
-__attribute__((noinline)) int set_route(const char* path, app::EcuApp& ecu) {
+__attribute__((noinline)) int set_route(const char* path, App& ecu) {
   if (const int rc = load_route(path, ecu.estimator()); rc != kExitOk) {
     ecu.estimator().clear_route();
     return rc;
@@ -125,7 +140,9 @@ constexpr std::uint32_t kSysTickMask = 0x00FFFFFFu;
 std::uint32_t systick_now() { return kSysTick[2]; }
 
 __attribute__((noinline)) void empty_call() { asm volatile("" ::: "memory"); }
-__attribute__((noinline)) void nops_call() { asm volatile(".rept 1000\n nop\n .endr" ::: "memory"); }
+// 250 instructions (not 1,000: 1.5 KB of flash): the count per 1,000 is 4 times its ticks, exact
+// under -icount (25.6 ticks an instruction, 6,400 for the 250).
+__attribute__((noinline)) void nops_call() { asm volatile(".rept 250\n nop\n .endr" ::: "memory"); }
 
 struct TickCounter {
   std::uint32_t overhead = 0;
@@ -153,12 +170,15 @@ struct TickCounter {
       n_min = n < n_min ? n : n_min;
     }
     overhead = e_min;
-    per_1000 = n_min - e_min;
+    per_1000 = 4u * (n_min - e_min);
   }
   void add(std::uint32_t ticks) {
     if (per_1000 == 0u) return;
     const std::uint32_t net = ticks > overhead ? ticks - overhead : 0u;
-    const auto instructions = static_cast<std::uint32_t>((std::uint64_t{net} * 1000u + per_1000 / 2u) / per_1000);
+    // (net x 1000 + per_1000 / 2) / per_1000 in 32-bit divisions (no 64-bit divide on the M3).
+    std::uint64_t rest = 0;
+    const std::uint32_t instructions =
+        busrange::numerics::fixed_detail::udiv64_32(std::uint64_t{net} * 1000u + per_1000 / 2u, per_1000, rest);
     sum += instructions;
     max = instructions > max ? instructions : max;
     ++count;
@@ -178,7 +198,7 @@ TickCounter g_counter;
 int run() {
   Args args;
   if (!parse_args(args)) {
-    target::Line().text("usage: ecu_app_m4f --replay LOG [--out OUT] [--route IMAGE] [--count [--ticks FILE]]").write();
+    target::Line().text("usage: ").text(kName).text(" --replay LOG [--out OUT] [--route IMAGE] [--count [--ticks FILE]]").write();
     return kExitUsage;
   }
   // The objects live in this frame (no static destructors to register): their size is in the
@@ -198,12 +218,12 @@ int run() {
   }
 
   if (const Status s = bus.open(args.replay, args.out); s != Status::kOk) {
-    target::Line().text("ecu_app_m4f: ").text(args.replay).text(": ").text(busrange::to_string(s)).write();
+    target::Line().text(kName).text(": ").text(args.replay).text(": ").text(busrange::to_string(s)).write();
     return kExitIo;
   }
-  // The bundled network in float, as busrange-ecu --regen piml (the generated table's settings);
-  // the estimator was built by the compiler (kEcuEstimator), this copies it into place.
-  app::EcuApp ecu(kEcuEstimator, app::kTableParamHash, app::ConfigSource::kGeneratedTable, bus, nv);
+  // The bundled network, as busrange-ecu --regen piml (the generated table's settings); the
+  // estimator was built by the compiler (kEcuEstimator), this copies it into place.
+  App ecu(kEcuEstimator, app::kTableParamHash, app::ConfigSource::kGeneratedTable, bus, nv);
   std::int64_t t = bus.now_us();
   static_cast<void>(ecu.power_up(t));  // kNotFound: a blank NV area, a first start
   if (args.route != nullptr) {
@@ -219,7 +239,7 @@ int run() {
     const std::uint32_t t1 = systick_now();
     if (args.count) g_counter.add((t0 - t1) & kSysTickMask);
     if (bus.flush() != Status::kOk) {
-      target::Line().text("ecu_app_m4f: cannot write ").text(args.out).write();
+      target::Line().text(kName).text(": cannot write ").text(args.out).write();
       return kExitIo;
     }
     if (s == Status::kEndOfStream) break;
@@ -237,8 +257,10 @@ int run() {
       .text(" sent ").decimal(c.sent).text(" inline_parses ").decimal(c.inline_parses)
       .text(" inline_flushes ").decimal(c.inline_flushes).write();
   if (args.count && g_counter.count != 0u) {
+    std::uint32_t remainder = 0;
+    const std::uint64_t mean_instructions = busrange::numerics::fixed_detail::udiv64_by_32(g_counter.sum, g_counter.count, remainder);
     target::Line()
-        .text("instructions per tick: mean ").decimal(static_cast<std::uint32_t>(g_counter.sum / g_counter.count))
+        .text("instructions per tick: mean ").decimal(static_cast<std::uint32_t>(mean_instructions))
         .text(" max ").decimal(g_counter.max)
         .text(" (icount ").decimal(g_counter.per_1000).text(" ticks per 1000 instructions)").write();
   }

@@ -3,6 +3,8 @@
 #include <array>
 #include <cstdint>
 
+#include "firmware/numerics/fixed.hpp"
+
 namespace busrange::hal::candump {
 namespace {
 
@@ -163,16 +165,19 @@ std::size_t format_line(const CanFrame& frame, std::string_view interface, char*
 
   char* p = out;
   // Timestamp: seconds zero-padded to 10 digits (candump's %010ld), then 6 digits.
+  // In 32-bit divisions (udiv64_by_32): an ECU without a 64-bit divide writes it too.
   char digits[20];
   std::size_t nd = 0;
-  for (std::int64_t s = frame.timestamp_us / 1'000'000; s > 0 || nd == 0; s /= 10) {
-    digits[nd++] = static_cast<char>('0' + s % 10);
+  std::uint32_t us = 0;
+  std::uint64_t s = numerics::fixed_detail::udiv64_by_32(static_cast<std::uint64_t>(frame.timestamp_us), 1'000'000u, us);
+  for (std::uint32_t digit = 0; s > 0 || nd == 0;) {
+    s = numerics::fixed_detail::udiv64_by_32(s, 10u, digit);
+    digits[nd++] = static_cast<char>('0' + digit);
   }
   *p++ = '(';
   for (std::size_t i = nd; i < 10; ++i) *p++ = '0';
   while (nd > 0) *p++ = digits[--nd];
   *p++ = '.';
-  std::int64_t us = frame.timestamp_us % 1'000'000;
   for (int i = 5; i >= 0; --i) {
     p[i] = static_cast<char>('0' + us % 10);
     us /= 10;

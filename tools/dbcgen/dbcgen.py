@@ -35,7 +35,7 @@ META_MEMBERS = {"RawType", "PhysType", "kUnit", "kFactor", "kOffset", "kFactorEx
                 "kRawMin", "kRawMax", "kHasNotAvailable", "kNotAvailable", "kHasError", "kError"}
 # Names of the generated namespace (and its reflect and detail parts), template parameters
 # and function locals: a message struct so named would hide them (`dispatch`, `msg`) or be
-# hidden by them (`Handler`). dispatch_to_<node> is added per node.
+# hidden by them (`Handler`). dispatch_to_<node> and dispatch_raw_to_<node> are added per node.
 NAMESPACE_NAMES = {
     "Phys", "Tag", "for_each_message", "detail", "dispatch", "dispatch_key", "decode_and_visit",
     "pack", "unpack", "to_raw", "from_raw", "encode", "decode", "reflect", "Message",
@@ -610,7 +610,8 @@ def emit_header(db, gens, ns, header_name, source_name, phys, fill):
 
 
 def emit_node_dispatch(out, node, received):
-    """dispatch_to_<node>: one message, one named handler (handler.on_<Message>)."""
+    """dispatch_to_<node>: one message, one named handler (handler.on_<Message>); and
+    dispatch_raw_to_<node>: the same handlers with the raw values (a node without floating point)."""
     out(f"// Receive dispatcher of node {node}: decodes a frame of a message {node} receives (a")
     out("// receiver of one of its signals) and calls that message's handler:")
     for mg in received:
@@ -619,8 +620,17 @@ def emit_node_dispatch(out, node, received):
     out("// the frame's time). A handler without one of these members does not compile. Returns kOk,")
     out(f"// kWrongLength (len differs from the DBC length) or kUnknownId (an id {node} does not")
     out("// receive, in the database or not); the handler is called only on kOk.")
+    emit_dispatcher(out, f"dispatch_to_{node}", received, raw=False)
+    out("// The same for a node without floating point: unpacks the frame and calls the same named")
+    out("// handler with the raw values, handler.<name>(const M::Raw& raw, context...): no physical value")
+    out("// is computed (a fixed-point node scales the raw value itself; its validity is the raw value's).")
+    out("// Returns as dispatch_to_" + node + ".")
+    emit_dispatcher(out, f"dispatch_raw_to_{node}", received, raw=True)
+
+
+def emit_dispatcher(out, name, received, raw):
     out("template <typename Handler, typename... Context>")
-    head = f"busrange::Status dispatch_to_{node}("
+    head = f"busrange::Status {name}("
     out(f"{head}std::uint32_t id, bool extended, const std::uint8_t* data,")
     out(f"{' ' * len(head)}std::size_t len, Handler& handler, const Context&... context) {{")
     out("  if (id > (extended ? 0x1FFFFFFFu : 0x7FFu)) {\n    return busrange::Status::kUnknownId;\n  }")
@@ -629,11 +639,15 @@ def emit_node_dispatch(out, node, received):
     for mg in received:
         t = mg.name
         out(f"    case detail::dispatch_key({t}::kId, {t}::kExtended): {{")
-        out(f"      {t} msg{{}};")
-        out(f"      {t}::Validity validity{{}};")
-        out("      const busrange::Status status = decode(payload, msg, &validity);")
+        if raw:
+            out(f"      {t}::Raw raw{{}};")
+            out("      const busrange::Status status = unpack(payload, raw);")
+        else:
+            out(f"      {t} msg{{}};")
+            out(f"      {t}::Validity validity{{}};")
+            out("      const busrange::Status status = decode(payload, msg, &validity);")
         out("      if (status == busrange::Status::kOk) {")
-        out(f"        handler.{mg.handler}(msg, validity, context...);")
+        out(f"        handler.{mg.handler}({'raw' if raw else 'msg, validity'}, context...);")
         out("      }")
         out("      return status;")
         out("    }")
@@ -1008,6 +1022,7 @@ def check_names(db, gens):
     for mg in gens:
         for node in mg.receivers:
             taken["dispatch_to_" + node] = f"the dispatcher of node '{node}'"
+            taken["dispatch_raw_to_" + node] = f"the raw dispatcher of node '{node}'"
     for mg in gens:
         m = mg.m
         if MACRO_RE.fullmatch(m.name):

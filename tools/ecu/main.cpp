@@ -14,6 +14,10 @@
 //                 carries the hash of what was loaded
 //   --regen piml [--weights F] [--kernel K]  the regen block's network (PIML; docs/nn.md;
 //                 default the bundled one) instead of the vehicle's efficiency table (PBM)
+//   --arithmetic fixed  the estimator in fixed point (Q14.18, the Cortex-M3's build: docs/numerics.md)
+//                 instead of float; with --regen piml the bundled network's integer kernel; one
+//                 --route only (no --routes, --weights, --kernel). --arithmetic double: the
+//                 reference build (with --kernel int16: the fixed one's weights, de-quantised)
 //   --json        a summary on stdout at the end
 // Exit codes: tools/common/exit_code.hpp (the README's table); --replay of a log without one
 // valid frame (empty, blank or all malformed) is 3, with no NV record written.
@@ -34,10 +38,12 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 #include "config/ecu_config.hpp"
 #include "firmware/app/ecu_app.hpp"
+#include "firmware/model/fixed_regen.hpp"
 #include "firmware/estimator/config.hpp"
 #include "hal/linux/file_nv_area.hpp"
 #include "hal/nv/dual_slot_nv_storage.hpp"
@@ -115,7 +121,44 @@ struct Summary {
   }
 };
 
-void print_json(const busrange::app::EcuApp& app, const Summary& s) {
+// A value of the estimator in SI (Fixed: times its unit) as a double, for printing.
+template <typename T>
+double si(T v, double unit = 1.0) {
+  if constexpr (std::is_floating_point_v<T>) {
+    static_cast<void>(unit);
+    return static_cast<double>(v);
+  } else {
+    return v.to_double() * unit;
+  }
+}
+
+// The route into the app's estimator: the float one takes the profile; the others (fixed, and
+// the double reference) its binary32 samples as the ECU's route image holds them
+// (estimator::route_sample_in), so the host and the M3 predict from the same raw values.
+template <typename App>
+Status set_app_route(App& app, const busrange::estimator::RouteProfile& route) {
+  using S = typename App::ScalarType;
+  if constexpr (std::is_same_v<S, float>) {
+    return app.estimator().set_route(route);
+  } else {
+    std::vector<busrange::estimator::RouteSample<float>> samples(route.size);
+    if (const Status s = busrange::estimator::to_samples(route, samples.data()); s != Status::kOk) return s;
+    app.estimator().begin_route();
+    for (const auto& x : samples) {
+      const Status s = app.estimator().add_route_sample(busrange::estimator::route_sample_in<S>(x));
+      if (s != Status::kOk) {
+        app.estimator().clear_route();
+        return s;
+      }
+    }
+    return Status::kOk;
+  }
+}
+
+template <typename App>
+void print_json(const App& app, const Summary& s) {
+  using S = typename App::ScalarType;
+  using U = busrange::estimator::EstimatorUnits<S>;
   const auto& o = app.estimator().outputs();
   const auto& c = app.counters();
   const auto& f = app.estimator().counters();
@@ -123,9 +166,13 @@ void print_json(const busrange::app::EcuApp& app, const Summary& s) {
   // What was learnt of this bus (the pack's temperature picks the knee's band; 25 degC without one).
   const auto& est = app.estimator();
   const auto& temp = est.monitor(busrange::estimator::Signal::kBatteryTemperature);
-  const float knee = est.charge_limit_learner().free_soc(temp.usable() ? temp.value() : 25.0f);
+  const double knee = si(est.charge_limit_learner().free_soc(temp.usable() ? temp.value() : S(25)));
   char r0[32] = "null";  // not learnt: the datasheet's is in use
-  if (est.resistance().learnt()) std::snprintf(r0, sizeof r0, "%.4f", 1e3 * static_cast<double>(est.resistance().r0_ohm()));
+  if (est.resistance().learnt()) {
+    std::snprintf(r0, sizeof r0, "%.4f", 1e3 * si(est.resistance().r0_ohm(), U::kResistance_ohm));
+  }
+  std::uint32_t saturations = 0;
+  if constexpr (!std::is_floating_point_v<S>) saturations = busrange::numerics::fixed_saturations();
   std::uint64_t stale = 0, range = 0, jump = 0;
   for (const auto& per : f.signal) {
     stale += per[0];
@@ -147,24 +194,23 @@ void print_json(const busrange::app::EcuApp& app, const Summary& s) {
       " \"param_hash\": \"0x%08x\", \"config_source\": %u,\n"
       " \"regen\": \"%s\", \"regen_envelope_clamps\": %u, \"regen_non_finite\": %u, \"regen_saturations\": %u,\n"
       " \"kernel_drops\": %u, \"tick_period_p50_us\": %.0f, \"tick_period_p99_us\": %.0f, \"tick_period_max_us\": %.0f,"
-      " \"max_frame_age_us\": %lld}\n",
+      " \"max_frame_age_us\": %lld,\n"
+      " \"arithmetic\": \"%s\", \"fixed_saturations\": %u}\n",
       s.mode.c_str(), static_cast<unsigned long long>(c.ticks), s.virtual_s, s.wall_s, s.max_tick_us,
       static_cast<unsigned long long>(c.frames_received), static_cast<unsigned long long>(c.frames_unknown),
       static_cast<unsigned long long>(c.frames_dropped), static_cast<unsigned long long>(c.frames_remote),
       static_cast<unsigned long long>(c.frames_error), c.decode_errors, static_cast<unsigned long long>(c.frames_sent), c.send_errors, c.nv_writes, c.nv_errors,
-      static_cast<double>(o.soc), static_cast<double>(o.soc_model), static_cast<double>(o.soh),
-      busrange::estimator::to_string(o.current_source), r0, static_cast<double>(est.heater().power_W()),
-      est.heater().learnt() ? "true" : "false", static_cast<double>(knee), static_cast<double>(o.consumed_kWh),
-      static_cast<double>(o.regenerated_kWh), static_cast<double>(o.distance_km),
-      static_cast<double>(o.trip_kWh_per_km), static_cast<double>(o.window_kWh_per_km),
-      static_cast<double>(o.range_km), static_cast<double>(o.range_low_km), static_cast<double>(o.range_high_km),
-      o.route_valid ? "true" : "false", static_cast<double>(o.route_end_soc),
+      si(o.soc), si(o.soc_model), si(o.soh), busrange::estimator::to_string(o.current_source), r0,
+      si(est.heater().power_W(), U::kPower_W), est.heater().learnt() ? "true" : "false", knee, si(o.consumed_kWh),
+      si(o.regenerated_kWh), si(o.distance_km), si(o.trip_kWh_per_km), si(o.window_kWh_per_km), si(o.range_km),
+      si(o.range_low_km), si(o.range_high_km), o.route_valid ? "true" : "false", si(o.route_end_soc),
       o.route_can_complete ? "true" : "false", o.faults, static_cast<unsigned long long>(stale),
       static_cast<unsigned long long>(range), static_cast<unsigned long long>(jump), f.time_backwards, f.time_gaps, f.overrun,
       f.current_fallback, static_cast<unsigned>(app.param_hash()), static_cast<unsigned>(app.config_source()),
       regen.mode() == busrange::model::RegenMode::kNetwork ? "network" : "table", regen.counters().envelope_clamps,
       regen.counters().non_finite, regen.counters().saturations, s.kernel_drops, s.period_percentile(0.5),
-      s.period_percentile(0.99), s.max_period_us, static_cast<long long>(c.max_frame_age_us));
+      s.period_percentile(0.99), s.max_period_us, static_cast<long long>(c.max_frame_age_us),
+      std::is_floating_point_v<S> ? "float" : "fixed", saturations);
 }
 
 std::int64_t wall_us() {
@@ -177,7 +223,7 @@ std::int64_t wall_us() {
 static int run(int argc, char** argv) {  // main, with the exit code before stdout is flushed
   CLI::App cli{"busrange-ecu: the range estimator's 10 ms task on Linux (SocketCAN or a replayed candump log)"};
   std::string can_iface, replay_log, out_log, nv_path, route_path, routes_path, vehicle_path, config_path;
-  std::string regen = "table", weights_path, kernel_name;
+  std::string regen = "table", weights_path, kernel_name, arithmetic = "float";
   bool json = false;
   auto* can_opt = cli.add_option("--can", can_iface, "SocketCAN interface (e.g. vcan0); real-time ticks");
   auto* replay_opt = cli.add_option("--replay", replay_log, "candump -L log (.gz ok) replayed in virtual time");
@@ -195,6 +241,11 @@ static int run(int argc, char** argv) {  // main, with the exit code before stdo
                  "network weights file (.brnn) for --regen piml (default: the bundled network, built in)");
   cli.add_option("--kernel", kernel_name, "network kernel: float (default), double, int16, int8")
       ->check(CLI::IsMember({"double", "float", "int16", "int8"}));
+  cli.add_option("--arithmetic", arithmetic,
+                 "the estimator's arithmetic: float, fixed (Q14.18 integers, the Cortex-M3 build's) or double "
+                 "(the reference)")
+      ->check(CLI::IsMember({"float", "fixed", "double"}))
+      ->capture_default_str();
   cli.add_flag("--json", json, "print a JSON summary on stdout");
   try {
     cli.parse(argc, argv);
@@ -246,13 +297,25 @@ static int run(int argc, char** argv) {  // main, with the exit code before stdo
     std::cerr << "busrange-ecu: --weights and --kernel go with --regen piml\n";
     return kExitUsage;
   }
+  const bool fixed = arithmetic == "fixed";
+  if (fixed && (!weights_path.empty() || !kernel_name.empty())) {
+    std::cerr << "busrange-ecu: --arithmetic fixed runs the bundled network's integer kernel: "
+                 "no --weights or --kernel\n";
+    return kExitUsage;
+  }
+  if (arithmetic != "float" && !routes_path.empty()) {
+    std::cerr << "busrange-ecu: --routes (a route table, loaded in float) goes with --arithmetic float\n";
+    return kExitUsage;
+  }
   std::unique_ptr<busrange::train::HostRegen> network;
   busrange::model::RegenNetworkRef<busrange::app::Scalar> network_ref{};
+  busrange::model::RegenNetworkRef<double> network_ref_double{};
   if (regen == "piml") {
     busrange::train::RegenKernel kernel = busrange::train::RegenKernel::kFloat;
     if (!kernel_name.empty()) static_cast<void>(busrange::train::parse_kernel(kernel_name, kernel));  // CLI11 checked
     if (weights_path.empty()) {
       network_ref = busrange::train::bundled_regen_ref<busrange::app::Scalar>(kernel);
+      network_ref_double = busrange::train::bundled_regen_ref<double>(kernel);
     } else {
       std::string error;
       if (const Status s = busrange::train::HostRegen::load(weights_path, kernel, network, error); s != Status::kOk) {
@@ -260,6 +323,7 @@ static int run(int argc, char** argv) {  // main, with the exit code before stdo
         return exit_code_for(s);
       }
       network_ref = network->ref<busrange::app::Scalar>();
+      network_ref_double = network->ref<double>();
     }
   }
 
@@ -301,122 +365,148 @@ static int run(int argc, char** argv) {  // main, with the exit code before stdo
 
   Summary summary;
   const auto wall_start = std::chrono::steady_clock::now();
-  const auto finish = [&](busrange::app::EcuApp& app, std::int64_t now_us) {
-    if (app.save(now_us) != Status::kOk) std::cerr << nv_path << ": " << (file_nv ? file_nv->error() : "") << "\n";
-    if (writer.is_open() && writer.close() != Status::kOk) {
-      std::cerr << "busrange-ecu: " << writer.error() << "\n";  // the writer names the file
-      return kExitIo;
-    }
-    summary.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-    if (json) print_json(app, summary);
-    return kExitOk;
+  // The app in the arithmetic asked for, on `bus` (the replay or the socket).
+  const auto make_float_app = [&](hal::CanBus& bus) {
+    return busrange::app::EcuApp(vehicle, config, bus, nv, config_source, network_ref);
   };
-  // Power-up: every NV result leaves a working app (kNotFound: a first start); the route was
-  // checked point by point when it was loaded, so the estimator takes it.
-  const auto start_app = [&](busrange::app::EcuApp& app, std::int64_t now_us) {
-    const Status s = app.power_up(now_us);
-    if (s == Status::kParseError) std::cerr << nv_path << ": stored record unusable; SoC from the first voltage\n";
-    if (s == Status::kIoError) std::cerr << nv_path << ": " << file_nv->error() << "\n";
-    if (route.size >= 2 && app.estimator().set_route(route) != Status::kOk) {
-      std::cerr << route_path << ": route refused by the estimator\n";
-      return false;
-    }
-    if (!routes_path.empty()) app.set_route_table(route_table.ref());
-    return true;
+  std::unique_ptr<busrange::app::FixedAppEstimator> fixed_estimator;
+  if (fixed) {
+    using busrange::model::ModelFixed;
+    const busrange::VehicleParams fu = busrange::model::in_fixed_units(vehicle);
+    const busrange::model::RegenBlock<ModelFixed> block =
+        regen == "piml" ? busrange::model::fixed_piml_regen(fu) : busrange::model::RegenBlock<ModelFixed>(fu);
+    fixed_estimator = std::make_unique<busrange::app::FixedAppEstimator>(
+        vehicle, busrange::app::dbc_estimator_config(config), block);
+  }
+  const auto make_fixed_app = [&](hal::CanBus& bus) {
+    const std::uint32_t hash = busrange::estimator::loaded_hash(vehicle, busrange::app::dbc_estimator_config(config));
+    return busrange::app::FixedEcuApp(*fixed_estimator, hash, config_source, bus, nv);
   };
-
-  if (!replay_log.empty()) {
-    summary.mode = "replay";
-    hal::ReplayCanBus replay;
-    hal::ReplayOptions options;
-    if (writer.is_open()) options.transmit_log = &writer;
-    options.max_gap_us = busrange::app::kMaxTickGap_us;
-    options.max_reorder_us = hal::ReplayOptions::kDefaultMaxReorder_us;  // ticks from next_tick_us()
-    const Status s = replay.open(replay_log, options);
-    if (s != Status::kOk) {
-      std::cerr << "busrange-ecu: " << replay.reader().error() << "\n";  // the reader names the file
-      return exit_code_for(s);  // kNotFound, kIoError: 4
-    }
-    busrange::app::EcuApp app(vehicle, config, replay, nv, config_source, network_ref);
-    const std::int64_t t0 = replay.clock().now_us();
-    std::int64_t t = t0;
-    if (!start_app(app, t)) return kExitBadInput;
-    while (!g_stop) {
-      replay.advance_to(t);
-      if (app.tick(t) == Status::kEndOfStream) break;
-      // A gap in the log (more than 60 s) or its time going back: the next tick is at the
-      // log's next frame, never filled tick by tick (counted and flagged by the estimator).
-      t = replay.next_tick_us(t + busrange::app::kTickPeriod_us);
-    }
-    if (!replay.reader().error().empty()) {
-      // A read error (a truncated or corrupt gzip) ended the replay: what was written so far
-      // is flushed and closed, and the exit code is the I/O error's.
-      std::cerr << "busrange-ecu: " << replay.reader().error() << "\n";  // the reader names file and line
-      summary.virtual_s = static_cast<double>(t - t0) * 1e-6;
-      static_cast<void>(finish(app, t));  // kExitIo at most, which this is already
-      return kExitIo;
-    }
-    summary.virtual_s = static_cast<double>(t - t0) * 1e-6;
-    // A log without one frame (empty, blank or every line malformed) gave nothing to estimate
-    // from: exit 3, and no NV record saved (it would hold the defaults, SoC 0.5) and no --json
-    // summary (the "SoC 0.5, range 141 km" of no data). Whatever --out holds is closed.
-    if (replay.reader().counters().frames == 0) {
-      const auto& c = replay.reader().counters();
-      std::cerr << "busrange-ecu: " << replay_log << ": no CAN frames in the log (" << c.lines << " lines, "
-                << c.malformed << " malformed): nothing to estimate from\n";
-      if (writer.is_open()) static_cast<void>(writer.close());
-      return kExitBadInput;
-    }
-    return finish(app, t);
-  }
-
-  summary.mode = "can";
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
-  hal::SocketCanBus can;
-  if (can.open(can_iface) != Status::kOk) {
-    std::cerr << can_iface << ": " << can.error() << "\n";
-    return kExitIo;
-  }
-  LogOutputBus to_log(can, writer);
-  hal::CanBus& bus = writer.is_open() ? static_cast<hal::CanBus&>(to_log) : can;
-  busrange::app::EcuApp app(vehicle, config, bus, nv, config_source, network_ref);
-  if (!start_app(app, wall_us())) return kExitBadInput;
-  const auto period = std::chrono::microseconds(busrange::app::kTickPeriod_us);
-  auto next = std::chrono::steady_clock::now();
-  std::int64_t last_save_us = wall_us();
-  const std::int64_t t0 = last_save_us;
-  summary.period_us.assign(1'000'001, 0);
-  std::optional<std::chrono::steady_clock::time_point> last_begin;
-  while (!g_stop) {
-    const auto begin = std::chrono::steady_clock::now();
-    if (last_begin) {
-      const double p_us = std::chrono::duration<double, std::micro>(begin - *last_begin).count();
-      const auto bin = static_cast<std::size_t>(std::min(std::max(p_us, 0.0), 1e6) + 0.5);
-      ++summary.period_us[std::min(bin, summary.period_us.size() - 1)];
-      ++summary.periods;
-      summary.max_period_us = std::max(summary.max_period_us, p_us);
-    }
-    last_begin = begin;
-    const std::int64_t now = wall_us();  // wall time: the NV stamp must survive a power cycle
-    // A live bus has no end of stream; receive errors are counted in app.counters().
-    static_cast<void>(app.tick(now));
-    summary.kernel_drops = can.kernel_drops();
-    const double took_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - begin).count();
-    if (took_us > static_cast<double>(busrange::app::kTickPeriod_us)) app.note_overrun();
-    if (took_us > summary.max_tick_us) summary.max_tick_us = took_us;
-    if (now - last_save_us > 60'000'000) {
-      // Counted in app.counters().nv_errors (and in --json); said once here.
-      if (app.save(now) != Status::kOk && app.counters().nv_errors == 1) {
-        std::cerr << nv_path << ": cannot write the NV record: " << (file_nv ? file_nv->error() : "") << "\n";
+  const auto make_double_app = [&](hal::CanBus& bus) {
+    return busrange::app::DoubleEcuApp(vehicle, config, bus, nv, config_source, network_ref_double);
+  };
+  const auto run_app = [&](auto make_app) -> int {
+    const auto finish = [&](auto& app, std::int64_t now_us) {
+      if (app.save(now_us) != Status::kOk) std::cerr << nv_path << ": " << (file_nv ? file_nv->error() : "") << "\n";
+      if (writer.is_open() && writer.close() != Status::kOk) {
+        std::cerr << "busrange-ecu: " << writer.error() << "\n";  // the writer names the file
+        return kExitIo;
       }
-      last_save_us = now;
+      summary.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+      if (json) print_json(app, summary);
+      return kExitOk;
+    };
+    // Power-up: every NV result leaves a working app (kNotFound: a first start); the route was
+    // checked point by point when it was loaded, so the estimator takes it.
+    const auto start_app = [&](auto& app, std::int64_t now_us) {
+      const Status s = app.power_up(now_us);
+      if (s == Status::kParseError) std::cerr << nv_path << ": stored record unusable; SoC from the first voltage\n";
+      if (s == Status::kIoError) std::cerr << nv_path << ": " << file_nv->error() << "\n";
+      if (route.size >= 2 && set_app_route(app, route) != Status::kOk) {
+        std::cerr << route_path << ": route refused by the estimator\n";
+        return false;
+      }
+      if constexpr (std::is_same_v<decltype(app), busrange::app::EcuApp&>) {  // refused for the others above
+        if (!routes_path.empty()) app.set_route_table(route_table.ref());
+      }
+      return true;
+    };
+
+    if (!replay_log.empty()) {
+      summary.mode = "replay";
+      hal::ReplayCanBus replay;
+      hal::ReplayOptions options;
+      if (writer.is_open()) options.transmit_log = &writer;
+      options.max_gap_us = busrange::app::kMaxTickGap_us;
+      options.max_reorder_us = hal::ReplayOptions::kDefaultMaxReorder_us;  // ticks from next_tick_us()
+      const Status s = replay.open(replay_log, options);
+      if (s != Status::kOk) {
+        std::cerr << "busrange-ecu: " << replay.reader().error() << "\n";  // the reader names the file
+        return exit_code_for(s);  // kNotFound, kIoError: 4
+      }
+      auto app = make_app(replay);
+      const std::int64_t t0 = replay.clock().now_us();
+      std::int64_t t = t0;
+      if (!start_app(app, t)) return kExitBadInput;
+      while (!g_stop) {
+        replay.advance_to(t);
+        if (app.tick(t) == Status::kEndOfStream) break;
+        // A gap in the log (more than 60 s) or its time going back: the next tick is at the
+        // log's next frame, never filled tick by tick (counted and flagged by the estimator).
+        t = replay.next_tick_us(t + busrange::app::kTickPeriod_us);
+      }
+      if (!replay.reader().error().empty()) {
+        // A read error (a truncated or corrupt gzip) ended the replay: what was written so far
+        // is flushed and closed, and the exit code is the I/O error's.
+        std::cerr << "busrange-ecu: " << replay.reader().error() << "\n";  // the reader names file and line
+        summary.virtual_s = static_cast<double>(t - t0) * 1e-6;
+        static_cast<void>(finish(app, t));  // kExitIo at most, which this is already
+        return kExitIo;
+      }
+      summary.virtual_s = static_cast<double>(t - t0) * 1e-6;
+      // A log without one frame (empty, blank or every line malformed) gave nothing to estimate
+      // from: exit 3, and no NV record saved (it would hold the defaults, SoC 0.5) and no --json
+      // summary (the "SoC 0.5, range 141 km" of no data). Whatever --out holds is closed.
+      if (replay.reader().counters().frames == 0) {
+        const auto& c = replay.reader().counters();
+        std::cerr << "busrange-ecu: " << replay_log << ": no CAN frames in the log (" << c.lines << " lines, "
+                  << c.malformed << " malformed): nothing to estimate from\n";
+        if (writer.is_open()) static_cast<void>(writer.close());
+        return kExitBadInput;
+      }
+      return finish(app, t);
     }
-    next += period;
-    std::this_thread::sleep_until(next);
-  }
-  summary.virtual_s = static_cast<double>(wall_us() - t0) * 1e-6;
-  return finish(app, wall_us());
+
+    summary.mode = "can";
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    hal::SocketCanBus can;
+    if (can.open(can_iface) != Status::kOk) {
+      std::cerr << can_iface << ": " << can.error() << "\n";
+      return kExitIo;
+    }
+    LogOutputBus to_log(can, writer);
+    hal::CanBus& bus = writer.is_open() ? static_cast<hal::CanBus&>(to_log) : can;
+    auto app = make_app(bus);
+    if (!start_app(app, wall_us())) return kExitBadInput;
+    const auto period = std::chrono::microseconds(busrange::app::kTickPeriod_us);
+    auto next = std::chrono::steady_clock::now();
+    std::int64_t last_save_us = wall_us();
+    const std::int64_t t0 = last_save_us;
+    summary.period_us.assign(1'000'001, 0);
+    std::optional<std::chrono::steady_clock::time_point> last_begin;
+    while (!g_stop) {
+      const auto begin = std::chrono::steady_clock::now();
+      if (last_begin) {
+        const double p_us = std::chrono::duration<double, std::micro>(begin - *last_begin).count();
+        const auto bin = static_cast<std::size_t>(std::min(std::max(p_us, 0.0), 1e6) + 0.5);
+        ++summary.period_us[std::min(bin, summary.period_us.size() - 1)];
+        ++summary.periods;
+        summary.max_period_us = std::max(summary.max_period_us, p_us);
+      }
+      last_begin = begin;
+      const std::int64_t now = wall_us();  // wall time: the NV stamp must survive a power cycle
+      // A live bus has no end of stream; receive errors are counted in app.counters().
+      static_cast<void>(app.tick(now));
+      summary.kernel_drops = can.kernel_drops();
+      const double took_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - begin).count();
+      if (took_us > static_cast<double>(busrange::app::kTickPeriod_us)) app.note_overrun();
+      if (took_us > summary.max_tick_us) summary.max_tick_us = took_us;
+      if (now - last_save_us > 60'000'000) {
+        // Counted in app.counters().nv_errors (and in --json); said once here.
+        if (app.save(now) != Status::kOk && app.counters().nv_errors == 1) {
+          std::cerr << nv_path << ": cannot write the NV record: " << (file_nv ? file_nv->error() : "") << "\n";
+        }
+        last_save_us = now;
+      }
+      next += period;
+      std::this_thread::sleep_until(next);
+    }
+    summary.virtual_s = static_cast<double>(wall_us() - t0) * 1e-6;
+    return finish(app, wall_us());
+  };
+  if (fixed) return run_app(make_fixed_app);
+  return arithmetic == "double" ? run_app(make_double_app) : run_app(make_float_app);
 }
 
 int main(int argc, char** argv) { return with_stdout_flushed(run(argc, argv)); }

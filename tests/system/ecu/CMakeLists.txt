@@ -1,3 +1,16 @@
+# Deliberate heap / exception uses linked like the application image: each must fail to link
+# (the ECU presets' ecu_app_heap_trap and ecu_m3_app_heap_trap build them on purpose; not part of `all`).
+function(busrange_heap_violation_targets)
+  set(number 0)
+  foreach(violation new malloc exception)
+    math(EXPR number "${number} + 1")
+    add_executable(heap_violation_${violation}.elf EXCLUDE_FROM_ALL heap_violation.cpp)
+    target_compile_definitions(heap_violation_${violation}.elf PRIVATE BUSRANGE_HEAP_VIOLATION=${number})
+    target_link_libraries(heap_violation_${violation}.elf PRIVATE busrange_app busrange_nn busrange_target_replay)
+    target_link_options(heap_violation_${violation}.elf PRIVATE ${BUSRANGE_APP_LINK_OPTIONS})
+  endforeach()
+endfunction()
+
 # The float model must give the same bits on the host and on the ECU.
 if(CMAKE_CROSSCOMPILING AND BUSRANGE_ECU_NO_FPU)
   # The arm-m3 preset (issue 13): the model in fixed point on a Cortex-M3, no FPU.
@@ -17,6 +30,7 @@ if(CMAKE_CROSSCOMPILING AND BUSRANGE_ECU_NO_FPU)
   target_compile_definitions(fixed_estimator_measure.elf PRIVATE BUSRANGE_FIXED_SELFTEST_MEASURE)
   target_link_libraries(fixed_estimator_measure.elf PRIVATE busrange_firmware busrange_target_startup busrange_core_flags)
   target_link_options(fixed_estimator_measure.elf PRIVATE ${BUSRANGE_TARGET_LINK_OPTIONS})
+  busrange_heap_violation_targets()  # ecu_m3_app_heap_trap
 elseif(CMAKE_CROSSCOMPILING)
   add_executable(model_selftest.elf model_selftest.cpp)
   target_link_libraries(model_selftest.elf PRIVATE busrange_firmware busrange_target_startup busrange_core_flags)
@@ -76,16 +90,7 @@ elseif(CMAKE_CROSSCOMPILING)
   add_executable(unit_tests_fail_m4f.elf target_gtest_fails.cpp)
   target_link_libraries(unit_tests_fail_m4f.elf PRIVATE busrange_target_gtest)
   target_link_options(unit_tests_fail_m4f.elf PRIVATE ${BUSRANGE_TARGET_LINK_OPTIONS})
-  # Deliberate heap / exception uses linked like the application image: each must fail to link
-  # (ecu_app_heap_trap builds them on purpose; not part of `all`).
-  set(number 0)
-  foreach(violation new malloc exception)
-    math(EXPR number "${number} + 1")
-    add_executable(heap_violation_${violation}.elf EXCLUDE_FROM_ALL heap_violation.cpp)
-    target_compile_definitions(heap_violation_${violation}.elf PRIVATE BUSRANGE_HEAP_VIOLATION=${number})
-    target_link_libraries(heap_violation_${violation}.elf PRIVATE busrange_app busrange_nn busrange_target_replay)
-    target_link_options(heap_violation_${violation}.elf PRIVATE ${BUSRANGE_APP_LINK_OPTIONS})
-  endforeach()
+  busrange_heap_violation_targets()  # ecu_app_heap_trap
 else()
   add_executable(model_selftest model_selftest.cpp)
   target_link_libraries(model_selftest PRIVATE busrange_firmware)
@@ -148,13 +153,13 @@ else()
   # record (the call graph of the image's disassembly), and none at all in the image (nm).
   add_test(NAME ecu_app_no_double_on_tick COMMAND Python3::Interpreter ${ecu_app_test} doubles ${BUSRANGE_ECU_APP_IMAGE})
   set_tests_properties(ecu_app_no_double_on_tick PROPERTIES LABELS ecu SKIP_RETURN_CODE 77)
-  # The core's unit tests on the ECU (the GoogleTest subset): 204 tests, as GoogleTest counts these
-  # sources on the host (197 TEST/TEST_F + a TEST_P over 7 signals), less the long simulations; the
+  # The core's unit tests on the ECU (the GoogleTest subset): 206 tests, as GoogleTest counts these
+  # sources on the host (199 TEST/TEST_F + a TEST_P over 7 signals), less the long simulations; the
   # subset's failure path exits 1.
   set(BUSRANGE_ECU_UNIT_DIR ${BUSRANGE_ECU_ARM_BUILD}/tests/system/ecu)
   add_test(NAME ecu_unit_tests
            COMMAND Python3::Interpreter ${ecu_app_test} unit ${BUSRANGE_ECU_UNIT_DIR}/unit_tests_m4f.elf
-                   ${BUSRANGE_ECU_UNIT_DIR}/unit_tests_fail_m4f.elf 204)
+                   ${BUSRANGE_ECU_UNIT_DIR}/unit_tests_fail_m4f.elf 206)
   set_tests_properties(ecu_unit_tests PROPERTIES LABELS ecu SKIP_RETURN_CODE 77 TIMEOUT 300)
   # The SysTick-driven 10 ms loop of the real-time image under qemu -icount (deterministic).
   add_test(NAME ecu_realtime_loop
@@ -164,6 +169,29 @@ else()
   set_tests_properties(ecu_realtime_loop PROPERTIES LABELS ecu SKIP_RETURN_CODE 77 TIMEOUT 300)
   # Budgets: flash <= 64 KiB, RAM <= 16 KiB with the stack's high-water mark (painted), both logs
   # with the route under qemu -icount; instructions per tick reported (docs/figures.md).
+  # The whole firmware in fixed point on the emulated Cortex-M3 (issue 13): ecu_app_m3.elf of the
+  # arm-m3 preset against busrange-ecu --arithmetic fixed, bit for bit on both demo logs; its
+  # damaged routes, heap trap and no float helper or 64-bit divide anywhere in the image.
+  set(BUSRANGE_M3_BUILD ${PROJECT_SOURCE_DIR}/build/arm-m3)
+  set(BUSRANGE_M3_APP_IMAGE ${BUSRANGE_M3_BUILD}/firmware/target/ecu_app_m3.elf)
+  add_test(NAME ecu_m3_app_replay_bit_exact
+           COMMAND Python3::Interpreter ${ecu_app_test} --m3 replay $<TARGET_FILE:busrange-ecu> $<TARGET_FILE:busrange>
+                   ${BUSRANGE_M3_APP_IMAGE} ${demo_route} ${demo_logs})
+  set_tests_properties(ecu_m3_app_replay_bit_exact PROPERTIES LABELS ecu SKIP_RETURN_CODE 77 TIMEOUT 300)
+  add_test(NAME ecu_m3_app_bad_route
+           COMMAND Python3::Interpreter ${ecu_app_test} --m3 badroute $<TARGET_FILE:busrange> ${BUSRANGE_M3_APP_IMAGE}
+                   ${demo_route} ${PROJECT_SOURCE_DIR}/data/logs/dyno_seed1.log.gz)
+  set_tests_properties(ecu_m3_app_bad_route PROPERTIES LABELS ecu SKIP_RETURN_CODE 77 TIMEOUT 300)
+  add_test(NAME ecu_m3_app_heap_trap COMMAND Python3::Interpreter ${ecu_app_test} --m3 heaptrap ${BUSRANGE_M3_BUILD})
+  set_tests_properties(ecu_m3_app_heap_trap PROPERTIES LABELS ecu SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL ON)
+  add_test(NAME ecu_m3_app_no_float_helpers
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_no_float_helpers.sh ${BUSRANGE_M3_APP_IMAGE})
+  set_tests_properties(ecu_m3_app_no_float_helpers PROPERTIES LABELS ecu SKIP_RETURN_CODE 77)
+  # The fixed-point app against the double one on the host, through the bus: the issue's bounds.
+  add_test(NAME app_fixed_vs_double
+           COMMAND Python3::Interpreter ${ecu_app_test} arith $<TARGET_FILE:busrange-ecu> $<TARGET_FILE:busrange>
+                   ${demo_route} ${demo_logs})
+  set_tests_properties(app_fixed_vs_double PROPERTIES TIMEOUT 300)
   add_test(NAME ecu_app_budgets
            COMMAND Python3::Interpreter ${ecu_app_test} budgets $<TARGET_FILE:busrange> ${BUSRANGE_ECU_APP_IMAGE}
                    ${demo_route} ${demo_logs})

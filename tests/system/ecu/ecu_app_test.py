@@ -1,6 +1,8 @@
 #!/usr/bin/env python3
 """The whole firmware on the emulated Cortex-M4F (issue 12): ecu_app_m4f.elf under
-qemu-system-arm -M mps2-an386 against busrange-ecu on the host.
+qemu-system-arm -M mps2-an386 against busrange-ecu on the host. With --m3 first (issue 13):
+ecu_app_m3.elf, the fixed-point build, on the Cortex-M3 (mps2-an385) against busrange-ecu
+--arithmetic fixed, with the M3's budgets (mean <= 10,000, max <= 40,000 instructions a tick).
 
   replay   HOST_ECU BUSRANGE IMAGE ROUTE LOG...
                                         both demo logs (gunzipped to a temp folder), outputs bit for bit:
@@ -23,10 +25,17 @@ qemu-system-arm -M mps2-an386 against busrange-ecu on the host.
   realtime IMAGE LOG                    the SysTick-driven 10 ms loop under qemu -icount: 300 ticks in 3 s of
                                         SysTick time, no overrun, the FPGA's 100 Hz clock agrees; with 12 ms
                                         of load a tick, every tick is an overrun and the app counts them
+  arith    HOST_ECU BUSRANGE ROUTE LOG... the fixed-point app against the double one (the same network's int16
+                                        weights, de-quantised) on the host, frame by frame
+                                        through the DBC (busrange log to-csv): SoC within 0.05 pp, predicted
+                                        current within 1 A RMS, range within 0.5 % of the run's total range
+                                        from 10 % of the distance; no saturation (Est_Diag NonFiniteCount 0)
 
 Exit 0 passed, 1 failed, 2 usage, 77 (ctest: skipped) without qemu-system-arm, the arm-none-eabi tools or the image.
 """
+import csv
 import gzip
+import io
 import os
 import re
 import shutil
@@ -39,6 +48,14 @@ import zlib
 FLASH_BUDGET = 64 * 1024
 RAM_BUDGET = 16 * 1024
 TARGET_MEAN, TARGET_MAX = 5000, 20000  # the issue's instructions per tick with PIML and a route
+MACHINE, PROGRAM, HOST_ARGS = "mps2-an386", "ecu_app_m4f", []
+
+
+def use_m3():
+    """The fixed-point app on the Cortex-M3: 2x the M4F's instruction budget (issue 13)."""
+    global MACHINE, PROGRAM, HOST_ARGS, TARGET_MEAN, TARGET_MAX
+    MACHINE, PROGRAM, HOST_ARGS = "mps2-an385", "ecu_app_m3", ["--arithmetic", "fixed"]
+    TARGET_MEAN, TARGET_MAX = 10000, 40000
 
 
 def skip(why):
@@ -54,14 +71,15 @@ def need(*tools):
 
 def need_image(image):
     if not os.path.isfile(image):
-        skip(f"no ECU image at {image} (build the arm-m4f preset first: cmake --build --preset arm-m4f)")
+        preset = "arm-m3" if PROGRAM == "ecu_app_m3" else "arm-m4f"
+        skip(f"no ECU image at {image} (build the {preset} preset first: cmake --build --preset {preset})")
 
 
 def qemu(image, args, icount=False, timeout=600):
     """icount: False, True (shift=10: instruction counts) or the -icount option itself."""
-    sh = "enable=on,target=native,chardev=sh0," + ",".join("arg=" + a for a in ["ecu_app_m4f"] + args)
+    sh = "enable=on,target=native,chardev=sh0," + ",".join("arg=" + a for a in [PROGRAM] + args)
     icount_opts = "shift=10" if icount is True else icount
-    cmd = ["qemu-system-arm", "-M", "mps2-an386"] + (["-icount", icount_opts] if icount_opts else []) + [
+    cmd = ["qemu-system-arm", "-M", MACHINE] + (["-icount", icount_opts] if icount_opts else []) + [
         "-display", "none", "-monitor", "none", "-serial", "none", "-chardev", "stdio,id=sh0",
         "-semihosting-config", sh, "-kernel", image]
     r = subprocess.run(cmd, stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=timeout)
@@ -100,7 +118,7 @@ def cmd_replay(host_ecu, busrange, image, route, logs):
         for log in unpack(logs, tmp):
             name = os.path.basename(log)
             host_out, ecu_out = os.path.join(tmp, name + ".host"), os.path.join(tmp, name + ".ecu")
-            h = subprocess.run([host_ecu, "--replay", log, "--out", host_out, "--route", route, "--regen", "piml"],
+            h = subprocess.run([host_ecu, "--replay", log, "--out", host_out, "--route", route, "--regen", "piml"] + HOST_ARGS,
                                capture_output=True, text=True)
             if h.returncode != 0:
                 print(f"{name}: busrange-ecu failed ({h.returncode}): {h.stderr}")
@@ -222,10 +240,13 @@ def cmd_doubles(image):
     helper = re.compile(r"^__aeabi_(d\w+|f2d|i2d|ui2d|l2d|ul2d)$")
     helpers = sorted(f for f in graph if helper.match(f))
     # The tick: EcuApp::tick and what the bus and the regen network call through pointers.
-    roots = [f for f in graph if re.search(r"EcuApp::tick|SemihostReplayBus::do_(receive|send)|regen_network_ref",
+    roots = [f for f in graph if re.search(r"EcuAppT<[^>]*>::tick|SemihostReplayBus::do_(receive|send)|regen_network_ref",
                                            nice.get(f, f))]
+    if not any(re.search(r"EcuAppT<[^>]*>::tick", nice.get(f, f)) for f in roots):
+        print("FAIL: EcuAppT<...>::tick is not in the image")
+        return 1
     # The key-off save (an event, not the 10 ms path) is followed apart.
-    stop = {f for f in graph if re.search(r"EcuApp::save\(", nice.get(f, f))}
+    stop = {f for f in graph if re.search(r"EcuAppT<[^>]*>::save\(", nice.get(f, f))}
     seen, todo, parent = set(roots), list(roots), {}
     while todo:
         f = todo.pop()
@@ -260,7 +281,7 @@ def cmd_doubles(image):
         print("NV STORE REACHES " + h)
     # Power-up and the record (issue 12): restored and saved in the record's integers, so these
     # and all they call must be free of double too, wherever in the image they are.
-    pu_roots = [f for f in graph if re.search(r"EcuApp::(power_up|save)\(|Estimator<.*>::(restore|nv_fields)\(|"
+    pu_roots = [f for f in graph if re.search(r"EcuAppT<[^>]*>::(power_up|save)\(|Estimator<.*>::(restore|nv_fields)\(|"
                                               r"encode_nv_record|decode_nv_fields", nice.get(f, f))]
     pu_seen, todo, pu_parent = set(pu_roots), list(pu_roots), {}
     while todo:
@@ -340,12 +361,84 @@ def cmd_badroute(busrange, image, route, log):
     return 0 if ok else 1
 
 
+def decoded(busrange, log):
+    """Per Est_* message, its frames' (time, {signal: value or None for NA}) in order."""
+    r = subprocess.run([busrange, "log", "to-csv", log], capture_output=True, text=True, check=True)
+    rows = csv.reader(io.StringIO(r.stdout))
+    header = next(rows)
+    out = {}
+    for row in rows:
+        msg = row[2]
+        values = {}
+        for name, cell in zip(header[3:], row[3:]):
+            if cell != "" and name.startswith(msg + "."):
+                values[name[len(msg) + 1:]] = None if cell == "NA" else float(cell)
+        out.setdefault(msg, []).append((row[0], values))
+    return out
+
+
+def cmd_arith(host_ecu, busrange, route, logs):
+    """The fixed-point app's outputs against the float app's, through the bus."""
+    ok = True
+    with tempfile.TemporaryDirectory() as tmp:
+        for log in logs:
+            name = os.path.basename(log).removesuffix(".log.gz")
+            frames = {}
+            # The reference: the double build with the fixed one's weights, de-quantised (int16).
+            for arith, extra in (("double", ["--kernel", "int16"]), ("fixed", [])):
+                out = os.path.join(tmp, f"{name}.{arith}.log")
+                r = subprocess.run([host_ecu, "--replay", log, "--out", out, "--route", route, "--regen", "piml",
+                                    "--arithmetic", arith] + extra, capture_output=True, text=True)
+                if r.returncode != 0:
+                    print(f"{name}: busrange-ecu --arithmetic {arith} failed ({r.returncode}): {r.stderr}")
+                    return 1
+                frames[arith] = decoded(busrange, out)
+            ref, fix = frames["double"], frames["fixed"]
+            if {m: len(v) for m, v in ref.items()} != {m: len(v) for m, v in fix.items()} or \
+                    any(a[0] != b[0] for m in ref for a, b in zip(ref[m], fix[m])):
+                print(f"{name}: the two apps sent different frames or at different times")
+                ok = False
+                continue
+            soc_err, sq, n, na_mismatch = 0.0, 0.0, 0, 0
+            for (_, a), (_, b) in zip(ref["Est_Soc"], fix["Est_Soc"]):
+                if (a["SocMeasured_pct"] is None) != (b["SocMeasured_pct"] is None):
+                    na_mismatch += 1
+                elif a["SocMeasured_pct"] is not None:
+                    soc_err = max(soc_err, abs(a["SocMeasured_pct"] - b["SocMeasured_pct"]))
+                sq += (a["PredictedBattCurrent_A"] - b["PredictedBattCurrent_A"]) ** 2
+                n += 1
+            rms = (sq / n) ** 0.5
+            dist = [v["TripDistance_km"] for _, v in ref["Est_Energy"]]
+            last_range = next(v["RangeRemaining_km"] for _, v in reversed(ref["Est_Range"]) if v["RangeRemaining_km"] is not None)
+            total = dist[-1] + last_range
+            # Est_Energy and Est_Range share their cycle (1 s): the i-th of each are one tick's.
+            range_err, worst = 0.0, None
+            for d, (t, a), (_, b) in zip(dist, ref["Est_Range"], fix["Est_Range"]):
+                if (a["RangeRemaining_km"] is None) != (b["RangeRemaining_km"] is None):
+                    na_mismatch += 1
+                elif a["RangeRemaining_km"] is not None and d >= 0.1 * dist[-1]:
+                    e = abs(a["RangeRemaining_km"] - b["RangeRemaining_km"])
+                    if e > range_err:
+                        range_err, worst = e, (t, d, a["RangeRemaining_km"], b["RangeRemaining_km"])
+            sat = max((v["NonFiniteCount"] for _, v in fix["Est_Diag"]), default=0)
+            range_pct = 100.0 * range_err / total
+            good = soc_err <= 0.05 and rms <= 1.0 and range_pct <= 0.5 and na_mismatch == 0 and sat == 0
+            print(f"{name}: {n} Est_Soc frames: SoC max {soc_err:.4f} pp (<= 0.05), predicted current RMS {rms:.3f} A "
+                  f"(<= 1), range max {range_err:.3f} km = {range_pct:.4f} % of {total:.1f} km (<= 0.5); "
+                  f"NotAvailable mismatches {na_mismatch}; NonFiniteCount max {sat:.0f} ({'ok' if good else 'FAIL'})")
+            if worst:
+                print(f"{name}: the largest range difference at t {worst[0]} s, {worst[1]:.2f} km: "
+                      f"{worst[2]} km (double) against {worst[3]} km (fixed)")
+            ok &= good
+    return 0 if ok else 1
+
+
 def cmd_heaptrap(arm_build):
     need("arm-none-eabi-g++", "cmake")
     if not os.path.isfile(os.path.join(arm_build, "build.ninja")):
-        skip(f"no arm-m4f build at {arm_build}")
+        skip(f"no ECU build at {arm_build}")
     ok = True
-    for target in ["ecu_app_m4f.elf"]:
+    for target in [PROGRAM + ".elf"]:
         r = subprocess.run(["cmake", "--build", arm_build, "--target", target], capture_output=True, text=True)
         print(f"{target}: {'links' if r.returncode == 0 else 'FAILED TO LINK'}")
         ok &= r.returncode == 0
@@ -451,6 +544,12 @@ def main(argv):
     if len(argv) < 2:
         print(__doc__)
         return 2
+    if argv[1] == "--m3":
+        use_m3()
+        argv = argv[:1] + argv[2:]
+        if len(argv) < 2:
+            print(__doc__)
+            return 2
     cmd, args = argv[1], argv[2:]
     if cmd == "replay":
         return cmd_replay(args[0], args[1], args[2], args[3], args[4:])
@@ -466,6 +565,8 @@ def main(argv):
         return cmd_unit(args[0], args[1], args[2])
     if cmd == "realtime" and len(args) == 2:
         return cmd_realtime(args[0], args[1])
+    if cmd == "arith" and len(args) >= 4:
+        return cmd_arith(args[0], args[1], args[2], args[3:])
     print(__doc__)
     return 2
 

@@ -194,5 +194,62 @@ TEST(RouteImage, WriterRefusesWhatTheReaderWould) {
   EXPECT_EQ(write_route_image(same, 3, out), RouteImageError::kNotIncreasing);
 }
 
+// The reader's checks are in integers (an ECU without an FPU runs them): the same verdict as
+// the float comparisons of RouteProfile::add, for edge values and 200,000 random bit patterns.
+RouteImageError float_check(const RouteSample<float>& s, const RouteSample<float>* previous) {
+  if (!(s.speed_m_s >= 0.0f && s.speed_m_s < 100.0f) || !(s.grade > -1.0f && s.grade < 1.0f) ||
+      !(s.distance_m >= 0.0f && s.distance_m < 1.0e7f)) {
+    return RouteImageError::kPointValue;
+  }
+  if (previous == nullptr) return s.distance_m == 0.0f ? RouteImageError::kNone : RouteImageError::kFirstNotZero;
+  return s.distance_m > previous->distance_m ? RouteImageError::kNone : RouteImageError::kNotIncreasing;
+}
+
+TEST(RouteImage, IntegerChecksAreTheFloatComparisons) {
+  using route_image_detail::float_of;
+  const std::uint32_t edges[] = {0x00000000u, 0x80000000u, 0x00000001u, 0x80000001u, 0x42C80000u, 0x42C7FFFFu,
+                                 0x42C80001u, 0x3F800000u, 0x3F7FFFFFu, 0xBF800000u, 0xBF7FFFFFu, 0xBF800001u,
+                                 0x4B189680u, 0x4B18967Fu, 0x7F800000u, 0xFF800000u, 0x7FC00000u, 0xFFC00000u,
+                                 0x7F800001u, 0x41200000u, 0xC1200000u};
+  std::uint32_t state = 12345u;
+  const auto next = [&state]() {
+    state = state * 1664525u + 1013904223u;
+    return state;
+  };
+  int compared = 0;
+  for (int i = 0; i < 200000; ++i) {
+    const std::size_t n = sizeof edges / sizeof edges[0];
+    const auto pick = [&](int k) { return k < 3 && i < 2000 ? edges[next() % n] : next(); };
+    const RouteSample<float> s{float_of(pick(0)), float_of(pick(1)), float_of(pick(2))};
+    const RouteSample<float> p{float_of(i % 2 ? pick(0) : next()), 1.0f, 0.0f};
+    ASSERT_EQ(route_image_detail::check(s, nullptr), float_check(s, nullptr)) << i;
+    ASSERT_EQ(route_image_detail::check(s, &p), float_check(s, &p)) << i;
+    ++compared;
+  }
+  EXPECT_EQ(compared, 200000);
+}
+
+// In fixed point a sample is its float rounded once (half away from zero) into Q14.18 of its
+// unit: distance 1,024 m (256 raw a metre), speed m/s, grade.
+TEST(RouteImage, FixedSamplesAreTheFloatsRoundedOnce) {
+  using Q = model::ModelFixed;
+  const auto rounded = [](double v) { return static_cast<std::int32_t>(v < 0 ? v - 0.5 : v + 0.5); };
+  for (const RouteSample<float>& s : kSamples) {
+    const RouteSample<Q> q = route_sample_in<Q>(s);
+    if (s.distance_m * 256.0 < 2147483647.0) {
+      EXPECT_EQ(q.distance_m.raw(), rounded(static_cast<double>(s.distance_m) * 256.0));
+    } else {
+      EXPECT_EQ(q.distance_m.raw(), 2147483647);  // beyond 8,388 km: saturated
+    }
+    EXPECT_EQ(q.speed_m_s.raw(), rounded(static_cast<double>(s.speed_m_s) * 262144.0));
+    EXPECT_EQ(q.grade.raw(), rounded(static_cast<double>(s.grade) * 262144.0));
+  }
+  // A tie (0.5 of a raw step) goes away from zero.
+  const RouteSample<Q> tie = route_sample_in<Q>({1.0f / 512.0f, 1.0f / 524288.0f, -1.0f / 524288.0f});
+  EXPECT_EQ(tie.distance_m.raw(), 1);
+  EXPECT_EQ(tie.speed_m_s.raw(), 1);
+  EXPECT_EQ(tie.grade.raw(), -1);
+}
+
 }  // namespace
 }  // namespace busrange::estimator

@@ -98,4 +98,44 @@ TEST(NodeDispatch, EstimatorReceivesInputsOnly) {
   EXPECT_EQ(e.others, 0);
 }
 
+// dispatch_raw_to_<node>: the same handler names, called with the raw values (a node without
+// floating point); the same results for lengths and ids.
+struct RawEstimator {
+  int batt = 0, speed = 0, others = 0;
+  std::uint16_t current_raw = 0;
+  int last_context = 0;
+  void on_BMS_BattCurrent(const bus::BMS_BattCurrent::Raw& r, int context) {
+    ++batt;
+    current_raw = r.BattCurrent_A;
+    last_context = context;
+  }
+  void on_VehicleSpeed(const bus::VehicleSpeed::Raw&, int) { ++speed; }
+  void on_TractionInverter_Current(const bus::TractionInverter_Current::Raw&, int) { ++others; }
+  void on_AuxInverter_Current(const bus::AuxInverter_Current::Raw&, int) { ++others; }
+  void on_DcDc_Voltage(const bus::DcDc_Voltage::Raw&, int) { ++others; }
+  void on_PackMeter_Measure(const bus::PackMeter_Measure::Raw&, int) { ++others; }
+  void on_BMS_Limits(const bus::BMS_Limits::Raw&, int) { ++others; }
+  void on_BMS_Temperature(const bus::BMS_Temperature::Raw&, int) { ++others; }
+  void on_Body_Status(const bus::Body_Status::Raw&, int) { ++others; }
+  void on_Route_Command(const bus::Route_Command::Raw&, int) { ++others; }
+};
+
+TEST(NodeDispatch, RawDispatchCallsTheSameHandlerWithRawValues) {
+  RawEstimator e;
+  const std::array<std::uint8_t, 8> batt{0xD0, 0x84, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF};  // 34000: 100 A
+  EXPECT_EQ(bus::dispatch_raw_to_Estimator(bus::BMS_BattCurrent::kId, true, batt.data(), 8, e, 5), Status::kOk);
+  EXPECT_EQ(e.batt, 1);
+  EXPECT_EQ(e.current_raw, 34000u);
+  EXPECT_EQ(e.last_context, 5);
+  EXPECT_EQ(bus::dispatch_raw_to_Estimator(bus::BMS_BattCurrent::kId, true, batt.data(), 7, e, 5), Status::kWrongLength);
+  EXPECT_EQ(bus::dispatch_raw_to_Estimator(bus::BMS_BattCurrent::kId, false, batt.data(), 8, e, 5), Status::kUnknownId);
+  EXPECT_EQ(bus::dispatch_raw_to_Estimator(bus::Est_Soc::kId, true, batt.data(), 8, e, 5), Status::kUnknownId);
+  EXPECT_EQ(bus::dispatch_raw_to_Estimator(bus::VehicleSpeed::kId, bus::VehicleSpeed::kExtended, batt.data(),
+                                           bus::VehicleSpeed::kLength, e, 5),
+            Status::kOk);
+  EXPECT_EQ(e.batt, 1);
+  EXPECT_EQ(e.speed, 1);
+  EXPECT_EQ(e.others, 0);
+}
+
 }  // namespace

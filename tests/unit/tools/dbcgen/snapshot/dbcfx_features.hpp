@@ -1035,4 +1035,77 @@ busrange::Status dispatch_to_B(std::uint32_t id, bool extended, const std::uint8
   }
 }
 
+// The same for a node without floating point: unpacks the frame and calls the same named
+// handler with the raw values, handler.<name>(const M::Raw& raw, context...): no physical value
+// is computed (a fixed-point node scales the raw value itself; its validity is the raw value's).
+// Returns as dispatch_to_B.
+template <typename Handler, typename... Context>
+busrange::Status dispatch_raw_to_B(std::uint32_t id, bool extended, const std::uint8_t* data,
+                                   std::size_t len, Handler& handler, const Context&... context) {
+  if (id > (extended ? 0x1FFFFFFFu : 0x7FFu)) {
+    return busrange::Status::kUnknownId;
+  }
+  const busrange::Span<const std::uint8_t> payload(data, len);
+  switch (detail::dispatch_key(id, extended)) {
+    case detail::dispatch_key(Mixed::kId, Mixed::kExtended): {
+      Mixed::Raw raw{};
+      const busrange::Status status = unpack(payload, raw);
+      if (status == busrange::Status::kOk) {
+        handler.on_Mixed(raw, context...);
+      }
+      return status;
+    }
+    case detail::dispatch_key(ExtFloat::kId, ExtFloat::kExtended): {
+      ExtFloat::Raw raw{};
+      const busrange::Status status = unpack(payload, raw);
+      if (status == busrange::Status::kOk) {
+        handler.on_ExtFloat(raw, context...);
+      }
+      return status;
+    }
+    case detail::dispatch_key(StdSameId::kId, StdSameId::kExtended): {
+      StdSameId::Raw raw{};
+      const busrange::Status status = unpack(payload, raw);
+      if (status == busrange::Status::kOk) {
+        handler.on_StdSameId(raw, context...);
+      }
+      return status;
+    }
+    case detail::dispatch_key(DoubleMsg::kId, DoubleMsg::kExtended): {
+      DoubleMsg::Raw raw{};
+      const busrange::Status status = unpack(payload, raw);
+      if (status == busrange::Status::kOk) {
+        handler.on_DoubleMsg(raw, context...);
+      }
+      return status;
+    }
+    case detail::dispatch_key(SimpleMux::kId, SimpleMux::kExtended): {
+      SimpleMux::Raw raw{};
+      const busrange::Status status = unpack(payload, raw);
+      if (status == busrange::Status::kOk) {
+        handler.on_SimpleMux(raw, context...);
+      }
+      return status;
+    }
+    case detail::dispatch_key(ExtMux::kId, ExtMux::kExtended): {
+      ExtMux::Raw raw{};
+      const busrange::Status status = unpack(payload, raw);
+      if (status == busrange::Status::kOk) {
+        handler.on_ExtMux(raw, context...);
+      }
+      return status;
+    }
+    case detail::dispatch_key(FdLong::kId, FdLong::kExtended): {
+      FdLong::Raw raw{};
+      const busrange::Status status = unpack(payload, raw);
+      if (status == busrange::Status::kOk) {
+        handler.on_FdLong(raw, context...);
+      }
+      return status;
+    }
+    default:
+      return busrange::Status::kUnknownId;
+  }
+}
+
 }  // namespace fx::features
