@@ -55,8 +55,8 @@ class FixedSignal {
   }
 
   // The value in the unit, whatever the validity (a caller uses it only when kValid).
-  constexpr Value value(RawType raw) const {
-    return Value::from_raw(numerics::fixed_detail::saturate(rescale_(static_cast<std::int64_t>(raw))));
+  __attribute__((always_inline)) constexpr Value value(RawType raw) const {
+    return Value::from_raw(numerics::fixed_detail::saturate(rescale_.inlined(static_cast<std::int64_t>(raw))));
   }
 
  private:

@@ -46,6 +46,16 @@ hal::CanFrame frame_of(const M& msg, std::uint8_t alive_counter) {
   return frame_of<M>(raw_of(msg), alive_counter);
 }
 
+// A count, flag or code into its signal's raw value (the DBC's factor 1, offset 0: raw = value),
+// held in the raw range as to_raw() holds it. Filled raw, these messages need no to_raw() (1.1
+// KB of the ECU's flash for the four).
+template <typename Meta>
+typename Meta::RawType raw_count(std::uint64_t v) {
+  static_assert(Meta::kFactorExact == 1.0 && Meta::kOffsetExact == 0.0 && Meta::kRawMin == 0, "a count's raw value");
+  const auto hi = static_cast<std::uint64_t>(Meta::kRawMax);
+  return static_cast<typename Meta::RawType>(v > hi ? hi : v);
+}
+
 // A Fixed output into its signal's raw value; kUnit: one unit of the output in the signal's
 // unit (100: a SoC fraction in %, a current in hA in A). Scaled at compile time, no float.
 template <typename Meta, int kUnit, typename T>
@@ -187,18 +197,20 @@ hal::CanFrame make_est_status(const estimator::EstimatorOutputs<T>& o, std::uint
     if ((faults & estimator::fault_bit(s, SignalFault::kRange)) != 0) range |= mask_bit(s);
     if ((faults & estimator::fault_bit(s, SignalFault::kJump)) != 0) jump |= mask_bit(s);
   }
-  bus::Est_Status m{};
-  m.FaultStale = stale != 0 ? 1u : 0u;
-  m.FaultOutOfRange = range != 0 ? 1u : 0u;
-  m.FaultImplausibleJump = jump != 0 ? 1u : 0u;
-  m.FaultTimeBackwards = (faults & estimator::kFaultTimeBackwards) != 0 ? 1u : 0u;
-  m.FaultFramesLost = (faults & estimator::kFaultFramesLost) != 0 ? 1u : 0u;
-  m.CurrentSource = static_cast<std::uint8_t>(o.current_source);  // 0 measured, 1 eq. 17, 2 model
-  m.StaleSignalMask = stale;
-  m.OutOfRangeSignalMask = range;
-  m.JumpSignalMask = jump;
-  m.TickOverrunCount = counters.overrun > 0xFFFFu ? std::uint16_t{0xFFFF} : static_cast<std::uint16_t>(counters.overrun);
-  return frame_of(m, alive_counter);
+  using Meta = bus::Est_Status::Meta;
+  bus::Est_Status::Raw raw{};
+  raw.FaultStale = raw_count<Meta::FaultStale>(stale != 0 ? 1u : 0u);
+  raw.FaultOutOfRange = raw_count<Meta::FaultOutOfRange>(range != 0 ? 1u : 0u);
+  raw.FaultImplausibleJump = raw_count<Meta::FaultImplausibleJump>(jump != 0 ? 1u : 0u);
+  raw.FaultTimeBackwards = raw_count<Meta::FaultTimeBackwards>((faults & estimator::kFaultTimeBackwards) != 0 ? 1u : 0u);
+  raw.FaultFramesLost = raw_count<Meta::FaultFramesLost>((faults & estimator::kFaultFramesLost) != 0 ? 1u : 0u);
+  // 0 measured, 1 eq. 17, 2 model
+  raw.CurrentSource = raw_count<Meta::CurrentSource>(static_cast<std::uint8_t>(o.current_source));
+  raw.StaleSignalMask = raw_count<Meta::StaleSignalMask>(stale);
+  raw.OutOfRangeSignalMask = raw_count<Meta::OutOfRangeSignalMask>(range);
+  raw.JumpSignalMask = raw_count<Meta::JumpSignalMask>(jump);
+  raw.TickOverrunCount = raw_count<Meta::TickOverrunCount>(counters.overrun > 0xFFFFu ? 0xFFFFu : counters.overrun);
+  return frame_of<bus::Est_Status>(raw, alive_counter);
 }
 
 hal::CanFrame make_est_fault_counters(const estimator::FaultCounters& counters, std::uint32_t decode_errors,
@@ -207,35 +219,39 @@ hal::CanFrame make_est_fault_counters(const estimator::FaultCounters& counters, 
   for (const auto& per_signal : counters.signal) {
     for (std::size_t f = 0; f < estimator::kSignalFaultCount; ++f) sums[f] += per_signal[f];
   }
-  bus::Est_FaultCounters m{};
-  m.StaleCount = saturate_u8(sums[static_cast<std::size_t>(SignalFault::kStale)]);
-  m.OutOfRangeCount = saturate_u8(sums[static_cast<std::size_t>(SignalFault::kRange)]);
-  m.ImplausibleJumpCount = saturate_u8(sums[static_cast<std::size_t>(SignalFault::kJump)]);
-  m.TimeBackwardsCount = saturate_u8(counters.time_backwards);
-  m.FallbackCount = saturate_u8(counters.current_fallback);
-  m.DecodeErrorCount = saturate_u8(decode_errors);
-  return frame_of(m, alive_counter);
+  using Meta = bus::Est_FaultCounters::Meta;
+  bus::Est_FaultCounters::Raw raw{};
+  raw.StaleCount = raw_count<Meta::StaleCount>(saturate_u8(sums[static_cast<std::size_t>(SignalFault::kStale)]));
+  raw.OutOfRangeCount = raw_count<Meta::OutOfRangeCount>(saturate_u8(sums[static_cast<std::size_t>(SignalFault::kRange)]));
+  raw.ImplausibleJumpCount =
+      raw_count<Meta::ImplausibleJumpCount>(saturate_u8(sums[static_cast<std::size_t>(SignalFault::kJump)]));
+  raw.TimeBackwardsCount = raw_count<Meta::TimeBackwardsCount>(saturate_u8(counters.time_backwards));
+  raw.FallbackCount = raw_count<Meta::FallbackCount>(saturate_u8(counters.current_fallback));
+  raw.DecodeErrorCount = raw_count<Meta::DecodeErrorCount>(saturate_u8(decode_errors));
+  return frame_of<bus::Est_FaultCounters>(raw, alive_counter);
 }
 
 hal::CanFrame make_est_version(const FirmwareVersion& version, std::uint32_t param_hash, std::uint8_t alive_counter) {
-  bus::Est_Version m{};
-  m.FwVersionMajor = version.major;
-  m.FwVersionMinor = version.minor;
-  m.FwVersionPatch = version.patch;
-  m.ParamHash = param_hash;
-  return frame_of(m, alive_counter);
+  using Meta = bus::Est_Version::Meta;
+  bus::Est_Version::Raw raw{};
+  raw.FwVersionMajor = raw_count<Meta::FwVersionMajor>(version.major);
+  raw.FwVersionMinor = raw_count<Meta::FwVersionMinor>(version.minor);
+  raw.FwVersionPatch = raw_count<Meta::FwVersionPatch>(version.patch);
+  raw.ParamHash = raw_count<Meta::ParamHash>(param_hash);
+  return frame_of<bus::Est_Version>(raw, alive_counter);
 }
 
 hal::CanFrame make_est_diag(const estimator::FaultCounters& counters, ConfigSource source, std::uint8_t alive_counter,
                             std::uint32_t saturations) {
-  bus::Est_Diag m{};
-  m.NonFiniteCount = saturate_u8(std::uint64_t{counters.non_finite} + saturations);
-  m.SpeedGapsBridged = saturate_u8(counters.speed_gaps_bridged);
-  m.SpeedGapsFlagged = saturate_u8(counters.speed_gaps_flagged);
-  m.ConfigSource = static_cast<std::uint8_t>(source);
+  using Meta = bus::Est_Diag::Meta;
+  bus::Est_Diag::Raw raw{};
+  raw.NonFiniteCount = raw_count<Meta::NonFiniteCount>(saturate_u8(std::uint64_t{counters.non_finite} + saturations));
+  raw.SpeedGapsBridged = raw_count<Meta::SpeedGapsBridged>(saturate_u8(counters.speed_gaps_bridged));
+  raw.SpeedGapsFlagged = raw_count<Meta::SpeedGapsFlagged>(saturate_u8(counters.speed_gaps_flagged));
+  raw.ConfigSource = raw_count<Meta::ConfigSource>(static_cast<std::uint8_t>(source));
   // Saturates below 0xFB00, where J1939 starts its NotAvailable/Error raw values.
-  m.FramesLostCount = static_cast<std::uint16_t>(counters.frames_lost > 64255u ? 64255u : counters.frames_lost);
-  return frame_of(m, alive_counter);
+  raw.FramesLostCount = raw_count<Meta::FramesLostCount>(counters.frames_lost > 64255u ? 64255u : counters.frames_lost);
+  return frame_of<bus::Est_Diag>(raw, alive_counter);
 }
 
 #define BUSRANGE_OUTPUTS_OF(T)                                                                                  \

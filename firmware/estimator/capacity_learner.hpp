@@ -51,6 +51,7 @@ class CapacityLearner {
  public:
   constexpr CapacityLearner(double nominal_As, const CapacityConfig& c, const SocConfig& s)
       : nominal_As_(in_units<T>(nominal_As, U::kCharge_As)),
+        per_nominal_(nominal_As_),
         lo_(numerics::from_double<T>(c.min)),
         hi_(numerics::from_double<T>(c.max)),
         min_delta_soc_(numerics::from_double<T>(c.min_delta_soc)),
@@ -64,7 +65,7 @@ class CapacityLearner {
   void restore(T capacity_As, T variance, std::int64_t charge_since_anchor_uAs, std::int64_t drift_uAs,
                OcvAnchor<T> anchor) {
     relative_ = numerics::clamp(capacity_As / nominal_As_, lo_, hi_);
-    if (variance > T(0) && variance < T(U::kMaxVariance)) variance_ = variance;
+    if (variance > T(0) && variance < T(U::kMaxVariance)) set_variance(variance);
     charge_.reset();
     charge_.add_counts(charge_since_anchor_uAs);
     drift_.reset();
@@ -143,9 +144,17 @@ class CapacityLearner {
   T capacity_As() const { return relative_ * nominal_As_; }
   T soh() const { return relative_; }
   T variance() const { return variance_; }  // relative^2 x U::kSigmaScale^2
-  T sigma() const { return numerics::sqrt(variance_) / kScale; }  // relative
+  // Relative. Kept from one change of the variance to the next: a root and a division each tick
+  // cost the M3 three hundred instructions.
+  T sigma() const {
+    if (!sigma_known_) {
+      sigma_ = numerics::sqrt(variance_) / kScale;
+      sigma_known_ = true;
+    }
+    return sigma_;
+  }
   // The charge counted since the anchor, x nominal (discharge > 0), and its drift (same unit).
-  T charge_since_anchor() const { return charge_.value_cast_of(charge_.counts()) / nominal_As_; }
+  T charge_since_anchor() const { return per_nominal_(charge_.value_cast_of(charge_.counts())); }
   std::int64_t charge_since_anchor_counts() const { return charge_.counts(); }
   std::int64_t drift_counts() const { return drift_.counts(); }
   const OcvAnchor<T>& anchor() const { return anchor_; }
@@ -183,11 +192,17 @@ class CapacityLearner {
   void update(T measured, T r) {
     const T k = variance_ / (variance_ + r);
     relative_ = numerics::clamp(relative_ + k * (measured - relative_), lo_, hi_);
-    variance_ = (T(1) - k) * variance_ + ageing_var_;
+    set_variance((T(1) - k) * variance_ + ageing_var_);
     ++updates_;
   }
 
+  void set_variance(T v) {
+    variance_ = v;
+    sigma_known_ = false;
+  }
+
   T nominal_As_;
+  numerics::Divisor<T> per_nominal_;  // x / nominal_As_
   T lo_;
   T hi_;
   T min_delta_soc_;
@@ -195,7 +210,9 @@ class CapacityLearner {
   T sensor_offset_A_;
   T sensor_gain_;
   T relative_;   // capacity / nominal
-  T variance_;   // of relative_
+  T variance_;   // of relative_ (set_variance)
+  mutable T sigma_ = T(0);  // sigma(), while sigma_known_
+  mutable bool sigma_known_ = false;
   // uA s, read in the capacity's unit: since the anchor; the sensor's error bound, same window.
   Integral<T> charge_{numerics::CoulombCounter<T>::kUnit_As, U::kCurrent_A, U::kCharge_As};
   Integral<T> drift_{numerics::CoulombCounter<T>::kUnit_As, U::kCurrent_A, U::kCharge_As};

@@ -303,8 +303,15 @@ class Estimator {
     if (soc_.known()) capacity_.add_charge(m.current_A, dt, dt_us_);
     // The count's SoC error: its last OCV point's, the sensor's drift since, and the
     // capacity's error over what was counted since.
-    const T counted = numerics::abs(capacity_.charge_since_anchor()) / capacity_.soh();
-    const T count_sigma = soc_.point_sigma() + soc_.drift() + capacity_.sigma() / capacity_.soh() * counted;
+    T count_sigma;
+    if constexpr (std::is_floating_point_v<T>) {
+      const T counted = numerics::abs(capacity_.charge_since_anchor()) / capacity_.soh();
+      count_sigma = soc_.point_sigma() + soc_.drift() + capacity_.sigma() / capacity_.soh() * counted;
+    } else {  // one division a tick, not two (a hundred instructions each on the M3)
+      const T per_soh = T(1) / capacity_.soh();
+      const T counted = numerics::abs(capacity_.charge_since_anchor()) * per_soh;
+      count_sigma = soc_.point_sigma() + soc_.drift() + capacity_.sigma() * per_soh * counted;
+    }
     const typename SocTracker<T>::RestResult r = soc_.rest(m.soc, dt, count_sigma);
     if (r.count_broken) capacity_.drop_window();  // charged while off: the window is not whole
     const OcvAnchor<T> anchor = first.valid() ? first : r.anchor;
@@ -472,7 +479,7 @@ class Estimator {
   }
 
   void publish(const Measured& m, const model::ModelOutputs<T>& mo, const SpeedTracker<T>& speed, T dt) {
-    constexpr T kJ_per_kWh = literal<T>(3.6e6f, U::kEnergy_J);
+    static constexpr numerics::Divisor<T> kInKWh(literal<T>(3.6e6f, U::kEnergy_J));
     EstimatorOutputs<T>& o = raw_;
     o.soc = soc_.soc();
     o.soc_model = soc_.soc_model();
@@ -486,8 +493,8 @@ class Estimator {
     o.model_current_A = mo.battery_current_A;
     o.battery_voltage_V = m.volts;
     o.accel_m_s2 = speed.accel();
-    o.consumed_kWh = consumed_.value() / kJ_per_kWh;
-    o.regenerated_kWh = regenerated_.value() / kJ_per_kWh;
+    o.consumed_kWh = kInKWh(consumed_.value());
+    o.regenerated_kWh = kInKWh(regenerated_.value());
     o.distance_km = distance_.value() * literal<T>(1e-3f, 1.0 / U::kDistance_m);
     const RoutePrediction<T>& route = route_.prediction();
     const RangePrediction<T>& r = predict_range(o.soc, o.soc_uncertainty, route, dt);
@@ -512,7 +519,7 @@ class Estimator {
     o.route_valid = route.valid && to_go.usable() && to_go.value() > T(0);  // 0 m: no route
     o.route_valid = o.route_valid && r.block_valid;
     o.route_end_soc = r.block_end_soc;
-    o.route_energy_kWh = r.block_energy_J / kJ_per_kWh;
+    o.route_energy_kWh = kInKWh(r.block_energy_J);
     o.route_can_complete = o.route_valid && r.block_end_soc >= range_.pack().reserve_soc();
     o.route_lookback = r.block_lookback;
     o.route_ratio = route.ratio;

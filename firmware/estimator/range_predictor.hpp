@@ -135,8 +135,8 @@ class RangePredictor {
 
   RangePrediction<T> operator()(const RangeInputs<T>& in) const {
     const T kMinDistance_m = literal<T>(100.0f, U::kDistance_m);  // below this a measured rate is noise
-    const T kJ_per_kWh = literal<T>(3.6e6f, U::kEnergy_J);
-    const T kJm_per_kWh_km = literal<T>(3600.0f, U::kConsumption_J_m);
+    static constexpr numerics::Divisor<T> kInKWh(literal<T>(3.6e6f, U::kEnergy_J));
+    static constexpr numerics::Divisor<T> kInKWhPerKm(literal<T>(3600.0f, U::kConsumption_J_m));
     const Segment& ws = in.window;
     const T trip_m = in.trip_m;
     const T window_m = um_.value_cast(ws.distance_um);
@@ -300,17 +300,17 @@ class RangePredictor {
     const T du = in.soc_uncertainty;
 
     RangePrediction<T> o;
-    o.trip_kWh_per_km = have_trip ? trip_rate_total / kJm_per_kWh_km : T(0);
-    o.window_kWh_per_km = have_window ? window_rate_total / kJm_per_kWh_km : T(0);
-    o.model_kWh_per_km = model_rate / kJm_per_kWh_km;
-    o.expected_kWh_per_km = expected / kJm_per_kWh_km;
-    o.regen_clipped_kWh_per_km = clip / kJm_per_kWh_km;
+    o.trip_kWh_per_km = have_trip ? kInKWhPerKm(trip_rate_total) : T(0);
+    o.window_kWh_per_km = have_window ? kInKWhPerKm(window_rate_total) : T(0);
+    o.model_kWh_per_km = kInKWhPerKm(model_rate);
+    o.expected_kWh_per_km = kInKWhPerKm(expected);
+    o.regen_clipped_kWh_per_km = kInKWhPerKm(clip);
     o.regen_clip_ratio = k;
-    o.heater_remaining_kWh = heater_J / kJ_per_kWh;
+    o.heater_remaining_kWh = kInKWh(heater_J);
     const T kW_per_power = literal<T>(1e-3f, 1.0 / U::kPower_W);  // 1e-3 kW/W; 1 in Fixed's kW
     const T km_per_distance = literal<T>(1e-3f, 1.0 / U::kDistance_m);
     o.heater_cycle_kW = cycle_W * kW_per_power;
-    o.usable_kWh = usable_J / kJ_per_kWh;
+    o.usable_kWh = kInKWh(usable_J);
     o.range_km = usable_J / expected * km_per_distance;
     o.range_low_km = pack_.usable_J(soc_now - du, in.capacity_As) / rate_max * km_per_distance;
     o.range_high_km = pack_.usable_J(soc_now + du, in.capacity_As) / rate_min * km_per_distance;

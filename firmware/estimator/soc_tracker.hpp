@@ -65,6 +65,7 @@ class SocTracker {
       : pack_ocv_(pack_ocv),
         r0_ohm_(in_units<T>(p.r_discharge_ohm, U::kResistance_ohm)),
         capacity_As_(in_units<T>(p.capacity_As(), U::kCharge_As)),
+        per_capacity_(capacity_As_),
         power_up_current_A_(in_units<T>(s.power_up_current_A, U::kCurrent_A)),
         init_refine_s_(numerics::from_double<T>(s.init_refine_s)),
         init_refine_current_A_(in_units<T>(s.init_refine_current_A, U::kCurrent_A)),
@@ -89,6 +90,7 @@ class SocTracker {
   void restore(T soc, T point_sigma, std::int64_t drift_uAs, T capacity_As, T off_time_s, std::int64_t off_time_us = -1) {
     point_sigma_ = point_sigma;
     capacity_As_ = capacity_As;
+    per_capacity_ = numerics::Divisor<T>(capacity_As);
     soc_ = numerics::CoulombCounter<T>::from_scalar(capacity_As, soc);
     model_ = soc_;
     known_ = true;
@@ -258,6 +260,7 @@ class SocTracker {
   // The capacity changed (capacity learner): the counters keep their SoC.
   void set_capacity(T capacity_As) {
     capacity_As_ = capacity_As;
+    per_capacity_ = numerics::Divisor<T>(capacity_As);
     soc_ = numerics::CoulombCounter<T>::from_scalar(capacity_As, soc_.soc());
     model_ = numerics::CoulombCounter<T>::from_scalar(capacity_As, model_.soc());
   }
@@ -268,9 +271,9 @@ class SocTracker {
   bool snap_pending() const { return power_up_snap_; }
   T soc() const { return soc_.soc(); }
   T soc_model() const { return model_.soc(); }
-  T uncertainty() const { return uncertainty_ocv_ + drift_As_.value() / capacity_As_; }
+  T uncertainty() const { return uncertainty_ocv_ + per_capacity_(drift_As_.value()); }
   // The current sensor's drift bound since the last OCV point (SoC fraction, and uAs).
-  T drift() const { return drift_As_.value() / capacity_As_; }
+  T drift() const { return per_capacity_(drift_As_.value()); }
   // The SoC error (1 sigma) of the last OCV point (or of the blend at a snap).
   T point_sigma() const { return point_sigma_; }
   std::int64_t drift_counts() const { return drift_As_.counts(); }
@@ -290,6 +293,7 @@ class SocTracker {
   PackOcv pack_ocv_;
   T r0_ohm_;
   T capacity_As_;
+  numerics::Divisor<T> per_capacity_;  // x / capacity_As_ (the drift's SoC every tick)
   T power_up_current_A_;
   T init_refine_s_;
   T init_refine_current_A_;

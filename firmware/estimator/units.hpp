@@ -19,6 +19,7 @@
 
 #include "firmware/estimator/signals.hpp"
 #include "firmware/model/fixed_units.hpp"
+#include "firmware/numerics/divisor.hpp"
 #include "firmware/numerics/fixed_coulomb_counter.hpp"
 #include "firmware/numerics/scalar.hpp"
 #include "firmware/vehicle/vehicle_params.hpp"

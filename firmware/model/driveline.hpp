@@ -13,6 +13,7 @@
 //   T_m = T_w tau * eta_diff   (regen: the axle's loss is taken from the wheel power)
 #pragma once
 
+#include "firmware/numerics/divisor.hpp"
 #include "firmware/numerics/scalar.hpp"
 #include "firmware/vehicle/vehicle_params.hpp"
 
@@ -23,6 +24,7 @@ class Driveline {
  public:
   explicit constexpr Driveline(const VehicleParams& p)
       : loaded_radius_m_(numerics::from_double<T>(p.loaded_radius_factor * p.tire_radius_m)),
+        per_loaded_radius_(loaded_radius_m_),
         inv_effective_radius_(numerics::from_double<T>(1.0 / (p.effective_radius_factor * p.tire_radius_m))),
         ratio_(numerics::from_double<T>(p.final_drive_ratio)),
         inv_ratio_(numerics::from_double<T>(1.0 / p.final_drive_ratio)),
@@ -30,7 +32,7 @@ class Driveline {
         inv_efficiency_(numerics::from_double<T>(1.0 / p.final_drive_efficiency)) {}
 
   T wheel_torque_Nm(T wheel_force_N) const { return wheel_force_N * loaded_radius_m_; }
-  T wheel_force_N(T wheel_torque_Nm) const { return wheel_torque_Nm / loaded_radius_m_; }
+  T wheel_force_N(T wheel_torque_Nm) const { return per_loaded_radius_(wheel_torque_Nm); }
   T wheel_speed_rad_s(T speed_m_s) const { return speed_m_s * inv_effective_radius_; }
   T motor_speed_rad_s(T wheel_speed_rad_s) const { return wheel_speed_rad_s * inv_ratio_; }
 
@@ -47,6 +49,7 @@ class Driveline {
 
  private:
   T loaded_radius_m_;
+  numerics::Divisor<T> per_loaded_radius_;  // x / loaded_radius_m_, every model step
   T inv_effective_radius_;
   T ratio_;
   T inv_ratio_;

@@ -11,6 +11,8 @@
 // no traction request is held by its brakes (see BusModel).
 #pragma once
 
+#include <type_traits>
+
 #include "firmware/numerics/scalar.hpp"
 #include "firmware/vehicle/vehicle_params.hpp"
 
@@ -40,7 +42,12 @@ class RoadLoad {
   RoadLoadForces<T> forces(T speed_m_s, T accel_m_s2, T grade, T wind_m_s) const {
     const T v_eff = speed_m_s - wind_m_s;
     // cos(atan g); most roads in a cycle file are flat: skip the sqrt and divide there.
-    const T inv_hyp = grade == T(0) ? T(1) : T(1) / numerics::sqrt(T(1) + grade * grade);
+    T inv_hyp = T(1);
+    if constexpr (std::is_floating_point_v<T>) {
+      inv_hyp = grade == T(0) ? T(1) : T(1) / numerics::sqrt(T(1) + grade * grade);
+    } else if (grade != T(0)) {
+      inv_hyp = inverse_root_1p(grade * grade);
+    }
     RoadLoadForces<T> f;
     f.inertia_N = effective_mass_kg_ * accel_m_s2;
     f.aero_N = aero_coefficient_ * v_eff * numerics::abs(v_eff);
@@ -50,6 +57,22 @@ class RoadLoad {
   }
 
   constexpr T effective_mass_kg() const { return effective_mass_kg_; }
+
+  // 1 / sqrt(1 + x) for 0 <= x < 1 in fixed point without a root or a division (together 330
+  // instructions on the M3, every model step on a graded road): Newton's y' = y (3 - (1 + x) y^2) / 2
+  // from the series 1 - x/2 + 3x^2/8, which is within 2.3e-4 for a 30 % grade, so that one
+  // step reaches the last bit there; steeper grades take up to four more (the error squares
+  // each step). It stops when a step changes nothing.
+  static T inverse_root_1p(T x) {
+    const T one_plus_x = T(1) + x;
+    T y = T(1) - x * T(0.5) + x * x * T(0.375);
+    for (int k = 0; k < 6; ++k) {
+      const T next = y * (T(1.5) - T(0.5) * one_plus_x * y * y);
+      if (next == y) break;
+      y = next;
+    }
+    return y;
+  }
   // The acceleration a net force gives (eq. 1 solved for dV/dt).
   T acceleration_m_s2(T net_force_N) const { return net_force_N * inv_effective_mass_; }
 

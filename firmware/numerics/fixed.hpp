@@ -173,7 +173,9 @@ class Fixed {
   friend constexpr Fixed operator+(Fixed a, Fixed b) {
     return of_saturated(fixed_detail::saturate(std::int64_t{a.raw_} + b.raw_));
   }
-  friend constexpr Fixed operator-(Fixed a, Fixed b) {
+  // Inlined, as + is not: its calls were 600 instructions a tick of the M3 app, and + inlined as
+  // well would take 2.2 KB more of the M3's flash (docs/decisions.md, Inlining on the M3).
+  __attribute__((always_inline)) friend constexpr Fixed operator-(Fixed a, Fixed b) {
     return of_saturated(fixed_detail::saturate(std::int64_t{a.raw_} - b.raw_));
   }
   friend constexpr Fixed operator*(Fixed a, Fixed b) {
@@ -195,7 +197,16 @@ class Fixed {
       ++g_fixed_saturations;
       return from_raw(negative ? static_cast<Raw>(-fixed_detail::kRawMax) : static_cast<Raw>(fixed_detail::kRawMax));
     }
-    const auto q = static_cast<std::int64_t>(fixed_detail::udiv64_32_round(n, d));
+    // A numerator within 32 bits (|a| below 2^(32-F) raw, 1/16 in Q14.18: a table interval's
+    // fraction, most ratios of small values) takes one hardware division.
+    std::int64_t q = 0;
+    if ((n >> 32) == 0) {
+      const auto n32 = static_cast<std::uint32_t>(n);
+      const std::uint32_t q32 = n32 / d;
+      q = q32 + ((n32 - q32 * d) >= d - (n32 - q32 * d) ? 1 : 0);  // remainder >= d / 2: round up
+    } else {
+      q = static_cast<std::int64_t>(fixed_detail::udiv64_32_round(n, d));
+    }
     return from_raw(fixed_detail::saturate(negative ? -q : q));
   }
   constexpr Fixed& operator+=(Fixed b) { return *this = *this + b; }

@@ -47,7 +47,7 @@ constexpr WideMultiplier wide_multiplier_of(double factor, int bits) {
 constexpr std::int64_t round_to_int64(double v) { return static_cast<std::int64_t>(v < 0.0 ? v - 0.5 : v + 0.5); }
 
 // p / 2^k rounded to nearest, ties away from zero (k in [0, 62], |p| < 2^62).
-constexpr std::int64_t round_shift_signed(std::int64_t p, int k) {
+__attribute__((always_inline)) constexpr std::int64_t round_shift_signed(std::int64_t p, int k) {
   if (k == 0) return p;
   const std::int64_t half = std::int64_t{1} << (k - 1);
   return p >= 0 ? (p + half) >> k : -((-p + half) >> k);
@@ -86,7 +86,10 @@ class AffineRescale {
   // k: a and b are held to 2^-(k+1) each, so y to (|x| + 1) 2^-(k+1) before its rounding.
   constexpr int shift() const { return m_.shift; }
   // round(x a + b), for |x| < 2^x_bits.
-  constexpr std::int64_t operator()(std::int64_t x) const {
+  constexpr std::int64_t operator()(std::int64_t x) const { return inlined(x); }
+  // The same, always inlined: for a rescale known at compile time (a CAN signal's), whose
+  // multiplier, offset and shift then fold into the code (the call took 30 instructions a frame).
+  __attribute__((always_inline)) constexpr std::int64_t inlined(std::int64_t x) const {
     return round_shift_signed(x * m_.multiplier + offset_, m_.shift);
   }
 

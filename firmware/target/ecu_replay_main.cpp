@@ -140,8 +140,8 @@ constexpr std::uint32_t kSysTickMask = 0x00FFFFFFu;
 std::uint32_t systick_now() { return kSysTick[2]; }
 
 __attribute__((noinline)) void empty_call() { asm volatile("" ::: "memory"); }
-// 250 instructions (not 1,000: 1.5 KB of flash): the count per 1,000 is 4 times its ticks, exact
-// under -icount (25.6 ticks an instruction, 6,400 for the 250).
+// 250 instructions (not 1,000: 1.5 KB of flash), called 4 times in a row to time 1,000 (the
+// SysTick count of one call's 6,400 ticks can come out 1 short).
 __attribute__((noinline)) void nops_call() { asm volatile(".rept 250\n nop\n .endr" ::: "memory"); }
 
 struct TickCounter {
@@ -158,19 +158,29 @@ struct TickCounter {
     kSysTick[1] = kSysTickMask;
     kSysTick[2] = 0u;
     kSysTick[0] = 5u;  // enable, processor clock, no interrupt
-    std::uint32_t e_min = 0xFFFFFFFFu, n_min = 0xFFFFFFFFu;
+    std::uint32_t e_min = 0xFFFFFFFFu, e4_min = 0xFFFFFFFFu, n4_min = 0xFFFFFFFFu;
     for (int i = 0; i < 16; ++i) {
       std::uint32_t t0 = systick_now();
       empty_call();
       const std::uint32_t e = (t0 - systick_now()) & kSysTickMask;
       t0 = systick_now();
+      empty_call();
+      empty_call();
+      empty_call();
+      empty_call();
+      const std::uint32_t e4 = (t0 - systick_now()) & kSysTickMask;
+      t0 = systick_now();
       nops_call();
-      const std::uint32_t n = (t0 - systick_now()) & kSysTickMask;
+      nops_call();
+      nops_call();
+      nops_call();
+      const std::uint32_t n4 = (t0 - systick_now()) & kSysTickMask;
       e_min = e < e_min ? e : e_min;
-      n_min = n < n_min ? n : n_min;
+      e4_min = e4 < e4_min ? e4 : e4_min;
+      n4_min = n4 < n4_min ? n4 : n4_min;
     }
     overhead = e_min;
-    per_1000 = 4u * (n_min - e_min);
+    per_1000 = n4_min - e4_min;
   }
   void add(std::uint32_t ticks) {
     if (per_1000 == 0u) return;

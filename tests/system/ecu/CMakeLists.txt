@@ -153,13 +153,13 @@ else()
   # record (the call graph of the image's disassembly), and none at all in the image (nm).
   add_test(NAME ecu_app_no_double_on_tick COMMAND Python3::Interpreter ${ecu_app_test} doubles ${BUSRANGE_ECU_APP_IMAGE})
   set_tests_properties(ecu_app_no_double_on_tick PROPERTIES LABELS ecu SKIP_RETURN_CODE 77)
-  # The core's unit tests on the ECU (the GoogleTest subset): 206 tests, as GoogleTest counts these
-  # sources on the host (199 TEST/TEST_F + a TEST_P over 7 signals), less the long simulations; the
+  # The core's unit tests on the ECU (the GoogleTest subset): 207 tests, as GoogleTest counts these
+  # sources on the host (200 TEST/TEST_F + a TEST_P over 7 signals), less the long simulations; the
   # subset's failure path exits 1.
   set(BUSRANGE_ECU_UNIT_DIR ${BUSRANGE_ECU_ARM_BUILD}/tests/system/ecu)
   add_test(NAME ecu_unit_tests
            COMMAND Python3::Interpreter ${ecu_app_test} unit ${BUSRANGE_ECU_UNIT_DIR}/unit_tests_m4f.elf
-                   ${BUSRANGE_ECU_UNIT_DIR}/unit_tests_fail_m4f.elf 206)
+                   ${BUSRANGE_ECU_UNIT_DIR}/unit_tests_fail_m4f.elf 207)
   set_tests_properties(ecu_unit_tests PROPERTIES LABELS ecu SKIP_RETURN_CODE 77 TIMEOUT 300)
   # The SysTick-driven 10 ms loop of the real-time image under qemu -icount (deterministic).
   add_test(NAME ecu_realtime_loop
@@ -184,6 +184,12 @@ else()
   set_tests_properties(ecu_m3_app_bad_route PROPERTIES LABELS ecu SKIP_RETURN_CODE 77 TIMEOUT 300)
   add_test(NAME ecu_m3_app_heap_trap COMMAND Python3::Interpreter ${ecu_app_test} --m3 heaptrap ${BUSRANGE_M3_BUILD})
   set_tests_properties(ecu_m3_app_heap_trap PROPERTIES LABELS ecu SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL ON)
+  # Its budgets: flash <= 64 KiB, RAM <= 16 KiB, instructions a tick mean <= 10,000 and max <= 40,000
+  # (2x the M4F's: issue 13) over both logs with the route under qemu -icount.
+  add_test(NAME ecu_m3_app_budgets
+           COMMAND Python3::Interpreter ${ecu_app_test} --m3 budgets $<TARGET_FILE:busrange> ${BUSRANGE_M3_APP_IMAGE}
+                   ${demo_route} ${demo_logs})
+  set_tests_properties(ecu_m3_app_budgets PROPERTIES LABELS ecu SKIP_RETURN_CODE 77 TIMEOUT 300)
   add_test(NAME ecu_m3_app_no_float_helpers
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_no_float_helpers.sh ${BUSRANGE_M3_APP_IMAGE})
   set_tests_properties(ecu_m3_app_no_float_helpers PROPERTIES LABELS ecu SKIP_RETURN_CODE 77)

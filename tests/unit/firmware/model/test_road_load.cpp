@@ -1,5 +1,7 @@
 // Eq. 1-3 against hand-computed values (default bus, empty: M = 13086 kg).
 #include "firmware/model/road_load.hpp"
+#include "firmware/model/fixed_units.hpp"
+#include "firmware/numerics/fixed.hpp"
 
 #include <gtest/gtest.h>
 
@@ -55,4 +57,24 @@ TEST(RoadLoad, PayloadAddsToMassButNotToRotatingMass) {
   const RoadLoad<double> road(loaded);
   // M_eff = 18813 + 1308.6 (rotating mass stays 0.1 x curb) = 20121.6
   EXPECT_NEAR(road.effective_mass_kg(), 20121.6, 1e-9);
+}
+
+// Fixed point's cos(atan g) takes no root and no division (Newton from a series): within two
+// raw steps of 1 / sqrt(1 + g^2) over every grade a route can hold (|g| < 1).
+TEST(RoadLoad, FixedInverseRootIsWithinTwoStepsForEveryGrade) {
+  using Q = busrange::numerics::Fixed<18>;
+  int worst = 0;
+  for (int i = -999; i <= 999; ++i) {
+    const double g = i / 1000.0;
+    const Q x = Q(g) * Q(g);
+    const double exact = 1.0 / std::sqrt(1.0 + x.to_double());
+    const int error = std::abs(RoadLoad<Q>::inverse_root_1p(x).raw() - Q(exact).raw());
+    worst = error > worst ? error : worst;
+  }
+  EXPECT_LE(worst, 2);
+  const VehicleParams fu = busrange::model::in_fixed_units(kBus);
+  const auto f = RoadLoad<Q>(fu).forces(Q(10.0), Q(0.0), Q(0.05), Q(0.0));
+  const auto d = RoadLoad<double>(fu).forces(10.0, 0.0, 0.05, 0.0);
+  EXPECT_NEAR(f.grade_N.to_double(), d.grade_N, 1e-4 * std::abs(d.grade_N));
+  EXPECT_NEAR(f.rolling_N.to_double(), d.rolling_N, 1e-4 * std::abs(d.rolling_N));
 }

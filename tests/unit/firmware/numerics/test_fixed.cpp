@@ -139,6 +139,24 @@ TEST_F(FixedTest, QuotientMatchesExactRoundingOverRandomOperands) {
   EXPECT_GT(saturated, 1000);  // both branches were exercised
 }
 
+// A numerator below 2^(32-F) raw takes the one-hardware-division path: the same rounding.
+TEST_F(FixedTest, QuotientOfSmallNumeratorsMatchesExactRounding) {
+  std::mt19937 rng(37);
+  std::uniform_int_distribution<std::int32_t> small(-65535, 65535);  // |a| << 16 within 32 bits
+  std::uniform_int_distribution<std::int32_t> raw(-kMax, kMax);
+  for (int i = 0; i < 100000; ++i) {
+    const std::int32_t a = small(rng);
+    const std::int32_t b = raw(rng) >> (i % 31);
+    if (b == 0) continue;
+    const std::int64_t exact = round_div(Int128{a} * 65536, b);
+    if (exact > kMax || exact < -kMax) continue;
+    ASSERT_EQ((Q16::from_raw(a) / Q16::from_raw(b)).raw(), exact) << a << " / " << b;
+  }
+  EXPECT_EQ((Q16::from_raw(3) / Q16::from_raw(2 * 65536)).raw(), 2);  // 1.5 raw: away from zero
+  EXPECT_EQ((Q16::from_raw(-3) / Q16::from_raw(2 * 65536)).raw(), -2);
+  EXPECT_EQ(fixed_saturations(), 0u);
+}
+
 TEST_F(FixedTest, DivisionByZeroSaturatesTowardsTheSignAndCounts) {
   EXPECT_EQ((Q16(3) / Q16(0)).raw(), kMax);
   EXPECT_EQ((Q16(-3) / Q16(0)).raw(), -kMax);
