@@ -191,10 +191,16 @@ class RoutePredictor {
   // The active route built sample by sample, for a loader with no RouteProfile of its own (the
   // ECU's start-up reads its route file into the estimator: no 3 KB of doubles on its stack):
   // begin_profile(), then each sample from the route's first point, in T, distances increasing
-  // (the loader's check, as RouteProfile::add's). Returns kOk; kFull (kRouteCapacity samples).
+  // (the loader's check, as RouteProfile::add's). Returns kOk; kFull (kRouteCapacity samples);
+  // kInvalidArgument (a distance not above the one before: in fixed point, one beyond its
+  // 8,388 km, which saturated in the conversion and would repeat the last).
   void begin_profile() { clear(); }
   Status add_sample(const RouteSample<T>& s) {
     if (size_ == kRouteCapacity) return Status::kFull;
+    if (size_ > 0 && !(points_[size_ - 1].distance_m < s.distance_m)) return Status::kInvalidArgument;
+    if constexpr (!std::is_floating_point_v<T>) {
+      if (s.distance_m == T::from_raw(2147483647)) return Status::kInvalidArgument;
+    }
     points_[size_++] = s;
     if (size_ >= 2) set_later(nullptr, 0);  // a new profile: nothing predicted for it yet
     return Status::kOk;

@@ -135,19 +135,25 @@ double si(T v, double unit = 1.0) {
 // The route into the app's estimator: the float one takes the profile; the others (fixed, and
 // the double reference) its binary32 samples as the ECU's route image holds them
 // (estimator::route_sample_in), so the host and the M3 predict from the same raw values.
+// Returns kOk or the refusal, `why` said.
 template <typename App>
-Status set_app_route(App& app, const busrange::estimator::RouteProfile& route) {
+Status set_app_route(App& app, const busrange::estimator::RouteProfile& route, std::string& why) {
   using S = typename App::ScalarType;
+  why = "route refused by the estimator";
   if constexpr (std::is_same_v<S, float>) {
     return app.estimator().set_route(route);
   } else {
     std::vector<busrange::estimator::RouteSample<float>> samples(route.size);
     if (const Status s = busrange::estimator::to_samples(route, samples.data()); s != Status::kOk) return s;
     app.estimator().begin_route();
-    for (const auto& x : samples) {
-      const Status s = app.estimator().add_route_sample(busrange::estimator::route_sample_in<S>(x));
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+      const Status s = app.estimator().add_route_sample(busrange::estimator::route_sample_in<S>(samples[i]));
       if (s != Status::kOk) {
         app.estimator().clear_route();
+        why = "point " + std::to_string(i + 1) + ": refused by the estimator";
+        if constexpr (!std::is_floating_point_v<S>) {
+          why += " (in fixed point a route holds below 8,388 km from its first point)";
+        }
         return s;
       }
     }
@@ -402,8 +408,8 @@ static int run(int argc, char** argv) {  // main, with the exit code before stdo
       const Status s = app.power_up(now_us);
       if (s == Status::kParseError) std::cerr << nv_path << ": stored record unusable; SoC from the first voltage\n";
       if (s == Status::kIoError) std::cerr << nv_path << ": " << file_nv->error() << "\n";
-      if (route.size >= 2 && set_app_route(app, route) != Status::kOk) {
-        std::cerr << route_path << ": route refused by the estimator\n";
+      if (std::string why; route.size >= 2 && set_app_route(app, route, why) != Status::kOk) {
+        std::cerr << route_path << ": " << why << "\n";
         return false;
       }
       if constexpr (std::is_same_v<decltype(app), busrange::app::EcuApp&>) {  // refused for the others above
