@@ -45,6 +45,8 @@ static_assert(in_current_steps<bus::BMS_BattCurrent::Meta::BattCurrent_A>() &&
                   in_current_steps<bus::TractionInverter_Current::Meta::MotorInverterCurrent_A>() &&
                   in_current_steps<bus::AuxInverter_Current::Meta::AuxInverterCurrent_A>(),
               "the DBC's current signals in the Coulomb counter's 0.05 A steps");
+static_assert(numerics::CoulombCounter<FixedScalar>::kCurrentLsb_A == numerics::CoulombCounter<Scalar>::kCurrentLsb_A,
+              "the fixed counter's steps are the float one's");
 
 // One message, one handler: dispatch_to_Estimator calls on_<Message>, the function the
 // message's DBC comment names; a message without its handler here does not compile. Raw CAN

@@ -37,7 +37,8 @@
 
 namespace busrange::app {
 
-// The app's two scalars: float (the M4F's FPU) and Fixed (the M3, no FPU; issue 13).
+// The app's scalars: float (the M4F's FPU), Fixed (the M3, no FPU; issue 13) and, on the host,
+// double (the reference the fixed build is held to).
 using FixedScalar = model::ModelFixed;
 template <typename S>
 using AppEstimatorT = estimator::Estimator<S>;
@@ -72,14 +73,17 @@ constexpr float seconds_from_us(std::int64_t us) {
 
 namespace detail {
 constexpr double cycle_s(std::uint32_t ms) { return static_cast<double>(ms) * 1e-3; }
-// Microseconds into Fixed seconds: round(us x 2^F / 1e6) by one integer multiply and shift.
+// Microseconds into Fixed seconds: us x 2^F / 1e6 by one integer multiply and shift, its
+// multiplier held to 2^-27: exact to 62 ms (every tick and frame age), 5 raw steps (19 us) short
+// at 8,000 s.
 inline constexpr numerics::AffineRescale kFixedSecondsPerUs(static_cast<double>(FixedScalar::kOne) * 1e-6, 0.0, 34);
 }  // namespace detail
 
 // Microseconds in the scalar's seconds. Float: seconds_from_us (a tick is 0.01f). Double (the
 // host's reference): exactly, so its once-a-second range runs every 100 ticks as Fixed's does
 // (a float's 0.01f sums to a second in 101). Fixed, in integers: held within +-kMaxAge_s
-// (8,000 s, where the estimator holds every age; a night's off time it counts in us).
+// (8,000 s, where the estimator holds every age, less its 5 raw steps; a night's off time it
+// counts in us).
 template <typename S>
 constexpr S seconds_of(std::int64_t us) {
   if constexpr (std::is_same_v<S, double>) {

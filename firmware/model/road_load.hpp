@@ -46,7 +46,9 @@ class RoadLoad {
     if constexpr (std::is_floating_point_v<T>) {
       inv_hyp = grade == T(0) ? T(1) : T(1) / numerics::sqrt(T(1) + grade * grade);
     } else if (grade != T(0)) {
-      inv_hyp = inverse_root_1p(grade * grade);
+      // The series holds below a 100 % grade (a route's bound); beyond, the root and the division.
+      const T g2 = grade * grade;
+      inv_hyp = g2 < T(1) ? inverse_root_1p(g2) : T(1) / numerics::sqrt(T(1) + g2);
     }
     RoadLoadForces<T> f;
     f.inertia_N = effective_mass_kg_ * accel_m_s2;
@@ -63,7 +65,7 @@ class RoadLoad {
   // from the series 1 - x/2 + 3x^2/8, which is within 2.3e-4 for a 30 % grade, so that one
   // step reaches the last bit there; steeper grades take up to four more (the error squares
   // each step). It stops when a step changes nothing.
-  static T inverse_root_1p(T x) {
+  static T inverse_root_1p(T x) {  // 0 <= x < 1
     const T one_plus_x = T(1) + x;
     T y = T(1) - x * T(0.5) + x * x * T(0.375);
     for (int k = 0; k < 6; ++k) {

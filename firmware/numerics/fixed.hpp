@@ -159,6 +159,9 @@ class Fixed {
   // literal in model code (T(0.5)) is folded by the compiler: always inlined, so that -Os
   // does not keep a call with a constant argument (ctest ecu_m3_no_float_helpers).
   __attribute__((always_inline)) explicit constexpr Fixed(double v) : raw_(from_double_raw(v)) {}
+  // A float literal of the SI code (T(0.05f)) exactly as the double it widens to (said, not
+  // implied: -Wdouble-promotion).
+  __attribute__((always_inline)) explicit constexpr Fixed(float v) : raw_(from_double_raw(static_cast<double>(v))) {}
 
   __attribute__((always_inline)) static constexpr Fixed from_raw(Raw r) {
     Fixed f;

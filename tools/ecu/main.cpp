@@ -216,7 +216,7 @@ void print_json(const App& app, const Summary& s) {
       regen.mode() == busrange::model::RegenMode::kNetwork ? "network" : "table", regen.counters().envelope_clamps,
       regen.counters().non_finite, regen.counters().saturations, s.kernel_drops, s.period_percentile(0.5),
       s.period_percentile(0.99), s.max_period_us, static_cast<long long>(c.max_frame_age_us),
-      std::is_floating_point_v<S> ? "float" : "fixed", saturations);
+      std::is_same_v<S, float> ? "float" : (std::is_same_v<S, double> ? "double" : "fixed"), saturations);
 }
 
 std::int64_t wall_us() {

@@ -153,13 +153,13 @@ else()
   # record (the call graph of the image's disassembly), and none at all in the image (nm).
   add_test(NAME ecu_app_no_double_on_tick COMMAND Python3::Interpreter ${ecu_app_test} doubles ${BUSRANGE_ECU_APP_IMAGE})
   set_tests_properties(ecu_app_no_double_on_tick PROPERTIES LABELS ecu SKIP_RETURN_CODE 77)
-  # The core's unit tests on the ECU (the GoogleTest subset): 207 tests, as GoogleTest counts these
-  # sources on the host (200 TEST/TEST_F + a TEST_P over 7 signals), less the long simulations; the
+  # The core's unit tests on the ECU (the GoogleTest subset): 208 tests, as GoogleTest counts these
+  # sources on the host (201 TEST/TEST_F + a TEST_P over 7 signals), less the long simulations; the
   # subset's failure path exits 1.
   set(BUSRANGE_ECU_UNIT_DIR ${BUSRANGE_ECU_ARM_BUILD}/tests/system/ecu)
   add_test(NAME ecu_unit_tests
            COMMAND Python3::Interpreter ${ecu_app_test} unit ${BUSRANGE_ECU_UNIT_DIR}/unit_tests_m4f.elf
-                   ${BUSRANGE_ECU_UNIT_DIR}/unit_tests_fail_m4f.elf 207)
+                   ${BUSRANGE_ECU_UNIT_DIR}/unit_tests_fail_m4f.elf 208)
   set_tests_properties(ecu_unit_tests PROPERTIES LABELS ecu SKIP_RETURN_CODE 77 TIMEOUT 300)
   # The SysTick-driven 10 ms loop of the real-time image under qemu -icount (deterministic).
   add_test(NAME ecu_realtime_loop

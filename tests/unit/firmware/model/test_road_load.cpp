@@ -78,3 +78,14 @@ TEST(RoadLoad, FixedInverseRootIsWithinTwoStepsForEveryGrade) {
   EXPECT_NEAR(f.grade_N.to_double(), d.grade_N, 1e-4 * std::abs(d.grade_N));
   EXPECT_NEAR(f.rolling_N.to_double(), d.rolling_N, 1e-4 * std::abs(d.rolling_N));
 }
+
+// Beyond a 100 % grade (no route holds one) fixed point takes the root and the division.
+TEST(RoadLoad, FixedCosOfSteepGradesIsTheRootsAndDivisions) {
+  using Q = busrange::numerics::Fixed<18>;
+  const VehicleParams fu = busrange::model::in_fixed_units(kBus);
+  for (const double g : {1.2, 1.5, 3.0, -2.0}) {
+    const auto f = RoadLoad<Q>(fu).forces(Q(10.0), Q(0.0), Q(g), Q(0.0));
+    const auto d = RoadLoad<double>(fu).forces(10.0, 0.0, g, 0.0);
+    EXPECT_NEAR(f.grade_N.to_double(), d.grade_N, 1e-4 * std::abs(d.grade_N)) << g;
+  }
+}
